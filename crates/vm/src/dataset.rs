@@ -1,0 +1,98 @@
+//! Column-major datasets: one contiguous column per variable.
+
+use thiserror::Error;
+
+use crate::real::Real;
+
+/// A table of `rows` observations of named variables, stored column by column
+/// so the interpreter reads each variable as one contiguous run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dataset<T> {
+    names: Vec<String>,
+    columns: Vec<Vec<T>>,
+    rows: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+pub enum DatasetError {
+    #[error("column `{name}` has {got} rows but column `{first}` has {want}")]
+    RaggedColumns {
+        name: String,
+        got: usize,
+        first: String,
+        want: usize,
+    },
+    #[error("{names} names for {columns} columns")]
+    NameCount { names: usize, columns: usize },
+    #[error("column name `{0}` appears twice")]
+    DuplicateName(String),
+}
+
+impl<T: Real> Dataset<T> {
+    /// Build from named columns of equal length.
+    pub fn from_columns(names: Vec<String>, columns: Vec<Vec<T>>) -> Result<Self, DatasetError> {
+        if names.len() != columns.len() {
+            return Err(DatasetError::NameCount {
+                names: names.len(),
+                columns: columns.len(),
+            });
+        }
+        for (i, name) in names.iter().enumerate() {
+            if names[..i].contains(name) {
+                return Err(DatasetError::DuplicateName(name.clone()));
+            }
+        }
+        let rows = columns.first().map_or(0, Vec::len);
+        for (name, column) in names.iter().zip(&columns) {
+            if column.len() != rows {
+                return Err(DatasetError::RaggedColumns {
+                    name: name.clone(),
+                    got: column.len(),
+                    first: names[0].clone(),
+                    want: rows,
+                });
+            }
+        }
+        Ok(Dataset {
+            names,
+            columns,
+            rows,
+        })
+    }
+
+    /// Columns named `x0, x1, ...`.
+    pub fn from_unnamed_columns(columns: Vec<Vec<T>>) -> Result<Self, DatasetError> {
+        let names = (0..columns.len()).map(|i| format!("x{i}")).collect();
+        Self::from_columns(names, columns)
+    }
+
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    pub fn num_vars(&self) -> usize {
+        self.columns.len()
+    }
+
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    pub fn column(&self, index: usize) -> &[T] {
+        &self.columns[index]
+    }
+
+    pub fn columns(&self) -> &[Vec<T>] {
+        &self.columns
+    }
+
+    /// Index of the column called `name`.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// Whether every cell is finite (the closure guarantee needs finite data).
+    pub fn all_finite(&self) -> bool {
+        self.columns.iter().all(|c| c.iter().all(|v| v.is_finite()))
+    }
+}

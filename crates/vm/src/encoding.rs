@@ -1,0 +1,232 @@
+//! The versioned binary encoding of a program.
+//!
+//! Layout (all integers little-endian):
+//!
+//! | bytes | content |
+//! |-------|---------|
+//! | 4 | magic `GPVM` |
+//! | 2 | version (`1`) |
+//! | 4 | instruction count `n` |
+//! | 4 | constant count `m` |
+//! | 3n | instructions: opcode byte, then the `u16` operand |
+//! | 8m | constants, `f64` |
+//!
+//! Decoding checks the declared sizes against the input before allocating, so
+//! hostile bytes can never make it allocate more than the input's own length.
+
+use crate::error::ProgramError;
+use crate::op::Op;
+use crate::program::{Instr, Program};
+use crate::validate::{MAX_CONSTANTS, MAX_LENGTH, ValidProgram};
+
+pub const MAGIC: [u8; 4] = *b"GPVM";
+pub const VERSION: u16 = 1;
+const HEADER_LEN: usize = 14;
+const INSTR_LEN: usize = 3;
+const CONST_LEN: usize = 8;
+
+impl Program {
+    /// The binary encoding of this program.
+    pub fn encode(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(
+            HEADER_LEN + INSTR_LEN * self.code.len() + CONST_LEN * self.constants.len(),
+        );
+        out.extend_from_slice(&MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        out.extend_from_slice(&(self.code.len() as u32).to_le_bytes());
+        out.extend_from_slice(&(self.constants.len() as u32).to_le_bytes());
+        for instr in &self.code {
+            out.push(instr.op.code());
+            out.extend_from_slice(&instr.arg.to_le_bytes());
+        }
+        for c in &self.constants {
+            out.extend_from_slice(&c.to_le_bytes());
+        }
+        out
+    }
+
+    /// Read the encoding back; checks the format (not the stack discipline:
+    /// see [`ValidProgram::decode`]).
+    pub fn decode(bytes: &[u8]) -> Result<Program, ProgramError> {
+        let header = take(bytes, 0, HEADER_LEN, "the header")?;
+        if header[0..4] != MAGIC {
+            return Err(ProgramError::BadMagic);
+        }
+        let version = u16::from_le_bytes([header[4], header[5]]);
+        if version != VERSION {
+            return Err(ProgramError::BadVersion {
+                found: version,
+                supported: VERSION,
+            });
+        }
+        let n_code = u32::from_le_bytes(header[6..10].try_into().expect("4 bytes")) as usize;
+        let n_const = u32::from_le_bytes(header[10..14].try_into().expect("4 bytes")) as usize;
+        if n_code > MAX_LENGTH {
+            return Err(ProgramError::TooLong {
+                length: n_code,
+                limit: MAX_LENGTH,
+            });
+        }
+        if n_const > MAX_CONSTANTS {
+            return Err(ProgramError::TooManyConstants {
+                length: n_const,
+                limit: MAX_CONSTANTS,
+            });
+        }
+        let code_bytes = take(bytes, HEADER_LEN, n_code * INSTR_LEN, "the instructions")?;
+        let const_offset = HEADER_LEN + code_bytes.len();
+        let const_bytes = take(
+            bytes,
+            const_offset,
+            n_const * CONST_LEN,
+            "the constant pool",
+        )?;
+        let end = const_offset + const_bytes.len();
+        if bytes.len() > end {
+            return Err(ProgramError::TrailingBytes {
+                offset: end,
+                extra: bytes.len() - end,
+            });
+        }
+
+        let mut code = Vec::with_capacity(n_code);
+        for (position, chunk) in code_bytes.chunks_exact(INSTR_LEN).enumerate() {
+            let op = Op::from_code(chunk[0]).ok_or(ProgramError::UnknownOpcode {
+                position,
+                code: chunk[0],
+            })?;
+            code.push(Instr {
+                op,
+                arg: u16::from_le_bytes([chunk[1], chunk[2]]),
+            });
+        }
+        let constants = const_bytes
+            .chunks_exact(CONST_LEN)
+            .map(|chunk| f64::from_le_bytes(chunk.try_into().expect("8 bytes")))
+            .collect();
+        Ok(Program { code, constants })
+    }
+}
+
+impl ValidProgram {
+    /// Decode untrusted bytes and validate them for `num_vars` variables.
+    pub fn decode(bytes: &[u8], num_vars: usize) -> Result<ValidProgram, ProgramError> {
+        ValidProgram::new(Program::decode(bytes)?, num_vars)
+    }
+
+    /// The binary encoding.
+    pub fn encode(&self) -> Vec<u8> {
+        self.program().encode()
+    }
+}
+
+fn take<'a>(
+    bytes: &'a [u8],
+    offset: usize,
+    needed: usize,
+    what: &'static str,
+) -> Result<&'a [u8], ProgramError> {
+    bytes
+        .get(offset..offset + needed)
+        .ok_or(ProgramError::Truncated {
+            what,
+            offset,
+            needed,
+            available: bytes.len().saturating_sub(offset),
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Program {
+        Program::new(
+            vec![
+                Instr::var(1),
+                Instr::constant(0),
+                Instr::function(Op::Aq),
+                Instr::function(Op::Exp),
+            ],
+            vec![-0.125],
+        )
+    }
+
+    #[test]
+    fn round_trips() {
+        let p = sample();
+        let bytes = p.encode();
+        assert_eq!(bytes.len(), HEADER_LEN + 4 * INSTR_LEN + CONST_LEN);
+        assert_eq!(Program::decode(&bytes).unwrap(), p);
+        assert!(ValidProgram::decode(&bytes, 2).is_ok());
+    }
+
+    #[test]
+    fn rejects_damaged_bytes_with_the_cause() {
+        let bytes = sample().encode();
+        assert_eq!(
+            Program::decode(b"NOPE00000000000000"),
+            Err(ProgramError::BadMagic)
+        );
+        let mut wrong_version = bytes.clone();
+        wrong_version[4] = 9;
+        assert_eq!(
+            Program::decode(&wrong_version),
+            Err(ProgramError::BadVersion {
+                found: 9,
+                supported: 1
+            })
+        );
+        for cut in 0..bytes.len() {
+            assert!(
+                matches!(
+                    Program::decode(&bytes[..cut]),
+                    Err(ProgramError::Truncated { .. })
+                ),
+                "cut {cut}"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert_eq!(
+            Program::decode(&longer),
+            Err(ProgramError::TrailingBytes {
+                offset: bytes.len(),
+                extra: 1
+            })
+        );
+        let mut bad_op = bytes.clone();
+        bad_op[HEADER_LEN + INSTR_LEN] = 200;
+        assert_eq!(
+            Program::decode(&bad_op),
+            Err(ProgramError::UnknownOpcode {
+                position: 1,
+                code: 200
+            })
+        );
+        assert!(matches!(
+            ValidProgram::decode(&bytes, 1),
+            Err(ProgramError::VariableOutOfRange { .. })
+        ));
+    }
+
+    #[test]
+    fn huge_declared_sizes_fail_before_allocating() {
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&VERSION.to_le_bytes());
+        bytes.extend_from_slice(&60_000u32.to_le_bytes());
+        bytes.extend_from_slice(&60_000u32.to_le_bytes());
+        assert!(matches!(
+            Program::decode(&bytes),
+            Err(ProgramError::Truncated {
+                needed: 180_000,
+                ..
+            })
+        ));
+        bytes[6..10].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(matches!(
+            Program::decode(&bytes),
+            Err(ProgramError::TooLong { .. })
+        ));
+    }
+}

@@ -1,0 +1,88 @@
+//! Program -> infix text with minimal parentheses.
+
+use crate::op::Op;
+use crate::program::Program;
+
+// Binding strength of what a piece of text is, loosest first.
+const SUM: u8 = 1;
+const PRODUCT: u8 = 2;
+const UNARY: u8 = 3;
+const POWER: u8 = 4;
+const ATOM: u8 = 5;
+
+/// Infix text of a program whose code is well-formed (as a validated program's is).
+/// Variable `k` prints as `names[k]`, or `xk` past the end of `names`.
+pub fn print(program: &Program, names: &[String]) -> String {
+    // Built bottom-up with an explicit stack: no recursion, so any depth is fine.
+    let mut stack: Vec<(String, u8)> = Vec::with_capacity(16);
+    for instr in &program.code {
+        let piece = match instr.op {
+            Op::Var => (variable_name(instr.arg as usize, names), ATOM),
+            Op::Const => constant(program.constants[instr.arg as usize]),
+            op if op.arity() == 2 => {
+                let b = stack.pop().expect("well-formed code");
+                let a = stack.pop().expect("well-formed code");
+                match op {
+                    Op::Add | Op::Sub | Op::Mul | Op::Div => {
+                        let (symbol, level) = match op {
+                            Op::Add => ("+", SUM),
+                            Op::Sub => ("-", SUM),
+                            Op::Mul => ("*", PRODUCT),
+                            _ => ("/", PRODUCT),
+                        };
+                        // Left-associative: the right side needs parentheses at equal strength.
+                        let left = wrap(a, level);
+                        let right = wrap(b, level + 1);
+                        (format!("{left} {symbol} {right}"), level)
+                    }
+                    _ => (format!("{}({}, {})", op.name(), a.0, b.0), ATOM),
+                }
+            }
+            Op::Neg => {
+                let a = stack.pop().expect("well-formed code");
+                (format!("-{}", wrap(a, UNARY)), UNARY)
+            }
+            Op::Square => {
+                let a = stack.pop().expect("well-formed code");
+                (format!("{}^2", wrap(a, ATOM)), POWER)
+            }
+            op => {
+                let a = stack.pop().expect("well-formed code");
+                (format!("{}({})", op.name(), a.0), ATOM)
+            }
+        };
+        stack.push(piece);
+    }
+    stack.pop().map(|(text, _)| text).unwrap_or_default()
+}
+
+fn variable_name(index: usize, names: &[String]) -> String {
+    names
+        .get(index)
+        .cloned()
+        .unwrap_or_else(|| format!("x{index}"))
+}
+
+fn wrap((text, level): (String, u8), needed: u8) -> String {
+    if level < needed {
+        format!("({text})")
+    } else {
+        text
+    }
+}
+
+/// Shortest text that parses back to the same bits; a negative value prints
+/// as a unary minus on its magnitude (the parser folds it back).
+fn constant(value: f64) -> (String, u8) {
+    let magnitude = value.abs();
+    let digits = if magnitude == 0.0 || (1e-4..1e15).contains(&magnitude) {
+        format!("{magnitude}")
+    } else {
+        format!("{magnitude:e}")
+    };
+    if value.is_sign_negative() {
+        (format!("-{digits}"), UNARY)
+    } else {
+        (digits, ATOM)
+    }
+}

@@ -1,0 +1,256 @@
+//! Vectorizable sin, cos, tanh, exp and ln.
+//!
+//! std's transcendental functions are calls into libm, which LLVM cannot
+//! vectorize; these kernels are straight-line code (range reduction by bit
+//! tricks, a Taylor polynomial by Horner's rule, selects instead of branches),
+//! so a loop over a block compiles to packed SIMD. They use no fused
+//! multiply-add, which keeps results bit-identical on every CPU and at every
+//! SIMD width: the same seed gives the same run on any machine.
+//!
+//! Accuracy against std, measured by the tests at the bottom of this file over
+//! a million inputs each (the test asserts these bounds):
+//!
+//! | kernel | domain | f64 max error | f32 max error |
+//! |--------|--------|---------------|---------------|
+//! | `sin`, `cos` | `|x| <= 1e4` | 2 ulp (abs 2e-16 near zeros) | 2 ulp (abs 1e-7 near zeros) |
+//! | `exp` | `[EXP_LO, EXP_HI]` | 2 ulp | 2 ulp |
+//! | `ln` | normal positive | 3 ulp (2.2 seen, just below sqrt(1/2)) | 2 ulp |
+//! | `tanh` | all finite | 3 ulp | 3 ulp |
+//!
+//! Beyond [`Real::TRIG_ACCURATE_BELOW`], sin and cos lose accuracy as the
+//! reduction runs out of bits, but their results stay finite and in `[-1, 1]`.
+
+use crate::real::Real;
+
+/// `1/k!` for `k` in `0..20`, the Taylor coefficients of exp, sin and cos.
+const INV_FACTORIAL: [f64; 20] = {
+    let mut table = [1.0; 20];
+    let mut k = 1;
+    while k < 20 {
+        table[k] = table[k - 1] / k as f64;
+        k += 1;
+    }
+    table
+};
+
+/// `sum_j sign^j * z^j * INV_FACTORIAL[first + step * j]` for `j < terms`, by Horner's rule.
+#[inline(always)]
+fn factorial_series<T: Real>(z: T, terms: usize, first: usize, step: usize, alternate: bool) -> T {
+    let coefficient = |j: usize| {
+        let c = INV_FACTORIAL[first + step * j];
+        T::from_f64(if alternate && j % 2 == 1 { -c } else { c })
+    };
+    let mut acc = coefficient(terms - 1);
+    let mut j = terms - 1;
+    while j > 0 {
+        j -= 1;
+        acc = acc * z + coefficient(j);
+    }
+    acc
+}
+
+/// Reduce `x` by multiples of pi/2: returns `r` in about `[-pi/4, pi/4]` and the quadrant.
+#[inline(always)]
+fn reduce_quarter_turns<T: Real>(x: T) -> (T, T::Int) {
+    let (n, quadrant) = (x * T::from_f64(std::f64::consts::FRAC_2_PI)).round_with_bits();
+    let [p0, p1, p2] = T::PIO2_PARTS;
+    let r = ((x - n * p0) - n * p1) - n * p2;
+    (r, quadrant)
+}
+
+/// sin(r) and cos(r) on the reduced range, picked and signed by the quadrant.
+#[inline(always)]
+fn sin_by_quadrant<T: Real>(r: T, quadrant: T::Int) -> T {
+    let z = r * r;
+    let sin_r = r * factorial_series(z, T::SIN_TERMS, 1, 2, true);
+    let cos_r = factorial_series(z, T::COS_TERMS, 0, 2, true);
+    let odd = (quadrant & T::Int::from(1)) == T::Int::from(1);
+    let value = if odd { cos_r } else { sin_r };
+    value
+        .negate_if(quadrant >> 1)
+        .clamp_between(-T::ONE, T::ONE)
+}
+
+/// Sine; finite and in `[-1, 1]` for every finite input.
+#[inline(always)]
+pub fn sin<T: Real>(x: T) -> T {
+    let (r, quadrant) = reduce_quarter_turns(x);
+    sin_by_quadrant(r, quadrant)
+}
+
+/// Cosine; finite and in `[-1, 1]` for every finite input.
+#[inline(always)]
+pub fn cos<T: Real>(x: T) -> T {
+    let (r, quadrant) = reduce_quarter_turns(x);
+    sin_by_quadrant(r, quadrant + T::Int::from(1))
+}
+
+/// Split `x = k ln2 + r` with `|r| <= ln2 / 2`.
+#[inline(always)]
+fn reduce_ln2<T: Real>(x: T) -> (T, T::Int) {
+    let (n, k) = (x * T::from_f64(std::f64::consts::LOG2_E)).round_with_bits();
+    let [l0, l1] = T::LN2_PARTS;
+    ((x - n * l0) - n * l1, k)
+}
+
+/// e^x for `x` in `[EXP_LO, EXP_HI]` (the caller clamps).
+#[inline(always)]
+pub fn exp<T: Real>(x: T) -> T {
+    let (r, k) = reduce_ln2(x);
+    factorial_series(r, T::EXP_TERMS, 0, 1, false) * T::pow2(k)
+}
+
+/// e^x - 1 without cancellation near zero, for `x` in `[0, EXP_HI]`.
+#[inline(always)]
+fn exp_minus_one<T: Real>(x: T) -> T {
+    let (r, k) = reduce_ln2(x);
+    let scale = T::pow2(k);
+    // r * (1 + r/2 + r^2/6 + ...) is e^r - 1 with full relative accuracy.
+    let e_r_minus_one = r * factorial_series(r, T::EXP_TERMS - 1, 1, 1, false);
+    e_r_minus_one * scale + (scale - T::ONE)
+}
+
+/// Hyperbolic tangent, in `[-1, 1]`.
+#[inline(always)]
+pub fn tanh<T: Real>(x: T) -> T {
+    let doubled = (x.abs() + x.abs()).clamp_between(T::ZERO, T::EXP_HI);
+    let e = exp_minus_one(doubled);
+    (e / (e + T::TWO)).copysign(x)
+}
+
+/// Natural logarithm of a normal positive number (the caller guarantees it).
+#[inline(always)]
+pub fn ln<T: Real>(x: T) -> T {
+    let (m, e) = x.split_exponent();
+    // ln m = 2 atanh(s) = 2 (s + s^3/3 + s^5/5 + ...), s = (m-1)/(m+1), |s| < 0.172.
+    let s = (m - T::ONE) / (m + T::ONE);
+    let z = s * s;
+    let mut acc = T::from_f64(1.0 / (2 * T::LOG_TERMS - 1) as f64);
+    let mut j = T::LOG_TERMS - 1;
+    while j > 0 {
+        j -= 1;
+        acc = acc * z + T::from_f64(1.0 / (2 * j + 1) as f64);
+    }
+    let ln_m = (s + s) * acc;
+    let [l0, l1] = T::LN2_PARTS;
+    e * l0 + (ln_m + e * l1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg64Mcg;
+
+    /// Distance in units in the last place, plus an absolute floor for results near zero.
+    fn ulps_f64(got: f64, want: f64, abs_floor: f64) -> f64 {
+        if (got - want).abs() <= abs_floor {
+            return 0.0;
+        }
+        let ulp = (want.abs() * f64::EPSILON).max(f64::MIN_POSITIVE);
+        (got - want).abs() / ulp
+    }
+
+    fn ulps_f32(got: f32, want: f64, abs_floor: f64) -> f64 {
+        let got = got as f64;
+        if (got - want).abs() <= abs_floor {
+            return 0.0;
+        }
+        let ulp = (want.abs() * f32::EPSILON as f64).max(f32::MIN_POSITIVE as f64);
+        (got - want).abs() / ulp
+    }
+
+    type Sample = fn(&mut Pcg64Mcg) -> f64;
+
+    fn worst_f64(
+        kernel: fn(f64) -> f64,
+        reference: fn(f64) -> f64,
+        sample: Sample,
+        floor: f64,
+    ) -> f64 {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        (0..1_000_000)
+            .map(|_| {
+                let x = sample(&mut rng);
+                ulps_f64(kernel(x), reference(x), floor)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    fn worst_f32(
+        kernel: fn(f32) -> f32,
+        reference: fn(f64) -> f64,
+        sample: Sample,
+        floor: f64,
+    ) -> f64 {
+        let mut rng = Pcg64Mcg::seed_from_u64(7);
+        (0..1_000_000)
+            .map(|_| {
+                let x = sample(&mut rng) as f32;
+                ulps_f32(kernel(x), reference(x as f64), floor)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    fn wide(rng: &mut Pcg64Mcg) -> f64 {
+        rng.random_range(-1.0e4..1.0e4)
+    }
+    fn narrow(rng: &mut Pcg64Mcg) -> f64 {
+        rng.random_range(-4.0..4.0)
+    }
+    fn exp_range(rng: &mut Pcg64Mcg) -> f64 {
+        rng.random_range(-87.0..88.0)
+    }
+    fn positive_log_uniform(rng: &mut Pcg64Mcg) -> f64 {
+        10f64.powf(rng.random_range(-30.0..30.0))
+    }
+    fn near_one(rng: &mut Pcg64Mcg) -> f64 {
+        rng.random_range(0.5..2.0)
+    }
+
+    #[test]
+    fn sin_cos_within_two_ulps() {
+        for sample in [wide as Sample, narrow] {
+            assert!(worst_f64(sin, f64::sin, sample, 2e-16) <= 2.0);
+            assert!(worst_f64(cos, f64::cos, sample, 2e-16) <= 2.0);
+            assert!(worst_f32(sin, f64::sin, sample, 1e-7) <= 2.0);
+            assert!(worst_f32(cos, f64::cos, sample, 1e-7) <= 2.0);
+        }
+    }
+
+    #[test]
+    fn exp_within_two_ulps() {
+        let f64_range: Sample = |rng| rng.random_range(-708.0..709.0);
+        assert!(worst_f64(exp, f64::exp, f64_range, 0.0) <= 2.0);
+        assert!(worst_f64(exp, f64::exp, narrow, 0.0) <= 2.0);
+        assert!(worst_f32(exp, f64::exp, exp_range, 0.0) <= 2.0);
+        assert!(worst_f32(exp, f64::exp, narrow, 0.0) <= 2.0);
+    }
+
+    #[test]
+    fn ln_within_three_ulps() {
+        for sample in [positive_log_uniform as Sample, near_one] {
+            assert!(worst_f64(ln, f64::ln, sample, 0.0) <= 3.0);
+            assert!(worst_f32(ln, f64::ln, sample, 0.0) <= 2.0);
+        }
+    }
+
+    #[test]
+    fn tanh_within_three_ulps() {
+        let tiny: Sample = |rng| rng.random_range(-1e-3..1e-3);
+        let far: Sample = |rng| rng.random_range(-50.0..50.0);
+        for sample in [narrow as Sample, tiny, far] {
+            assert!(worst_f64(tanh, f64::tanh, sample, 0.0) <= 3.0);
+            assert!(worst_f32(tanh, f64::tanh, sample, 0.0) <= 3.0);
+        }
+    }
+
+    #[test]
+    fn huge_trig_arguments_stay_bounded() {
+        for x in [1e10, -3e15, 1e300, f64::MAX, -f64::MAX] {
+            assert!(sin(x).abs() <= 1.0 && cos(x).abs() <= 1.0);
+            let x32 = (x as f32).clamp(-f32::MAX, f32::MAX);
+            assert!(sin(x32).abs() <= 1.0 && cos(x32).abs() <= 1.0);
+        }
+    }
+}

@@ -1,0 +1,292 @@
+//! The evaluation types (`f32`, `f64`) and the scalar definition of every operation.
+//!
+//! Each method here is `#[inline(always)]` and branch-free in the form LLVM can
+//! if-convert, so that a loop applying it over a block compiles to packed SIMD
+//! under whichever target features the calling function enables.
+
+use std::fmt::Debug;
+use std::ops::{Add, BitAnd, Div, Mul, Neg, Shr, Sub};
+
+use crate::math;
+
+/// A floating-point type the VM evaluates in.
+pub trait Real:
+    Copy
+    + Debug
+    + Default
+    + PartialOrd
+    + Send
+    + Sync
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + 'static
+{
+    /// The integer of the same width, for the bit tricks of the kernels.
+    type Int: Copy
+        + PartialEq
+        + Add<Output = Self::Int>
+        + BitAnd<Output = Self::Int>
+        + Shr<u32, Output = Self::Int>
+        + From<i8>;
+    /// `"f32"` or `"f64"`.
+    const NAME: &'static str;
+    const ZERO: Self;
+    const ONE: Self;
+    const HALF: Self;
+    const TWO: Self;
+    /// Largest finite value: the saturation bound of `add`, `sub`, `mul`, `div`, `square`.
+    const MAX: Self;
+    /// `exp`'s argument is clamped into `[EXP_LO, EXP_HI]` so the result stays finite and normal.
+    const EXP_LO: Self;
+    const EXP_HI: Self;
+    /// Thresholds below which protected `div` and `log` take their fallback.
+    const PROTECT: Self;
+
+    fn from_f64(v: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn is_finite(self) -> bool;
+    fn abs(self) -> Self;
+    fn sqrt(self) -> Self;
+    /// `self` with the sign bit of `sign` (as `f64::copysign`).
+    fn copysign(self, sign: Self) -> Self;
+
+    // Hooks for the polynomial kernels in `math`; see there for how they are used.
+    /// Number of Taylor terms that reach full precision on the reduced ranges.
+    const SIN_TERMS: usize;
+    const COS_TERMS: usize;
+    const EXP_TERMS: usize;
+    const LOG_TERMS: usize;
+    /// pi/2 split into three parts whose leading parts multiply integers exactly.
+    const PIO2_PARTS: [Self; 3];
+    /// ln 2 split into two parts, the first exact times small integers.
+    const LN2_PARTS: [Self; 2];
+    /// Above this magnitude sin/cos lose accuracy (their results stay in [-1, 1]).
+    const TRIG_ACCURATE_BELOW: Self;
+    /// Round to the nearest integer; returns the rounded value and its low bits as an integer.
+    fn round_with_bits(self) -> (Self, Self::Int);
+    /// `2^n` for an integer `n` that keeps the result normal.
+    fn pow2(n: Self::Int) -> Self;
+    /// For normal positive `self`: `(m, e)` with `self = m * 2^e`, `m` in `[sqrt(1/2), sqrt(2))`.
+    fn split_exponent(self) -> (Self, Self);
+    /// Negate `self` when `flip` is odd, by toggling the sign bit.
+    fn negate_if(self, flip: Self::Int) -> Self;
+
+    /// Clamp into `[lo, hi]`; NaN becomes `lo`.
+    ///
+    /// Written as two compare-selects in the exact shape x86 `max`/`min` implement,
+    /// so each side is one instruction (std's `f32::max` needs extra NaN fix-ups).
+    #[inline(always)]
+    fn clamp_between(self, lo: Self, hi: Self) -> Self {
+        let v = if self > lo { self } else { lo };
+        if v < hi { v } else { hi }
+    }
+
+    /// Saturate into `[-MAX, MAX]` (infinities become `±MAX`).
+    #[inline(always)]
+    fn saturate(self) -> Self {
+        self.clamp_between(-Self::MAX, Self::MAX)
+    }
+
+    #[inline(always)]
+    fn op_add(a: Self, b: Self) -> Self {
+        (a + b).saturate()
+    }
+    #[inline(always)]
+    fn op_sub(a: Self, b: Self) -> Self {
+        (a - b).saturate()
+    }
+    #[inline(always)]
+    fn op_mul(a: Self, b: Self) -> Self {
+        (a * b).saturate()
+    }
+    #[inline(always)]
+    fn op_div(a: Self, b: Self) -> Self {
+        // Divide by a safe denominator first so no lane ever computes x/0.
+        let safe = b.abs() > Self::PROTECT;
+        let denominator = if safe { b } else { Self::ONE };
+        let quotient = (a / denominator).saturate();
+        if safe { quotient } else { Self::ONE }
+    }
+    #[inline(always)]
+    fn op_aq(a: Self, b: Self) -> Self {
+        a / (Self::ONE + b * b).sqrt()
+    }
+    #[inline(always)]
+    fn op_neg(a: Self) -> Self {
+        -a
+    }
+    #[inline(always)]
+    fn op_square(a: Self) -> Self {
+        (a * a).saturate()
+    }
+    #[inline(always)]
+    fn op_abs(a: Self) -> Self {
+        a.abs()
+    }
+    #[inline(always)]
+    fn op_sin(a: Self) -> Self {
+        math::sin(a)
+    }
+    #[inline(always)]
+    fn op_cos(a: Self) -> Self {
+        math::cos(a)
+    }
+    #[inline(always)]
+    fn op_tanh(a: Self) -> Self {
+        math::tanh(a)
+    }
+    #[inline(always)]
+    fn op_exp(a: Self) -> Self {
+        math::exp(a.clamp_between(Self::EXP_LO, Self::EXP_HI))
+    }
+    #[inline(always)]
+    fn op_log(a: Self) -> Self {
+        let magnitude = a.abs();
+        let safe = magnitude > Self::PROTECT;
+        let value = math::ln(if safe { magnitude } else { Self::ONE });
+        if safe { value } else { Self::ZERO }
+    }
+    #[inline(always)]
+    fn op_sqrt(a: Self) -> Self {
+        a.abs().sqrt()
+    }
+}
+
+macro_rules! float_basics {
+    () => {
+        #[inline(always)]
+        fn to_f64(self) -> f64 {
+            self as f64
+        }
+        #[inline(always)]
+        fn is_finite(self) -> bool {
+            self.is_finite()
+        }
+        #[inline(always)]
+        fn abs(self) -> Self {
+            self.abs()
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            self.sqrt()
+        }
+        #[inline(always)]
+        fn copysign(self, sign: Self) -> Self {
+            self.copysign(sign)
+        }
+    };
+}
+
+impl Real for f64 {
+    type Int = i64;
+    const NAME: &'static str = "f64";
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const HALF: Self = 0.5;
+    const TWO: Self = 2.0;
+    const MAX: Self = f64::MAX;
+    const EXP_LO: Self = -708.0;
+    const EXP_HI: Self = 709.0;
+    const PROTECT: Self = 0.001;
+    const SIN_TERMS: usize = 9;
+    const COS_TERMS: usize = 9;
+    const EXP_TERMS: usize = 14;
+    const LOG_TERMS: usize = 11;
+    const PIO2_PARTS: [Self; 3] = [
+        1.570_796_251_296_997_070_31,
+        7.549_789_415_861_596_353_35e-8,
+        5.390_302_858_158_119_052_90e-15,
+    ];
+    const LN2_PARTS: [Self; 2] = [6.931_457_519_531_25e-1, 1.428_606_820_309_417_232_12e-6];
+    const TRIG_ACCURATE_BELOW: Self = 1.0e9;
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    float_basics!();
+
+    #[inline(always)]
+    fn round_with_bits(self) -> (Self, i64) {
+        // Adding 1.5 * 2^52 pushes the fraction out of the mantissa (round to nearest even);
+        // the low mantissa bits then hold the integer in two's complement.
+        const MAGIC: f64 = 6_755_399_441_055_744.0;
+        let shifted = self + MAGIC;
+        let bits = shifted.to_bits() as i64;
+        (shifted - MAGIC, (bits << 13) >> 13)
+    }
+    #[inline(always)]
+    fn pow2(n: i64) -> Self {
+        f64::from_bits(((n + 1023) as u64) << 52)
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let bits = self.to_bits();
+        let exponent = ((bits >> 52) & 0x7ff) as i64 - 1022;
+        let mantissa = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3fe0_0000_0000_0000);
+        // mantissa is in [0.5, 1); move it to [sqrt(1/2), sqrt(2)).
+        let low = mantissa < std::f64::consts::FRAC_1_SQRT_2;
+        let m = if low { mantissa + mantissa } else { mantissa };
+        let e = if low { exponent - 1 } else { exponent };
+        (m, e as f64)
+    }
+    #[inline(always)]
+    fn negate_if(self, flip: i64) -> Self {
+        f64::from_bits(self.to_bits() ^ (((flip & 1) as u64) << 63))
+    }
+}
+
+impl Real for f32 {
+    type Int = i32;
+    const NAME: &'static str = "f32";
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const HALF: Self = 0.5;
+    const TWO: Self = 2.0;
+    const MAX: Self = f32::MAX;
+    const EXP_LO: Self = -87.0;
+    const EXP_HI: Self = 88.0;
+    const PROTECT: Self = 0.001;
+    const SIN_TERMS: usize = 6;
+    const COS_TERMS: usize = 6;
+    const EXP_TERMS: usize = 8;
+    const LOG_TERMS: usize = 5;
+    const PIO2_PARTS: [Self; 3] = [1.570_312_5, 4.837_513e-4, 7.549_79e-8];
+    const LN2_PARTS: [Self; 2] = [0.693_359_4, -2.121_944_4e-4];
+    const TRIG_ACCURATE_BELOW: Self = 8192.0;
+
+    #[inline(always)]
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    float_basics!();
+
+    #[inline(always)]
+    fn round_with_bits(self) -> (Self, i32) {
+        const MAGIC: f32 = 12_582_912.0; // 1.5 * 2^23
+        let shifted = self + MAGIC;
+        let bits = shifted.to_bits() as i32;
+        (shifted - MAGIC, (bits << 10) >> 10)
+    }
+    #[inline(always)]
+    fn pow2(n: i32) -> Self {
+        f32::from_bits(((n + 127) as u32) << 23)
+    }
+    #[inline(always)]
+    fn split_exponent(self) -> (Self, Self) {
+        let bits = self.to_bits();
+        let exponent = ((bits >> 23) & 0xff) as i32 - 126;
+        let mantissa = f32::from_bits((bits & 0x007f_ffff) | 0x3f00_0000);
+        let low = mantissa < std::f32::consts::FRAC_1_SQRT_2;
+        let m = if low { mantissa + mantissa } else { mantissa };
+        let e = if low { exponent - 1 } else { exponent };
+        (m, e as f32)
+    }
+    #[inline(always)]
+    fn negate_if(self, flip: i32) -> Self {
+        f32::from_bits(self.to_bits() ^ (((flip & 1) as u32) << 31))
+    }
+}
