@@ -18,7 +18,7 @@ use crate::real::Real;
 use crate::validate::{Source, Step, ValidProgram};
 
 /// Rows per block. 256 keeps a length-64 program's live slots inside L1
-/// (measured: `cargo bench --bench vm_throughput`, 128 to 1024 tried).
+/// (measured with `gpcal bench vm`: 128, 512 and 1024 were slower here).
 pub const BLOCK: usize = 256;
 /// Lanes per inner-loop chunk: two AVX-512 registers of f32, four of f64.
 pub const CHUNK: usize = 32;
@@ -351,11 +351,13 @@ unsafe fn apply_step<T: Real>(
     }
 }
 
-/// `dst[i] = f(a[i], b[i])`, chunk by chunk.
+/// `dst[i] = f(a[i], b[i])` over `lanes` values.
 ///
-/// Each chunk is read whole into registers before it is written, so an
-/// in-place update (`dst == a`) is correct, and LLVM needs no runtime alias
-/// check (which would send `dst == a` down its scalar fallback).
+/// The slices built here are sound because of how slots are laid out: every
+/// run is either exactly `dst` (an in-place update, which only `a` can be, as
+/// it sits at the result's stack position) or disjoint from it. Handing LLVM
+/// non-aliasing slices lets it vectorize without runtime overlap checks, which
+/// would otherwise send every in-place update down the scalar fallback.
 #[inline(always)]
 unsafe fn binary<T: Real>(
     dst: *mut T,
@@ -365,41 +367,48 @@ unsafe fn binary<T: Real>(
     f: impl Fn(T, T) -> T,
 ) {
     unsafe {
+        let out = std::slice::from_raw_parts_mut(dst, lanes);
         match (a, b) {
-            (Operand::Run(a), Operand::Run(b)) => chunked(dst, lanes, |i| f(*a.add(i), *b.add(i))),
-            (Operand::Run(a), Operand::Splat(b)) => chunked(dst, lanes, |i| f(*a.add(i), b)),
-            (Operand::Splat(a), Operand::Run(b)) => chunked(dst, lanes, |i| f(a, *b.add(i))),
-            (Operand::Splat(a), Operand::Splat(b)) => {
-                let v = f(a, b);
-                chunked(dst, lanes, |_| v)
+            (Operand::Run(a), Operand::Run(b)) => {
+                let b = std::slice::from_raw_parts(b, lanes);
+                if a == dst.cast_const() {
+                    out.iter_mut().zip(b).for_each(|(o, &y)| *o = f(*o, y));
+                } else {
+                    let a = std::slice::from_raw_parts(a, lanes);
+                    out.iter_mut()
+                        .zip(a.iter().zip(b))
+                        .for_each(|(o, (&x, &y))| *o = f(x, y));
+                }
             }
+            (Operand::Run(a), Operand::Splat(y)) => {
+                if a == dst.cast_const() {
+                    out.iter_mut().for_each(|o| *o = f(*o, y));
+                } else {
+                    let a = std::slice::from_raw_parts(a, lanes);
+                    out.iter_mut().zip(a).for_each(|(o, &x)| *o = f(x, y));
+                }
+            }
+            (Operand::Splat(x), Operand::Run(b)) => {
+                let b = std::slice::from_raw_parts(b, lanes);
+                out.iter_mut().zip(b).for_each(|(o, &y)| *o = f(x, y));
+            }
+            (Operand::Splat(x), Operand::Splat(y)) => out.fill(f(x, y)),
         }
     }
 }
 
+/// `dst[i] = f(a[i])`; the same aliasing rule as [`binary`].
 #[inline(always)]
 unsafe fn unary<T: Real>(dst: *mut T, a: Operand<T>, lanes: usize, f: impl Fn(T) -> T) {
     unsafe {
+        let out = std::slice::from_raw_parts_mut(dst, lanes);
         match a {
-            Operand::Run(a) => chunked(dst, lanes, |i| f(*a.add(i))),
-            Operand::Splat(a) => {
-                let v = f(a);
-                chunked(dst, lanes, |_| v)
+            Operand::Run(a) if a == dst.cast_const() => out.iter_mut().for_each(|o| *o = f(*o)),
+            Operand::Run(a) => {
+                let a = std::slice::from_raw_parts(a, lanes);
+                out.iter_mut().zip(a).for_each(|(o, &x)| *o = f(x));
             }
+            Operand::Splat(x) => out.fill(f(x)),
         }
-    }
-}
-
-#[inline(always)]
-unsafe fn chunked<T: Real>(dst: *mut T, lanes: usize, value_at: impl Fn(usize) -> T) {
-    let mut base = 0;
-    while base < lanes {
-        let mut chunk = [T::ZERO; CHUNK];
-        for (j, lane) in chunk.iter_mut().enumerate() {
-            *lane = value_at(base + j);
-        }
-        // SAFETY: the caller guarantees `lanes` (a multiple of CHUNK) writable values.
-        unsafe { std::ptr::copy_nonoverlapping(chunk.as_ptr(), dst.add(base), CHUNK) };
-        base += CHUNK;
     }
 }

@@ -35,6 +35,7 @@
 //! assert_eq!(infix::print(program.program(), data.names()), "x * 2.5 - y");
 //! ```
 
+pub mod csv;
 pub mod dataset;
 pub mod encoding;
 pub mod error;
@@ -48,6 +49,7 @@ pub mod random;
 pub mod real;
 pub mod reference;
 pub mod structure;
+pub mod throughput;
 pub mod validate;
 
 pub use dataset::{Dataset, DatasetError};

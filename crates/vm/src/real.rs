@@ -180,6 +180,8 @@ macro_rules! float_basics {
     };
 }
 
+// The split constants are Cephes' values quoted in full; rounding happens at compile time.
+#[allow(clippy::excessive_precision)]
 impl Real for f64 {
     type Int = i64;
     const NAME: &'static str = "f64";
@@ -239,6 +241,7 @@ impl Real for f64 {
     }
 }
 
+#[allow(clippy::excessive_precision)]
 impl Real for f32 {
     type Int = i32;
     const NAME: &'static str = "f32";

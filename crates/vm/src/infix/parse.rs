@@ -307,7 +307,7 @@ impl Parser<'_> {
         fn emit_power(code: &mut Vec<Instr>, base: &[Instr], e: u32) {
             if e == 1 {
                 code.extend_from_slice(base);
-            } else if e % 2 == 0 {
+            } else if e.is_multiple_of(2) {
                 emit_power(code, base, e / 2);
                 code.push(Instr::function(Op::Square));
             } else {

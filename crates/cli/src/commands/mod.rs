@@ -1,0 +1,19 @@
+pub mod bench;
+pub mod eval;
+
+use clap::ValueEnum;
+
+/// Floating-point type used for evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+/// Run `f` on a rayon pool of `threads` threads (0 = one per core).
+pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> anyhow::Result<R> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    Ok(pool.install(f))
+}
