@@ -48,3 +48,24 @@ pub fn csv_field(text: &str) -> String {
         text.to_string()
     }
 }
+
+/// A dataset as CSV text: a header of names, then one line per row.
+pub fn dataset_csv<T: gpcal_vm::Real>(data: &gpcal_vm::Dataset<T>) -> String {
+    let mut text: String = data
+        .names()
+        .iter()
+        .map(|n| csv_field(n))
+        .collect::<Vec<_>>()
+        .join(",");
+    text.push('\n');
+    for row in 0..data.rows() {
+        for k in 0..data.num_vars() {
+            if k > 0 {
+                text.push(',');
+            }
+            text.push_str(&data.column(k)[row].to_f64().to_string());
+        }
+        text.push('\n');
+    }
+    text
+}

@@ -14,10 +14,11 @@ use crate::real::Real;
 
 #[derive(Debug, Error)]
 pub enum CsvError {
-    #[error("cannot read {path}: {source}")]
+    // The I/O error is part of the message, not a separate cause, so it prints once.
+    #[error("cannot read {path}: {reason}")]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        reason: std::io::Error,
     },
     #[error("{path}: the file is empty (expected a header line of column names)")]
     Empty { path: PathBuf },
@@ -52,9 +53,9 @@ pub enum CsvError {
 
 /// Read a CSV file with a header of column names and numeric cells.
 pub fn read_csv<T: Real>(path: &Path) -> Result<Dataset<T>, CsvError> {
-    let file = File::open(path).map_err(|source| CsvError::Io {
+    let file = File::open(path).map_err(|reason| CsvError::Io {
         path: path.to_owned(),
-        source,
+        reason,
     })?;
     read_csv_from(BufReader::with_capacity(1 << 20, file), path)
 }
@@ -62,9 +63,9 @@ pub fn read_csv<T: Real>(path: &Path) -> Result<Dataset<T>, CsvError> {
 /// Read CSV text from any reader; `path` only labels errors.
 pub fn read_csv_from<T: Real, R: Read>(reader: R, path: &Path) -> Result<Dataset<T>, CsvError> {
     let mut reader = BufReader::new(reader);
-    let io_error = |source| CsvError::Io {
+    let io_error = |reason| CsvError::Io {
         path: path.to_owned(),
-        source,
+        reason,
     };
     let mut line = String::new();
     if reader.read_line(&mut line).map_err(io_error)? == 0 {

@@ -261,9 +261,11 @@ impl Real for f32 {
     const LN2_PARTS: [Self; 2] = [0.693_359_4, -2.121_944_4e-4];
     const TRIG_ACCURATE_BELOW: Self = 8192.0;
 
+    /// Saturating: an `f64` beyond `f32`'s range becomes `±f32::MAX`, not infinity,
+    /// so constants and data stay finite in either precision.
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
-        v as f32
+        v.clamp(-(f32::MAX as f64), f32::MAX as f64) as f32
     }
     float_basics!();
 

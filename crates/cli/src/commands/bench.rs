@@ -7,11 +7,12 @@ use clap::{Args, Subcommand, ValueEnum};
 use gpcal_vm::csv::read_csv;
 use gpcal_vm::interpreter::default_simd_level;
 use gpcal_vm::throughput::{measure, random_dataset, random_programs};
-use gpcal_vm::{Dataset, Op, Real, ValidProgram};
+use gpcal_vm::{Dataset, Op, Real, ValidProgram, infix};
 use serde::Serialize;
 
 use super::{Precision, with_threads};
 use crate::commands::eval::read_programs;
+use crate::output::{dataset_csv, write_atomic};
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
@@ -25,6 +26,8 @@ pub enum FunctionSet {
     Arith,
     /// every VM function
     Full,
+    /// + - * / sin cos tanh exp log sqrt abs: the functions pyoperon's parser shares
+    Operon,
 }
 
 #[derive(Args)]
@@ -58,6 +61,12 @@ pub struct VmArgs {
     /// Print one JSON object instead of a line of text.
     #[arg(long)]
     json: bool,
+    /// Also write the timed programs as infix, one per line (to time them elsewhere).
+    #[arg(long)]
+    save_programs: Option<PathBuf>,
+    /// Also write the timed dataset as CSV.
+    #[arg(long)]
+    save_data: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -73,6 +82,20 @@ struct Report {
     mean_length: f64,
     simd: &'static str,
 }
+
+const OPERON_SHARED: [Op; 11] = [
+    Op::Add,
+    Op::Sub,
+    Op::Mul,
+    Op::Div,
+    Op::Sin,
+    Op::Cos,
+    Op::Tanh,
+    Op::Exp,
+    Op::Log,
+    Op::Sqrt,
+    Op::Abs,
+];
 
 pub fn run(command: BenchCommand) -> Result<()> {
     let BenchCommand::Vm(args) = command;
@@ -110,6 +133,7 @@ fn bench<T: Real>(args: &VmArgs) -> Result<Report> {
             let functions: &[Op] = match args.set {
                 FunctionSet::Arith => &Op::ARITHMETIC,
                 FunctionSet::Full => &Op::FUNCTIONS,
+                FunctionSet::Operon => &OPERON_SHARED,
             };
             let programs =
                 random_programs(args.count, args.vars, functions, args.max_length, args.seed);
@@ -119,6 +143,17 @@ fn bench<T: Real>(args: &VmArgs) -> Result<Report> {
             )
         }
     };
+    if let Some(path) = &args.save_programs {
+        let mut text = String::new();
+        for program in &programs {
+            text.push_str(&infix::print(program.program(), data.names()));
+            text.push('\n');
+        }
+        write_atomic(path, text.as_bytes())?;
+    }
+    if let Some(path) = &args.save_data {
+        write_atomic(path, dataset_csv(&data).as_bytes())?;
+    }
     let threads = if args.threads == 0 {
         rayon::current_num_threads()
     } else {
@@ -129,6 +164,7 @@ fn bench<T: Real>(args: &VmArgs) -> Result<Report> {
         (Some(_), _) => "given",
         (None, FunctionSet::Arith) => "arith",
         (None, FunctionSet::Full) => "full",
+        (None, FunctionSet::Operon) => "operon",
     };
     Ok(Report {
         gpops: throughput.gpops(),

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# gpcal's VM against pyoperon's evaluator: the same programs on the same data,
+# one thread each, measured side by side in one run. Installs pyoperon into a
+# local venv (benches/peers/.venv); nothing here is needed by the tests.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install -q pyoperon numpy
+cargo build --release -q -p gpcal-cli --manifest-path "$root/Cargo.toml"
+gpcal="$root/target/release/gpcal"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+printf '%-6s %-10s %14s %14s %10s %10s\n' set precision "gpcal GPops/s" "pyoperon" "time ratio" "GPops ratio"
+# `operon` is the function set both parsers share (pyoperon has no aq or unary minus).
+for set in arith operon; do
+  "$gpcal" bench vm --set "$set" --threads 1 --save-programs "$work/p.txt" --save-data "$work/d.csv" --repeats 1 --json > /dev/null
+  ours=$("$gpcal" bench vm --programs "$work/p.txt" --data "$work/d.csv" --threads 1 --precision f32 --repeats 7 --json)
+  theirs=$("$venv/bin/python" "$here/vm_pyoperon.py" "$work/p.txt" "$work/d.csv" 7)
+  "$venv/bin/python" - "$set" "$ours" "$theirs" <<'PY'
+import json, sys
+s, ours, theirs = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3])
+print(f"{s:<6} {'f32':<10} {ours['gpops']:14.2f} {theirs['gpops']:14.2f} "
+      f"{theirs['seconds'] / ours['seconds']:10.2f} {ours['gpops'] / theirs['gpops']:10.2f}")
+PY
+done
+echo "(time ratio = pyoperon seconds / gpcal seconds on identical programs and rows; pyoperon evaluates in f32)"
