@@ -1,0 +1,31 @@
+//! # gpcal-kinematics: the nominal robot model that calibration corrects
+//!
+//! A [`Robot`] is a serial chain of [`Joint`]s, each described by standard DH,
+//! modified DH (Craig), Hayati's modified DH (for nearly parallel axes) or a
+//! general origin-plus-axis transform (as URDF gives), between a base and a
+//! tool transform. Data flows:
+//!
+//! ```text
+//! joint values q ──fk──▶ tool pose (DAffine3)      q ──jacobian──▶ 6 x n geometric Jacobian
+//! ```
+//!
+//! Everything is f64 (glam's `D` types): calibration works in micrometres.
+//! This crate stands alone: no GP, no VM.
+//!
+//! ```
+//! use gpcal_kinematics::builtin;
+//!
+//! let puma = builtin("puma560").unwrap();
+//! let pose = puma.fk(&[0.0; 6]).unwrap();
+//! assert!((pose.translation.z - (0.67183 + 0.4318)).abs() < 1e-12);
+//! ```
+
+pub mod builtin;
+pub mod error;
+pub mod link;
+pub mod robot;
+
+pub use builtin::{BUILTIN_NAMES, builtin};
+pub use error::KinematicsError;
+pub use link::{Geometry, Joint, JointKind};
+pub use robot::{Jacobian, Robot};
