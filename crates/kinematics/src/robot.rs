@@ -76,7 +76,7 @@ impl Robot {
         let mut t = self.base;
         frames.push(t);
         for (joint, &qi) in self.joints.iter().zip(q) {
-            t = t * joint.transform(qi);
+            t *= joint.transform(qi);
             frames.push(t);
         }
         frames.push(t * self.tool);
