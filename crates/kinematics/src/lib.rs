@@ -22,10 +22,12 @@
 
 pub mod builtin;
 pub mod error;
+pub mod ik;
 pub mod link;
 pub mod robot;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use error::KinematicsError;
+pub use ik::{AnalyticClass, Configuration, IkError, Solution};
 pub use link::{Geometry, Joint, JointKind};
 pub use robot::{Jacobian, Robot};

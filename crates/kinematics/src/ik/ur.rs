@@ -1,0 +1,136 @@
+//! Closed-form IK for UR-type arms: axes 2, 3 and 4 parallel, an offset wrist
+//! (`alpha = [±pi/2, 0, 0, ±pi/2, ∓pi/2, 0]`, `a = [0, a2, a3, 0, 0, 0]`),
+//! derived on standard DH parameters.
+//!
+//! 1. Joint 1: frame 5's origin sits at the constant offset `d2 + d3 + d4` along
+//!    axis 2 (two roots).
+//! 2. Joint 5: the tool axis's component along axis 2 is `cos(t5)`-scaled by `d6` (two roots).
+//! 3. Joint 6: axis 2 seen from the flange.
+//! 4. Joints 2-4: the planar three-link problem in frame 1 (two roots).
+
+use glam::{DAffine3, DVec3};
+
+use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
+use crate::robot::Robot;
+
+#[derive(Clone, Debug)]
+pub struct UrArm {
+    table: Vec<(f64, f64, f64)>,
+}
+
+const WRIST_SINGULAR: f64 = 1e-9;
+
+/// Standard DH link transform.
+fn dh(theta: f64, (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
+    DAffine3::from_rotation_z(theta)
+        * DAffine3::from_translation(DVec3::new(a, 0.0, d))
+        * DAffine3::from_rotation_x(alpha)
+}
+
+impl UrArm {
+    pub fn new(robot: &Robot) -> Option<Self> {
+        let table = dh_table(robot)?;
+        if table.len() != 6 {
+            return None;
+        }
+        let zero = |v: f64| v.abs() < STRUCTURE_TOLERANCE;
+        let right_angle =
+            |v: f64| (v.abs() - std::f64::consts::FRAC_PI_2).abs() < STRUCTURE_TOLERANCE;
+        let fits = right_angle(table[0].2)
+            && zero(table[0].1)
+            && zero(table[1].2)
+            && zero(table[2].2)
+            && !zero(table[1].1)
+            && !zero(table[2].1)
+            && right_angle(table[3].2)
+            && zero(table[3].1)
+            && right_angle(table[4].2)
+            && zero(table[4].1)
+            && zero(table[5].1)
+            && zero(table[5].2)
+            && !zero(table[5].0)
+            && zero(table[1].0 + table[2].0)
+            && (table[3].2.sin() * table[4].2.sin() + 1.0).abs() < STRUCTURE_TOLERANCE;
+        fits.then_some(UrArm { table })
+    }
+
+    pub fn solve(&self, flange: &DAffine3) -> Vec<(Vec<f64>, Configuration, bool)> {
+        let t = &self.table;
+        let (d1, _, alpha1) = t[0];
+        let (_, a2, _) = t[1];
+        let (_, a3, _) = t[2];
+        let (d4, _, alpha4) = t[3];
+        let (d6, _, _) = t[5];
+        let sa1 = alpha1.sin();
+        let sa4 = alpha4.sin();
+
+        let p6 = flange.translation;
+        let z6 = flange.matrix3.z_axis;
+        let p5 = p6 - z6 * d6;
+        // Axis 2 in the base frame is Rz(t1) Rx(alpha1) z = (sa1 s1, -sa1 c1, 0).
+        let rho = p5.x.hypot(p5.y);
+        let k = d4 / sa1;
+        if rho < k.abs() {
+            return Vec::new();
+        }
+        let psi = p5.y.atan2(p5.x);
+        let asin = (k / rho).clamp(-1.0, 1.0).asin();
+
+        let mut solutions = Vec::with_capacity(8);
+        for (shoulder, theta1) in [(0u8, psi + asin), (4u8, psi + std::f64::consts::PI - asin)] {
+            let (s1, c1) = theta1.sin_cos();
+            let axis2 = DVec3::new(sa1 * s1, -sa1 * c1, 0.0);
+            // Along axis 2 the flange sits at d4 + d6 cos(t5): z6 . axis2 = cos(t5)
+            // because y4 = sin(alpha4) axis2 and sin(alpha4) sin(alpha5) = -1.
+            let along = (p6 - DVec3::new(0.0, 0.0, d1)).dot(axis2);
+            let c5 = (along - d4) / d6;
+            if c5.abs() > 1.0 + 1e-12 {
+                continue;
+            }
+            let c5 = c5.clamp(-1.0, 1.0);
+            for (wrist_bit, sign) in [(0u8, 1.0), (1u8, -1.0)] {
+                let s5 = sign * (1.0 - c5 * c5).max(0.0).sqrt();
+                let theta5 = s5.atan2(c5);
+                // y4 in flange coordinates is (s5 c6, -s5 s6, -sin(alpha5) c5).
+                let y4 = flange.matrix3.transpose() * (axis2 * sa4);
+                let singular = s5.abs() < WRIST_SINGULAR;
+                let theta6 = if singular {
+                    0.0
+                } else {
+                    (-y4.y / s5).atan2(y4.x / s5)
+                };
+                // Frame 4 in frame 1, then the planar three-link chain.
+                let t14 = dh(theta1, t[0]).inverse()
+                    * *flange
+                    * dh(theta6, t[5]).inverse()
+                    * dh(theta5, t[4]).inverse();
+                let x4 = t14.matrix3.x_axis;
+                let theta234 = x4.y.atan2(x4.x);
+                // Frame 4's origin in frame 1: the planar two-link chain a2, a3.
+                let (px, py) = (t14.translation.x, t14.translation.y);
+                let cos3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+                if cos3.abs() > 1.0 + 1e-12 {
+                    continue;
+                }
+                let elbow = cos3.clamp(-1.0, 1.0).acos();
+                for (elbow_bit, theta3) in [(0u8, elbow), (2u8, -elbow)] {
+                    let theta2 = py.atan2(px) - (a3 * theta3.sin()).atan2(a2 + a3 * theta3.cos());
+                    let theta4 = theta234 - theta2 - theta3;
+                    solutions.push((
+                        vec![
+                            wrap(theta1),
+                            wrap(theta2),
+                            wrap(theta3),
+                            wrap(theta4),
+                            wrap(theta5),
+                            wrap(theta6),
+                        ],
+                        Configuration::from_bits(shoulder | elbow_bit | wrist_bit),
+                        singular,
+                    ));
+                }
+            }
+        }
+        solutions
+    }
+}
