@@ -26,6 +26,13 @@ enum Command {
     /// Measure throughput.
     #[command(subcommand)]
     Bench(commands::bench::BenchCommand),
+    /// Built-in robots and robot description files.
+    #[command(subcommand)]
+    Robot(commands::robot::RobotCommand),
+    /// Forward kinematics: tool poses for joint vectors.
+    Fk(commands::fk::FkArgs),
+    /// Inverse kinematics: joint vectors for tool poses.
+    Ik(commands::ik::IkArgs),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +40,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(args) => commands::eval::run(args),
         Command::Bench(command) => commands::bench::run(command),
+        Command::Robot(command) => commands::robot::run(command),
+        Command::Fk(args) => commands::fk::run(args),
+        Command::Ik(args) => commands::ik::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -21,12 +21,14 @@
 //! ```
 
 pub mod builtin;
+pub mod description;
 pub mod error;
 pub mod ik;
 pub mod link;
 pub mod robot;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
+pub use description::{DescriptionError, rotation_from_rpy, rpy_from_rotation};
 pub use error::KinematicsError;
 pub use ik::{AnalyticClass, Configuration, IkError, Solution};
 pub use link::{Geometry, Joint, JointKind};

@@ -1,5 +1,9 @@
 pub mod bench;
 pub mod eval;
+pub mod fk;
+pub mod ik;
+pub mod pose_io;
+pub mod robot;
 
 use clap::ValueEnum;
 

@@ -50,10 +50,10 @@ impl Configuration {
         }
     }
 
-    /// Short label such as `"shoulder A, elbow B, wrist A"`.
+    /// Short label such as `"shoulder A; elbow B; wrist A"` (no commas: it sits in CSV cells).
     pub fn label(&self) -> String {
         format!(
-            "shoulder {:?}, elbow {:?}, wrist {:?}",
+            "shoulder {:?}; elbow {:?}; wrist {:?}",
             self.shoulder, self.elbow, self.wrist
         )
     }

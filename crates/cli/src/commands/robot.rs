@@ -1,0 +1,59 @@
+//! `gpcal robot list|show`: the built-in robots and description files.
+
+use std::path::Path;
+
+use anyhow::{Result, bail};
+use clap::Subcommand;
+use gpcal_kinematics::{BUILTIN_NAMES, Robot, builtin};
+
+#[derive(Subcommand)]
+pub enum RobotCommand {
+    /// List the built-in robots.
+    List,
+    /// Print a robot's description (TOML) — a built-in name or a file.
+    Show {
+        /// Built-in name (see `gpcal robot list`) or path to a description file.
+        robot: String,
+    },
+}
+
+/// A built-in by name, or a description file by path.
+pub fn load_robot(spec: &str) -> Result<Robot> {
+    if let Some(robot) = builtin(spec) {
+        return Ok(robot);
+    }
+    if Path::new(spec).exists() {
+        return Ok(Robot::from_file(Path::new(spec))?);
+    }
+    bail!(
+        "`{spec}` is neither a built-in robot ({}) nor a description file",
+        BUILTIN_NAMES.join(", ")
+    )
+}
+
+pub fn run(command: RobotCommand) -> Result<()> {
+    match command {
+        RobotCommand::List => {
+            println!(
+                "{:<9} {:<20} {:<4} {:<16} source",
+                "name", "robot", "dof", "closed-form ik"
+            );
+            for name in BUILTIN_NAMES {
+                let robot = builtin(name).expect("listed built-in exists");
+                let class = match robot.analytic_class() {
+                    Some(gpcal_kinematics::AnalyticClass::SphericalWrist) => "spherical wrist",
+                    Some(gpcal_kinematics::AnalyticClass::Ur) => "UR",
+                    None => "numeric only",
+                };
+                println!(
+                    "{name:<9} {:<20} {:<4} {class:<16} {}",
+                    robot.name,
+                    robot.dof(),
+                    robot.source
+                );
+            }
+        }
+        RobotCommand::Show { robot } => print!("{}", load_robot(&robot)?.to_toml()),
+    }
+    Ok(())
+}

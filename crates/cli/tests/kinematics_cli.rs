@@ -1,0 +1,202 @@
+//! `gpcal robot`, `gpcal fk` and `gpcal ik` as a user runs them.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn gpcal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gpcal"))
+        .args(args)
+        .output()
+        .expect("gpcal runs")
+}
+
+fn stdout(o: &Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn reference_row(stem: &str) -> Vec<f64> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../kinematics/tests/fixtures")
+        .join(format!("{stem}_fk.csv"));
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn fk_reproduces_the_reference_toolbox() {
+    for stem in ["puma560", "ur10", "kr5"] {
+        let row = reference_row(stem);
+        let joints: Vec<String> = row[..6].iter().map(|v| v.to_string()).collect();
+        let out = stdout(&gpcal(&[
+            "fk",
+            "--robot",
+            stem,
+            "--joints",
+            &joints.join(","),
+        ]));
+        let mut lines = out.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad"
+        );
+        let values: Vec<f64> = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        for k in 0..3 {
+            assert!((values[6 + k] - row[6 + k]).abs() < 1e-9, "{stem} axis {k}");
+        }
+    }
+}
+
+#[test]
+fn ik_all_returns_poses_that_fk_confirms() {
+    let fk = stdout(&gpcal(&[
+        "fk",
+        "--robot",
+        "irb140",
+        "--joints",
+        "10,20,-30,40,50,60",
+        "--degrees",
+        "--mm",
+    ]));
+    let pose = fk
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .skip(6)
+        .collect::<Vec<_>>()
+        .join(",");
+    let ik = stdout(&gpcal(&[
+        "ik",
+        "--robot",
+        "irb140",
+        "--pose",
+        &pose,
+        "--degrees",
+        "--mm",
+        "--all",
+    ]));
+    let rows: Vec<&str> = ik.lines().skip(1).collect();
+    assert!(!rows.is_empty() && rows.len() <= 8);
+    let mut found = false;
+    for row in rows {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), 1 + 6 + 6 + 2, "{row}");
+        let q: Vec<f64> = cells[7..13].iter().map(|v| v.parse().unwrap()).collect();
+        found |= q
+            .iter()
+            .zip([10.0, 20.0, -30.0, 40.0, 50.0, 60.0])
+            .all(|(a, b)| (a - b).abs() < 1e-6);
+        let back = stdout(&gpcal(&[
+            "fk",
+            "--robot",
+            "irb140",
+            "--joints",
+            &cells[7..13].join(","),
+            "--degrees",
+            "--mm",
+        ]));
+        let p: Vec<f64> = back
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .skip(6)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let want: Vec<f64> = pose.split(',').map(|v| v.parse().unwrap()).collect();
+        for k in 0..3 {
+            assert!((p[k] - want[k]).abs() < 1e-6, "{row}");
+        }
+    }
+    assert!(found, "the original joints are among the solutions");
+}
+
+#[test]
+fn unreachable_poses_get_an_error_row_and_others_still_solve() {
+    let dir = std::env::temp_dir().join(format!("gpcal-ik-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let poses = dir.join("poses.csv");
+    std::fs::write(
+        &poses,
+        "x,y,z,roll,pitch,yaw\n5,0,0,0,0,0\n0.4,0.1,0.5,3.1,0.2,0.1\n",
+    )
+    .unwrap();
+    let out = stdout(&gpcal(&[
+        "ik",
+        "--robot",
+        "puma560",
+        "--data",
+        poses.to_str().unwrap(),
+    ]));
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(
+        lines[1].starts_with("1,") && lines[1].contains("out of reach"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines[2].starts_with("2,") && lines[2].ends_with(','),
+        "{}",
+        lines[2]
+    );
+}
+
+#[test]
+fn robot_files_round_trip_and_bad_ones_name_the_line() {
+    let dir = std::env::temp_dir().join(format!("gpcal-robot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("ur5.toml");
+    let text = stdout(&gpcal(&["robot", "show", "ur5"]));
+    std::fs::write(&file, &text).unwrap();
+    assert_eq!(
+        stdout(&gpcal(&["robot", "show", file.to_str().unwrap()])),
+        text
+    );
+    let a = stdout(&gpcal(&[
+        "fk",
+        "--robot",
+        "ur5",
+        "--joints",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+    ]));
+    let b = stdout(&gpcal(&[
+        "fk",
+        "--robot",
+        file.to_str().unwrap(),
+        "--joints",
+        "0.1,0.2,0.3,0.4,0.5,0.6",
+    ]));
+    assert_eq!(a, b);
+
+    std::fs::write(
+        &file,
+        text.replacen("direction = 1.0", "direction = 2.0", 1),
+    )
+    .unwrap();
+    let run = gpcal(&["robot", "show", file.to_str().unwrap()]);
+    assert!(!run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("ur5.toml, line 4 (joint 1): `direction` must be 1 or -1"),
+        "{stderr}"
+    );
+
+    let run = gpcal(&["fk", "--robot", "nosuchbot", "--joints", "0"]);
+    assert!(String::from_utf8_lossy(&run.stderr).contains("neither a built-in robot"));
+    let run = gpcal(&["fk", "--robot", "ur5", "--joints", "0,0,0"]);
+    assert!(
+        String::from_utf8_lossy(&run.stderr)
+            .contains("--joints needs 6 comma-separated numbers, got 3")
+    );
+}

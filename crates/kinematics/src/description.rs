@@ -1,0 +1,461 @@
+//! Robot description files (TOML): the same content as the built-ins, so a
+//! built-in can be printed, edited and loaded back.
+//!
+//! ```toml
+//! name = "Puma 560"
+//! source = "where the numbers come from"
+//!
+//! [base]                 # optional; tool likewise
+//! xyz = [0.0, 0.0, 0.0]  # m
+//! rpy = [0.0, 0.0, 0.0]  # rad, fixed axes: R = Rz(yaw) Ry(pitch) Rx(roll)
+//!
+//! [[joint]]
+//! name = "j1"
+//! type = "revolute"      # or "prismatic"
+//! dh = { d = 0.67183, a = 0.0, alpha = 1.5707963267948966 }
+//! # or mdh = { a, alpha, d }, hayati = { d, a, alpha, beta },
+//! # or origin = { xyz, rpy, axis }
+//! offset = 0.0           # rad (m for prismatic)
+//! direction = 1          # optional, +1 or -1
+//! limits = [-2.79, 2.79] # rad (m)
+//! ```
+
+use std::path::Path;
+
+use glam::{DAffine3, DMat3, DVec3};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::link::{Geometry, Joint, JointKind};
+use crate::robot::Robot;
+
+/// A description that could not be read, with the place in the file.
+#[derive(Debug, Error)]
+pub enum DescriptionError {
+    #[error("cannot read {path}: {reason}")]
+    Io {
+        path: String,
+        reason: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Syntax { path: String, message: String },
+    #[error("{path}, line {line} (joint {joint}): {message}")]
+    Joint {
+        path: String,
+        line: usize,
+        joint: usize,
+        message: String,
+    },
+    #[error("{path}: {message}")]
+    Robot { path: String, message: String },
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    name: String,
+    #[serde(default)]
+    source: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    base: Option<FrameFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tool: Option<FrameFile>,
+    joint: Vec<JointFile>,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct FrameFile {
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointFile {
+    name: String,
+    #[serde(rename = "type")]
+    kind: KindFile,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    dh: Option<DhFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mdh: Option<MdhFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    hayati: Option<HayatiFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    origin: Option<OriginFile>,
+    offset: f64,
+    #[serde(default = "plus_one")]
+    direction: f64,
+    limits: [f64; 2],
+}
+
+fn plus_one() -> f64 {
+    1.0
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+enum KindFile {
+    Revolute,
+    Prismatic,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct DhFile {
+    d: f64,
+    a: f64,
+    alpha: f64,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct MdhFile {
+    a: f64,
+    alpha: f64,
+    d: f64,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct HayatiFile {
+    d: f64,
+    a: f64,
+    alpha: f64,
+    beta: f64,
+}
+
+#[derive(Serialize, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+struct OriginFile {
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+    axis: [f64; 3],
+}
+
+/// Rotation from fixed-axis roll, pitch, yaw: `Rz(yaw) Ry(pitch) Rx(roll)`.
+pub fn rotation_from_rpy(rpy: [f64; 3]) -> DMat3 {
+    DMat3::from_rotation_z(rpy[2]) * DMat3::from_rotation_y(rpy[1]) * DMat3::from_rotation_x(rpy[0])
+}
+
+/// Roll, pitch, yaw of a rotation (inverse of [`rotation_from_rpy`]; pitch in [-pi/2, pi/2]).
+pub fn rpy_from_rotation(r: &DMat3) -> [f64; 3] {
+    let pitch = (-r.x_axis.z).clamp(-1.0, 1.0).asin();
+    if r.x_axis.z.abs() < 1.0 - 1e-12 {
+        [
+            r.y_axis.z.atan2(r.z_axis.z),
+            pitch,
+            r.x_axis.y.atan2(r.x_axis.x),
+        ]
+    } else {
+        // Gimbal lock: roll and yaw share one rotation; put it all in yaw.
+        [0.0, pitch, (-r.y_axis.x).atan2(r.y_axis.y)]
+    }
+}
+
+fn frame_to_affine(frame: &FrameFile) -> DAffine3 {
+    DAffine3 {
+        matrix3: rotation_from_rpy(frame.rpy),
+        translation: DVec3::from_array(frame.xyz),
+    }
+}
+
+fn affine_to_frame(t: &DAffine3) -> Option<FrameFile> {
+    (*t != DAffine3::IDENTITY).then(|| FrameFile {
+        xyz: t.translation.to_array(),
+        rpy: rpy_from_rotation(&t.matrix3),
+    })
+}
+
+impl Robot {
+    /// Read a description file.
+    pub fn from_file(path: &Path) -> Result<Robot, DescriptionError> {
+        let text = std::fs::read_to_string(path).map_err(|reason| DescriptionError::Io {
+            path: path.display().to_string(),
+            reason,
+        })?;
+        Robot::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parse description text; `path` labels errors.
+    pub fn from_toml(text: &str, path: &str) -> Result<Robot, DescriptionError> {
+        let file: RobotFile = toml::from_str(text).map_err(|e| DescriptionError::Syntax {
+            path: path.to_string(),
+            message: e.to_string(),
+        })?;
+        let joint_lines = joint_header_lines(text);
+        if file.joint.is_empty() {
+            return Err(DescriptionError::Robot {
+                path: path.to_string(),
+                message: "no [[joint]] tables".into(),
+            });
+        }
+        let mut joints = Vec::with_capacity(file.joint.len());
+        for (index, j) in file.joint.iter().enumerate() {
+            let fail = |message: String| DescriptionError::Joint {
+                path: path.to_string(),
+                line: joint_lines.get(index).copied().unwrap_or(0),
+                joint: index + 1,
+                message,
+            };
+            joints.push(joint_from_file(j).map_err(fail)?);
+        }
+        for (which, frame) in [("base", &file.base), ("tool", &file.tool)] {
+            if let Some(f) = frame
+                && f.xyz.iter().chain(&f.rpy).any(|v| !v.is_finite())
+            {
+                return Err(DescriptionError::Robot {
+                    path: path.to_string(),
+                    message: format!("[{which}] has a non-finite number"),
+                });
+            }
+        }
+        Ok(Robot {
+            name: file.name,
+            source: file.source,
+            joints,
+            base: file
+                .base
+                .as_ref()
+                .map_or(DAffine3::IDENTITY, frame_to_affine),
+            tool: file
+                .tool
+                .as_ref()
+                .map_or(DAffine3::IDENTITY, frame_to_affine),
+        })
+    }
+
+    /// The description as TOML text ([`Robot::from_toml`] reads it back).
+    pub fn to_toml(&self) -> String {
+        let file = RobotFile {
+            name: self.name.clone(),
+            source: self.source.clone(),
+            base: affine_to_frame(&self.base),
+            tool: affine_to_frame(&self.tool),
+            joint: self.joints.iter().map(joint_to_file).collect(),
+        };
+        toml::to_string(&file).expect("descriptions always serialise")
+    }
+}
+
+/// 1-based line of each `[[joint]]` header, in order.
+fn joint_header_lines(text: &str) -> Vec<usize> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim() == "[[joint]]")
+        .map(|(i, _)| i + 1)
+        .collect()
+}
+
+fn joint_from_file(j: &JointFile) -> Result<Joint, String> {
+    let given = [
+        j.dh.is_some(),
+        j.mdh.is_some(),
+        j.hayati.is_some(),
+        j.origin.is_some(),
+    ]
+    .iter()
+    .filter(|g| **g)
+    .count();
+    if given != 1 {
+        return Err(format!(
+            "needs exactly one of `dh`, `mdh`, `hayati`, `origin` (found {given})"
+        ));
+    }
+    let geometry = if let Some(DhFile { d, a, alpha }) = j.dh {
+        Geometry::Dh { d, a, alpha }
+    } else if let Some(MdhFile { a, alpha, d }) = j.mdh {
+        Geometry::ModifiedDh { a, alpha, d }
+    } else if let Some(HayatiFile { d, a, alpha, beta }) = j.hayati {
+        Geometry::Hayati { d, a, alpha, beta }
+    } else {
+        let o = j.origin.expect("counted above");
+        let axis = DVec3::from_array(o.axis);
+        if !axis.is_finite() || axis.length() <= 1e-9 {
+            return Err("`origin.axis` must be a non-zero vector".into());
+        }
+        Geometry::Origin {
+            origin: DAffine3 {
+                matrix3: rotation_from_rpy(o.rpy),
+                translation: DVec3::from_array(o.xyz),
+            },
+            axis: axis.normalize(),
+        }
+    };
+    let numbers: Vec<(&str, f64)> = match geometry {
+        Geometry::Dh { d, a, alpha } => vec![("dh.d", d), ("dh.a", a), ("dh.alpha", alpha)],
+        Geometry::ModifiedDh { a, alpha, d } => {
+            vec![("mdh.a", a), ("mdh.alpha", alpha), ("mdh.d", d)]
+        }
+        Geometry::Hayati { d, a, alpha, beta } => {
+            vec![
+                ("hayati.d", d),
+                ("hayati.a", a),
+                ("hayati.alpha", alpha),
+                ("hayati.beta", beta),
+            ]
+        }
+        Geometry::Origin { origin, .. } => {
+            let o = j.origin.expect("origin geometry");
+            let mut v = vec![(
+                "origin.xyz",
+                origin.translation.x + origin.translation.y + origin.translation.z,
+            )];
+            v.extend(o.rpy.iter().map(|r| ("origin.rpy", *r)));
+            v
+        }
+    };
+    let numbers = numbers.into_iter().chain([
+        ("offset", j.offset),
+        ("direction", j.direction),
+        ("limits", j.limits[0]),
+        ("limits", j.limits[1]),
+    ]);
+    for (field, value) in numbers {
+        if !value.is_finite() {
+            return Err(format!("`{field}` is {value}, not a finite number"));
+        }
+    }
+    if j.direction != 1.0 && j.direction != -1.0 {
+        return Err(format!("`direction` must be 1 or -1, not {}", j.direction));
+    }
+    if j.limits[0] >= j.limits[1] {
+        return Err(format!(
+            "`limits` reversed or empty: min {} is not below max {}",
+            j.limits[0], j.limits[1]
+        ));
+    }
+    Ok(Joint {
+        name: j.name.clone(),
+        kind: match j.kind {
+            KindFile::Revolute => JointKind::Revolute,
+            KindFile::Prismatic => JointKind::Prismatic,
+        },
+        geometry,
+        offset: j.offset,
+        direction: j.direction,
+        limits: (j.limits[0], j.limits[1]),
+    })
+}
+
+fn joint_to_file(j: &Joint) -> JointFile {
+    let mut file = JointFile {
+        name: j.name.clone(),
+        kind: match j.kind {
+            JointKind::Revolute => KindFile::Revolute,
+            JointKind::Prismatic => KindFile::Prismatic,
+        },
+        dh: None,
+        mdh: None,
+        hayati: None,
+        origin: None,
+        offset: j.offset,
+        direction: j.direction,
+        limits: [j.limits.0, j.limits.1],
+    };
+    match j.geometry {
+        Geometry::Dh { d, a, alpha } => file.dh = Some(DhFile { d, a, alpha }),
+        Geometry::ModifiedDh { a, alpha, d } => file.mdh = Some(MdhFile { a, alpha, d }),
+        Geometry::Hayati { d, a, alpha, beta } => {
+            file.hayati = Some(HayatiFile { d, a, alpha, beta })
+        }
+        Geometry::Origin { origin, axis } => {
+            file.origin = Some(OriginFile {
+                xyz: origin.translation.to_array(),
+                rpy: rpy_from_rotation(&origin.matrix3),
+                axis: axis.to_array(),
+            })
+        }
+    }
+    file
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builtin::{BUILTIN_NAMES, builtin};
+
+    #[test]
+    fn builtins_round_trip_through_toml() {
+        for name in BUILTIN_NAMES {
+            let mut robot = builtin(name).unwrap();
+            robot.tool = DAffine3::from_translation(DVec3::new(0.0, 0.01, 0.1))
+                * DAffine3::from_rotation_x(0.2);
+            let text = robot.to_toml();
+            let back = Robot::from_toml(&text, "t.toml").unwrap();
+            assert_eq!(back.joints, robot.joints, "{name}");
+            assert!(back.tool.abs_diff_eq(robot.tool, 1e-15));
+            assert_eq!(back.to_toml(), text);
+        }
+    }
+
+    #[test]
+    fn rpy_round_trips() {
+        for rpy in [[0.1, -0.4, 2.0], [-3.0, 1.2, -0.5], [0.0, 0.0, 0.0]] {
+            let back = rpy_from_rotation(&rotation_from_rpy(rpy));
+            for k in 0..3 {
+                assert!((back[k] - rpy[k]).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_descriptions_name_the_place() {
+        let good = builtin("puma560").unwrap().to_toml();
+        let msg = |text: &str| Robot::from_toml(text, "r.toml").unwrap_err().to_string();
+        // Limits reversed on joint 2.
+        let mut lines: Vec<String> = good.lines().map(String::from).collect();
+        let headers: Vec<usize> = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| *l == "[[joint]]")
+            .map(|(i, _)| i)
+            .collect();
+        let limits_line = (headers[1]..headers[2])
+            .find(|&i| lines[i].starts_with("limits"))
+            .unwrap();
+        lines[limits_line] = "limits = [1.0, -1.0]".into();
+        let text = lines.join("\n");
+        assert_eq!(
+            msg(&text),
+            format!(
+                "r.toml, line {} (joint 2): `limits` reversed or empty: min 1 is not below max -1",
+                headers[1] + 1
+            )
+        );
+        // Non-finite number.
+        let text = good.replacen("offset = 0.0", "offset = nan", 1);
+        assert!(
+            msg(&text).contains("(joint 1): `offset` is NaN, not a finite number"),
+            "{}",
+            msg(&text)
+        );
+        // Unknown and missing fields come with the parser's line and column.
+        let text = good.replacen("offset = 0.0", "offset = 0.0\nspeed = 3", 1);
+        assert!(
+            msg(&text).contains("unknown field `speed`"),
+            "{}",
+            msg(&text)
+        );
+        assert!(msg(&text).contains("line"), "{}", msg(&text));
+        let text = good.replacen("offset = 0.0\n", "", 1);
+        assert!(
+            msg(&text).contains("missing field `offset`"),
+            "{}",
+            msg(&text)
+        );
+        // Two geometries on one joint.
+        let text = good.replacen(
+            "[joint.dh]",
+            "[joint.mdh]\na = 0.0\nalpha = 0.0\nd = 0.0\n\n[joint.dh]",
+            1,
+        );
+        assert!(
+            msg(&text).contains("needs exactly one of"),
+            "{}",
+            msg(&text)
+        );
+        assert!(msg("name = \"x\"\njoint = []\n").contains("no [[joint]] tables"));
+    }
+}
