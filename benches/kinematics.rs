@@ -11,9 +11,15 @@ fn kinematics(c: &mut Criterion) {
     for name in ["puma560", "ur10"] {
         let robot = builtin(name).unwrap();
         let target = robot.fk(&q).unwrap();
-        c.bench_function(&format!("kinematics/fk/{name}"), |b| b.iter(|| robot.fk(black_box(&q)).unwrap()));
-        c.bench_function(&format!("kinematics/jacobian/{name}"), |b| b.iter(|| robot.jacobian(black_box(&q)).unwrap()));
-        c.bench_function(&format!("kinematics/ik_all/{name}"), |b| b.iter(|| robot.ik_all(black_box(&target)).unwrap()));
+        c.bench_function(&format!("kinematics/fk/{name}"), |b| {
+            b.iter(|| robot.fk(black_box(&q)).unwrap())
+        });
+        c.bench_function(&format!("kinematics/jacobian/{name}"), |b| {
+            b.iter(|| robot.jacobian(black_box(&q)).unwrap())
+        });
+        c.bench_function(&format!("kinematics/ik_all/{name}"), |b| {
+            b.iter(|| robot.ik_all(black_box(&target)).unwrap())
+        });
 
         // A calibrated (perturbed) model: numeric IK to 1e-10 m from the nominal solution.
         let mut perturbed = robot.clone();

@@ -26,6 +26,7 @@ pub mod error;
 pub mod ik;
 pub mod link;
 pub mod robot;
+pub mod trig;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use description::{DescriptionError, rotation_from_rpy, rpy_from_rotation};

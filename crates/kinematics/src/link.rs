@@ -2,6 +2,8 @@
 
 use glam::{DAffine3, DMat3, DVec3};
 
+use crate::trig::{sin_cos, twist_sin_cos};
+
 /// Whether a joint rotates or slides.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
@@ -94,6 +96,27 @@ impl Joint {
         }
     }
 
+    /// `t * self.transform(q)`, fused for standard DH (the common case in fk):
+    /// about 30 flops instead of a general 3x4 product. Always inlined: returned
+    /// through memory, the 96-byte pose stalls on store forwarding.
+    #[inline(always)]
+    pub fn then(&self, t: &DAffine3, q: f64) -> DAffine3 {
+        match (self.kind, self.geometry) {
+            (JointKind::Revolute, Geometry::Dh { d, a, alpha }) => {
+                let (st, ct) = sin_cos(self.motion(q));
+                let (sa, ca) = twist_sin_cos(alpha);
+                let (tx, ty, tz) = (t.matrix3.x_axis, t.matrix3.y_axis, t.matrix3.z_axis);
+                let u = tx * ct + ty * st;
+                let v = ty * ct - tx * st;
+                DAffine3 {
+                    matrix3: DMat3::from_cols(u, v * ca + tz * sa, tz * ca - v * sa),
+                    translation: t.translation + u * a + tz * d,
+                }
+            }
+            _ => *t * self.transform(q),
+        }
+    }
+
     /// The joint's motion axis in world coordinates, as `(point on axis, unit direction)`,
     /// given the world frames before (`previous`) and after (`this`) the joint.
     #[inline]
@@ -116,8 +139,8 @@ impl Joint {
 /// `Rz(theta) Tz(d) Tx(a) Rx(alpha)` in closed form.
 #[inline]
 fn dh(theta: f64, d: f64, a: f64, alpha: f64) -> DAffine3 {
-    let (st, ct) = theta.sin_cos();
-    let (sa, ca) = alpha.sin_cos();
+    let (st, ct) = sin_cos(theta);
+    let (sa, ca) = twist_sin_cos(alpha);
     DAffine3 {
         matrix3: DMat3::from_cols(
             DVec3::new(ct, st, 0.0),
@@ -131,8 +154,8 @@ fn dh(theta: f64, d: f64, a: f64, alpha: f64) -> DAffine3 {
 /// `Rx(alpha) Tx(a) Rz(theta) Tz(d)` in closed form.
 #[inline]
 fn modified_dh(theta: f64, d: f64, a: f64, alpha: f64) -> DAffine3 {
-    let (st, ct) = theta.sin_cos();
-    let (sa, ca) = alpha.sin_cos();
+    let (st, ct) = sin_cos(theta);
+    let (sa, ca) = twist_sin_cos(alpha);
     DAffine3 {
         matrix3: DMat3::from_cols(
             DVec3::new(ct, st * ca, st * sa),

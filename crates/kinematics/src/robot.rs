@@ -61,12 +61,18 @@ impl Robot {
             .joints
             .iter()
             .zip(q)
-            .fold(self.base, |t, (joint, &qi)| t * joint.transform(qi)))
+            .fold(self.base, |t, (joint, &qi)| joint.then(&t, qi)))
     }
 
     /// Tool pose (the flange when the tool is the identity).
     pub fn fk(&self, q: &[f64]) -> Result<DAffine3, KinematicsError> {
-        Ok(self.flange(q)? * self.tool)
+        let flange = self.flange(q)?;
+        // Most models carry no tool: skip the 3x4 product (a third of fk's cost).
+        Ok(if self.tool == DAffine3::IDENTITY {
+            flange
+        } else {
+            flange * self.tool
+        })
     }
 
     /// Every frame: `[base, after joint 1, ..., after joint n (flange), tool]`.
@@ -76,7 +82,7 @@ impl Robot {
         let mut t = self.base;
         frames.push(t);
         for (joint, &qi) in self.joints.iter().zip(q) {
-            t *= joint.transform(qi);
+            t = joint.then(&t, qi);
             frames.push(t);
         }
         frames.push(t * self.tool);

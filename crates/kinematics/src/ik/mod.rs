@@ -14,13 +14,14 @@ pub mod numeric;
 pub mod spherical_wrist;
 pub mod ur;
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 use glam::DAffine3;
 use thiserror::Error;
 
 use crate::link::{Geometry, JointKind};
 use crate::robot::Robot;
+use crate::trig::round_nearest;
 
 /// Which branch of each closed-form choice a solution took.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -123,10 +124,9 @@ pub(crate) fn dh_table(robot: &Robot) -> Option<Vec<(f64, f64, f64)>> {
         .collect()
 }
 
-/// Wrap an angle into `(-pi, pi]`.
+/// Wrap a finite angle into `[-pi, pi]`.
 pub(crate) fn wrap(angle: f64) -> f64 {
-    let wrapped = angle.rem_euclid(TAU);
-    if wrapped > PI { wrapped - TAU } else { wrapped }
+    angle - TAU * round_nearest(angle / TAU)
 }
 
 impl Robot {
@@ -147,8 +147,17 @@ impl Robot {
         if !target.is_finite() {
             return Err(IkError::NonFiniteTarget);
         }
-        let flange = *target * self.tool.inverse();
-        let local = self.base.inverse() * flange;
+        // Most models have no base or tool transform: skip the inversions then.
+        let flange = if self.tool == DAffine3::IDENTITY {
+            *target
+        } else {
+            *target * self.tool.inverse()
+        };
+        let local = if self.base == DAffine3::IDENTITY {
+            flange
+        } else {
+            self.base.inverse() * flange
+        };
         let raw = if let Some(solver) = spherical_wrist::SphericalWrist::new(self) {
             solver.solve(&local)
         } else if let Some(solver) = ur::UrArm::new(self) {
@@ -265,20 +274,16 @@ impl Robot {
             let base = (theta - joint.offset) / joint.direction;
             let target = near.map_or(0.0, |n| n[i]);
             let (lo, hi) = joint.limits;
-            // Candidate turns around the target, kept if inside the limits.
-            let k0 = ((target - base) / TAU).round();
-            let mut best: Option<f64> = None;
-            let mut excess = f64::INFINITY;
-            for k in -2..=2 {
-                let v = base + (k0 + k as f64) * TAU;
-                if v >= lo - 1e-12 && v <= hi + 1e-12 {
-                    if best.is_none_or(|b| (v - target).abs() < (b - target).abs()) {
-                        best = Some(v.clamp(lo, hi));
-                    }
-                } else {
-                    excess = excess.min((lo - v).max(v - hi));
+            // The turn nearest the target, else the nearest one either side that fits.
+            let nearest = base + TAU * round_nearest((target - base) / TAU);
+            let inside = |v: f64| v >= lo - 1e-12 && v <= hi + 1e-12;
+            let mut best = None;
+            for v in [nearest, nearest - TAU, nearest + TAU] {
+                if inside(v) && best.is_none_or(|b: f64| (v - target).abs() < (b - target).abs()) {
+                    best = Some(v.clamp(lo, hi));
                 }
             }
+            let excess = (lo - nearest).max(nearest - hi);
             match best {
                 Some(v) => q.push(v),
                 None => return Err((i, excess)),

@@ -7,10 +7,23 @@
 //! 2. joints 2-3 from the planar two-link problem in frame 1 (two roots);
 //! 3. joints 4-6 as Euler angles of the wrist rotation (two roots, the wrist flip).
 
+use std::f64::consts::PI;
+
 use glam::{DAffine3, DMat3, DVec3};
 
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
 use crate::robot::Robot;
+use crate::trig::{sin_cos, twist_sin_cos};
+
+fn rotation_z(theta: f64) -> DMat3 {
+    let (s, c) = sin_cos(theta);
+    DMat3::from_cols(DVec3::new(c, s, 0.0), DVec3::new(-s, c, 0.0), DVec3::Z)
+}
+
+fn rotation_x(alpha: f64) -> DMat3 {
+    let (s, c) = twist_sin_cos(alpha);
+    DMat3::from_cols(DVec3::X, DVec3::new(0.0, c, s), DVec3::new(0.0, -s, c))
+}
 
 /// The DH constants the closed form needs.
 #[derive(Clone, Debug)]
@@ -52,7 +65,7 @@ impl SphericalWrist {
 
     /// Every solution (model angles, configuration, singular) for the flange pose
     /// `flange` in the robot's base frame.
-    pub fn solve(&self, flange: &DAffine3) -> Vec<(Vec<f64>, Configuration, bool)> {
+    pub fn solve(&self, flange: &DAffine3) -> Vec<([f64; 6], Configuration, bool)> {
         let t = &self.table;
         let (d1, a1, alpha1) = t[0];
         let (d2, a2, _) = t[1];
@@ -84,7 +97,7 @@ impl SphericalWrist {
 
         let mut solutions = Vec::with_capacity(8);
         for (shoulder, theta1) in [(0u8, psi + asin), (4u8, psi + std::f64::consts::PI - asin)] {
-            let (s1, c1) = theta1.sin_cos();
+            let (s1, c1) = sin_cos(theta1);
             // Wrist centre in frame 1.
             let px = wrist.x * c1 + wrist.y * s1 - a1;
             let py_rot = -wrist.x * s1 + wrist.y * c1;
@@ -97,25 +110,27 @@ impl SphericalWrist {
                 continue;
             }
             let elbow = cos_elbow.clamp(-1.0, 1.0).acos();
+            let towards_wrist = qy.atan2(qx);
             for (elbow_bit, theta3) in [(0u8, -phi + elbow), (2u8, -phi - elbow)] {
-                let (s3, c3) = theta3.sin_cos();
+                let (s3, c3) = sin_cos(theta3);
                 let w = (u.0 * c3 - u.1 * s3, u.0 * s3 + u.1 * c3);
-                let theta2 = qy.atan2(qx) - w.1.atan2(a2 + w.0);
+                let theta2 = towards_wrist - w.1.atan2(a2 + w.0);
                 let r03 = self.arm_rotation([theta1, theta2, theta3]);
                 let m =
                     r03.transpose() * flange.matrix3 * DMat3::from_rotation_x(alpha6).transpose();
-                for (wrist_bit, (theta4, theta5, theta6, singular)) in [
-                    (0u8, wrist_angles(&m, alpha4, alpha5, 1.0)),
-                    (1u8, wrist_angles(&m, alpha4, alpha5, -1.0)),
-                ] {
+                // The flipped wrist is (t4 + pi, -t5, t6 + pi): the same rotation, as
+                // Rz(pi) conjugation flips both right-angle twists. It saves three atan2.
+                let (theta4, theta5, theta6, singular) = wrist_angles(&m, alpha4, alpha5);
+                let flipped = (theta4 + PI, -theta5, theta6 + PI);
+                for (wrist_bit, (t4, t5, t6)) in [(0u8, (theta4, theta5, theta6)), (1u8, flipped)] {
                     solutions.push((
-                        vec![
+                        [
                             wrap(theta1),
                             wrap(theta2),
                             wrap(theta3),
-                            wrap(theta4),
-                            wrap(theta5),
-                            wrap(theta6),
+                            wrap(t4),
+                            wrap(t5),
+                            wrap(t6),
                         ],
                         Configuration::from_bits(shoulder | elbow_bit | wrist_bit),
                         singular,
@@ -129,27 +144,23 @@ impl SphericalWrist {
     /// Rotation of frame 3 for the first three angles.
     fn arm_rotation(&self, theta: [f64; 3]) -> DMat3 {
         (0..3).fold(DMat3::IDENTITY, |r, i| {
-            r * DMat3::from_rotation_z(theta[i]) * DMat3::from_rotation_x(self.table[i].2)
+            r * rotation_z(theta[i]) * rotation_x(self.table[i].2)
         })
     }
 }
 
 /// Joints 4-6 from `m = Rz(t4) Rx(alpha4) Rz(t5) Rx(alpha5) Rz(t6)`, taking the
-/// root of joint 5 with the sign `branch`. At the singularity (sin t5 = 0) joint 4
-/// is set to 0 and joint 6 takes the whole rotation.
-fn wrist_angles(m: &DMat3, alpha4: f64, alpha5: f64, branch: f64) -> (f64, f64, f64, bool) {
+/// root of joint 5 in `[0, pi]`. At the singularity (sin t5 = 0) joint 4 is set
+/// to 0 and joint 6 takes the whole rotation.
+fn wrist_angles(m: &DMat3, alpha4: f64, alpha5: f64) -> (f64, f64, f64, bool) {
     let (sa4, sa5) = (alpha4.sin(), alpha5.sin());
     // Third column: (c4 sa5 s5, s4 sa5 s5, -sa4 sa5 c5); third row: (sa4 s5 c6, -sa4 s5 s6, .).
     let c5 = (-m.z_axis.z / (sa4 * sa5)).clamp(-1.0, 1.0);
-    let s5 = branch * (1.0 - c5 * c5).max(0.0).sqrt();
+    let s5 = (1.0 - c5 * c5).max(0.0).sqrt();
     let theta5 = s5.atan2(c5);
     if s5.abs() < WRIST_SINGULAR {
         let theta4 = 0.0;
-        let rest = (DMat3::from_rotation_x(alpha4)
-            * DMat3::from_rotation_z(theta5)
-            * DMat3::from_rotation_x(alpha5))
-        .transpose()
-            * *m;
+        let rest = (rotation_x(alpha4) * rotation_z(theta5) * rotation_x(alpha5)).transpose() * *m;
         return (theta4, theta5, rest.x_axis.y.atan2(rest.x_axis.x), true);
     }
     let theta4 = (m.z_axis.y / (sa5 * s5)).atan2(m.z_axis.x / (sa5 * s5));

@@ -11,7 +11,9 @@
 use glam::{DAffine3, DVec3};
 
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
+use crate::link::Joint;
 use crate::robot::Robot;
+use crate::trig::sin_cos;
 
 #[derive(Clone, Debug)]
 pub struct UrArm {
@@ -22,9 +24,7 @@ const WRIST_SINGULAR: f64 = 1e-9;
 
 /// Standard DH link transform.
 fn dh(theta: f64, (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
-    DAffine3::from_rotation_z(theta)
-        * DAffine3::from_translation(DVec3::new(a, 0.0, d))
-        * DAffine3::from_rotation_x(alpha)
+    Joint::revolute_dh("", d, a, alpha, 0.0, (-1.0, 1.0)).transform(theta)
 }
 
 impl UrArm {
@@ -54,7 +54,7 @@ impl UrArm {
         fits.then_some(UrArm { table })
     }
 
-    pub fn solve(&self, flange: &DAffine3) -> Vec<(Vec<f64>, Configuration, bool)> {
+    pub fn solve(&self, flange: &DAffine3) -> Vec<([f64; 6], Configuration, bool)> {
         let t = &self.table;
         let (d1, _, alpha1) = t[0];
         let (_, a2, _) = t[1];
@@ -78,7 +78,7 @@ impl UrArm {
 
         let mut solutions = Vec::with_capacity(8);
         for (shoulder, theta1) in [(0u8, psi + asin), (4u8, psi + std::f64::consts::PI - asin)] {
-            let (s1, c1) = theta1.sin_cos();
+            let (s1, c1) = sin_cos(theta1);
             let axis2 = DVec3::new(sa1 * s1, -sa1 * c1, 0.0);
             // Along axis 2 the flange sits at d4 + d6 cos(t5): z6 . axis2 = cos(t5)
             // because y4 = sin(alpha4) axis2 and sin(alpha4) sin(alpha5) = -1.
@@ -117,7 +117,7 @@ impl UrArm {
                     let theta2 = py.atan2(px) - (a3 * theta3.sin()).atan2(a2 + a3 * theta3.cos());
                     let theta4 = theta234 - theta2 - theta3;
                     solutions.push((
-                        vec![
+                        [
                             wrap(theta1),
                             wrap(theta2),
                             wrap(theta3),
