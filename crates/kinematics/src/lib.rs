@@ -27,6 +27,7 @@ pub mod ik;
 pub mod link;
 pub mod robot;
 pub mod trig;
+pub mod urdf;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use description::{DescriptionError, rotation_from_rpy, rpy_from_rotation};

@@ -10,7 +10,7 @@ use gpcal_kinematics::{BUILTIN_NAMES, Robot, builtin};
 pub enum RobotCommand {
     /// List the built-in robots.
     List,
-    /// Print a robot's description (TOML) — a built-in name or a file.
+    /// Print a robot's description (TOML): a built-in name, a TOML file or a URDF file.
     Show {
         /// Built-in name (see `gpcal robot list`) or path to a description file.
         robot: String,
@@ -22,8 +22,16 @@ pub fn load_robot(spec: &str) -> Result<Robot> {
     if let Some(robot) = builtin(spec) {
         return Ok(robot);
     }
-    if Path::new(spec).exists() {
-        return Ok(Robot::from_file(Path::new(spec))?);
+    let path = Path::new(spec);
+    if path.exists() {
+        let is_urdf = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        return Ok(if is_urdf {
+            Robot::from_urdf_file(path, None)?
+        } else {
+            Robot::from_file(path)?
+        });
     }
     bail!(
         "`{spec}` is neither a built-in robot ({}) nor a description file",

@@ -1,0 +1,140 @@
+//! URDF import: a hand-checked planar arm, and every built-in written as URDF
+//! (DH links as joint origins) reproducing its own forward kinematics.
+
+use std::f64::consts::FRAC_PI_2;
+use std::fmt::Write as _;
+
+use glam::{DAffine3, DVec3};
+use gpcal_kinematics::{BUILTIN_NAMES, Geometry, Robot, builtin, rpy_from_rotation};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+const PLANAR: &str = r#"<robot name="planar">
+  <link name="base"/><link name="upper"/><link name="fore"/><link name="tip"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="elbow" type="continuous">
+    <parent link="upper"/><child link="fore"/>
+    <origin xyz="1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="flange" type="fixed">
+    <parent link="fore"/><child link="tip"/>
+    <origin xyz="0.5 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>"#;
+
+#[test]
+fn planar_arm_lands_where_geometry_says() {
+    let robot = Robot::from_urdf(PLANAR, "planar.urdf", None).unwrap();
+    assert_eq!(robot.dof(), 2);
+    let p = robot.fk(&[FRAC_PI_2, 0.0]).unwrap().translation;
+    assert!((p - DVec3::new(0.0, 1.5, 0.2)).length() < 1e-12, "{p}");
+    let p = robot.fk(&[0.0, -FRAC_PI_2]).unwrap().translation;
+    assert!((p - DVec3::new(1.0, -0.5, 0.2)).length() < 1e-12, "{p}");
+}
+
+fn xyz_rpy(t: &DAffine3) -> String {
+    let rpy = rpy_from_rotation(&t.matrix3);
+    format!(
+        r#"xyz="{} {} {}" rpy="{} {} {}""#,
+        t.translation.x, t.translation.y, t.translation.z, rpy[0], rpy[1], rpy[2]
+    )
+}
+
+/// A standard-DH robot as URDF: joint i's origin is link i-1's fixed part.
+fn as_urdf(robot: &Robot) -> String {
+    let mut text = String::from("<robot name=\"converted\">\n<link name=\"l0\"/>\n");
+    let mut previous = DAffine3::IDENTITY;
+    for (i, joint) in robot.joints.iter().enumerate() {
+        let Geometry::Dh { d, a, alpha } = joint.geometry else {
+            panic!("standard DH expected")
+        };
+        let origin = previous * DAffine3::from_rotation_z(joint.offset);
+        writeln!(
+            text,
+            r#"<link name="l{n}"/><joint name="j{n}" type="revolute"><parent link="l{i}"/><child link="l{n}"/><origin {o}/><axis xyz="0 0 1"/><limit lower="{lo}" upper="{hi}" effort="1" velocity="1"/></joint>"#,
+            n = i + 1,
+            o = xyz_rpy(&origin),
+            lo = joint.limits.0,
+            hi = joint.limits.1
+        )
+        .unwrap();
+        previous =
+            DAffine3::from_translation(DVec3::new(a, 0.0, d)) * DAffine3::from_rotation_x(alpha);
+    }
+    let n = robot.dof();
+    writeln!(
+        text,
+        r#"<link name="flange"/><joint name="fixed" type="fixed"><parent link="l{n}"/><child link="flange"/><origin {}/></joint>"#,
+        xyz_rpy(&previous)
+    )
+    .unwrap();
+    text.push_str("</robot>\n");
+    text
+}
+
+#[test]
+fn builtins_written_as_urdf_keep_their_kinematics() {
+    let mut rng = Pcg64Mcg::seed_from_u64(21);
+    for name in BUILTIN_NAMES {
+        let robot = builtin(name).unwrap();
+        let imported = Robot::from_urdf(&as_urdf(&robot), "converted.urdf", None).unwrap();
+        assert_eq!(imported.dof(), 6);
+        for _ in 0..200 {
+            let q: Vec<f64> = robot
+                .joints
+                .iter()
+                .map(|j| rng.random_range(j.limits.0..j.limits.1))
+                .collect();
+            let (a, b) = (robot.fk(&q).unwrap(), imported.fk(&q).unwrap());
+            assert!(a.abs_diff_eq(b, 1e-12), "{name}");
+            // The Jacobian too (origin joints take the other axis rule).
+            let (ja, jb) = (robot.jacobian(&q).unwrap(), imported.jacobian(&q).unwrap());
+            for (ca, cb) in ja.columns.iter().zip(&jb.columns) {
+                for k in 0..6 {
+                    assert!((ca[k] - cb[k]).abs() < 1e-12, "{name}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_urdf_is_reported() {
+    let msg = |text: &str| {
+        Robot::from_urdf(text, "x.urdf", None)
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(msg("<robot name=\"x\"><link name=\"a\"/>").starts_with("x.urdf: "));
+    let branching = PLANAR.replace(
+        "</robot>",
+        r#"<link name="extra"/><joint name="side" type="fixed"><parent link="upper"/><child link="extra"/></joint></robot>"#,
+    );
+    assert!(
+        msg(&branching).contains("branches at link `upper`"),
+        "{}",
+        msg(&branching)
+    );
+    assert_eq!(
+        Robot::from_urdf(&branching, "x.urdf", Some("tip"))
+            .unwrap()
+            .dof(),
+        2
+    );
+    let floating = PLANAR.replace(r#"type="continuous""#, r#"type="floating""#);
+    assert!(
+        msg(&floating).contains("Floating joints are not serial-chain joints"),
+        "{}",
+        msg(&floating)
+    );
+    let reversed = PLANAR.replace(r#"lower="-3" upper="3""#, r#"lower="3" upper="-3""#);
+    assert!(
+        msg(&reversed).contains("limits [3, -3] are not a finite range"),
+        "{}",
+        msg(&reversed)
+    );
+}
