@@ -3,8 +3,10 @@
 //! std's transcendental functions are calls into libm, which LLVM cannot
 //! vectorize; these kernels are straight-line code (range reduction by bit
 //! tricks, a Taylor polynomial by Horner's rule, selects instead of branches),
-//! so a loop over a block compiles to packed SIMD. They use no fused
-//! multiply-add, which keeps results bit-identical on every CPU and at every
+//! so a loop over a block compiles to packed SIMD. Polynomials use fused
+//! multiply-add ([`Real::mul_add`]): one instruction per Horner step on
+//! AVX2/AVX-512, and libm's exact software fma on CPUs without FMA (slow there,
+//! but the same bits), so results are bit-identical on every CPU and at every
 //! SIMD width: the same seed gives the same run on any machine.
 //!
 //! Accuracy against std, measured by the tests at the bottom of this file over
@@ -22,11 +24,11 @@
 
 use crate::real::Real;
 
-/// `1/k!` for `k` in `0..20`, the Taylor coefficients of exp, sin and cos.
-const INV_FACTORIAL: [f64; 20] = {
-    let mut table = [1.0; 20];
+/// `1/k!` for `k` in `0..24`, the Taylor coefficients of exp, sin and cos.
+const INV_FACTORIAL: [f64; 24] = {
+    let mut table = [1.0; 24];
     let mut k = 1;
-    while k < 20 {
+    while k < 24 {
         table[k] = table[k - 1] / k as f64;
         k += 1;
     }
@@ -44,45 +46,45 @@ fn factorial_series<T: Real>(z: T, terms: usize, first: usize, step: usize, alte
     let mut j = terms - 1;
     while j > 0 {
         j -= 1;
-        acc = acc * z + coefficient(j);
+        acc = acc.mul_add(z, coefficient(j));
     }
     acc
 }
 
-/// Reduce `x` by multiples of pi/2: returns `r` in about `[-pi/4, pi/4]` and the quadrant.
+/// sin(r) for `|r| <= pi/2` (one odd Taylor polynomial: no quadrant select).
 #[inline(always)]
-fn reduce_quarter_turns<T: Real>(x: T) -> (T, T::Int) {
-    let (n, quadrant) = (x * T::from_f64(std::f64::consts::FRAC_2_PI)).round_with_bits();
-    let [p0, p1, p2] = T::PIO2_PARTS;
-    let r = ((x - n * p0) - n * p1) - n * p2;
-    (r, quadrant)
+fn sin_half_turn<T: Real>(r: T) -> T {
+    r * factorial_series(r * r, T::SIN_TERMS, 1, 2, true)
 }
 
-/// sin(r) and cos(r) on the reduced range, picked and signed by the quadrant.
+/// `x - m pi` by a three-part pi, for `m` an integer or half-integer.
 #[inline(always)]
-fn sin_by_quadrant<T: Real>(r: T, quadrant: T::Int) -> T {
-    let z = r * r;
-    let sin_r = r * factorial_series(z, T::SIN_TERMS, 1, 2, true);
-    let cos_r = factorial_series(z, T::COS_TERMS, 0, 2, true);
-    let odd = (quadrant & T::Int::from(1)) == T::Int::from(1);
-    let value = if odd { cos_r } else { sin_r };
-    value
-        .negate_if(quadrant >> 1)
-        .clamp_between(-T::ONE, T::ONE)
+fn subtract_turns<T: Real>(x: T, m: T) -> T {
+    let [p0, p1, p2] = T::PIO2_PARTS;
+    let m2 = m + m;
+    ((x - m2 * p0) - m2 * p1) - m2 * p2
 }
 
 /// Sine; finite and in `[-1, 1]` for every finite input.
+///
+/// `x = n pi + r` with `|r| <= pi/2`, `sin x = (-1)^n sin r`.
 #[inline(always)]
 pub fn sin<T: Real>(x: T) -> T {
-    let (r, quadrant) = reduce_quarter_turns(x);
-    sin_by_quadrant(r, quadrant)
+    let (n, parity) = (x * T::from_f64(std::f64::consts::FRAC_1_PI)).round_with_bits();
+    sin_half_turn(subtract_turns(x, n))
+        .negate_if(parity)
+        .clamp_between(-T::ONE, T::ONE)
 }
 
 /// Cosine; finite and in `[-1, 1]` for every finite input.
+///
+/// `x = (n - 1/2) pi + r` with `|r| <= pi/2`, `cos x = (-1)^n sin r`.
 #[inline(always)]
 pub fn cos<T: Real>(x: T) -> T {
-    let (r, quadrant) = reduce_quarter_turns(x);
-    sin_by_quadrant(r, quadrant + T::Int::from(1))
+    let (n, parity) = (x * T::from_f64(std::f64::consts::FRAC_1_PI) + T::HALF).round_with_bits();
+    sin_half_turn(subtract_turns(x, n - T::HALF))
+        .negate_if(parity)
+        .clamp_between(-T::ONE, T::ONE)
 }
 
 /// Split `x = k ln2 + r` with `|r| <= ln2 / 2`.
@@ -129,7 +131,7 @@ pub fn ln<T: Real>(x: T) -> T {
     let mut j = T::LOG_TERMS - 1;
     while j > 0 {
         j -= 1;
-        acc = acc * z + T::from_f64(1.0 / (2 * j + 1) as f64);
+        acc = acc.mul_add(z, T::from_f64(1.0 / (2 * j + 1) as f64));
     }
     let ln_m = (s + s) * acc;
     let [l0, l1] = T::LN2_PARTS;

@@ -52,14 +52,19 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// `self` with the sign bit of `sign` (as `f64::copysign`).
     fn copysign(self, sign: Self) -> Self;
+    /// `self * a + b` with one rounding (IEEE fused multiply-add). Compiled to
+    /// the FMA instruction where the CPU has it, to libm's exact software fma
+    /// elsewhere: the same bits on every machine, fast where it can be.
+    fn mul_add(self, a: Self, b: Self) -> Self;
 
     // Hooks for the polynomial kernels in `math`; see there for how they are used.
-    /// Number of Taylor terms that reach full precision on the reduced ranges.
+    /// Number of Taylor terms that reach full precision on the reduced ranges
+    /// (sin on [-pi/2, pi/2], exp on [-ln2/2, ln2/2], ln's atanh series).
     const SIN_TERMS: usize;
-    const COS_TERMS: usize;
     const EXP_TERMS: usize;
     const LOG_TERMS: usize;
-    /// pi/2 split into three parts whose leading parts multiply integers exactly.
+    /// pi/2 split into three parts whose leading parts multiply integers exactly
+    /// (twice these split pi the same way).
     const PIO2_PARTS: [Self; 3];
     /// ln 2 split into two parts, the first exact times small integers.
     const LN2_PARTS: [Self; 2];
@@ -177,6 +182,10 @@ macro_rules! float_basics {
         fn copysign(self, sign: Self) -> Self {
             self.copysign(sign)
         }
+        #[inline(always)]
+        fn mul_add(self, a: Self, b: Self) -> Self {
+            self.mul_add(a, b)
+        }
     };
 }
 
@@ -193,8 +202,7 @@ impl Real for f64 {
     const EXP_LO: Self = -708.0;
     const EXP_HI: Self = 709.0;
     const PROTECT: Self = 0.001;
-    const SIN_TERMS: usize = 9;
-    const COS_TERMS: usize = 9;
+    const SIN_TERMS: usize = 11;
     const EXP_TERMS: usize = 14;
     const LOG_TERMS: usize = 11;
     const PIO2_PARTS: [Self; 3] = [
@@ -253,8 +261,7 @@ impl Real for f32 {
     const EXP_LO: Self = -87.0;
     const EXP_HI: Self = 88.0;
     const PROTECT: Self = 0.001;
-    const SIN_TERMS: usize = 6;
-    const COS_TERMS: usize = 6;
+    const SIN_TERMS: usize = 7;
     const EXP_TERMS: usize = 8;
     const LOG_TERMS: usize = 5;
     const PIO2_PARTS: [Self; 3] = [1.570_312_5, 4.837_513e-4, 7.549_79e-8];
