@@ -101,9 +101,15 @@ impl Joint {
     /// through memory, the 96-byte pose stalls on store forwarding.
     #[inline(always)]
     pub fn then(&self, t: &DAffine3, q: f64) -> DAffine3 {
+        self.then_with(t, q, sin_cos(self.motion(q)))
+    }
+
+    /// [`then`](Self::then) given `(sin, cos)` of this joint's motion angle,
+    /// computed ahead (fk computes every joint's first, independently).
+    #[inline(always)]
+    pub(crate) fn then_with(&self, t: &DAffine3, q: f64, (st, ct): (f64, f64)) -> DAffine3 {
         match (self.kind, self.geometry) {
             (JointKind::Revolute, Geometry::Dh { d, a, alpha }) => {
-                let (st, ct) = sin_cos(self.motion(q));
                 let (sa, ca) = twist_sin_cos(alpha);
                 let (tx, ty, tz) = (t.matrix3.x_axis, t.matrix3.y_axis, t.matrix3.z_axis);
                 let u = tx * ct + ty * st;

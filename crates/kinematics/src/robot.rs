@@ -4,6 +4,7 @@ use glam::{DAffine3, DVec3};
 
 use crate::error::KinematicsError;
 use crate::link::{Joint, JointKind};
+use crate::trig::sin_cos;
 
 /// A serial robot: `base * A_1(q_1) * ... * A_n(q_n)` is the flange, `* tool` the tool point.
 #[derive(Clone, Debug, PartialEq)]
@@ -57,11 +58,22 @@ impl Robot {
     /// Flange pose for joint values `q` (controller units: rad, m).
     pub fn flange(&self, q: &[f64]) -> Result<DAffine3, KinematicsError> {
         self.check(q)?;
+        const SHORT: usize = 8;
+        if self.joints.len() > SHORT {
+            return Ok(self.joints.iter().zip(q).fold(self.base, |t, (joint, &qi)| joint.then(&t, qi)));
+        }
+        // Every joint's sin/cos first: independent of the chain, they overlap in
+        // the pipeline instead of waiting on the previous link's product.
+        let mut trig = [(0.0, 1.0); SHORT];
+        for ((slot, joint), &qi) in trig.iter_mut().zip(&self.joints).zip(q) {
+            *slot = sin_cos(joint.motion(qi));
+        }
         Ok(self
             .joints
             .iter()
             .zip(q)
-            .fold(self.base, |t, (joint, &qi)| joint.then(&t, qi)))
+            .zip(trig)
+            .fold(self.base, |t, ((joint, &qi), sc)| joint.then_with(&t, qi, sc)))
     }
 
     /// Tool pose (the flange when the tool is the identity).

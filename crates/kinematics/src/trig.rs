@@ -78,6 +78,51 @@ pub fn twist_sin_cos(alpha: f64) -> (f64, f64) {
     }
 }
 
+/// Arctangent on `[0, inf)` (Cephes' range reduction and rational approximation).
+#[inline(always)]
+fn atan_nonnegative(x: f64) -> f64 {
+    const TAN_3PI_8: f64 = 2.414_213_562_373_095_048_8;
+    const MORE_BITS: f64 = 6.123_233_995_736_765_886_130e-17;
+    let (base, extra, x) = if x > TAN_3PI_8 {
+        (std::f64::consts::FRAC_PI_2, MORE_BITS, -1.0 / x)
+    } else if x > 0.66 {
+        (std::f64::consts::FRAC_PI_4, 0.5 * MORE_BITS, (x - 1.0) / (x + 1.0))
+    } else {
+        (0.0, 0.0, x)
+    };
+    let z = x * x;
+    let p = (((-8.750_608_600_031_904_122_785e-1 * z - 1.615_753_718_733_365_076_637e1) * z
+        - 7.500_855_792_314_704_667_340e1)
+        * z
+        - 1.228_866_684_490_136_173_410e2)
+        * z
+        - 6.485_021_904_942_025_371_773e1;
+    let q = ((((z + 2.485_846_490_142_306_297_962e1) * z + 1.650_270_098_316_988_542_046e2) * z
+        + 4.328_810_604_912_902_668_951e2)
+        * z
+        + 4.853_903_996_359_136_964_868e2)
+        * z
+        + 1.945_506_571_482_613_964_425e2;
+    base + (x * z * p / q + extra + x)
+}
+
+/// `atan2(y, x)` for finite, not-both-zero arguments; std's otherwise.
+#[inline]
+pub fn atan2(y: f64, x: f64) -> f64 {
+    if !(y.is_finite() && x.is_finite()) || (x == 0.0 && y == 0.0) {
+        return y.atan2(x);
+    }
+    let (ay, ax) = (y.abs(), x.abs());
+    // Reduce to the first octant so the division never overflows.
+    let angle = if ay <= ax {
+        atan_nonnegative(ay / ax)
+    } else {
+        std::f64::consts::FRAC_PI_2 - atan_nonnegative(ax / ay)
+    };
+    let angle = if x < 0.0 { std::f64::consts::PI - angle } else { angle };
+    angle.copysign(y)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,6 +147,17 @@ mod tests {
         for alpha in [0.0, FRAC_PI_2, -FRAC_PI_2, PI, 0.3] {
             assert_eq!(twist_sin_cos(alpha), alpha.sin_cos());
         }
+        let mut worst_atan: f64 = 0.0;
+        let mut t = 0.0f64;
+        while t < 4000.0 {
+            let (y, x) = ((t * 1.7).sin() * (t * 0.01).exp().min(1e6), (t * 2.3).cos());
+            let err = (atan2(y, x) - y.atan2(x)).abs();
+            if err > 1e-16 {
+                worst_atan = worst_atan.max(err / (y.atan2(x).abs() * f64::EPSILON));
+            }
+            t += 0.0137;
+        }
+        assert!(worst_atan <= 2.0, "atan2 worst {worst_atan} ulp");
         for x in [0.0, -0.0, 1e-300, 3.0e4, -9.9e4, 1e6, f64::MAX] {
             let (s, c) = sin_cos(x);
             assert!(

@@ -73,23 +73,16 @@ impl Op {
     /// The arithmetic function set: `+ - * /` (Operon's "arithmetic" benchmark set).
     pub const ARITHMETIC: [Op; 4] = [Op::Add, Op::Sub, Op::Mul, Op::Div];
 
-    /// Every function (non-leaf) operation.
-    pub const FUNCTIONS: [Op; 14] = [
-        Op::Add,
-        Op::Sub,
-        Op::Mul,
-        Op::Div,
-        Op::Aq,
-        Op::Neg,
-        Op::Square,
-        Op::Abs,
-        Op::Sin,
-        Op::Cos,
-        Op::Tanh,
-        Op::Exp,
-        Op::Log,
-        Op::Sqrt,
-    ];
+    /// Every function (non-leaf) operation: all but the two leaves, in opcode order.
+    pub const FUNCTIONS: [Op; 14] = {
+        let mut functions = [Op::Add; 14];
+        let mut i = 0;
+        while i < 14 {
+            functions[i] = Op::ALL[i + 2];
+            i += 1;
+        }
+        functions
+    };
 
     /// The operation for an opcode byte, if there is one.
     #[inline]

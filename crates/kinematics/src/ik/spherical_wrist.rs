@@ -13,7 +13,7 @@ use glam::{DAffine3, DMat3, DVec3};
 
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
 use crate::robot::Robot;
-use crate::trig::{sin_cos, twist_sin_cos};
+use crate::trig::{atan2, sin_cos, twist_sin_cos};
 
 fn rotation_z(theta: f64) -> DMat3 {
     let (s, c) = sin_cos(theta);
@@ -88,12 +88,12 @@ impl SphericalWrist {
         if rho < k.abs() {
             return Vec::new();
         }
-        let psi = wrist.y.atan2(wrist.x);
+        let psi = atan2(wrist.y, wrist.x);
         let asin = (k / rho).clamp(-1.0, 1.0).asin();
         // Joint 3's contribution in its own plane: u = (a3, -d4 sin(alpha3)).
         let u = (a3, -d4 * s_alpha3);
         let u_len = u.0.hypot(u.1);
-        let phi = u.1.atan2(u.0);
+        let phi = atan2(u.1, u.0);
 
         let mut solutions = Vec::with_capacity(8);
         for (shoulder, theta1) in [(0u8, psi + asin), (4u8, psi + std::f64::consts::PI - asin)] {
@@ -110,11 +110,11 @@ impl SphericalWrist {
                 continue;
             }
             let elbow = cos_elbow.clamp(-1.0, 1.0).acos();
-            let towards_wrist = qy.atan2(qx);
+            let towards_wrist = atan2(qy, qx);
             for (elbow_bit, theta3) in [(0u8, -phi + elbow), (2u8, -phi - elbow)] {
                 let (s3, c3) = sin_cos(theta3);
                 let w = (u.0 * c3 - u.1 * s3, u.0 * s3 + u.1 * c3);
-                let theta2 = towards_wrist - w.1.atan2(a2 + w.0);
+                let theta2 = towards_wrist - atan2(w.1, a2 + w.0);
                 let r03 = self.arm_rotation([theta1, theta2, theta3]);
                 let m =
                     r03.transpose() * flange.matrix3 * DMat3::from_rotation_x(alpha6).transpose();
@@ -157,13 +157,13 @@ fn wrist_angles(m: &DMat3, alpha4: f64, alpha5: f64) -> (f64, f64, f64, bool) {
     // Third column: (c4 sa5 s5, s4 sa5 s5, -sa4 sa5 c5); third row: (sa4 s5 c6, -sa4 s5 s6, .).
     let c5 = (-m.z_axis.z / (sa4 * sa5)).clamp(-1.0, 1.0);
     let s5 = (1.0 - c5 * c5).max(0.0).sqrt();
-    let theta5 = s5.atan2(c5);
+    let theta5 = atan2(s5, c5);
     if s5.abs() < WRIST_SINGULAR {
         let theta4 = 0.0;
         let rest = (rotation_x(alpha4) * rotation_z(theta5) * rotation_x(alpha5)).transpose() * *m;
-        return (theta4, theta5, rest.x_axis.y.atan2(rest.x_axis.x), true);
+        return (theta4, theta5, atan2(rest.x_axis.y, rest.x_axis.x), true);
     }
-    let theta4 = (m.z_axis.y / (sa5 * s5)).atan2(m.z_axis.x / (sa5 * s5));
-    let theta6 = (-m.y_axis.z / (sa4 * s5)).atan2(m.x_axis.z / (sa4 * s5));
+    let theta4 = atan2(m.z_axis.y / (sa5 * s5), m.z_axis.x / (sa5 * s5));
+    let theta6 = atan2(-m.y_axis.z / (sa4 * s5), m.x_axis.z / (sa4 * s5));
     (theta4, theta5, theta6, false)
 }

@@ -13,7 +13,7 @@ use glam::{DAffine3, DVec3};
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
 use crate::link::Joint;
 use crate::robot::Robot;
-use crate::trig::sin_cos;
+use crate::trig::{atan2, sin_cos};
 
 #[derive(Clone, Debug)]
 pub struct UrArm {
@@ -73,7 +73,7 @@ impl UrArm {
         if rho < k.abs() {
             return Vec::new();
         }
-        let psi = p5.y.atan2(p5.x);
+        let psi = atan2(p5.y, p5.x);
         let asin = (k / rho).clamp(-1.0, 1.0).asin();
 
         let mut solutions = Vec::with_capacity(8);
@@ -90,14 +90,14 @@ impl UrArm {
             let c5 = c5.clamp(-1.0, 1.0);
             for (wrist_bit, sign) in [(0u8, 1.0), (1u8, -1.0)] {
                 let s5 = sign * (1.0 - c5 * c5).max(0.0).sqrt();
-                let theta5 = s5.atan2(c5);
+                let theta5 = atan2(s5, c5);
                 // y4 in flange coordinates is (s5 c6, -s5 s6, -sin(alpha5) c5).
                 let y4 = flange.matrix3.transpose() * (axis2 * sa4);
                 let singular = s5.abs() < WRIST_SINGULAR;
                 let theta6 = if singular {
                     0.0
                 } else {
-                    (-y4.y / s5).atan2(y4.x / s5)
+                    atan2(-y4.y / s5, y4.x / s5)
                 };
                 // Frame 4 in frame 1, then the planar three-link chain.
                 let t14 = dh(theta1, t[0]).inverse()
@@ -105,7 +105,7 @@ impl UrArm {
                     * dh(theta6, t[5]).inverse()
                     * dh(theta5, t[4]).inverse();
                 let x4 = t14.matrix3.x_axis;
-                let theta234 = x4.y.atan2(x4.x);
+                let theta234 = atan2(x4.y, x4.x);
                 // Frame 4's origin in frame 1: the planar two-link chain a2, a3.
                 let (px, py) = (t14.translation.x, t14.translation.y);
                 let cos3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
@@ -114,7 +114,8 @@ impl UrArm {
                 }
                 let elbow = cos3.clamp(-1.0, 1.0).acos();
                 for (elbow_bit, theta3) in [(0u8, elbow), (2u8, -elbow)] {
-                    let theta2 = py.atan2(px) - (a3 * theta3.sin()).atan2(a2 + a3 * theta3.cos());
+                    let (s3, c3) = sin_cos(theta3);
+                    let theta2 = atan2(py, px) - atan2(a3 * s3, a2 + a3 * c3);
                     let theta4 = theta234 - theta2 - theta3;
                     solutions.push((
                         [
