@@ -60,7 +60,11 @@ impl Robot {
         self.check(q)?;
         const SHORT: usize = 8;
         if self.joints.len() > SHORT {
-            return Ok(self.joints.iter().zip(q).fold(self.base, |t, (joint, &qi)| joint.then(&t, qi)));
+            return Ok(self
+                .joints
+                .iter()
+                .zip(q)
+                .fold(self.base, |t, (joint, &qi)| joint.then(&t, qi)));
         }
         // Every joint's sin/cos first: independent of the chain, they overlap in
         // the pipeline instead of waiting on the previous link's product.
@@ -73,7 +77,9 @@ impl Robot {
             .iter()
             .zip(q)
             .zip(trig)
-            .fold(self.base, |t, ((joint, &qi), sc)| joint.then_with(&t, qi, sc)))
+            .fold(self.base, |t, ((joint, &qi), sc)| {
+                joint.then_with(&t, qi, sc)
+            }))
     }
 
     /// Tool pose (the flange when the tool is the identity).

@@ -86,7 +86,11 @@ fn atan_nonnegative(x: f64) -> f64 {
     let (base, extra, x) = if x > TAN_3PI_8 {
         (std::f64::consts::FRAC_PI_2, MORE_BITS, -1.0 / x)
     } else if x > 0.66 {
-        (std::f64::consts::FRAC_PI_4, 0.5 * MORE_BITS, (x - 1.0) / (x + 1.0))
+        (
+            std::f64::consts::FRAC_PI_4,
+            0.5 * MORE_BITS,
+            (x - 1.0) / (x + 1.0),
+        )
     } else {
         (0.0, 0.0, x)
     };
@@ -119,7 +123,11 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     } else {
         std::f64::consts::FRAC_PI_2 - atan_nonnegative(ax / ay)
     };
-    let angle = if x < 0.0 { std::f64::consts::PI - angle } else { angle };
+    let angle = if x < 0.0 {
+        std::f64::consts::PI - angle
+    } else {
+        angle
+    };
     angle.copysign(y)
 }
 

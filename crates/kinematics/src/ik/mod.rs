@@ -106,22 +106,25 @@ pub enum AnalyticClass {
 /// How close structural zeros must be for a closed form to apply.
 pub(crate) const STRUCTURE_TOLERANCE: f64 = 1e-12;
 
-/// Standard DH parameters `(d, a, alpha)` of every joint, if all joints are revolute standard DH
-/// (a Hayati joint with beta = 0 counts).
-pub(crate) fn dh_table(robot: &Robot) -> Option<Vec<(f64, f64, f64)>> {
-    robot
-        .joints
-        .iter()
-        .map(|j| match (j.kind, j.geometry) {
-            (JointKind::Revolute, Geometry::Dh { d, a, alpha }) => Some((d, a, alpha)),
+/// Standard DH parameters `(d, a, alpha)` of a 6-joint robot whose joints are all
+/// revolute standard DH (a Hayati joint with beta = 0 counts).
+pub(crate) fn dh_table(robot: &Robot) -> Option<[(f64, f64, f64); 6]> {
+    if robot.joints.len() != 6 {
+        return None;
+    }
+    let mut table = [(0.0, 0.0, 0.0); 6];
+    for (slot, j) in table.iter_mut().zip(&robot.joints) {
+        *slot = match (j.kind, j.geometry) {
+            (JointKind::Revolute, Geometry::Dh { d, a, alpha }) => (d, a, alpha),
             (JointKind::Revolute, Geometry::Hayati { d, a, alpha, beta })
                 if beta.abs() < STRUCTURE_TOLERANCE =>
             {
-                Some((d, a, alpha))
+                (d, a, alpha)
             }
-            _ => None,
-        })
-        .collect()
+            _ => return None,
+        };
+    }
+    Some(table)
 }
 
 /// Wrap a finite angle into `[-pi, pi]`.

@@ -28,7 +28,7 @@ fn rotation_x(alpha: f64) -> DMat3 {
 /// The DH constants the closed form needs.
 #[derive(Clone, Debug)]
 pub struct SphericalWrist {
-    table: Vec<(f64, f64, f64)>,
+    table: [(f64, f64, f64); 6],
 }
 
 /// Joint-5 sines below this count as the wrist singularity.
@@ -38,9 +38,6 @@ impl SphericalWrist {
     /// The solver, if `robot` has this structure.
     pub fn new(robot: &Robot) -> Option<Self> {
         let table = dh_table(robot)?;
-        if table.len() != 6 {
-            return None;
-        }
         let zero = |v: f64| v.abs() < STRUCTURE_TOLERANCE;
         let right_angle =
             |v: f64| (v.abs() - std::f64::consts::FRAC_PI_2).abs() < STRUCTURE_TOLERANCE;
@@ -73,16 +70,18 @@ impl SphericalWrist {
         let (d4, _, alpha4) = t[3];
         let (_, _, alpha5) = t[4];
         let (d6, a6, alpha6) = t[5];
-        let (s_alpha1, c_alpha1) = alpha1.sin_cos();
-        let s_alpha3 = alpha3.sin();
+        let (s_alpha1, c_alpha1) = twist_sin_cos(alpha1);
+        let (s_alpha3, c_alpha3) = twist_sin_cos(alpha3);
 
         // Wrist centre: the flange pulled back along the last link (joint 6 rotates about it).
-        let last_link =
-            DAffine3::from_translation(DVec3::new(a6, 0.0, d6)) * DAffine3::from_rotation_x(alpha6);
+        let last_link = DAffine3 {
+            matrix3: rotation_x(alpha6),
+            translation: DVec3::new(a6, 0.0, d6),
+        };
         let wrist = (*flange * last_link.inverse()).translation;
 
         // Offset of the wrist centre along axis 2, constant over joints 2 and 3.
-        let lateral = d2 + d3 + d4 * alpha3.cos();
+        let lateral = d2 + d3 + d4 * c_alpha3;
         let rho = wrist.x.hypot(wrist.y);
         let k = (lateral - (wrist.z - d1) * c_alpha1) / s_alpha1;
         if rho < k.abs() {
@@ -116,8 +115,7 @@ impl SphericalWrist {
                 let w = (u.0 * c3 - u.1 * s3, u.0 * s3 + u.1 * c3);
                 let theta2 = towards_wrist - atan2(w.1, a2 + w.0);
                 let r03 = self.arm_rotation([theta1, theta2, theta3]);
-                let m =
-                    r03.transpose() * flange.matrix3 * DMat3::from_rotation_x(alpha6).transpose();
+                let m = r03.transpose() * flange.matrix3 * rotation_x(alpha6).transpose();
                 // The flipped wrist is (t4 + pi, -t5, t6 + pi): the same rotation, as
                 // Rz(pi) conjugation flips both right-angle twists. It saves three atan2.
                 let (theta4, theta5, theta6, singular) = wrist_angles(&m, alpha4, alpha5);
@@ -153,7 +151,7 @@ impl SphericalWrist {
 /// root of joint 5 in `[0, pi]`. At the singularity (sin t5 = 0) joint 4 is set
 /// to 0 and joint 6 takes the whole rotation.
 fn wrist_angles(m: &DMat3, alpha4: f64, alpha5: f64) -> (f64, f64, f64, bool) {
-    let (sa4, sa5) = (alpha4.sin(), alpha5.sin());
+    let (sa4, sa5) = (twist_sin_cos(alpha4).0, twist_sin_cos(alpha5).0);
     // Third column: (c4 sa5 s5, s4 sa5 s5, -sa4 sa5 c5); third row: (sa4 s5 c6, -sa4 s5 s6, .).
     let c5 = (-m.z_axis.z / (sa4 * sa5)).clamp(-1.0, 1.0);
     let s5 = (1.0 - c5 * c5).max(0.0).sqrt();

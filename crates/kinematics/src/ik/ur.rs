@@ -13,11 +13,11 @@ use glam::{DAffine3, DVec3};
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
 use crate::link::Joint;
 use crate::robot::Robot;
-use crate::trig::{atan2, sin_cos};
+use crate::trig::{atan2, sin_cos, twist_sin_cos};
 
 #[derive(Clone, Debug)]
 pub struct UrArm {
-    table: Vec<(f64, f64, f64)>,
+    table: [(f64, f64, f64); 6],
 }
 
 const WRIST_SINGULAR: f64 = 1e-9;
@@ -30,9 +30,6 @@ fn dh(theta: f64, (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
 impl UrArm {
     pub fn new(robot: &Robot) -> Option<Self> {
         let table = dh_table(robot)?;
-        if table.len() != 6 {
-            return None;
-        }
         let zero = |v: f64| v.abs() < STRUCTURE_TOLERANCE;
         let right_angle =
             |v: f64| (v.abs() - std::f64::consts::FRAC_PI_2).abs() < STRUCTURE_TOLERANCE;
@@ -61,8 +58,8 @@ impl UrArm {
         let (_, a3, _) = t[2];
         let (d4, _, alpha4) = t[3];
         let (d6, _, _) = t[5];
-        let sa1 = alpha1.sin();
-        let sa4 = alpha4.sin();
+        let sa1 = twist_sin_cos(alpha1).0;
+        let sa4 = twist_sin_cos(alpha4).0;
 
         let p6 = flange.translation;
         let z6 = flange.matrix3.z_axis;
