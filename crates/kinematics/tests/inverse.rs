@@ -169,6 +169,23 @@ fn unreachable_targets_report_their_distance() {
         }
         other => panic!("expected Unreachable, got {other:?}"),
     }
+    // Reachable in space but only past a joint limit: the error says which joint and how far.
+    let mut narrow = builtin("puma560").unwrap();
+    let q = [0.5, 1.0, -1.0, 0.3, 0.8, 0.2];
+    let target = narrow.fk(&q).unwrap();
+    narrow.joints[0].limits = (-0.2, 0.2);
+    match narrow.ik_all(&target) {
+        Err(IkError::OutsideLimits {
+            joint,
+            excess,
+            distance_m,
+        }) => {
+            assert_eq!(joint, 1);
+            assert!(excess > 0.0);
+            assert!(distance_m > 0.0 && distance_m < 1.0, "{distance_m}");
+        }
+        other => panic!("expected OutsideLimits, got {other:?}"),
+    }
     let ur = builtin("ur10").unwrap();
     assert!(matches!(
         ur.ik_all(&DAffine3::from_translation(DVec3::new(0.0, 3.0, 0.0))),

@@ -75,9 +75,16 @@ pub enum IkError {
     #[error("target is out of reach: the nearest reachable pose is {distance_m:.6} m away")]
     Unreachable { distance_m: f64 },
     #[error(
-        "every solution violates a joint limit (closest: joint {joint} is {excess:.6} beyond its limit)"
+        "every solution violates a joint limit (closest: joint {joint} is {excess:.6} beyond its limit; \
+         within the limits the nearest reachable position is {distance_m:.6} m away)"
     )]
-    OutsideLimits { joint: usize, excess: f64 },
+    OutsideLimits {
+        joint: usize,
+        excess: f64,
+        distance_m: f64,
+    },
+    #[error("no solution has the configuration {configuration} within the joint limits")]
+    ConfigurationUnavailable { configuration: String },
     #[error(
         "numeric IK did not converge: {residual_m:.3e} m / {residual_rad:.3e} rad left after {iterations} iterations"
     )]
@@ -203,6 +210,7 @@ impl Robot {
             return Err(IkError::OutsideLimits {
                 joint: closest.0 + 1,
                 excess: closest.1,
+                distance_m: numeric::distance_to_reach(self, target),
             });
         }
         Ok(accepted)
@@ -250,9 +258,8 @@ impl Robot {
         self.ik_all(target)?
             .into_iter()
             .find(|s| s.configuration == configuration)
-            .ok_or(IkError::OutsideLimits {
-                joint: 0,
-                excess: 0.0,
+            .ok_or_else(|| IkError::ConfigurationUnavailable {
+                configuration: configuration.label(),
             })
     }
 
