@@ -8,7 +8,7 @@ use rand_pcg::Pcg64Mcg;
 
 use crate::dataset::Dataset;
 use crate::op::Op;
-use crate::population::evaluate_population;
+use crate::population::{PopulationScratch, evaluate_population_with};
 use crate::random::{RandomSpec, random_program};
 use crate::real::Real;
 use crate::validate::ValidProgram;
@@ -77,14 +77,16 @@ pub fn measure<T: Real>(
     let node_rows = programs.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;
     let mut best = f64::INFINITY;
     let mut checksum = 0.0;
+    let mut scratch = PopulationScratch::new();
     for _ in 0..repeats.max(1) {
         let started = Instant::now();
         // The outputs are materialised (as Operon's Evaluate returns them); touching
         // two of them keeps the work observable without timing a reduction.
-        let sums = evaluate_population(programs, data, 0..data.rows(), |_, values| {
-            values[0].to_f64() + values[values.len() - 1].to_f64()
-        })
-        .expect("programs were validated for this dataset");
+        let sums =
+            evaluate_population_with(&mut scratch, programs, data, 0..data.rows(), |_, values| {
+                values[0].to_f64() + values[values.len() - 1].to_f64()
+            })
+            .expect("programs were validated for this dataset");
         best = best.min(started.elapsed().as_secs_f64());
         checksum += sums.iter().sum::<f64>();
     }

@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use gpcal_vm::population::evaluate_population;
+use gpcal_vm::population::{PopulationScratch, evaluate_population, evaluate_population_with};
 use gpcal_vm::{Dataset, Scratch, ValidProgram};
 
 fn checksums(threads: usize, programs: &[ValidProgram], data: &Dataset<f32>) -> Vec<u64> {
@@ -39,5 +39,33 @@ fn same_results_on_one_two_and_four_threads() {
             .iter()
             .fold(0u64, |h, v| h.rotate_left(5) ^ v.to_bits() as u64);
         assert_eq!(got, *want);
+    }
+}
+
+#[test]
+fn reused_scratch_gives_the_same_results_generation_after_generation() {
+    let data: Dataset<f32> = dataset(10, 3, 700, 2.0);
+    let mut scratch = PopulationScratch::new();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for generation in 0..5u64 {
+        let programs: Vec<ValidProgram> = (0..60)
+            .map(|seed| {
+                program(seed * 7 + generation, 3, ALL_FUNCTIONS, 40)
+                    .validate(3)
+                    .unwrap()
+            })
+            .collect();
+        let with = pool.install(|| {
+            evaluate_population_with(&mut scratch, &programs, &data, 0..700, |_, v| {
+                v.iter().map(|x| x.to_bits() as u64).sum::<u64>()
+            })
+        });
+        let fresh = evaluate_population(&programs, &data, 0..700, |_, v| {
+            v.iter().map(|x| x.to_bits() as u64).sum::<u64>()
+        });
+        assert_eq!(with.unwrap(), fresh.unwrap());
     }
 }
