@@ -1,0 +1,162 @@
+//! Initial programs: grow, full, ramped half-and-half (Koza) and PTC2.
+
+use gpcal_vm::{Instr, Program};
+use rand::{Rng, RngExt};
+
+use crate::primitives::{Limits, PrimitiveSet};
+
+/// A random tree where every branch stops at `depth` (full) or anywhere up to it (grow),
+/// never longer than `max_length`.
+fn build<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    depth: usize,
+    full: bool,
+    max_length: usize,
+) -> Program {
+    let mut program = Program::default();
+    // Recursion depth is bounded by `depth` (the caller's depth limit).
+    grow_into(
+        rng,
+        set,
+        depth.max(1),
+        full,
+        max_length.max(1),
+        &mut program,
+    );
+    program
+}
+
+fn grow_into<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    depth: usize,
+    full: bool,
+    budget: usize,
+    program: &mut Program,
+) -> usize {
+    // A function needs at least 1 + arity nodes of budget.
+    let terminal_ratio = if set.num_vars > 0 { 0.5 } else { 0.0 };
+    let choose_function =
+        depth > 1 && budget >= 2 && (full || rng.random_bool(1.0 - terminal_ratio * 0.5));
+    let op = if choose_function {
+        set.random_function(rng, budget - 1)
+    } else {
+        None
+    };
+    let Some(op) = op else {
+        set.push_terminal(rng, program);
+        return 1;
+    };
+    let mut used = 1;
+    let arity = op.arity();
+    for child in 0..arity {
+        // Leave at least one node for each child still to come.
+        let reserve = arity - child - 1;
+        used += grow_into(rng, set, depth - 1, full, budget - used - reserve, program);
+    }
+    program.code.push(Instr::function(op));
+    used
+}
+
+/// Koza's grow: any shape up to `depth`.
+pub fn grow<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    depth: usize,
+    max_length: usize,
+) -> Program {
+    build(rng, set, depth, false, max_length)
+}
+
+/// Koza's full: every branch reaches `depth` (where the length limit allows).
+pub fn full<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    depth: usize,
+    max_length: usize,
+) -> Program {
+    build(rng, set, depth, true, max_length)
+}
+
+/// Ramped half-and-half: depths ramp from 2 to `limits.max_depth`, half grow, half full.
+pub fn ramped_half_and_half<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    limits: &Limits,
+    count: usize,
+) -> Vec<Program> {
+    let min_depth = 2.min(limits.max_depth.max(1));
+    let depths = limits.max_depth.max(min_depth) - min_depth + 1;
+    (0..count)
+        .map(|i| {
+            let depth = min_depth + (i / 2) % depths;
+            if i % 2 == 0 {
+                grow(rng, set, depth, limits.max_length)
+            } else {
+                full(rng, set, depth, limits.max_length)
+            }
+        })
+        .collect()
+}
+
+/// PTC2 (Luke): a tree of about `target_length` nodes (never more than the
+/// limits), grown breadth-first by expanding random open slots.
+pub fn ptc2<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    limits: &Limits,
+    target_length: usize,
+) -> Program {
+    let target = target_length.clamp(1, limits.max_length.max(1));
+    // Tree as nodes with child lists; each open slot records its depth.
+    struct Node {
+        op: Option<gpcal_vm::Op>,
+        children: Vec<usize>,
+    }
+    let mut nodes = vec![Node {
+        op: None,
+        children: Vec::new(),
+    }];
+    let mut open: Vec<(usize, usize)> = vec![(0, 1)]; // (node, depth)
+    let mut size = 1;
+    while !open.is_empty() {
+        let pick = rng.random_range(0..open.len());
+        let (node, depth) = open.swap_remove(pick);
+        let room = target.saturating_sub(size);
+        let op = if depth < limits.max_depth && room > 0 {
+            set.random_function(rng, room)
+        } else {
+            None
+        };
+        if let Some(op) = op {
+            nodes[node].op = Some(op);
+            for _ in 0..op.arity() {
+                nodes.push(Node {
+                    op: None,
+                    children: Vec::new(),
+                });
+                let child = nodes.len() - 1;
+                nodes[node].children.push(child);
+                open.push((child, depth + 1));
+            }
+            size += op.arity();
+        }
+    }
+    // Emit postfix with an explicit stack.
+    let mut program = Program::default();
+    let mut stack = vec![(0usize, false)];
+    while let Some((node, expanded)) = stack.pop() {
+        match nodes[node].op {
+            None => set.push_terminal(rng, &mut program),
+            Some(op) if expanded => program.code.push(Instr::function(op)),
+            Some(_) => {
+                stack.push((node, true));
+                for &child in nodes[node].children.iter().rev() {
+                    stack.push((child, false));
+                }
+            }
+        }
+    }
+    program
+}

@@ -1,0 +1,37 @@
+//! # gpcal-evolve: genetic programming on flat postfix bytecode
+//!
+//! Genomes are the VM's [`Program`](gpcal_vm::Program)s: a postfix array plus a
+//! constant pool. Every operator works on the flat arrays, using the VM's
+//! subtree extents ([`gpcal_vm::structure`]): a subtree is a contiguous slice,
+//! so crossover and mutation are slice splices, never pointer surgery.
+//!
+//! ```text
+//! PrimitiveSet + Limits ──creator──▶ initial programs
+//! parents ──crossover / mutation──▶ children (always valid, within Limits)
+//! ```
+//!
+//! Status: initialisation (grow, full, ramped half-and-half, PTC2) and the
+//! variation operators are here; selection, fitness, local search and the
+//! generational loop come next (issue 3).
+//!
+//! ```
+//! use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover};
+//! use gpcal_vm::Op;
+//! use rand::SeedableRng;
+//!
+//! let set = PrimitiveSet::new(&[Op::Add, Op::Mul, Op::Sin], 2);
+//! let limits = Limits { max_length: 30, max_depth: 8 };
+//! let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(1);
+//! let a = creator::ptc2(&mut rng, &set, &limits, 15);
+//! let b = creator::ptc2(&mut rng, &set, &limits, 9);
+//! let child = crossover::subtree(&mut rng, &a, &b, &limits);
+//! assert!(child.validate(2).is_ok() && child.len() <= 30);
+//! ```
+
+pub mod creator;
+pub mod crossover;
+pub mod mutation;
+pub mod primitives;
+mod splice;
+
+pub use primitives::{Limits, PrimitiveSet};

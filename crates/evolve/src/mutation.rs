@@ -1,0 +1,93 @@
+//! Mutation operators on flat arrays: subtree, point, hoist and constant perturbation.
+
+use gpcal_vm::{Instr, Op, Program};
+use rand::{Rng, RngExt};
+
+use crate::creator;
+use crate::crossover::{pick_node, shape};
+use crate::primitives::{Limits, PrimitiveSet};
+use crate::splice::{compact_constants, replace_subtree};
+
+/// Replace a random subtree by a freshly grown one that keeps the program within `limits`.
+pub fn subtree<R: Rng + ?Sized>(
+    rng: &mut R,
+    program: &Program,
+    set: &PrimitiveSet,
+    limits: &Limits,
+) -> Program {
+    let (lengths, _, levels) = shape(program);
+    let all: Vec<usize> = (0..program.code.len()).collect();
+    let Some(cut) = pick_node(rng, program, &all) else {
+        return program.clone();
+    };
+    let removed = lengths[cut] as usize;
+    let room_length = (limits.max_length + removed)
+        .saturating_sub(program.code.len())
+        .max(1);
+    let room_depth = (limits.max_depth + 1)
+        .saturating_sub(levels[cut] as usize)
+        .max(1);
+    let depth = rng.random_range(1..=room_depth);
+    let fresh = creator::grow(rng, set, depth, room_length);
+    let last = fresh.code.len() - 1;
+    replace_subtree(program, (cut + 1 - removed, cut), &fresh, (0, last))
+}
+
+/// Change one node in place: a function to another of the same arity, a variable
+/// to another variable, a constant to a new random constant. Length and depth
+/// are unchanged.
+pub fn point<R: Rng + ?Sized>(rng: &mut R, program: &Program, set: &PrimitiveSet) -> Program {
+    let mut child = program.clone();
+    if child.code.is_empty() {
+        return child;
+    }
+    let at = rng.random_range(0..child.code.len());
+    let instr = child.code[at];
+    match instr.op {
+        Op::Var if set.num_vars > 0 => {
+            child.code[at] = Instr::var(rng.random_range(0..set.num_vars) as u16)
+        }
+        Op::Const => child.constants[instr.arg as usize] = set.random_constant(rng),
+        Op::Var => {}
+        op => {
+            let same: Vec<Op> = set
+                .functions
+                .iter()
+                .copied()
+                .filter(|f| f.arity() == op.arity())
+                .collect();
+            if !same.is_empty() {
+                child.code[at] = Instr::function(same[rng.random_range(0..same.len())]);
+            }
+        }
+    }
+    child
+}
+
+/// Hoist: the program becomes one of its own subtrees (a function node where one
+/// exists, so the result is smaller but not trivial).
+pub fn hoist<R: Rng + ?Sized>(rng: &mut R, program: &Program) -> Program {
+    let (lengths, _, _) = shape(program);
+    let all: Vec<usize> = (0..program.code.len()).collect();
+    let Some(root) = pick_node(rng, program, &all) else {
+        return program.clone();
+    };
+    let start = root + 1 - lengths[root] as usize;
+    compact_constants(&Program {
+        code: program.code[start..=root].to_vec(),
+        constants: program.constants.clone(),
+    })
+}
+
+/// Perturb every constant: `c + sigma * (|c| + 1) * n` with `n` uniform in [-1, 1]
+/// (relative for large constants, absolute near zero). Structure is unchanged.
+pub fn perturb_constants<R: Rng + ?Sized>(rng: &mut R, program: &Program, sigma: f64) -> Program {
+    let mut child = program.clone();
+    for c in &mut child.constants {
+        let moved = *c + sigma * (c.abs() + 1.0) * rng.random_range(-1.0..=1.0);
+        if moved.is_finite() {
+            *c = moved;
+        }
+    }
+    child
+}
