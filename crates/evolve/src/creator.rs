@@ -86,18 +86,25 @@ pub fn ramped_half_and_half<R: Rng + ?Sized>(
     limits: &Limits,
     count: usize,
 ) -> Vec<Program> {
+    (0..count).map(|i| ramped(rng, set, limits, i)).collect()
+}
+
+/// Individual `index` of a ramped half-and-half population (its depth and method
+/// follow from the index, so each individual can be built from its own stream).
+pub fn ramped<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    limits: &Limits,
+    index: usize,
+) -> Program {
     let min_depth = 2.min(limits.max_depth.max(1));
     let depths = limits.max_depth.max(min_depth) - min_depth + 1;
-    (0..count)
-        .map(|i| {
-            let depth = min_depth + (i / 2) % depths;
-            if i % 2 == 0 {
-                grow(rng, set, depth, limits.max_length)
-            } else {
-                full(rng, set, depth, limits.max_length)
-            }
-        })
-        .collect()
+    let depth = min_depth + (index / 2) % depths;
+    if index.is_multiple_of(2) {
+        grow(rng, set, depth, limits.max_length)
+    } else {
+        full(rng, set, depth, limits.max_length)
+    }
 }
 
 /// PTC2 (Luke): a tree of about `target_length` nodes (never more than the

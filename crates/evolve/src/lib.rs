@@ -10,9 +10,12 @@
 //! parents ──crossover / mutation──▶ children (always valid, within Limits)
 //! ```
 //!
-//! Status: initialisation (grow, full, ramped half-and-half, PTC2) and the
-//! variation operators are here; selection, fitness, local search and the
-//! generational loop come next (issue 3).
+//! Status: initialisation (grow, full, ramped half-and-half, PTC2), variation
+//! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
+//! selection with parsimony, and a generational loop with elitism that is
+//! reproducible for any thread count. Still to come (issue 3): local search
+//! (Levenberg-Marquardt), the Pareto front, steady-state mode, budgets,
+//! checkpoints, multi-output and `gpcal regress`.
 //!
 //! ```
 //! use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover};
@@ -30,8 +33,14 @@
 
 pub mod creator;
 pub mod crossover;
+pub mod engine;
+pub mod fitness;
 pub mod mutation;
 pub mod primitives;
+pub mod selection;
 mod splice;
+pub mod streams;
 
+pub use engine::{Config, Individual, RunSummary, run};
+pub use fitness::Metric;
 pub use primitives::{Limits, PrimitiveSet};

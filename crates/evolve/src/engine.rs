@@ -1,0 +1,266 @@
+//! The generational loop: tournament selection, elitism, crossover and mutation,
+//! parallel evaluation; reproducible for any thread count.
+
+use std::cmp::Ordering;
+
+use gpcal_vm::population::{PopulationScratch, evaluate_population_with};
+use gpcal_vm::{Dataset, Program, ProgramError, Real, ValidProgram};
+use rand::RngExt;
+use rayon::prelude::*;
+use thiserror::Error;
+
+use crate::fitness::{Metric, evaluate};
+use crate::primitives::{Limits, PrimitiveSet};
+use crate::selection::{Rank, tournament};
+use crate::streams::individual_rng;
+use crate::{creator, crossover, mutation};
+
+/// Settings of one run.
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub set: PrimitiveSet,
+    pub limits: Limits,
+    pub population_size: usize,
+    pub generations: usize,
+    pub tournament_size: usize,
+    /// The best `elitism` individuals pass unchanged into the next generation.
+    pub elitism: usize,
+    pub crossover_probability: f64,
+    /// Probability that a child is mutated (one of subtree, point, hoist, constant perturbation).
+    pub mutation_probability: f64,
+    pub metric: Metric,
+    pub linear_scaling: bool,
+    pub seed: u64,
+    /// Stop once the best fitness is at or below this.
+    pub target_fitness: Option<f64>,
+}
+
+impl Config {
+    /// Defaults in the spirit of Koza's and Operon's: population 1000, 20
+    /// generations, tournament 5, crossover 0.9, mutation 0.25, elitism 1, MSE
+    /// with linear scaling.
+    pub fn new(set: PrimitiveSet, limits: Limits) -> Self {
+        Config {
+            set,
+            limits,
+            population_size: 1000,
+            generations: 20,
+            tournament_size: 5,
+            elitism: 1,
+            crossover_probability: 0.9,
+            mutation_probability: 0.25,
+            metric: Metric::Mse,
+            linear_scaling: true,
+            seed: 1,
+            target_fitness: None,
+        }
+    }
+}
+
+/// A scored program.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Individual {
+    pub program: Program,
+    /// Lower is better (see [`Metric`]).
+    pub fitness: f64,
+    /// Linear scaling `(slope, intercept)` applied to the program's output.
+    pub scaling: (f64, f64),
+}
+
+/// Per-generation figures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GenerationStats {
+    pub generation: usize,
+    pub best_fitness: f64,
+    pub mean_length: f64,
+}
+
+/// What a run produced.
+#[derive(Clone, Debug)]
+pub struct RunSummary {
+    pub best: Individual,
+    pub generations: usize,
+    pub evaluations: u64,
+    /// Sum of program length x rows over every evaluation.
+    pub node_evals: u64,
+    pub history: Vec<GenerationStats>,
+}
+
+#[derive(Debug, Error)]
+pub enum EngineError {
+    #[error("population size must be at least 1")]
+    EmptyPopulation,
+    #[error("the target has {target} values but the dataset has {rows} rows")]
+    TargetLength { target: usize, rows: usize },
+    #[error("the dataset has no rows")]
+    NoRows,
+    #[error("an operator produced an invalid program: {0} (a bug; please report it)")]
+    InvalidProgram(#[from] ProgramError),
+    #[error("evaluation failed: {0}")]
+    Evaluation(#[from] gpcal_vm::EvalError),
+}
+
+/// Evolve programs predicting `target` from `data`.
+pub fn run<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+) -> Result<RunSummary, EngineError> {
+    if config.population_size == 0 {
+        return Err(EngineError::EmptyPopulation);
+    }
+    if data.rows() == 0 {
+        return Err(EngineError::NoRows);
+    }
+    if target.len() != data.rows() {
+        return Err(EngineError::TargetLength {
+            target: target.len(),
+            rows: data.rows(),
+        });
+    }
+    let n = config.population_size;
+    let mut scratch = PopulationScratch::new();
+    let mut programs: Vec<Program> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            creator::ramped(
+                &mut individual_rng(config.seed, 0, i as u64),
+                &config.set,
+                &config.limits,
+                i,
+            )
+        })
+        .collect();
+    let mut evaluations = 0u64;
+    let mut node_evals = 0u64;
+    let mut history = Vec::with_capacity(config.generations + 1);
+    let mut population = score(
+        config,
+        data,
+        target,
+        programs,
+        &mut scratch,
+        &mut evaluations,
+        &mut node_evals,
+    )?;
+    let mut generation = 0;
+    loop {
+        let order = ranking(&population);
+        let best = &population[order[0]];
+        let mean_length =
+            population.iter().map(|i| i.program.len()).sum::<usize>() as f64 / n as f64;
+        history.push(GenerationStats {
+            generation,
+            best_fitness: best.fitness,
+            mean_length,
+        });
+        let reached = config.target_fitness.is_some_and(|t| best.fitness <= t);
+        if generation >= config.generations || reached {
+            return Ok(RunSummary {
+                best: best.clone(),
+                generations: generation,
+                evaluations,
+                node_evals,
+                history,
+            });
+        }
+        generation += 1;
+        let ranks: Vec<Rank> = population
+            .iter()
+            .map(|i| Rank {
+                fitness: i.fitness,
+                length: i.program.len(),
+            })
+            .collect();
+        let elites = config.elitism.min(n);
+        programs = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                if i < elites {
+                    return population[order[i]].program.clone();
+                }
+                breed(config, &population, &ranks, generation as u64, i as u64)
+            })
+            .collect();
+        population = score(
+            config,
+            data,
+            target,
+            programs,
+            &mut scratch,
+            &mut evaluations,
+            &mut node_evals,
+        )?;
+    }
+}
+
+/// One child, from its own random stream.
+fn breed(
+    config: &Config,
+    population: &[Individual],
+    ranks: &[Rank],
+    generation: u64,
+    index: u64,
+) -> Program {
+    let mut rng = individual_rng(config.seed, generation, index);
+    let mother = &population[tournament(&mut rng, ranks, config.tournament_size)].program;
+    let mut child = if rng.random_bool(config.crossover_probability.clamp(0.0, 1.0)) {
+        let father = &population[tournament(&mut rng, ranks, config.tournament_size)].program;
+        crossover::subtree(&mut rng, mother, father, &config.limits)
+    } else {
+        mother.clone()
+    };
+    if rng.random_bool(config.mutation_probability.clamp(0.0, 1.0)) {
+        child = match rng.random_range(0..4) {
+            0 => mutation::subtree(&mut rng, &child, &config.set, &config.limits),
+            1 => mutation::point(&mut rng, &child, &config.set),
+            2 => mutation::hoist(&mut rng, &child),
+            _ => mutation::perturb_constants(&mut rng, &child, 0.1),
+        };
+    }
+    child
+}
+
+/// Indices from best to worst: fitness, then length, then index (a total, stable order).
+fn ranking(population: &[Individual]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..population.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (x, y) = (&population[a], &population[b]);
+        x.fitness
+            .partial_cmp(&y.fitness)
+            .unwrap_or(Ordering::Equal)
+            .then(x.program.len().cmp(&y.program.len()))
+            .then(a.cmp(&b))
+    });
+    order
+}
+
+fn score<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    programs: Vec<Program>,
+    scratch: &mut PopulationScratch<T>,
+    evaluations: &mut u64,
+    node_evals: &mut u64,
+) -> Result<Vec<Individual>, EngineError> {
+    let valid: Vec<ValidProgram> = programs
+        .into_iter()
+        .map(|p| ValidProgram::new(p, data.num_vars()))
+        .collect::<Result<_, _>>()?;
+    let scores =
+        evaluate_population_with(scratch, &valid, data, 0..data.rows(), |_, predictions| {
+            evaluate(predictions, target, config.metric, config.linear_scaling)
+        })?;
+    *evaluations += valid.len() as u64;
+    *node_evals += valid.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;
+    Ok(valid
+        .into_iter()
+        .zip(scores)
+        .map(|(p, (fitness, scaling))| Individual {
+            program: p.into_program(),
+            fitness,
+            scaling,
+        })
+        .collect())
+}

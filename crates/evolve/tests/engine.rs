@@ -1,0 +1,102 @@
+//! The generational loop as a user runs it: it solves a known formula, and the
+//! same seed gives the same run on any number of threads.
+
+use gpcal_evolve::{Config, Limits, Metric, PrimitiveSet, run};
+use gpcal_vm::{Dataset, Op, Scratch};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+fn koza1(rows: usize) -> (Dataset<f64>, Vec<f64>) {
+    let mut rng = Pcg64Mcg::seed_from_u64(5);
+    let x: Vec<f64> = (0..rows).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let y = x
+        .iter()
+        .map(|v| v.powi(4) + v.powi(3) + v * v + v)
+        .collect();
+    (Dataset::from_columns(vec!["x".into()], vec![x]).unwrap(), y)
+}
+
+fn config(seed: u64) -> Config {
+    let mut c = Config::new(
+        PrimitiveSet::new(&[Op::Add, Op::Sub, Op::Mul, Op::Div], 1),
+        Limits {
+            max_length: 50,
+            max_depth: 10,
+        },
+    );
+    c.population_size = 400;
+    c.generations = 30;
+    c.metric = Metric::R2;
+    c.seed = seed;
+    c
+}
+
+#[test]
+fn finds_koza1() {
+    let (data, y) = koza1(200);
+    let summary = run(&config(7), &data, &y).unwrap();
+    // fitness is 1 - R^2.
+    assert!(
+        summary.best.fitness < 0.01,
+        "best 1 - R^2 = {}",
+        summary.best.fitness
+    );
+    assert!(
+        summary
+            .history
+            .windows(2)
+            .all(|w| w[1].best_fitness <= w[0].best_fitness),
+        "elitism keeps the best"
+    );
+    // The reported fitness is what the program actually scores.
+    let program = summary.best.program.validate(1).unwrap();
+    let mut out = vec![0.0; data.rows()];
+    program
+        .evaluate(&data, &mut out, &mut Scratch::new())
+        .unwrap();
+    let (a, b) = summary.best.scaling;
+    let sse: f64 = out
+        .iter()
+        .zip(&y)
+        .map(|(p, t)| (a * p + b - t).powi(2))
+        .sum();
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let sst: f64 = y.iter().map(|t| (t - mean).powi(2)).sum();
+    assert!((sse / sst - summary.best.fitness).abs() < 1e-9);
+    assert_eq!(summary.evaluations, 400 * (summary.generations as u64 + 1));
+}
+
+#[test]
+fn same_seed_same_run_on_one_and_two_threads() {
+    let (data, y) = koza1(100);
+    let mut c = config(11);
+    c.generations = 8;
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| run(&c, &data, &y).unwrap())
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one.best.program, two.best.program);
+    assert_eq!(one.best.fitness.to_bits(), two.best.fitness.to_bits());
+    assert_eq!(one.history, two.history);
+    // And another seed gives another run.
+    c.seed = 12;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let other = pool.install(|| run(&c, &data, &y).unwrap());
+    assert_ne!(other.history, one.history);
+}
+
+#[test]
+fn bad_runs_are_errors() {
+    let (data, y) = koza1(10);
+    let mut c = config(1);
+    assert!(run(&c, &data, &y[..5]).is_err());
+    c.population_size = 0;
+    assert!(run(&c, &data, &y).is_err());
+}
