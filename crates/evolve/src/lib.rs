@@ -35,6 +35,7 @@ pub mod creator;
 pub mod crossover;
 pub mod engine;
 pub mod fitness;
+pub mod model;
 pub mod mutation;
 pub mod primitives;
 pub mod selection;
@@ -43,4 +44,5 @@ pub mod streams;
 
 pub use engine::{Config, Individual, RunSummary, run};
 pub use fitness::Metric;
+pub use model::{Model, Scores, scores};
 pub use primitives::{Limits, PrimitiveSet};

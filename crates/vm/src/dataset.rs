@@ -91,6 +91,29 @@ impl<T: Real> Dataset<T> {
         self.names.iter().position(|n| n == name)
     }
 
+    /// The rows at `indices` (in that order), every column.
+    pub fn select_rows(&self, indices: &[usize]) -> Dataset<T> {
+        let columns = self
+            .columns
+            .iter()
+            .map(|c| indices.iter().map(|&r| c[r]).collect())
+            .collect();
+        Dataset {
+            names: self.names.clone(),
+            columns,
+            rows: indices.len(),
+        }
+    }
+
+    /// The columns at `indices` (in that order), every row.
+    pub fn select_columns(&self, indices: &[usize]) -> Dataset<T> {
+        Dataset {
+            names: indices.iter().map(|&k| self.names[k].clone()).collect(),
+            columns: indices.iter().map(|&k| self.columns[k].clone()).collect(),
+            rows: self.rows,
+        }
+    }
+
     /// Whether every cell is finite (the closure guarantee needs finite data).
     pub fn all_finite(&self) -> bool {
         self.columns.iter().all(|c| c.iter().all(|v| v.is_finite()))

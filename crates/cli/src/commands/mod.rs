@@ -3,6 +3,7 @@ pub mod eval;
 pub mod fk;
 pub mod ik;
 pub mod pose_io;
+pub mod regress;
 pub mod robot;
 
 use clap::ValueEnum;

@@ -1,0 +1,394 @@
+//! `gpcal regress` and `gpcal predict`: symbolic regression on a CSV, and applying the model.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet, run, scores};
+use gpcal_vm::csv::read_csv;
+use gpcal_vm::{Op, Program, infix};
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use serde::{Deserialize, Serialize};
+
+use super::with_threads;
+use crate::output::{csv_field, write_atomic, write_or_print};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OnOff {
+    On,
+    Off,
+}
+
+#[derive(Args)]
+pub struct RegressArgs {
+    /// CSV with a header of column names.
+    #[arg(long)]
+    data: PathBuf,
+    /// Column to predict.
+    #[arg(long)]
+    target: String,
+    /// Input columns, comma-separated (default: every column but the target).
+    #[arg(long, value_delimiter = ',')]
+    inputs: Option<Vec<String>>,
+    /// Training rows `A:B` (0-based, end exclusive; default: all rows not in the test set).
+    #[arg(long)]
+    train_rows: Option<String>,
+    /// Test rows `A:B`.
+    #[arg(long, conflicts_with = "test_fraction")]
+    test_rows: Option<String>,
+    /// Hold out this fraction of the rows, drawn at random with --seed.
+    #[arg(long)]
+    test_fraction: Option<f64>,
+    #[arg(long, default_value_t = 1000)]
+    population: usize,
+    #[arg(long, default_value_t = 20)]
+    generations: usize,
+    #[arg(long, default_value_t = 50)]
+    max_length: usize,
+    #[arg(long, default_value_t = 12)]
+    max_depth: usize,
+    /// Function set, comma-separated names: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
+    #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,div")]
+    functions: Vec<String>,
+    #[arg(long, default_value_t = 5)]
+    tournament: usize,
+    #[arg(long, value_enum, default_value = "on")]
+    linear_scaling: OnOff,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Write the model (JSON) here.
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+    /// Write a run report (JSON) here.
+    #[arg(long)]
+    report: Option<PathBuf>,
+}
+
+/// The model file: versioned, self-describing.
+#[derive(Serialize, Deserialize)]
+struct ModelFile {
+    format: String,
+    version: u32,
+    target: String,
+    inputs: Vec<String>,
+    infix: String,
+    /// The program's binary encoding (see gpcal-vm's `encoding`), hex.
+    bytecode_hex: String,
+    slope: f64,
+    intercept: f64,
+    settings: serde_json::Value,
+    scores: serde_json::Value,
+}
+
+const MODEL_FORMAT: &str = "gpcal-model";
+const MODEL_VERSION: u32 = 1;
+
+#[derive(Serialize)]
+struct Report {
+    wall_s: f64,
+    generations: usize,
+    evaluations: u64,
+    node_evals: u64,
+    node_evals_local_search: u64,
+    gpops: f64,
+    r2_train: f64,
+    r2_test: Option<f64>,
+    rmse_train: f64,
+    rmse_test: Option<f64>,
+    model: String,
+    model_length: usize,
+    threads: usize,
+    seed: u64,
+}
+
+fn parse_range(text: &str, rows: usize, flag: &str) -> Result<Vec<usize>> {
+    let (a, b) = text
+        .split_once(':')
+        .with_context(|| format!("{flag} takes A:B, got `{text}`"))?;
+    let a: usize = a
+        .trim()
+        .parse()
+        .with_context(|| format!("{flag}: `{a}` is not a row number"))?;
+    let b: usize = b
+        .trim()
+        .parse()
+        .with_context(|| format!("{flag}: `{b}` is not a row number"))?;
+    if a >= b || b > rows {
+        bail!("{flag} {a}:{b} is not a non-empty range inside the {rows} data rows");
+    }
+    Ok((a..b).collect())
+}
+
+fn functions(names: &[String]) -> Result<Vec<Op>> {
+    names
+        .iter()
+        .map(|n| {
+            Op::from_name(n.trim())
+                .filter(|op| !op.is_leaf())
+                .with_context(|| {
+                    let known: Vec<&str> = Op::FUNCTIONS.iter().map(|o| o.name()).collect();
+                    format!(
+                        "--functions: unknown function `{n}` (known: {})",
+                        known.join(",")
+                    )
+                })
+        })
+        .collect()
+}
+
+pub fn run_regress(args: RegressArgs) -> Result<()> {
+    let started = Instant::now();
+    let data = read_csv::<f64>(&args.data)?;
+    let where_ = args.data.display();
+    let target_index = data
+        .index_of(&args.target)
+        .with_context(|| format!("{where_}: no column `{}`", args.target))?;
+    let inputs: Vec<String> = match &args.inputs {
+        Some(list) => list.iter().map(|s| s.trim().to_string()).collect(),
+        None => data
+            .names()
+            .iter()
+            .filter(|n| **n != args.target)
+            .cloned()
+            .collect(),
+    };
+    let mut input_indices = Vec::with_capacity(inputs.len());
+    for (i, name) in inputs.iter().enumerate() {
+        if inputs[..i].contains(name) {
+            bail!("--inputs names `{name}` twice");
+        }
+        if *name == args.target {
+            bail!("--inputs includes the target `{name}`");
+        }
+        input_indices.push(
+            data.index_of(name)
+                .with_context(|| format!("{where_}: no column `{name}`"))?,
+        );
+    }
+    if inputs.is_empty() {
+        bail!("{where_}: no input columns besides the target");
+    }
+    let set = PrimitiveSet::new(&functions(&args.functions)?, inputs.len());
+    if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
+        bail!(
+            "--max-length must be 2..{} and --max-depth at least 2",
+            gpcal_vm::MAX_LENGTH
+        );
+    }
+
+    let rows = data.rows();
+    let (train, test): (Vec<usize>, Vec<usize>) =
+        match (&args.train_rows, &args.test_rows, args.test_fraction) {
+            (_, Some(t), _) => {
+                let test = parse_range(t, rows, "--test-rows")?;
+                let train = match &args.train_rows {
+                    Some(r) => parse_range(r, rows, "--train-rows")?,
+                    None => (0..rows).filter(|r| !test.contains(r)).collect(),
+                };
+                (train, test)
+            }
+            (train, None, Some(f)) => {
+                if !(0.0..1.0).contains(&f) {
+                    bail!("--test-fraction must be in [0, 1), got {f}");
+                }
+                let mut order: Vec<usize> = match train {
+                    Some(r) => parse_range(r, rows, "--train-rows")?,
+                    None => (0..rows).collect(),
+                };
+                order.shuffle(&mut rand_pcg::Pcg64Mcg::seed_from_u64(args.seed ^ 0x7e57));
+                let n_test = (order.len() as f64 * f).round() as usize;
+                let test = order.split_off(order.len() - n_test);
+                (order, test)
+            }
+            (Some(r), None, None) => (parse_range(r, rows, "--train-rows")?, Vec::new()),
+            (None, None, None) => ((0..rows).collect(), Vec::new()),
+        };
+    if train.is_empty() {
+        bail!("no training rows");
+    }
+    let inputs_data = data.select_columns(&input_indices);
+    let train_data = inputs_data.select_rows(&train);
+    let target_column = data.column(target_index);
+    let train_y: Vec<f64> = train.iter().map(|&r| target_column[r]).collect();
+    if train_y.iter().all(|v| *v == train_y[0]) {
+        bail!(
+            "{where_}: the target `{}` is constant on the training rows; there is nothing to fit",
+            args.target
+        );
+    }
+
+    let mut config = Config::new(
+        set,
+        Limits {
+            max_length: args.max_length,
+            max_depth: args.max_depth,
+        },
+    );
+    config.population_size = args.population;
+    config.generations = args.generations;
+    config.tournament_size = args.tournament;
+    config.linear_scaling = args.linear_scaling == OnOff::On;
+    config.metric = Metric::Mse;
+    config.seed = args.seed;
+    let threads = if args.threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        args.threads
+    };
+    let summary = with_threads(threads, || run(&config, &train_data, &train_y))??;
+
+    let model = Model {
+        program: summary.best.program.clone(),
+        scaling: summary.best.scaling,
+    };
+    let train_scores = scores(&model.predict(&train_data)?, &train_y);
+    let test_scores = if test.is_empty() {
+        None
+    } else {
+        let test_data = inputs_data.select_rows(&test);
+        let test_y: Vec<f64> = test.iter().map(|&r| target_column[r]).collect();
+        Some(scores(&model.predict(&test_data)?, &test_y))
+    };
+    let text = infix::print(&model.program, &inputs);
+    let wall = started.elapsed().as_secs_f64();
+    println!(
+        "model: {} * ({text}) + {}",
+        model.scaling.0, model.scaling.1
+    );
+    println!(
+        "length {}, {} generations, {} evaluations",
+        model.program.len(),
+        summary.generations,
+        summary.evaluations
+    );
+    println!(
+        "train: R2 {:.6}  RMSE {:.6e}",
+        train_scores.r2, train_scores.rmse
+    );
+    if let Some(s) = test_scores {
+        println!("test:  R2 {:.6}  RMSE {:.6e}", s.r2, s.rmse);
+    }
+
+    if let Some(path) = &args.output {
+        let file = ModelFile {
+            format: MODEL_FORMAT.into(),
+            version: MODEL_VERSION,
+            target: args.target.clone(),
+            inputs: inputs.clone(),
+            infix: text.clone(),
+            bytecode_hex: hex(&model.program.encode()),
+            slope: model.scaling.0,
+            intercept: model.scaling.1,
+            settings: serde_json::json!({
+                "population": args.population, "generations": args.generations, "max_length": args.max_length,
+                "max_depth": args.max_depth, "functions": args.functions, "tournament": args.tournament,
+                "linear_scaling": config.linear_scaling, "seed": args.seed,
+            }),
+            scores: serde_json::json!({
+                "r2_train": train_scores.r2, "rmse_train": train_scores.rmse,
+                "r2_test": test_scores.map(|s| s.r2), "rmse_test": test_scores.map(|s| s.rmse),
+            }),
+        };
+        write_atomic(
+            path,
+            (serde_json::to_string_pretty(&file)? + "\n").as_bytes(),
+        )?;
+    }
+    if let Some(path) = &args.report {
+        let report = Report {
+            wall_s: wall,
+            generations: summary.generations,
+            evaluations: summary.evaluations,
+            node_evals: summary.node_evals,
+            node_evals_local_search: 0,
+            gpops: summary.node_evals as f64 / wall / 1e9,
+            r2_train: train_scores.r2,
+            r2_test: test_scores.map(|s| s.r2),
+            rmse_train: train_scores.rmse,
+            rmse_test: test_scores.map(|s| s.rmse),
+            model: text,
+            model_length: model.program.len(),
+            threads,
+            seed: args.seed,
+        };
+        write_atomic(
+            path,
+            (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+#[derive(Args)]
+pub struct PredictArgs {
+    /// Model file written by `gpcal regress -o`.
+    #[arg(long)]
+    model: PathBuf,
+    /// CSV holding the model's input columns.
+    #[arg(long)]
+    data: PathBuf,
+    /// Output CSV (standard output when omitted).
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+}
+
+pub fn run_predict(args: PredictArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&args.model)
+        .with_context(|| format!("cannot read {}", args.model.display()))?;
+    let file: ModelFile = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a gpcal model file", args.model.display()))?;
+    if file.format != MODEL_FORMAT || file.version != MODEL_VERSION {
+        bail!(
+            "{}: format `{}` version {} (this build reads `{MODEL_FORMAT}` version {MODEL_VERSION})",
+            args.model.display(),
+            file.format,
+            file.version
+        );
+    }
+    let bytes = unhex(&file.bytecode_hex)
+        .with_context(|| format!("{}: bytecode_hex is not hex", args.model.display()))?;
+    let program =
+        Program::decode(&bytes).with_context(|| format!("{}: bytecode", args.model.display()))?;
+    let data = read_csv::<f64>(&args.data)?;
+    let indices: Vec<usize> = file
+        .inputs
+        .iter()
+        .map(|name| {
+            data.index_of(name).with_context(|| {
+                format!(
+                    "{}: no column `{name}` (the model's input)",
+                    args.data.display()
+                )
+            })
+        })
+        .collect::<Result<_>>()?;
+    let model = Model {
+        program,
+        scaling: (file.slope, file.intercept),
+    };
+    let predictions = model.predict(&data.select_columns(&indices))?;
+    let mut out = csv_field(&format!("{}_predicted", file.target)) + "\n";
+    for p in predictions {
+        out.push_str(&format!("{p}\n"));
+    }
+    write_or_print(args.output.as_deref(), out.as_bytes())
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn unhex(text: &str) -> Option<Vec<u8>> {
+    if !text.len().is_multiple_of(2) {
+        return None;
+    }
+    (0..text.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
+        .collect()
+}

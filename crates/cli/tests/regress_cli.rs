@@ -1,0 +1,211 @@
+//! `gpcal regress` and `gpcal predict` as a user runs them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn gpcal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gpcal"))
+        .args(args)
+        .output()
+        .expect("gpcal runs")
+}
+
+fn demo() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/koza1.csv")
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gpcal-regress-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn regress_fits_koza1_and_predict_reproduces_the_model() {
+    let d = dir("fit");
+    let (model, report) = (d.join("m.json"), d.join("r.json"));
+    let run = gpcal(&[
+        "regress",
+        "--data",
+        &demo(),
+        "--target",
+        "y",
+        "--test-fraction",
+        "0.25",
+        "--population",
+        "300",
+        "--generations",
+        "20",
+        "--seed",
+        "3",
+        "--threads",
+        "2",
+        "-o",
+        model.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    for key in [
+        "wall_s",
+        "generations",
+        "evaluations",
+        "node_evals",
+        "node_evals_local_search",
+        "gpops",
+        "r2_train",
+        "r2_test",
+        "rmse_train",
+        "rmse_test",
+        "model",
+        "model_length",
+        "threads",
+        "seed",
+    ] {
+        assert!(report.get(key).is_some(), "report lacks {key}");
+    }
+    assert!(report["r2_train"].as_f64().unwrap() > 0.99, "{report}");
+    assert!(report["r2_test"].as_f64().unwrap() > 0.99, "{report}");
+
+    // predict on the same CSV reproduces the fit: R^2 over all rows is as good.
+    let out = gpcal(&[
+        "predict",
+        "--model",
+        model.to_str().unwrap(),
+        "--data",
+        &demo(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next().unwrap(), "y_predicted");
+    let predicted: Vec<f64> = lines.map(|l| l.parse().unwrap()).collect();
+    let input = std::fs::read_to_string(demo()).unwrap();
+    let y: Vec<f64> = input
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let sse: f64 = predicted.iter().zip(&y).map(|(p, t)| (p - t).powi(2)).sum();
+    let sst: f64 = y.iter().map(|t| (t - mean).powi(2)).sum();
+    assert!(1.0 - sse / sst > 0.99);
+
+    // The same seed gives the same model, on one thread as on two.
+    let again = d.join("m1.json");
+    let run = gpcal(&[
+        "regress",
+        "--data",
+        &demo(),
+        "--target",
+        "y",
+        "--test-fraction",
+        "0.25",
+        "--population",
+        "300",
+        "--generations",
+        "20",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+        "-o",
+        again.to_str().unwrap(),
+    ]);
+    assert!(run.status.success());
+    let a: serde_json::Value = serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+    let b: serde_json::Value = serde_json::from_slice(&std::fs::read(&again).unwrap()).unwrap();
+    assert_eq!(a["bytecode_hex"], b["bytecode_hex"]);
+    assert_eq!(a["slope"], b["slope"]);
+}
+
+#[test]
+fn bad_regress_input_is_explained() {
+    let d = dir("bad");
+    let constant = d.join("c.csv");
+    std::fs::write(&constant, "x,y\n1,5\n2,5\n3,5\n").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["--data".into(), demo(), "--target".into(), "z".into()],
+            "no column `z`",
+        ),
+        (
+            vec![
+                "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--inputs".into(),
+                "x,q".into(),
+            ],
+            "no column `q`",
+        ),
+        (
+            vec![
+                "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--functions".into(),
+                "add,pow".into(),
+            ],
+            "unknown function `pow`",
+        ),
+        (
+            vec![
+                "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--test-rows".into(),
+                "50:10".into(),
+            ],
+            "not a non-empty range",
+        ),
+        (
+            vec![
+                "--data".into(),
+                constant.to_str().unwrap().into(),
+                "--target".into(),
+                "y".into(),
+            ],
+            "is constant",
+        ),
+        (
+            vec![
+                "--data".into(),
+                d.join("none.csv").to_str().unwrap().into(),
+                "--target".into(),
+                "y".into(),
+            ],
+            "cannot read",
+        ),
+    ];
+    for (args, fragment) in cases {
+        let mut all = vec!["regress".to_string()];
+        all.extend(args);
+        all.extend([
+            "-o".to_string(),
+            d.join("never.json").to_str().unwrap().to_string(),
+        ]);
+        let run = gpcal(&all.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(!run.status.success(), "{all:?}");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(stderr.contains(fragment), "{all:?}: {stderr}");
+    }
+    assert!(!d.join("never.json").exists());
+}
