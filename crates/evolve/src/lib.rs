@@ -31,6 +31,7 @@
 //! assert!(child.validate(2).is_ok() && child.len() <= 30);
 //! ```
 
+pub mod checks;
 pub mod creator;
 pub mod crossover;
 pub mod engine;
