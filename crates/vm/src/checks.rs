@@ -7,7 +7,6 @@
 use crate::dataset::Dataset;
 use crate::infix;
 use crate::interpreter::{Scratch, SimdLevel};
-use crate::program::Program;
 use crate::real::Real;
 use crate::reference::{Kernels, evaluate_row};
 use crate::structure::depth;
@@ -134,9 +133,4 @@ fn compare_levels<T: Real>(program: &ValidProgram) {
             );
         }
     }
-}
-
-/// The encoding of `program` (for building seed corpora).
-pub fn seed_bytes(program: &Program) -> Vec<u8> {
-    program.encode()
 }
