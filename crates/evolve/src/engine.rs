@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::fitness::{Metric, evaluate};
+use crate::front::ParetoFront;
 use crate::primitives::{Limits, PrimitiveSet};
 use crate::selection::{Rank, tournament};
 use crate::streams::individual_rng;
@@ -84,6 +85,8 @@ pub struct RunSummary {
     /// Sum of program length x rows over every evaluation.
     pub node_evals: u64,
     pub history: Vec<GenerationStats>,
+    /// Accuracy against length over the whole run.
+    pub front: ParetoFront,
 }
 
 #[derive(Debug, Error)]
@@ -144,8 +147,12 @@ pub fn run<T: Real + Into<f64>>(
         &mut node_evals,
     )?;
     let mut generation = 0;
+    let mut front = ParetoFront::new();
     loop {
         let order = ranking(&population);
+        for &i in &order {
+            front.offer(&population[i]);
+        }
         let best = &population[order[0]];
         let mean_length =
             population.iter().map(|i| i.program.len()).sum::<usize>() as f64 / n as f64;
@@ -162,6 +169,7 @@ pub fn run<T: Real + Into<f64>>(
                 evaluations,
                 node_evals,
                 history,
+                front,
             });
         }
         generation += 1;

@@ -13,8 +13,9 @@
 //! Status: initialisation (grow, full, ramped half-and-half, PTC2), variation
 //! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
 //! selection with parsimony, and a generational loop with elitism that is
-//! reproducible for any thread count. Still to come (issue 3): local search
-//! (Levenberg-Marquardt), the Pareto front, steady-state mode, budgets,
+//! reproducible for any thread count, with a Pareto front of accuracy against
+//! length. Still to come (issue 3): local search (Levenberg-Marquardt),
+//! steady-state mode, budgets,
 //! checkpoints, multi-output and `gpcal regress`.
 //!
 //! ```
@@ -36,6 +37,7 @@ pub mod creator;
 pub mod crossover;
 pub mod engine;
 pub mod fitness;
+pub mod front;
 pub mod model;
 pub mod mutation;
 pub mod primitives;
@@ -45,5 +47,6 @@ pub mod streams;
 
 pub use engine::{Config, Individual, RunSummary, run};
 pub use fitness::Metric;
+pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};
 pub use primitives::{Limits, PrimitiveSet};

@@ -64,6 +64,15 @@ fn finds_koza1() {
     let sst: f64 = y.iter().map(|t| (t - mean).powi(2)).sum();
     assert!((sse / sst - summary.best.fitness).abs() < 1e-9);
     assert_eq!(summary.evaluations, 400 * (summary.generations as u64 + 1));
+    // The front runs from short and rough to long and accurate, and ends at the best.
+    let front = summary.front.members();
+    assert!(!front.is_empty());
+    assert!(
+        front
+            .windows(2)
+            .all(|w| w[0].program.len() < w[1].program.len() && w[0].fitness > w[1].fitness)
+    );
+    assert_eq!(front.last().unwrap().fitness, summary.best.fitness);
 }
 
 #[test]

@@ -104,6 +104,15 @@ struct Report {
     model_length: usize,
     threads: usize,
     seed: u64,
+    /// Accuracy (training MSE after scaling) against length over the run.
+    front: Vec<FrontEntry>,
+}
+
+#[derive(Serialize)]
+struct FrontEntry {
+    length: usize,
+    mse_train: f64,
+    model: String,
 }
 
 fn parse_range(text: &str, rows: usize, flag: &str) -> Result<Vec<usize>> {
@@ -273,6 +282,23 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     if let Some(s) = test_scores {
         println!("test:  R2 {:.6}  RMSE {:.6e}", s.r2, s.rmse);
     }
+    let front: Vec<FrontEntry> = summary
+        .front
+        .members()
+        .iter()
+        .map(|m| FrontEntry {
+            length: m.program.len(),
+            mse_train: m.fitness,
+            model: infix::print(&m.program, &inputs),
+        })
+        .collect();
+    println!("pareto front (length, train MSE, model):");
+    for entry in &front {
+        println!(
+            "  {:>4}  {:.6e}  {}",
+            entry.length, entry.mse_train, entry.model
+        );
+    }
 
     if let Some(path) = &args.output {
         let file = ModelFile {
@@ -315,6 +341,7 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
             model_length: model.program.len(),
             threads,
             seed: args.seed,
+            front,
         };
         write_atomic(
             path,
