@@ -1,8 +1,11 @@
 //! Error measures between predictions and a target, with optional linear scaling.
 //!
-//! Fitness is always "lower is better"; R^2 is reported as `1 - R^2` for ranking.
-//! Non-finite predictions (impossible for valid programs on finite data, but
-//! cheap to guard) get the worst fitness, `f64::INFINITY`, never a NaN.
+//! Fitness is always "lower is better"; R^2 is ranked as `1 - R^2`. The sums are
+//! taken in separate passes over centred values (means, then cross products,
+//! then residuals) so near-perfect fits keep their digits, which one-pass
+//! expanded sums lose to cancellation. Non-finite predictions (impossible for
+//! valid programs on finite data, but cheap to guard) get the worst fitness,
+//! `f64::INFINITY`, never a NaN.
 
 /// Which error to minimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -16,128 +19,85 @@ pub enum Metric {
     R2,
 }
 
-/// Running sums over blocks of predictions, so fitness needs no full output buffer.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Accumulator {
-    n: f64,
-    sum_p: f64,
-    sum_t: f64,
-    sum_pp: f64,
-    sum_pt: f64,
-    sum_tt: f64,
-    sum_abs: f64,
-    finite: bool,
-    started: bool,
-}
-
-impl Accumulator {
-    pub fn new() -> Self {
-        Accumulator {
-            finite: true,
-            ..Default::default()
-        }
-    }
-
-    /// Add a block of predictions and the matching targets.
-    pub fn add<T: Copy + Into<f64>>(&mut self, predictions: &[T], targets: &[T]) {
-        self.started = true;
-        for (&p, &t) in predictions.iter().zip(targets) {
-            let (p, t): (f64, f64) = (p.into(), t.into());
-            self.finite &= p.is_finite();
-            self.n += 1.0;
-            self.sum_p += p;
-            self.sum_t += t;
-            self.sum_pp += p * p;
-            self.sum_pt += p * t;
-            self.sum_tt += t * t;
-            self.sum_abs += (p - t).abs();
-        }
-    }
-
-    /// `(slope, intercept)` of the least-squares fit `target ~ slope * prediction + intercept`
-    /// (Keijzer's linear scaling); `(1, 0)` when the predictions are constant.
-    pub fn scaling(&self) -> (f64, f64) {
-        let var_p = self.sum_pp - self.sum_p * self.sum_p / self.n;
-        if var_p.is_nan() || var_p <= 1e-12 * self.sum_pp.max(1e-300) {
-            return (0.0, self.sum_t / self.n);
-        }
-        let slope = (self.sum_pt - self.sum_p * self.sum_t / self.n) / var_p;
-        (slope, (self.sum_t - slope * self.sum_p) / self.n)
-    }
-
-    /// The fitness (lower is better), with or without linear scaling.
-    pub fn fitness(&self, metric: Metric, linear_scaling: bool) -> f64 {
-        if !self.finite || !self.started || self.n == 0.0 {
-            return f64::INFINITY;
-        }
-        let (a, b) = if linear_scaling {
-            self.scaling()
-        } else {
-            (1.0, 0.0)
-        };
-        // sum (a p + b - t)^2 expanded over the running sums.
-        let n = self.n;
-        let sse = a * a * self.sum_pp + 2.0 * a * b * self.sum_p + n * b * b
-            - 2.0 * a * self.sum_pt
-            - 2.0 * b * self.sum_t
-            + self.sum_tt;
-        let sse = sse.max(0.0);
-        let var_t = (self.sum_tt - self.sum_t * self.sum_t / n).max(0.0);
-        let value = match metric {
-            Metric::Mse => sse / n,
-            Metric::Rmse => (sse / n).sqrt(),
-            // The sums hold unscaled absolute residuals; `evaluate` redoes MAE when scaling.
-            Metric::Mae => self.sum_abs / n,
-            Metric::Nmse => {
-                if var_t > 0.0 {
-                    sse / var_t
-                } else {
-                    sse / n
-                }
-            }
-            Metric::R2 => {
-                if var_t > 0.0 {
-                    sse / var_t
-                } else {
-                    f64::INFINITY
-                }
-            }
-        };
-        if value.is_finite() {
-            value
-        } else {
-            f64::INFINITY
-        }
-    }
-}
-
-/// Fitness of full predictions against targets, and the scaling `(slope, intercept)` used.
+/// Fitness of `predictions` against `targets`, and the scaling `(slope, intercept)`
+/// applied (Keijzer's least-squares fit of the target on the predictions when
+/// `linear_scaling`, else `(1, 0)`).
 pub fn evaluate<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
     metric: Metric,
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
-    let mut acc = Accumulator::new();
-    acc.add(predictions, targets);
-    let scaling = if linear_scaling {
-        acc.scaling()
-    } else {
-        (1.0, 0.0)
-    };
-    let value = if metric == Metric::Mae && linear_scaling && acc.finite && acc.n > 0.0 {
-        let (a, b) = scaling;
-        let sum: f64 = predictions
+    let n = predictions.len().min(targets.len());
+    if n == 0 {
+        return (f64::INFINITY, (1.0, 0.0));
+    }
+    let pairs = || {
+        predictions[..n]
             .iter()
-            .zip(targets)
-            .map(|(&p, &t)| (a * p.into() + b - t.into()).abs())
-            .sum();
-        let mae = sum / acc.n;
-        if mae.is_finite() { mae } else { f64::INFINITY }
-    } else {
-        acc.fitness(metric, linear_scaling)
+            .zip(&targets[..n])
+            .map(|(&p, &t)| (p.into(), t.into()))
     };
-    (value, scaling)
+    let (mut sum_p, mut sum_t) = (0.0, 0.0);
+    for (p, t) in pairs() {
+        if !p.is_finite() {
+            return (f64::INFINITY, (1.0, 0.0));
+        }
+        sum_p += p;
+        sum_t += t;
+    }
+    let count = n as f64;
+    let (mean_p, mean_t) = (sum_p / count, sum_t / count);
+    let (mut cov, mut var_p, mut var_t) = (0.0, 0.0, 0.0);
+    for (p, t) in pairs() {
+        let (dp, dt) = (p - mean_p, t - mean_t);
+        cov += dp * dt;
+        var_p += dp * dp;
+        var_t += dt * dt;
+    }
+    let scaling = if !linear_scaling {
+        (1.0, 0.0)
+    } else if var_p > 0.0 && var_p.is_finite() {
+        let slope = cov / var_p;
+        (slope, mean_t - slope * mean_p)
+    } else {
+        // Constant predictions: the best affine map is the target's mean.
+        (0.0, mean_t)
+    };
+    let (a, b) = scaling;
+    let (mut sse, mut sae) = (0.0, 0.0);
+    for (p, t) in pairs() {
+        let r = a * p + b - t;
+        sse += r * r;
+        sae += r.abs();
+    }
+    let value = match metric {
+        Metric::Mse => sse / count,
+        Metric::Rmse => (sse / count).sqrt(),
+        Metric::Mae => sae / count,
+        Metric::Nmse => {
+            if var_t > 0.0 {
+                sse / var_t
+            } else {
+                sse / count
+            }
+        }
+        Metric::R2 => {
+            if var_t > 0.0 {
+                sse / var_t
+            } else {
+                f64::INFINITY
+            }
+        }
+    };
+    (
+        if value.is_finite() {
+            value
+        } else {
+            f64::INFINITY
+        },
+        scaling,
+    )
 }
 
 #[cfg(test)]
@@ -148,9 +108,6 @@ mod tests {
     fn metrics_match_direct_formulas() {
         let p = [1.0, 2.0, 4.0, 3.5];
         let t = [1.5, 2.0, 3.0, 4.0];
-        let mut acc = Accumulator::new();
-        acc.add(&p[..2], &t[..2]);
-        acc.add(&p[2..], &t[2..]);
         let mse: f64 = p
             .iter()
             .zip(&t)
@@ -160,32 +117,54 @@ mod tests {
         let mae: f64 = p.iter().zip(&t).map(|(a, b)| (a - b).abs()).sum::<f64>() / 4.0;
         let mean_t = t.iter().sum::<f64>() / 4.0;
         let var_t: f64 = t.iter().map(|v| (v - mean_t) * (v - mean_t)).sum();
-        assert!((acc.fitness(Metric::Mse, false) - mse).abs() < 1e-12);
-        assert!((acc.fitness(Metric::Rmse, false) - mse.sqrt()).abs() < 1e-12);
-        assert!((acc.fitness(Metric::Mae, false) - mae).abs() < 1e-12);
-        assert!((acc.fitness(Metric::R2, false) - mse * 4.0 / var_t).abs() < 1e-12);
+        let f = |m| evaluate(&p, &t, m, false).0;
+        assert!((f(Metric::Mse) - mse).abs() < 1e-12);
+        assert!((f(Metric::Rmse) - mse.sqrt()).abs() < 1e-12);
+        assert!((f(Metric::Mae) - mae).abs() < 1e-12);
+        assert!((f(Metric::R2) - mse * 4.0 / var_t).abs() < 1e-12);
+        assert!((f(Metric::Nmse) - mse * 4.0 / var_t).abs() < 1e-12);
     }
 
     #[test]
     fn linear_scaling_recovers_an_affine_target_exactly() {
         let p: Vec<f64> = (0..50).map(|i| (i as f64 * 0.37).sin()).collect();
         let t: Vec<f64> = p.iter().map(|v| 3.0 * v - 2.0).collect();
-        let mut acc = Accumulator::new();
-        acc.add(&p, &t);
-        let (a, b) = acc.scaling();
-        assert!((a - 3.0).abs() < 1e-9 && (b + 2.0).abs() < 1e-9);
-        assert!(acc.fitness(Metric::Mse, true) < 1e-18);
-        assert!(acc.fitness(Metric::Mse, false) > 1.0);
+        let (fitness, (a, b)) = evaluate(&p, &t, Metric::Mse, true);
+        assert!((a - 3.0).abs() < 1e-12 && (b + 2.0).abs() < 1e-12);
+        assert!(fitness < 1e-28, "{fitness}");
+        assert!(evaluate(&p, &t, Metric::Mse, false).0 > 1.0);
+        // Scaled MAE uses the scaled residuals.
+        assert!(evaluate(&p, &t, Metric::Mae, true).0 < 1e-13);
+    }
+
+    #[test]
+    fn near_perfect_fits_keep_their_digits() {
+        // Residuals of 1e-9 on values of order 1e3: one-pass expanded sums would
+        // return rounding noise here.
+        let t: Vec<f64> = (0..1000)
+            .map(|i| 1000.0 + (i as f64 * 0.01).sin())
+            .collect();
+        let p: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + if i % 2 == 0 { 1e-9 } else { -1e-9 })
+            .collect();
+        let (mse, _) = evaluate(&p, &t, Metric::Mse, false);
+        assert!((mse - 1e-18).abs() < 1e-21, "{mse:e}");
     }
 
     #[test]
     fn non_finite_predictions_rank_last() {
-        let mut acc = Accumulator::new();
-        acc.add(&[1.0, f64::NAN], &[1.0, 2.0]);
-        assert_eq!(acc.fitness(Metric::Mse, true), f64::INFINITY);
         assert_eq!(
-            Accumulator::new().fitness(Metric::Mse, false),
+            evaluate(&[1.0, f64::NAN], &[1.0, 2.0], Metric::Mse, true).0,
             f64::INFINITY
         );
+        assert_eq!(
+            evaluate::<f64>(&[], &[], Metric::Mse, false).0,
+            f64::INFINITY
+        );
+        // Constant predictions are scaled to the target mean.
+        let (_, scaling) = evaluate(&[2.0, 2.0], &[1.0, 3.0], Metric::Mse, true);
+        assert_eq!(scaling, (0.0, 2.0));
     }
 }
