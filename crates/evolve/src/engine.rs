@@ -34,6 +34,11 @@ pub struct Config {
     pub seed: u64,
     /// Stop once the best fitness is at or below this.
     pub target_fitness: Option<f64>,
+    /// Stop before a generation that would take the evaluation count past this.
+    pub max_evaluations: Option<u64>,
+    /// Stop after this much wall-clock time (checked between generations). The
+    /// only setting that makes a run depend on the machine's speed.
+    pub time_limit: Option<std::time::Duration>,
 }
 
 impl Config {
@@ -54,6 +59,8 @@ impl Config {
             linear_scaling: true,
             seed: 1,
             target_fitness: None,
+            max_evaluations: None,
+            time_limit: None,
         }
     }
 }
@@ -122,6 +129,7 @@ pub fn run<T: Real + Into<f64>>(
         });
     }
     let n = config.population_size;
+    let started = std::time::Instant::now();
     let mut scratch = PopulationScratch::new();
     let mut programs: Vec<Program> = (0..n)
         .into_par_iter()
@@ -162,7 +170,13 @@ pub fn run<T: Real + Into<f64>>(
             mean_length,
         });
         let reached = config.target_fitness.is_some_and(|t| best.fitness <= t);
-        if generation >= config.generations || reached {
+        let out_of_evaluations = config
+            .max_evaluations
+            .is_some_and(|budget| evaluations + n as u64 > budget);
+        let out_of_time = config
+            .time_limit
+            .is_some_and(|limit| started.elapsed() >= limit);
+        if generation >= config.generations || reached || out_of_evaluations || out_of_time {
             return Ok(RunSummary {
                 best: best.clone(),
                 generations: generation,

@@ -109,3 +109,24 @@ fn bad_runs_are_errors() {
     c.population_size = 0;
     assert!(run(&c, &data, &y).is_err());
 }
+
+#[test]
+fn budgets_and_targets_stop_the_run() {
+    let (data, y) = koza1(100);
+    let mut c = config(2);
+    c.generations = 50;
+    c.max_evaluations = Some(400 * 5 + 399);
+    let summary = run(&c, &data, &y).unwrap();
+    assert_eq!(
+        summary.evaluations,
+        400 * 5,
+        "stops before exceeding the budget"
+    );
+    c.max_evaluations = None;
+    c.target_fitness = Some(0.5);
+    let summary = run(&c, &data, &y).unwrap();
+    assert!(summary.best.fitness <= 0.5 && summary.generations < 50);
+    c.target_fitness = None;
+    c.time_limit = Some(std::time::Duration::ZERO);
+    assert_eq!(run(&c, &data, &y).unwrap().generations, 0);
+}

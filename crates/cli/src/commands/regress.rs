@@ -61,6 +61,15 @@ pub struct RegressArgs {
     threads: usize,
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Stop after this many seconds (checked between generations; makes the run machine-dependent).
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// Stop before exceeding this many program evaluations.
+    #[arg(long)]
+    max_evaluations: Option<u64>,
+    /// Stop once the training fitness (MSE after scaling) reaches this.
+    #[arg(long)]
+    target_fitness: Option<f64>,
     /// Write the model (JSON) here.
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
@@ -244,6 +253,13 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     config.linear_scaling = args.linear_scaling == OnOff::On;
     config.metric = Metric::Mse;
     config.seed = args.seed;
+    config.max_evaluations = args.max_evaluations;
+    config.target_fitness = args.target_fitness;
+    config.time_limit = match args.time_limit {
+        Some(s) if s.is_finite() && s >= 0.0 => Some(std::time::Duration::from_secs_f64(s)),
+        Some(s) => bail!("--time-limit must be a non-negative number of seconds, got {s}"),
+        None => None,
+    };
     let threads = if args.threads == 0 {
         rayon::current_num_threads()
     } else {
