@@ -130,7 +130,6 @@ pub fn run<T: Real + Into<f64>>(
     }
     let n = config.population_size;
     let started = std::time::Instant::now();
-    let mut scratch = PopulationScratch::new();
     let mut programs: Vec<Program> = (0..n)
         .into_par_iter()
         .map(|i| {
@@ -142,18 +141,13 @@ pub fn run<T: Real + Into<f64>>(
             )
         })
         .collect();
-    let mut evaluations = 0u64;
-    let mut node_evals = 0u64;
+    let mut evaluator = Evaluator {
+        scratch: PopulationScratch::new(),
+        evaluations: 0,
+        node_evals: 0,
+    };
     let mut history = Vec::with_capacity(config.generations + 1);
-    let mut population = score(
-        config,
-        data,
-        target,
-        programs,
-        &mut scratch,
-        &mut evaluations,
-        &mut node_evals,
-    )?;
+    let mut population = evaluator.score(config, data, target, programs)?;
     let mut generation = 0;
     let mut front = ParetoFront::new();
     loop {
@@ -172,7 +166,7 @@ pub fn run<T: Real + Into<f64>>(
         let reached = config.target_fitness.is_some_and(|t| best.fitness <= t);
         let out_of_evaluations = config
             .max_evaluations
-            .is_some_and(|budget| evaluations + n as u64 > budget);
+            .is_some_and(|budget| evaluator.evaluations + n as u64 > budget);
         let out_of_time = config
             .time_limit
             .is_some_and(|limit| started.elapsed() >= limit);
@@ -180,8 +174,8 @@ pub fn run<T: Real + Into<f64>>(
             return Ok(RunSummary {
                 best: best.clone(),
                 generations: generation,
-                evaluations,
-                node_evals,
+                evaluations: evaluator.evaluations,
+                node_evals: evaluator.node_evals,
                 history,
                 front,
             });
@@ -204,15 +198,7 @@ pub fn run<T: Real + Into<f64>>(
                 breed(config, &population, &ranks, generation as u64, i as u64)
             })
             .collect();
-        population = score(
-            config,
-            data,
-            target,
-            programs,
-            &mut scratch,
-            &mut evaluations,
-            &mut node_evals,
-        )?;
+        population = evaluator.score(config, data, target, programs)?;
     }
 }
 
@@ -257,32 +243,43 @@ fn ranking(population: &[Individual]) -> Vec<usize> {
     order
 }
 
-fn score<T: Real + Into<f64>>(
-    config: &Config,
-    data: &Dataset<T>,
-    target: &[T],
-    programs: Vec<Program>,
-    scratch: &mut PopulationScratch<T>,
-    evaluations: &mut u64,
-    node_evals: &mut u64,
-) -> Result<Vec<Individual>, EngineError> {
-    let valid: Vec<ValidProgram> = programs
-        .into_iter()
-        .map(|p| ValidProgram::new(p, data.num_vars()))
-        .collect::<Result<_, _>>()?;
-    let scores =
-        evaluate_population_with(scratch, &valid, data, 0..data.rows(), |_, predictions| {
-            evaluate(predictions, target, config.metric, config.linear_scaling)
-        })?;
-    *evaluations += valid.len() as u64;
-    *node_evals += valid.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;
-    Ok(valid
-        .into_iter()
-        .zip(scores)
-        .map(|(p, (fitness, scaling))| Individual {
-            program: p.into_program(),
-            fitness,
-            scaling,
-        })
-        .collect())
+/// Scores populations, keeping worker memory and the run's counters between generations.
+struct Evaluator<T> {
+    scratch: PopulationScratch<T>,
+    evaluations: u64,
+    /// Sum of program length x rows.
+    node_evals: u64,
+}
+
+impl<T: Real + Into<f64>> Evaluator<T> {
+    fn score(
+        &mut self,
+        config: &Config,
+        data: &Dataset<T>,
+        target: &[T],
+        programs: Vec<Program>,
+    ) -> Result<Vec<Individual>, EngineError> {
+        let valid: Vec<ValidProgram> = programs
+            .into_iter()
+            .map(|p| ValidProgram::new(p, data.num_vars()))
+            .collect::<Result<_, _>>()?;
+        let scores = evaluate_population_with(
+            &mut self.scratch,
+            &valid,
+            data,
+            0..data.rows(),
+            |_, predictions| evaluate(predictions, target, config.metric, config.linear_scaling),
+        )?;
+        self.evaluations += valid.len() as u64;
+        self.node_evals += valid.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;
+        Ok(valid
+            .into_iter()
+            .zip(scores)
+            .map(|(p, (fitness, scaling))| Individual {
+                program: p.into_program(),
+                fitness,
+                scaling,
+            })
+            .collect())
+    }
 }
