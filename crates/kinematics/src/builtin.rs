@@ -1,6 +1,6 @@
 //! Built-in robots with their nominal parameters and where each table comes from.
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use glam::DAffine3;
 
@@ -36,26 +36,26 @@ pub fn builtin(name: &str) -> Option<Robot> {
         ),
         "ur5" => (
             "UR5",
-            "Universal Robots DH parameters (UR5, CB-series), standard DH; as in shared/reference/ur5_dh.csv",
+            "Universal Robots DH parameters (UR5, CB-series), standard DH, as in shared/reference/ur5_dh.csv; limits +-360 deg from the UR datasheet (the toolbox table has +-180)",
             vec![
-                [0.089459, 0.0, FRAC_PI_2, 0.0, -PI, PI],
-                [0.0, -0.425, 0.0, 0.0, -PI, PI],
-                [0.0, -0.39225, 0.0, 0.0, -PI, PI],
-                [0.10915, 0.0, FRAC_PI_2, 0.0, -PI, PI],
-                [0.09465, 0.0, -FRAC_PI_2, 0.0, -PI, PI],
-                [0.0823, 0.0, 0.0, 0.0, -PI, PI],
+                [0.089459, 0.0, FRAC_PI_2, 0.0, -TAU, TAU],
+                [0.0, -0.425, 0.0, 0.0, -TAU, TAU],
+                [0.0, -0.39225, 0.0, 0.0, -TAU, TAU],
+                [0.10915, 0.0, FRAC_PI_2, 0.0, -TAU, TAU],
+                [0.09465, 0.0, -FRAC_PI_2, 0.0, -TAU, TAU],
+                [0.0823, 0.0, 0.0, 0.0, -TAU, TAU],
             ],
         ),
         "ur10" => (
             "UR10",
-            "Universal Robots DH parameters (UR10, CB-series), standard DH; as in shared/reference/ur10_dh.csv",
+            "Universal Robots DH parameters (UR10, CB-series), standard DH, as in shared/reference/ur10_dh.csv; limits +-360 deg from the UR datasheet (the toolbox table has +-180)",
             vec![
-                [0.1273, 0.0, FRAC_PI_2, 0.0, -PI, PI],
-                [0.0, -0.612, 0.0, 0.0, -PI, PI],
-                [0.0, -0.5723, 0.0, 0.0, -PI, PI],
-                [0.163941, 0.0, FRAC_PI_2, 0.0, -PI, PI],
-                [0.1157, 0.0, -FRAC_PI_2, 0.0, -PI, PI],
-                [0.0922, 0.0, 0.0, 0.0, -PI, PI],
+                [0.1273, 0.0, FRAC_PI_2, 0.0, -TAU, TAU],
+                [0.0, -0.612, 0.0, 0.0, -TAU, TAU],
+                [0.0, -0.5723, 0.0, 0.0, -TAU, TAU],
+                [0.163941, 0.0, FRAC_PI_2, 0.0, -TAU, TAU],
+                [0.1157, 0.0, -FRAC_PI_2, 0.0, -TAU, TAU],
+                [0.0922, 0.0, 0.0, 0.0, -TAU, TAU],
             ],
         ),
         "irb120" => (

@@ -86,9 +86,14 @@ fn builtin_robots_reproduce_every_reference_pose() {
     for (stem, name) in ROBOTS {
         let robot = builtin(name).unwrap();
         check_rows(&robot, stem);
-        // And they carry the toolbox's limits.
+        // And they carry the toolbox's limits, except UR arms, whose joints turn
+        // +-360 degrees (the toolbox table simplifies to +-180).
         let table = robot_from_table(stem);
         for (a, b) in robot.joints.iter().zip(&table.joints) {
+            if name.starts_with("ur") {
+                assert_eq!(a.limits, (-std::f64::consts::TAU, std::f64::consts::TAU));
+                continue;
+            }
             assert!(
                 (a.limits.0 - b.limits.0).abs() < 1e-9 && (a.limits.1 - b.limits.1).abs() < 1e-9,
                 "{name} {}",

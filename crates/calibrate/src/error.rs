@@ -1,0 +1,48 @@
+//! Errors of the calibration crate, written for the person at the terminal.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum CalibrateError {
+    #[error(transparent)]
+    Csv(#[from] gpcal_vm::csv::CsvError),
+    #[error("cannot read {path}: {reason}")]
+    Io {
+        path: PathBuf,
+        reason: std::io::Error,
+    },
+    #[error("{path}: missing column `{column}`{hint}")]
+    MissingColumn {
+        path: PathBuf,
+        column: String,
+        hint: String,
+    },
+    #[error("{path}: {message}")]
+    BadHeader { path: PathBuf, message: String },
+    #[error("{path}: the file has {found} joint columns but robot `{robot}` has {expected} joints")]
+    JointCount {
+        path: PathBuf,
+        robot: String,
+        found: usize,
+        expected: usize,
+    },
+    #[error("{path}, line {line}, column `{column}`: {message}")]
+    BadCell {
+        path: PathBuf,
+        line: usize,
+        column: String,
+        message: String,
+    },
+    #[error("{path}: {message}")]
+    BadFile { path: PathBuf, message: String },
+    #[error("measurements: {0}")]
+    Measurements(String),
+    #[error("{0}")]
+    Kinematics(#[from] gpcal_kinematics::KinematicsError),
+    #[error("{0}")]
+    Description(#[from] gpcal_kinematics::DescriptionError),
+    #[error("{0}")]
+    Options(String),
+}

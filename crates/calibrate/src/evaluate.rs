@@ -1,0 +1,207 @@
+//! How good a calibrated model is, measured the same way for every method:
+//! forward accuracy (predicted against measured positions) and compensation
+//! accuracy (where the robot lands when the model chooses the joints).
+
+use glam::{DAffine3, DMat3, DVec3};
+use gpcal_kinematics::Robot;
+use gpcal_kinematics::ik::numeric::{Options, solve};
+use serde::Serialize;
+
+use crate::measurement::{Measurement, MeasurementSet};
+use crate::simulate::Simulator;
+
+/// The extra input the simulator reads as the robot's temperature (deg C).
+pub const TEMPERATURE_COLUMN: &str = "temperature_c";
+/// Temperature assumed when a set has no temperature column.
+const REFERENCE_C: f64 = 20.0;
+
+/// A model of the real robot that predicts where it goes and chooses joints to reach a target.
+pub trait PoseModel: Sync {
+    /// Predicted tool pose in the measurement frame when `m.q` is commanded
+    /// (with `m`'s extra inputs).
+    fn predict(&self, m: &Measurement) -> Option<DAffine3>;
+    /// The joints this model commands to reach `target`, starting from `m.q`.
+    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>>;
+}
+
+/// A plain kinematic model (nominal or parametric): fk to predict, numeric IK to command.
+pub struct RobotModel<'a> {
+    pub robot: &'a Robot,
+}
+
+impl PoseModel for RobotModel<'_> {
+    fn predict(&self, m: &Measurement) -> Option<DAffine3> {
+        self.robot.fk(&m.q).ok()
+    }
+
+    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
+        solve(self.robot, target, &m.q, &Options::default()).ok()
+    }
+}
+
+/// Error statistics in millimetres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Stats {
+    pub count: usize,
+    pub mean_mm: f64,
+    pub rms_mm: f64,
+    pub p95_mm: f64,
+    pub max_mm: f64,
+}
+
+impl Stats {
+    /// Statistics of distances given in metres.
+    pub fn of(errors_m: &[f64]) -> Stats {
+        let n = errors_m.len();
+        if n == 0 {
+            return Stats {
+                count: 0,
+                mean_mm: f64::NAN,
+                rms_mm: f64::NAN,
+                p95_mm: f64::NAN,
+                max_mm: f64::NAN,
+            };
+        }
+        let mut sorted: Vec<f64> = errors_m.iter().map(|e| e * 1e3).collect();
+        sorted.sort_by(f64::total_cmp);
+        let mean = sorted.iter().sum::<f64>() / n as f64;
+        let rms = (sorted.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
+        // Nearest-rank percentile: the smallest error at or above 95 % of the poses.
+        let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
+        Stats {
+            count: n,
+            mean_mm: mean,
+            rms_mm: rms,
+            p95_mm: sorted[rank - 1],
+            max_mm: sorted[n - 1],
+        }
+    }
+}
+
+/// How the pose a commanded joint vector reaches is known.
+pub enum Reality<'a> {
+    /// Simulated data: run the simulated robot (exact).
+    Simulated(&'a Simulator),
+    /// Real data: the first-order estimate `|J(q_cmd) (q_method - q_cmd)|` in
+    /// position, with this robot's Jacobian (the measured pose was reached at `q_cmd`).
+    FirstOrder(&'a Robot),
+}
+
+impl Reality<'_> {
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Reality::Simulated(_) => "exact (simulated robot run at the commanded joints)",
+            Reality::FirstOrder(_) => {
+                "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position"
+            }
+        }
+    }
+}
+
+/// Forward and compensation accuracy of a model on a measurement set.
+#[derive(Clone, Debug, Serialize)]
+pub struct Accuracy {
+    pub forward: Stats,
+    pub compensation: Stats,
+    /// Orientation error (degrees) of the forward prediction, where measured.
+    pub orientation_deg: Option<Stats>,
+    /// Poses where the model found no joints for the target.
+    pub unreachable: usize,
+}
+
+/// Distances (m) between predicted and measured positions.
+pub fn forward_errors(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<f64> {
+    set.measurements
+        .iter()
+        .map(|m| {
+            model
+                .predict(m)
+                .map_or(f64::INFINITY, |p| (p.translation - m.position).length())
+        })
+        .collect()
+}
+
+/// Scores `model` on `set`.
+pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) -> Accuracy {
+    use rayon::prelude::*;
+    let forward = forward_errors(model, set);
+    let orientation: Vec<f64> = set
+        .measurements
+        .iter()
+        .filter_map(|m| {
+            let measured = m.orientation?;
+            let predicted = model.predict(m)?;
+            Some(angle_between(&measured, &predicted.matrix3).to_degrees() * 1e-3)
+        })
+        .collect();
+    let temperature = set.extra_index(TEMPERATURE_COLUMN);
+    let compensation: Vec<Option<f64>> = set
+        .measurements
+        .par_iter()
+        .map(|m| compensation_error(model, m, reality, temperature))
+        .collect();
+    let unreachable = compensation.iter().filter(|e| e.is_none()).count();
+    let reached: Vec<f64> = compensation.into_iter().flatten().collect();
+    Accuracy {
+        forward: Stats::of(&forward),
+        compensation: Stats::of(&reached),
+        // Stats reports "mm" of metres; degrees were scaled by 1e-3 to come out as degrees.
+        orientation_deg: (!orientation.is_empty()).then(|| Stats::of(&orientation)),
+        unreachable,
+    }
+}
+
+/// The target is the measured pose; its orientation, when not measured, is the
+/// one the commanded joints give on the model (what an offline programming
+/// system would have asked for).
+fn compensation_error(
+    model: &dyn PoseModel,
+    m: &Measurement,
+    reality: &Reality,
+    temperature: Option<usize>,
+) -> Option<f64> {
+    let orientation: DMat3 = match m.orientation {
+        Some(r) => r,
+        None => model.predict(m)?.matrix3,
+    };
+    let target = DAffine3 {
+        matrix3: orientation,
+        translation: m.position,
+    };
+    let q = model.command(&target, m)?;
+    match reality {
+        Reality::Simulated(simulator) => {
+            let temperature = temperature.map_or(REFERENCE_C, |k| m.extra[k]);
+            let reached = simulator.reached(&q, temperature).ok()?;
+            Some((reached.translation - m.position).length())
+        }
+        Reality::FirstOrder(robot) => {
+            let jacobian = robot.jacobian(&m.q).ok()?;
+            let mut moved = DVec3::ZERO;
+            for (column, (a, b)) in jacobian.columns.iter().zip(q.iter().zip(&m.q)) {
+                moved += DVec3::new(column[0], column[1], column[2]) * (a - b);
+            }
+            Some(moved.length())
+        }
+    }
+}
+
+fn angle_between(a: &DMat3, b: &DMat3) -> f64 {
+    gpcal_kinematics::ik::numeric::rotation_vector(*a * b.transpose()).length()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_of_known_errors() {
+        let errors: Vec<f64> = (1..=100).map(|i| i as f64 * 1e-3).collect();
+        let s = Stats::of(&errors);
+        assert_eq!(s.count, 100);
+        assert!((s.mean_mm - 50.5).abs() < 1e-9);
+        assert!((s.p95_mm - 95.0).abs() < 1e-9);
+        assert!((s.max_mm - 100.0).abs() < 1e-9);
+        assert!((s.rms_mm - (338350.0f64 / 100.0).sqrt()).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,254 @@
+//! Import of the IPA UR10 laser-tracker series (Landgraf et al., CASE 2021):
+//! `;`-separated, decimal commas, tracker positions in mm, a T-Mac marker on
+//! the flange, commanded joints in rad, environment temperature in deg C.
+//!
+//! Kept: the six commanded joints, the measured marker position (converted to
+//! m, still in the tracker frame), per-axis standard deviations where the
+//! series has them, and the temperature (`temperature_c`). The tracker's
+//! orientation angles are not imported: the files do not state their
+//! convention, and position is what the calibration uses. Rows with an empty
+//! or missing cell are skipped and reported, never zero-filled.
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use crate::error::CalibrateError;
+use crate::evaluate::TEMPERATURE_COLUMN;
+use crate::measurement::{Measurement, MeasurementSet};
+
+const JOINTS: [&str; 6] = [
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+];
+const POSITION: [&str; 3] = ["measurement_x", "measurement_y", "measurement_z"];
+const STD: [&str; 3] = [
+    "measurement_std_x",
+    "measurement_std_y",
+    "measurement_std_z",
+];
+const TEMPERATURE: &str = "measurement_temperature";
+
+/// A row left out, and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SkippedRow {
+    pub line: usize,
+    pub column: String,
+}
+
+/// The converted measurements and the rows skipped.
+#[derive(Clone, Debug)]
+pub struct IpaImport {
+    pub set: MeasurementSet,
+    pub skipped: Vec<SkippedRow>,
+}
+
+/// Reads an IPA measurement file.
+pub fn read_ipa(path: &Path) -> Result<IpaImport, CalibrateError> {
+    let bytes = std::fs::read(path).map_err(|reason| CalibrateError::Io {
+        path: path.to_owned(),
+        reason,
+    })?;
+    let text = String::from_utf8_lossy(&bytes);
+    parse_ipa(&text, path)
+}
+
+/// Parses IPA text; `path` labels errors.
+pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
+    let mut lines = text.lines().enumerate();
+    let header = lines
+        .next()
+        .map(|(_, l)| l.trim_start_matches('\u{feff}'))
+        .filter(|l| !l.trim().is_empty())
+        .ok_or_else(|| CalibrateError::BadFile {
+            path: path.to_owned(),
+            message: "the file is empty (expected a `;`-separated header)".into(),
+        })?;
+    if !header.contains(';') {
+        return Err(CalibrateError::BadHeader {
+            path: path.to_owned(),
+            message: "no `;` in the header: this is not an IPA measurement file \
+                      (gpcal's own format is read directly, without import)"
+                .into(),
+        });
+    }
+    let names: Vec<&str> = header.split(';').map(str::trim).collect();
+    let column = |name: &str| -> Result<usize, CalibrateError> {
+        names
+            .iter()
+            .position(|n| *n == name)
+            .ok_or_else(|| CalibrateError::MissingColumn {
+                path: path.to_owned(),
+                column: name.to_string(),
+                hint: String::new(),
+            })
+    };
+    let joints = JOINTS.map(column);
+    let position = POSITION.map(column);
+    let mut joint_columns = [0usize; 6];
+    for (slot, found) in joint_columns.iter_mut().zip(joints) {
+        *slot = found?;
+    }
+    let mut position_columns = [0usize; 3];
+    for (slot, found) in position_columns.iter_mut().zip(position) {
+        *slot = found?;
+    }
+    let temperature = column(TEMPERATURE)?;
+    let std_columns: Option<Vec<usize>> = STD.iter().map(|n| column(n).ok()).collect();
+
+    let mut measurements = Vec::new();
+    let mut skipped = Vec::new();
+    'rows: for (index, line) in lines {
+        let line_number = index + 1;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(';').map(str::trim).collect();
+        let value = |k: usize| -> Result<Option<f64>, CalibrateError> {
+            let Some(cell) = cells.get(k).filter(|c| !c.is_empty()) else {
+                return Ok(None);
+            };
+            let parsed: f64 =
+                cell.replace(',', ".")
+                    .parse()
+                    .map_err(|_| CalibrateError::BadCell {
+                        path: path.to_owned(),
+                        line: line_number,
+                        column: names[k].to_string(),
+                        message: format!("`{cell}` is not a number"),
+                    })?;
+            if !parsed.is_finite() {
+                return Err(CalibrateError::BadCell {
+                    path: path.to_owned(),
+                    line: line_number,
+                    column: names[k].to_string(),
+                    message: format!("`{cell}` is not finite"),
+                });
+            }
+            Ok(Some(parsed))
+        };
+        let mut wanted: Vec<usize> = joint_columns.to_vec();
+        wanted.extend(position_columns);
+        wanted.push(temperature);
+        if let Some(s) = &std_columns {
+            wanted.extend(s);
+        }
+        let mut values = Vec::with_capacity(wanted.len());
+        for &k in &wanted {
+            match value(k)? {
+                Some(v) => values.push(v),
+                None => {
+                    skipped.push(SkippedRow {
+                        line: line_number,
+                        column: names[k].to_string(),
+                    });
+                    continue 'rows;
+                }
+            }
+        }
+        let mm = |k: usize| values[k] * 1e-3;
+        measurements.push(Measurement {
+            q: values[..6].to_vec(),
+            position: DVec3::new(mm(6), mm(7), mm(8)),
+            orientation: None,
+            position_std: std_columns
+                .as_ref()
+                .map(|_| DVec3::new(mm(10), mm(11), mm(12))),
+            extra: vec![values[9]],
+        });
+    }
+    if measurements.is_empty() {
+        return Err(CalibrateError::BadFile {
+            path: path.to_owned(),
+            message: format!("no complete rows ({} skipped)", skipped.len()),
+        });
+    }
+    Ok(IpaImport {
+        set: MeasurementSet {
+            extra_names: vec![TEMPERATURE_COLUMN.into()],
+            measurements,
+        },
+        skipped,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "Timestamp;Goal x;shoulder_pan_joint;shoulder_lift_joint;elbow_joint;wrist_1_joint;wrist_2_joint;wrist_3_joint;measurement_temperature;measurement_x;measurement_y;measurement_z";
+
+    #[test]
+    fn decimal_commas_and_millimetres_are_converted() {
+        let text =
+            format!("{HEADER}\n1;0,5;0,1;-1,5;1,0;0,0;0,2;-0,3;23,5;2361,9831;-1368,5;119,4\n");
+        let import = parse_ipa(&text, Path::new("a.csv")).unwrap();
+        let m = &import.set.measurements[0];
+        assert_eq!(m.q, [0.1, -1.5, 1.0, 0.0, 0.2, -0.3]);
+        assert!((m.position - DVec3::new(2.3619831, -1.3685, 0.1194)).length() < 1e-12);
+        assert_eq!(m.extra, [23.5]);
+        assert!(m.position_std.is_none());
+    }
+
+    #[test]
+    fn rows_with_missing_values_are_reported_and_skipped() {
+        let text = format!(
+            "{HEADER}\n1;0;0,1;0;0;0;0;0;20;1;2;3\n2;0;0,1;0;;0;0;0;20;1;2;3\n3;0;0,1;0;0;0;0;0;20;1;2\n"
+        );
+        let import = parse_ipa(&text, Path::new("a.csv")).unwrap();
+        assert_eq!(import.set.len(), 1);
+        assert_eq!(
+            import.skipped,
+            [
+                SkippedRow {
+                    line: 3,
+                    column: "elbow_joint".into()
+                },
+                SkippedRow {
+                    line: 4,
+                    column: "measurement_z".into()
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn bad_files_name_the_problem() {
+        let path = Path::new("ipa.csv");
+        let bad = |text: &str| parse_ipa(text, path).unwrap_err().to_string();
+        assert!(bad("").contains("empty"));
+        assert!(bad("a,b,c\n1,2,3\n").contains("no `;`"));
+        assert!(bad("a;b\n1;2\n").contains("missing column `shoulder_pan_joint`"));
+        let text = format!("{HEADER}\n1;0;0,1;0;x;0;0;0;20;1;2;3\n");
+        let error = bad(&text);
+        assert!(
+            error.contains("line 2, column `elbow_joint`: `x` is not a number"),
+            "{error}"
+        );
+    }
+
+    /// The real series, when the shared data is present.
+    #[test]
+    fn the_shared_series_import() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/ipa-ur10");
+        let file = root.join("Series_D/measurements_iso_cubes.csv");
+        if !file.exists() {
+            eprintln!("skipped: {} is absent", file.display());
+            return;
+        }
+        let import = read_ipa(&file).unwrap();
+        assert_eq!(import.set.len() + import.skipped.len(), 632);
+        assert!(import.set.has_std());
+        assert!(
+            import
+                .set
+                .measurements
+                .iter()
+                .all(|m| m.position.length() > 1.0)
+        );
+    }
+}

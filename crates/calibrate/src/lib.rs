@@ -1,0 +1,44 @@
+//! # gpcal-calibrate: from measurements to a more accurate robot
+//!
+//! Reads measurement sets (commanded joints, measured tool positions and
+//! optionally orientations, extra inputs such as temperature), simulates
+//! imperfect twins of nominal robots to test against, registers the measurement
+//! frame, and calibrates: the parametric baseline here, evolved corrections on
+//! top of it. Every method is scored the same way on held-out poses.
+//!
+//! ```text
+//! measurements.csv ─▶ MeasurementSet ─▶ registration ─▶ parametric LM ─▶ calibrated Robot
+//!       ▲                                                                     │
+//!   Simulator (truth) ◀── exact compensation check ◀── evaluate ◀─────────────┘
+//! ```
+//!
+//! ```
+//! use gpcal_calibrate::{parametric, simulate};
+//! use gpcal_kinematics::builtin;
+//!
+//! let nominal = builtin("irb140").unwrap();
+//! let twin = simulate::Simulator::new(&nominal, &simulate::SimulationOptions::default());
+//! let joints = simulate::sample_joints(&nominal, 60, &mut simulate::stream(1, 0)).unwrap();
+//! let set = twin.measure(&joints, &vec![20.0; 60], 1).unwrap();
+//! let fit = parametric::calibrate(&nominal, &set, &Default::default()).unwrap();
+//! assert!(fit.rms_position_m < 5e-5);
+//! ```
+
+pub mod error;
+pub mod evaluate;
+pub mod gravity;
+pub mod identifiability;
+pub mod ipa;
+pub mod lm;
+pub mod measurement;
+pub mod measurement_csv;
+pub mod parametric;
+pub mod params;
+pub mod registration;
+pub mod simulate;
+pub mod singularity;
+pub mod split;
+pub mod truth;
+
+pub use error::CalibrateError;
+pub use measurement::{Measurement, MeasurementSet};

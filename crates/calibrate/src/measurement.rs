@@ -1,0 +1,67 @@
+//! A measurement set: what the robot was commanded and where it was measured.
+
+use glam::{DMat3, DVec3};
+
+/// One measured pose.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurement {
+    /// Commanded joint values (rad for revolute, m for prismatic joints).
+    pub q: Vec<f64>,
+    /// Measured position of the tool point (marker), in the measurement frame (m).
+    pub position: DVec3,
+    /// Measured orientation of the tool frame in the measurement frame, when the device gives it.
+    pub orientation: Option<DMat3>,
+    /// Per-axis standard deviation of `position` (m), when the device reports it.
+    pub position_std: Option<DVec3>,
+    /// Extra inputs (temperature, payload, ...), in the order of [`MeasurementSet::extra_names`].
+    pub extra: Vec<f64>,
+}
+
+/// Measurements of one robot in one measurement frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeasurementSet {
+    /// Names of the extra input columns, with their units (e.g. `temperature_c`).
+    pub extra_names: Vec<String>,
+    pub measurements: Vec<Measurement>,
+}
+
+impl MeasurementSet {
+    pub fn len(&self) -> usize {
+        self.measurements.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.measurements.is_empty()
+    }
+
+    /// Joint count (every measurement has the same).
+    pub fn dof(&self) -> usize {
+        self.measurements.first().map_or(0, |m| m.q.len())
+    }
+
+    /// Whether every pose carries a measured orientation.
+    pub fn has_orientation(&self) -> bool {
+        !self.is_empty() && self.measurements.iter().all(|m| m.orientation.is_some())
+    }
+
+    /// Whether every pose carries position standard deviations.
+    pub fn has_std(&self) -> bool {
+        !self.is_empty() && self.measurements.iter().all(|m| m.position_std.is_some())
+    }
+
+    /// Index of an extra input column by name.
+    pub fn extra_index(&self, name: &str) -> Option<usize> {
+        self.extra_names.iter().position(|n| n == name)
+    }
+
+    /// The measurements at `indices`, in that order.
+    pub fn select(&self, indices: &[usize]) -> MeasurementSet {
+        MeasurementSet {
+            extra_names: self.extra_names.clone(),
+            measurements: indices
+                .iter()
+                .map(|&i| self.measurements[i].clone())
+                .collect(),
+        }
+    }
+}

@@ -1,0 +1,236 @@
+//! Conventional parametric calibration, the baseline every GP result must beat:
+//! register the measurement frame, then identify deviations of the geometric
+//! parameters by Levenberg-Marquardt on the measured positions (and
+//! orientations), fixing what the pose set cannot tell apart.
+
+use glam::{DAffine3, DVec3};
+use gpcal_kinematics::Robot;
+use gpcal_kinematics::ik::numeric::rotation_vector;
+use nalgebra::DMatrix;
+
+use crate::error::CalibrateError;
+use crate::identifiability::{Identifiability, analyse};
+use crate::lm::{LmOptions, central_difference_jacobian, levenberg_marquardt};
+use crate::measurement::MeasurementSet;
+use crate::params::{self, Parameter, Part};
+use crate::registration::register;
+
+/// Position error that counts as one unit of residual when the file gives no
+/// standard deviations (a laser tracker's typical 0.01 mm).
+const DEFAULT_STD_M: f64 = 1e-5;
+
+/// What to identify.
+#[derive(Clone, Debug)]
+pub struct ParametricOptions {
+    /// Identify the chain's geometry; `false` fits only base and tool (the
+    /// registered nominal model).
+    pub geometry: bool,
+    /// Use measured orientations when the file has them.
+    pub use_orientation: bool,
+    /// Marker position on the flange (m) to start registration from.
+    pub tool_guess: DVec3,
+    /// A known registration (base pose in the measurement frame, marker on the
+    /// flange) to start from instead of the closed-form one.
+    pub registration: Option<(DAffine3, DVec3)>,
+    /// An orientation error weighs like the displacement it causes at this lever arm (m).
+    pub orientation_lever_m: f64,
+    pub lm: LmOptions,
+}
+
+impl Default for ParametricOptions {
+    fn default() -> Self {
+        ParametricOptions {
+            geometry: true,
+            use_orientation: true,
+            tool_guess: DVec3::ZERO,
+            registration: None,
+            orientation_lever_m: 0.5,
+            lm: LmOptions::default(),
+        }
+    }
+}
+
+/// One identified (or fixed) parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    pub parameter: Parameter,
+    /// Value on the registered nominal robot (0 for base and tool deviations).
+    pub nominal: f64,
+    /// Identified deviation (m or rad); 0 when fixed.
+    pub delta: f64,
+    /// One standard deviation of `delta` from the fit's covariance; 0 when fixed.
+    pub sigma: f64,
+    pub fixed: bool,
+}
+
+/// The calibrated model and how it was found.
+#[derive(Clone, Debug)]
+pub struct ParametricCalibration {
+    /// The calibrated robot; its base is the robot's pose in the measurement frame.
+    pub robot: Robot,
+    /// The registered nominal robot the deviations apply to.
+    pub registered: Robot,
+    /// The registration it started from: base pose in the measurement frame, marker on the flange.
+    pub registration: (DAffine3, DVec3),
+    pub estimates: Vec<Estimate>,
+    pub identifiability: Identifiability,
+    pub iterations: usize,
+    pub converged: bool,
+    /// RMS of the position residuals on the fitting poses (m).
+    pub rms_position_m: f64,
+}
+
+impl ParametricCalibration {
+    /// Names of the parameters fixed as unidentifiable.
+    pub fn fixed_names(&self) -> Vec<String> {
+        self.estimates
+            .iter()
+            .filter(|e| e.fixed)
+            .map(|e| e.parameter.to_string())
+            .collect()
+    }
+}
+
+/// Calibrates `nominal` on `set`.
+pub fn calibrate(
+    nominal: &Robot,
+    set: &MeasurementSet,
+    options: &ParametricOptions,
+) -> Result<ParametricCalibration, CalibrateError> {
+    if set.dof() != nominal.dof() {
+        return Err(CalibrateError::Measurements(format!(
+            "the measurements have {} joints but robot `{}` has {}",
+            set.dof(),
+            nominal.name,
+            nominal.dof()
+        )));
+    }
+    let (base, tool) = match options.registration {
+        Some(known) => known,
+        None => register(nominal, set, options.tool_guess)?,
+    };
+    let mut registered = nominal.clone();
+    registered.base = base * nominal.base;
+    registered.tool = nominal.tool * DAffine3::from_translation(tool);
+
+    let orientation = options.use_orientation && set.has_orientation();
+    let parameters: Vec<Parameter> = params::layout(&registered, orientation)
+        .into_iter()
+        .filter(|p| options.geometry || matches!(p.part, Part::Base | Part::Tool))
+        .collect();
+    let rows_per_pose = if orientation { 6 } else { 3 };
+    let rows = rows_per_pose * set.len();
+    if rows <= parameters.len() {
+        return Err(CalibrateError::Measurements(format!(
+            "{} poses give {rows} equations for {} parameters: measure more poses",
+            set.len(),
+            parameters.len()
+        )));
+    }
+
+    let weights: Vec<DVec3> = set
+        .measurements
+        .iter()
+        .map(|m| {
+            m.position_std
+                .unwrap_or(DVec3::splat(DEFAULT_STD_M))
+                .recip()
+        })
+        .collect();
+    let residuals_for = |active: &[Parameter], x: &[f64]| -> Vec<f64> {
+        let robot = params::apply(&registered, active, x);
+        let mut out = Vec::with_capacity(rows);
+        for (m, w) in set.measurements.iter().zip(&weights) {
+            let Ok(pose) = robot.fk(&m.q) else {
+                out.extend(std::iter::repeat_n(f64::INFINITY, rows_per_pose));
+                continue;
+            };
+            out.extend(((pose.translation - m.position) * *w).to_array());
+            if orientation && let Some(measured) = m.orientation {
+                let turn = rotation_vector(measured * pose.matrix3.transpose());
+                let scale = options.orientation_lever_m * w.element_sum() / 3.0;
+                out.extend((turn * scale).to_array());
+            }
+        }
+        out
+    };
+    let steps = vec![1e-6; parameters.len()];
+    let jacobian_for = |active: &[Parameter], x: &[f64]| -> DMatrix<f64> {
+        let f = |x: &[f64]| residuals_for(active, x);
+        central_difference_jacobian(&f, x, &steps[..x.len()], rows)
+    };
+
+    let start = jacobian_for(&parameters, &vec![0.0; parameters.len()]);
+    let identifiability = analyse(&start, set.len());
+    let active: Vec<Parameter> = identifiability
+        .active
+        .iter()
+        .map(|&k| parameters[k])
+        .collect();
+    let result = levenberg_marquardt(
+        |x| residuals_for(&active, x),
+        |x| jacobian_for(&active, x),
+        &vec![0.0; active.len()],
+        &options.lm,
+    );
+    let sigmas = standard_errors(&result.jacobian, result.cost, rows);
+    let robot = {
+        let mut robot = params::apply(&registered, &active, &result.x);
+        robot.source = format!(
+            "gpcal parametric calibration of {} on {} poses; base is the robot in the measurement frame",
+            nominal.name,
+            set.len()
+        );
+        robot
+    };
+    let estimates = parameters
+        .iter()
+        .map(|&parameter| {
+            let found = active.iter().position(|p| *p == parameter);
+            Estimate {
+                parameter,
+                nominal: params::current_value(&registered, parameter),
+                delta: found.map_or(0.0, |k| result.x[k]),
+                sigma: found.map_or(0.0, |k| sigmas[k]),
+                fixed: found.is_none(),
+            }
+        })
+        .collect();
+    let rms_position_m = rms_position(&robot, set);
+    Ok(ParametricCalibration {
+        robot,
+        registered,
+        registration: (base, tool),
+        estimates,
+        identifiability,
+        iterations: result.iterations,
+        converged: result.converged,
+        rms_position_m,
+    })
+}
+
+/// Standard errors from `s^2 (JᵀJ)^-1`, with `s^2` the residual variance.
+fn standard_errors(jacobian: &DMatrix<f64>, cost: f64, rows: usize) -> Vec<f64> {
+    let p = jacobian.ncols();
+    let variance = cost / (rows.saturating_sub(p).max(1)) as f64;
+    let normal = jacobian.transpose() * jacobian;
+    match normal.try_inverse() {
+        Some(inverse) => (0..p)
+            .map(|k| (inverse[(k, k)].max(0.0) * variance).sqrt())
+            .collect(),
+        None => vec![f64::INFINITY; p],
+    }
+}
+
+fn rms_position(robot: &Robot, set: &MeasurementSet) -> f64 {
+    let sum: f64 = set
+        .measurements
+        .iter()
+        .map(|m| {
+            robot.fk(&m.q).map_or(f64::INFINITY, |p| {
+                (p.translation - m.position).length_squared()
+            })
+        })
+        .sum();
+    (sum / set.len().max(1) as f64).sqrt()
+}

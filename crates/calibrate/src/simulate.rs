@@ -1,0 +1,464 @@
+//! A deliberately imperfect twin of a nominal robot: the test bench for every
+//! calibration method.
+//!
+//! Commanded joints `q` become the joints the robot really takes through gear
+//! transmission errors (harmonics of `q`) and compliance (gravity torque over
+//! stiffness); a geometrically perturbed, thermally grown chain turns those into
+//! the true tool pose in the measurement frame; the tracker adds noise.
+
+use std::collections::BTreeMap;
+
+use glam::{DAffine3, DMat3, DVec3};
+use gpcal_kinematics::{Geometry, Robot};
+use rand::{Rng, RngExt, SeedableRng};
+use rand_distr::StandardNormal;
+use rand_pcg::Pcg64Mcg;
+
+use crate::error::CalibrateError;
+use crate::gravity::MassModel;
+use crate::measurement::{Measurement, MeasurementSet};
+use crate::params::{self, Parameter};
+use crate::singularity::conditioning;
+use crate::truth::{
+    Compliance, Frame, Harmonic, Noise, TRUTH_FORMAT, TRUTH_VERSION, Thermal, Truth,
+};
+
+/// Which error sources the twin has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ErrorKinds {
+    pub geometric: bool,
+    pub compliance: bool,
+    pub gear: bool,
+    pub thermal: bool,
+}
+
+impl ErrorKinds {
+    pub const ALL: ErrorKinds = ErrorKinds {
+        geometric: true,
+        compliance: true,
+        gear: true,
+        thermal: true,
+    };
+
+    /// Parses `geometric,compliance,gear,thermal` (any subset; `all`; `none`).
+    pub fn parse(text: &str) -> Result<ErrorKinds, CalibrateError> {
+        let mut kinds = ErrorKinds {
+            geometric: false,
+            compliance: false,
+            gear: false,
+            thermal: false,
+        };
+        for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+            match word {
+                "geometric" => kinds.geometric = true,
+                "compliance" => kinds.compliance = true,
+                "gear" => kinds.gear = true,
+                "thermal" => kinds.thermal = true,
+                "all" => kinds = ErrorKinds::ALL,
+                "none" => {}
+                other => {
+                    return Err(CalibrateError::Options(format!(
+                        "unknown error kind `{other}` (choose from geometric, compliance, gear, thermal, all, none)"
+                    )));
+                }
+            }
+        }
+        Ok(kinds)
+    }
+}
+
+/// How large the hidden errors are and how the twin is measured.
+#[derive(Clone, Debug)]
+pub struct SimulationOptions {
+    pub errors: ErrorKinds,
+    /// Standard deviation of length parameter errors (m).
+    pub length_sigma_m: f64,
+    /// Standard deviation of angle parameter errors (rad).
+    pub angle_sigma_rad: f64,
+    /// Joint deflection at the largest gravity torque of a random pose set (rad):
+    /// sets each joint's stiffness.
+    pub compliance_rad: f64,
+    /// Largest amplitude of a gear harmonic (rad); each is drawn in [half, full].
+    pub gear_amplitude_rad: f64,
+    pub expansion_per_k: f64,
+    pub reference_c: f64,
+    pub noise: Noise,
+    /// Whether the device also measures orientation.
+    pub orientation: bool,
+    /// The flange-to-marker transform the user assumes.
+    pub nominal_tool: DAffine3,
+    pub payload_kg: f64,
+    pub seed: u64,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        SimulationOptions {
+            errors: ErrorKinds {
+                geometric: true,
+                compliance: false,
+                gear: false,
+                thermal: false,
+            },
+            length_sigma_m: 2e-4,
+            angle_sigma_rad: 0.02f64.to_radians(),
+            compliance_rad: 2e-4,
+            gear_amplitude_rad: 1e-4,
+            expansion_per_k: 1.2e-5,
+            reference_c: 20.0,
+            noise: Noise {
+                position_m: 1e-5,
+                orientation_rad: 0.001f64.to_radians(),
+            },
+            orientation: false,
+            nominal_tool: DAffine3::from_translation(DVec3::new(0.0, 0.0, 0.1)),
+            payload_kg: 0.0,
+            seed: 1,
+        }
+    }
+}
+
+/// The simulated real robot.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    truth: Truth,
+    nominal: Robot,
+    /// Nominal robot, true base and geometry and tool, at the reference temperature.
+    geometric: Robot,
+}
+
+/// Independent random streams for the parts of a simulation, from one seed.
+pub fn stream(seed: u64, purpose: u64) -> Pcg64Mcg {
+    Pcg64Mcg::seed_from_u64(seed ^ purpose.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+}
+
+fn normal(rng: &mut impl Rng) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+impl Simulator {
+    /// Draws a twin of `nominal` with the errors `options` asks for.
+    pub fn new(nominal: &Robot, options: &SimulationOptions) -> Simulator {
+        let mut rng = stream(options.seed, 1);
+        let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let tilt = DVec3::new(normal(&mut rng), normal(&mut rng), 0.0) * 0.5f64.to_radians();
+        let side = |rng: &mut Pcg64Mcg| {
+            rng.random_range(1.5..3.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+        };
+        let base = DAffine3 {
+            matrix3: DMat3::from_axis_angle(tilt.normalize_or(DVec3::X), tilt.length())
+                * DMat3::from_rotation_z(yaw),
+            translation: DVec3::new(side(&mut rng), side(&mut rng), rng.random_range(-0.5..0.5)),
+        };
+
+        let mut placed = nominal.clone();
+        placed.tool = options.nominal_tool;
+        let mut geometric = BTreeMap::new();
+        if options.errors.geometric {
+            for parameter in params::layout(&placed, true) {
+                if parameter.part == params::Part::Base {
+                    continue;
+                }
+                let sigma = if parameter.quantity.is_length() {
+                    options.length_sigma_m
+                } else {
+                    options.angle_sigma_rad
+                };
+                geometric.insert(parameter.to_string(), sigma * normal(&mut rng));
+            }
+        }
+
+        let mut rng = stream(options.seed, 2);
+        let compliance = options.errors.compliance.then(|| {
+            let mut masses = MassModel::for_robot(nominal);
+            masses.payload_kg = options.payload_kg;
+            let mut largest = vec![0.0f64; nominal.dof()];
+            for q in sample_joints(nominal, 256, &mut stream(options.seed, 3)).unwrap_or_default() {
+                for (l, t) in largest.iter_mut().zip(masses.gravity_torques(nominal, &q)) {
+                    *l = l.max(t.abs());
+                }
+            }
+            Compliance {
+                stiffness_nm_per_rad: largest
+                    .iter()
+                    .map(|&t| {
+                        if t > 1e-9 {
+                            t / options.compliance_rad
+                        } else {
+                            1e12
+                        }
+                    })
+                    .collect(),
+                masses,
+            }
+        });
+        let mut gear = Vec::new();
+        if options.errors.gear {
+            for joint in 1..=nominal.dof() {
+                for order in [1.0, 2.0] {
+                    gear.push(Harmonic {
+                        joint,
+                        order,
+                        amplitude_rad: options.gear_amplitude_rad * rng.random_range(0.5..1.0),
+                        phase_rad: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+                    });
+                }
+            }
+        }
+        let truth = Truth {
+            format: TRUTH_FORMAT.into(),
+            version: TRUTH_VERSION,
+            seed: options.seed,
+            nominal: nominal.to_toml(),
+            base: Frame::from_affine(&base),
+            nominal_tool: Frame::from_affine(&options.nominal_tool),
+            geometric,
+            compliance,
+            gear,
+            thermal: options.errors.thermal.then_some(Thermal {
+                expansion_per_k: options.expansion_per_k,
+                reference_c: options.reference_c,
+            }),
+            noise: options.noise,
+            orientation: options.orientation,
+        };
+        Simulator::assemble(truth, nominal.clone())
+    }
+
+    /// The twin a truth file describes.
+    pub fn from_truth(truth: Truth, path: &str) -> Result<Simulator, CalibrateError> {
+        let nominal = truth.nominal_robot(path)?;
+        let bad = |message: String| CalibrateError::BadFile {
+            path: path.into(),
+            message,
+        };
+        for name in truth.geometric.keys() {
+            let known = Parameter::parse(name).is_some_and(|p| match p.part {
+                params::Part::Joint(i) => i < nominal.dof(),
+                _ => true,
+            });
+            if !known {
+                return Err(bad(format!("unknown geometric parameter `{name}`")));
+            }
+        }
+        if let Some(c) = &truth.compliance
+            && (c.stiffness_nm_per_rad.len() != nominal.dof()
+                || c.stiffness_nm_per_rad
+                    .iter()
+                    .any(|k| k.is_nan() || *k <= 0.0))
+        {
+            return Err(bad(format!(
+                "compliance needs {} positive stiffnesses",
+                nominal.dof()
+            )));
+        }
+        if let Some(h) = truth
+            .gear
+            .iter()
+            .find(|h| h.joint == 0 || h.joint > nominal.dof())
+        {
+            return Err(bad(format!(
+                "gear harmonic for joint {} of {}",
+                h.joint,
+                nominal.dof()
+            )));
+        }
+        Ok(Simulator::assemble(truth, nominal))
+    }
+
+    fn assemble(truth: Truth, nominal: Robot) -> Simulator {
+        let mut placed = nominal.clone();
+        placed.base = truth.base.to_affine();
+        placed.tool = truth.nominal_tool.to_affine();
+        let (parameters, deltas): (Vec<Parameter>, Vec<f64>) = truth
+            .geometric
+            .iter()
+            .filter_map(|(name, &v)| Some((Parameter::parse(name)?, v)))
+            .unzip();
+        let geometric = params::apply(&placed, &parameters, &deltas);
+        Simulator {
+            truth,
+            nominal,
+            geometric,
+        }
+    }
+
+    pub fn truth(&self) -> &Truth {
+        &self.truth
+    }
+
+    pub fn nominal(&self) -> &Robot {
+        &self.nominal
+    }
+
+    /// The true geometry (base, chain, tool) at the reference temperature.
+    pub fn true_geometry(&self) -> &Robot {
+        &self.geometric
+    }
+
+    /// The joints the robot really takes when commanded `q`: gear errors, then
+    /// the compliant deflection under gravity at that pose.
+    pub fn actual_joints(&self, q: &[f64]) -> Vec<f64> {
+        let mut actual = q.to_vec();
+        for h in &self.truth.gear {
+            let i = h.joint - 1;
+            actual[i] += h.amplitude_rad * (h.order * q[i] + h.phase_rad).sin();
+        }
+        if let Some(c) = &self.truth.compliance {
+            let torques = c.masses.gravity_torques(&self.geometric, &actual);
+            for ((a, t), k) in actual.iter_mut().zip(torques).zip(&c.stiffness_nm_per_rad) {
+                *a += t / k;
+            }
+        }
+        actual
+    }
+
+    /// The true geometry at `temperature_c` (link lengths grown).
+    pub fn robot_at(&self, temperature_c: f64) -> Robot {
+        let Some(thermal) = self.truth.thermal else {
+            return self.geometric.clone();
+        };
+        let scale = 1.0 + thermal.expansion_per_k * (temperature_c - thermal.reference_c);
+        let mut robot = self.geometric.clone();
+        for joint in &mut robot.joints {
+            joint.geometry = match joint.geometry {
+                Geometry::Dh { d, a, alpha } => Geometry::Dh {
+                    d: d * scale,
+                    a: a * scale,
+                    alpha,
+                },
+                Geometry::Hayati { d, a, alpha, beta } => Geometry::Hayati {
+                    d: d * scale,
+                    a: a * scale,
+                    alpha,
+                    beta,
+                },
+                Geometry::ModifiedDh { a, alpha, d } => Geometry::ModifiedDh {
+                    a: a * scale,
+                    alpha,
+                    d: d * scale,
+                },
+                Geometry::Origin { mut origin, axis } => {
+                    origin.translation *= scale;
+                    Geometry::Origin { origin, axis }
+                }
+            };
+        }
+        robot
+    }
+
+    /// The noise-free tool pose in the measurement frame when commanded `q`.
+    pub fn reached(&self, q: &[f64], temperature_c: f64) -> Result<DAffine3, CalibrateError> {
+        let robot = if self.truth.thermal.is_some() {
+            std::borrow::Cow::Owned(self.robot_at(temperature_c))
+        } else {
+            std::borrow::Cow::Borrowed(&self.geometric)
+        };
+        Ok(robot.fk(&self.actual_joints(q))?)
+    }
+
+    /// Measures the twin at commanded `joints` and `temperatures` (deg C), with noise.
+    pub fn measure(
+        &self,
+        joints: &[Vec<f64>],
+        temperatures: &[f64],
+        seed: u64,
+    ) -> Result<MeasurementSet, CalibrateError> {
+        let mut rng = stream(seed, 4);
+        let noise = self.truth.noise;
+        let mut measurements = Vec::with_capacity(joints.len());
+        for (q, &temperature) in joints.iter().zip(temperatures) {
+            let pose = self.reached(q, temperature)?;
+            let jitter = |rng: &mut Pcg64Mcg, sigma: f64| {
+                DVec3::new(normal(rng), normal(rng), normal(rng)) * sigma
+            };
+            let position = pose.translation + jitter(&mut rng, noise.position_m);
+            let orientation = self.truth.orientation.then(|| {
+                let w = jitter(&mut rng, noise.orientation_rad);
+                let angle = w.length();
+                let turn = if angle > 0.0 {
+                    DMat3::from_axis_angle(w / angle, angle)
+                } else {
+                    DMat3::IDENTITY
+                };
+                turn * pose.matrix3
+            });
+            measurements.push(Measurement {
+                q: q.clone(),
+                position,
+                orientation,
+                position_std: (noise.position_m > 0.0).then(|| DVec3::splat(noise.position_m)),
+                extra: vec![temperature],
+            });
+        }
+        Ok(MeasurementSet {
+            extra_names: vec![crate::evaluate::TEMPERATURE_COLUMN.into()],
+            measurements,
+        })
+    }
+}
+
+/// Smallest scaled singular value a sampled pose must keep (away from singularities).
+pub const MIN_CONDITIONING: f64 = 0.05;
+
+/// `n` random commanded joint vectors within the limits (angles within one turn),
+/// with the tool above the base plane and away from singularities.
+pub fn sample_joints(
+    robot: &Robot,
+    n: usize,
+    rng: &mut impl Rng,
+) -> Result<Vec<Vec<f64>>, CalibrateError> {
+    let mut out = Vec::with_capacity(n);
+    let mut upright = robot.clone();
+    upright.base = DAffine3::IDENTITY;
+    let mut attempts = 0usize;
+    while out.len() < n {
+        attempts += 1;
+        if attempts > 1000 * n.max(1) {
+            return Err(CalibrateError::Options(format!(
+                "could not find {n} poses of {} above the base plane and away from singularities",
+                robot.name
+            )));
+        }
+        let q: Vec<f64> = robot
+            .joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = (
+                    j.limits.0.max(-std::f64::consts::PI),
+                    j.limits.1.min(std::f64::consts::PI),
+                );
+                if lo < hi {
+                    rng.random_range(lo..hi)
+                } else {
+                    j.limits.0
+                }
+            })
+            .collect();
+        let Ok(pose) = upright.fk(&q) else { continue };
+        if pose.translation.z < 0.05 {
+            continue;
+        }
+        if conditioning(&upright, &q) < MIN_CONDITIONING {
+            continue;
+        }
+        out.push(q);
+    }
+    Ok(out)
+}
+
+/// Temperatures for `n` poses: a warm-up from the reference to 8 K above it,
+/// with 0.2 K jitter, when thermal errors are on; the reference otherwise.
+pub fn temperature_profile(n: usize, thermal: bool, reference_c: f64, seed: u64) -> Vec<f64> {
+    let mut rng = stream(seed, 5);
+    (0..n)
+        .map(|i| {
+            if thermal {
+                let warm = 1.0 - (-3.0 * i as f64 / n.max(1) as f64).exp();
+                reference_c + 8.0 * warm + 0.2 * normal(&mut rng)
+            } else {
+                reference_c
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,78 @@
+//! Parametric calibration of the real UR10 (IPA laser-tracker series), when
+//! `../shared/data/ipa-ur10` is present; skipped (and says so) otherwise.
+
+use std::path::{Path, PathBuf};
+
+use gpcal_calibrate::evaluate::{Reality, RobotModel, accuracy};
+use gpcal_calibrate::ipa::read_ipa;
+use gpcal_calibrate::parametric::{ParametricOptions, calibrate};
+use gpcal_calibrate::split::holdout;
+use gpcal_kinematics::builtin;
+
+fn series(name: &str) -> Option<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/ipa-ur10");
+    let file = std::fs::read_dir(root.join(name)).ok()?.find_map(|e| {
+        let path = e.ok()?.path();
+        let name = path.file_name()?.to_str()?;
+        name.starts_with("measurements_").then_some(path)
+    })?;
+    Some(file)
+}
+
+#[test]
+fn parametric_ur10_reaches_the_published_accuracy() {
+    let nominal = builtin("ur10").unwrap();
+    for name in ["Series_D", "Series_A"] {
+        let Some(file) = series(name) else {
+            eprintln!("skipped: ../shared/data/ipa-ur10/{name} is absent");
+            continue;
+        };
+        let set = read_ipa(&file).unwrap().set;
+        let mut means = Vec::new();
+        for seed in 1..=5 {
+            let (fit, validation) = holdout(set.len(), 0.5, seed);
+            let (fit, validation) = (set.select(&fit), set.select(&validation));
+            let registered = calibrate(
+                &nominal,
+                &fit,
+                &ParametricOptions {
+                    geometry: false,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+            let calibrated = calibrate(&nominal, &fit, &ParametricOptions::default()).unwrap();
+            let reality = Reality::FirstOrder(&registered.robot);
+            let before = accuracy(
+                &RobotModel {
+                    robot: &registered.robot,
+                },
+                &validation,
+                &reality,
+            );
+            let after = accuracy(
+                &RobotModel {
+                    robot: &calibrated.robot,
+                },
+                &validation,
+                &reality,
+            );
+            eprintln!(
+                "{name} seed {seed}: nominal mean {:.3} rms {:.3} | parametric mean {:.3} rms {:.3} p95 {:.3} max {:.3} | comp {:.3} | fixed {:?} cond {:.0}",
+                before.forward.mean_mm,
+                before.forward.rms_mm,
+                after.forward.mean_mm,
+                after.forward.rms_mm,
+                after.forward.p95_mm,
+                after.forward.max_mm,
+                after.compensation.mean_mm,
+                calibrated.fixed_names(),
+                calibrated.identifiability.condition_number
+            );
+            means.push(after.forward.mean_mm);
+        }
+        let mean = means.iter().sum::<f64>() / means.len() as f64;
+        eprintln!("{name}: parametric validation mean over 5 seeds {mean:.3} mm");
+        assert!(mean <= 0.45, "{name}: {mean}");
+    }
+}

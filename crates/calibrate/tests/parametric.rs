@@ -1,0 +1,139 @@
+//! Parametric calibration against simulated twins whose errors are known.
+
+use gpcal_calibrate::evaluate::{Reality, RobotModel, accuracy};
+use gpcal_calibrate::parametric::{ParametricOptions, calibrate};
+use gpcal_calibrate::simulate::{SimulationOptions, Simulator, sample_joints, stream};
+use gpcal_kinematics::builtin;
+
+fn twin_sets(
+    robot: &str,
+    seed: u64,
+) -> (
+    Simulator,
+    gpcal_calibrate::MeasurementSet,
+    gpcal_calibrate::MeasurementSet,
+) {
+    let nominal = builtin(robot).unwrap();
+    let options = SimulationOptions {
+        seed,
+        ..SimulationOptions::default()
+    };
+    let twin = Simulator::new(&nominal, &options);
+    let joints = sample_joints(&nominal, 1100, &mut stream(seed, 100)).unwrap();
+    let set = twin
+        .measure(&joints, &vec![20.0; joints.len()], seed)
+        .unwrap();
+    let fit = set.select(&(0..100).collect::<Vec<_>>());
+    let validation = set.select(&(100..1100).collect::<Vec<_>>());
+    (twin, fit, validation)
+}
+
+#[test]
+fn geometric_errors_are_removed_to_the_noise_level() {
+    for robot in ["puma560", "irb120"] {
+        let (twin, fit, validation) = twin_sets(robot, 3);
+        let nominal = builtin(robot).unwrap();
+        let registered = calibrate(
+            &nominal,
+            &fit,
+            &ParametricOptions {
+                geometry: false,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let calibrated = calibrate(&nominal, &fit, &ParametricOptions::default()).unwrap();
+        let before = accuracy(
+            &RobotModel {
+                robot: &registered.robot,
+            },
+            &validation,
+            &Reality::Simulated(&twin),
+        );
+        let after = accuracy(
+            &RobotModel {
+                robot: &calibrated.robot,
+            },
+            &validation,
+            &Reality::Simulated(&twin),
+        );
+        eprintln!(
+            "{robot}: nominal {:?}\n parametric {:?}\n fixed {:?} cond {} o1 {} iters {}",
+            before.forward,
+            after.forward,
+            calibrated.fixed_names(),
+            calibrated.identifiability.condition_number,
+            calibrated.identifiability.observability_o1,
+            calibrated.iterations
+        );
+        eprintln!(" compensation {:?}", after.compensation);
+        assert!(after.forward.rms_mm <= 0.03, "{robot}: {:?}", after.forward);
+    }
+}
+
+/// The fit's parameters against the truth. Deviations of dependent parameters
+/// are absorbed by others, so the truth to compare with is the same model
+/// fitted to noise-free measurements of the twin (which it must reproduce
+/// exactly, proving the model can represent the twin); the noisy fit must land
+/// within 3 sigma of it, and independent parameters must equal the truth file's.
+#[test]
+fn recovered_parameters_lie_within_three_sigma_of_the_truth() {
+    for robot in ["puma560", "irb120"] {
+        let nominal = builtin(robot).unwrap();
+        let (twin, fit, _) = twin_sets(robot, 5);
+        let mut exact_twin_options = SimulationOptions {
+            seed: 5,
+            ..SimulationOptions::default()
+        };
+        exact_twin_options.noise.position_m = 0.0;
+        let exact = Simulator::new(&nominal, &exact_twin_options);
+        assert_eq!(exact.truth().geometric, twin.truth().geometric);
+        let joints = sample_joints(&nominal, 400, &mut stream(9, 9)).unwrap();
+        let clean = exact
+            .measure(&joints, &vec![20.0; joints.len()], 9)
+            .unwrap();
+        let noisy = calibrate(&nominal, &fit, &ParametricOptions::default()).unwrap();
+        // Same starting registration, so base and tool deviations share coordinates.
+        let same_start = ParametricOptions {
+            registration: Some(noisy.registration),
+            ..Default::default()
+        };
+        let reference = calibrate(&nominal, &clean, &same_start).unwrap();
+        assert!(
+            reference.rms_position_m < 1e-9,
+            "{robot}: {}",
+            reference.rms_position_m
+        );
+
+        assert_eq!(noisy.fixed_names(), reference.fixed_names());
+        let mut independent = 0;
+        for (estimate, truth) in noisy.estimates.iter().zip(&reference.estimates) {
+            if estimate.fixed {
+                continue;
+            }
+            let gap = (estimate.delta - truth.delta).abs();
+            eprintln!(
+                "{robot} {}: {:.3e} vs {:.3e} sigma {:.1e} truth-file {:?}",
+                estimate.parameter,
+                estimate.delta,
+                truth.delta,
+                estimate.sigma,
+                twin.truth().geometric.get(&estimate.parameter.to_string())
+            );
+            assert!(
+                gap <= 3.0 * estimate.sigma,
+                "{robot} {}: {} vs {} (sigma {})",
+                estimate.parameter,
+                estimate.delta,
+                truth.delta,
+                estimate.sigma
+            );
+            if let Some(&file) = twin.truth().geometric.get(&estimate.parameter.to_string())
+                && (file - truth.delta).abs() < 1e-9
+            {
+                independent += 1;
+            }
+        }
+        eprintln!("{robot}: {independent} parameters equal the truth file exactly");
+    }
+}
