@@ -8,7 +8,7 @@
 use nalgebra::DMatrix;
 
 /// Singular values below this fraction of the largest count as zero.
-pub const DEPENDENCY_TOLERANCE: f64 = 1e-6;
+pub const DEPENDENCY_TOLERANCE: f64 = 1e-4;
 
 /// What the analysis found.
 #[derive(Clone, Debug, PartialEq)]

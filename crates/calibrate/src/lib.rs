@@ -32,6 +32,8 @@ pub mod ipa;
 pub mod lm;
 pub mod measurement;
 pub mod measurement_csv;
+pub mod methods;
+pub mod model_file;
 pub mod parametric;
 pub mod params;
 pub mod registration;

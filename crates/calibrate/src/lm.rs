@@ -10,6 +10,11 @@ pub struct LmOptions {
     /// Stop when an accepted step lowers the cost by less than this fraction.
     pub relative_tolerance: f64,
     pub initial_damping: f64,
+    /// Also stop when every parameter moves by less than this many of its
+    /// standard errors (from `s^2 (JᵀJ)^-1`): further steps are below what the
+    /// data can tell. Real robots carry errors no geometric model has, and
+    /// without this the fit creeps along flat valleys for hundreds of steps.
+    pub step_tolerance_sigma: f64,
 }
 
 impl Default for LmOptions {
@@ -18,6 +23,7 @@ impl Default for LmOptions {
             max_iterations: 100,
             relative_tolerance: 1e-12,
             initial_damping: 1e-3,
+            step_tolerance_sigma: 1e-3,
         }
     }
 }
@@ -56,6 +62,12 @@ pub fn levenberg_marquardt(
         let normal = &jt * &j;
         let gradient = &jt * &r;
         let diagonal: Vec<f64> = (0..x.len()).map(|k| normal[(k, k)].max(1e-30)).collect();
+        let degrees_of_freedom = r.len().saturating_sub(x.len()).max(1) as f64;
+        let variances: Option<Vec<f64>> = normal.clone().try_inverse().map(|inverse| {
+            (0..x.len())
+                .map(|k| inverse[(k, k)].max(0.0) * cost / degrees_of_freedom)
+                .collect()
+        });
         let mut improved = false;
         for _ in 0..30 {
             let mut damped = normal.clone();
@@ -72,12 +84,17 @@ pub fn levenberg_marquardt(
             let trial_cost = trial_r.norm_squared();
             if trial_cost.is_finite() && trial_cost < cost {
                 let gain = (cost - trial_cost) / cost.max(f64::MIN_POSITIVE);
+                let small_step = variances.as_ref().is_some_and(|v| {
+                    step.iter()
+                        .zip(v)
+                        .all(|(d, var)| d.abs() <= options.step_tolerance_sigma * var.sqrt())
+                });
                 x = trial;
                 r = trial_r;
                 cost = trial_cost;
                 lambda = (lambda / 3.0).max(1e-12);
                 improved = true;
-                converged = gain < options.relative_tolerance;
+                converged = gain < options.relative_tolerance || small_step;
                 break;
             }
             lambda *= 4.0;

@@ -65,3 +65,18 @@ impl MeasurementSet {
         }
     }
 }
+
+impl MeasurementSet {
+    /// The first commanded joint outside `robot`'s limits, as (pose index, joint
+    /// index, value): the model's limits are then not the controller's.
+    pub fn outside_limits(&self, robot: &gpcal_kinematics::Robot) -> Option<(usize, usize, f64)> {
+        self.measurements.iter().enumerate().find_map(|(row, m)| {
+            robot
+                .joints
+                .iter()
+                .zip(&m.q)
+                .position(|(j, &v)| v < j.limits.0 || v > j.limits.1)
+                .map(|k| (row, k, m.q[k]))
+        })
+    }
+}

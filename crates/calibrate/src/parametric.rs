@@ -34,6 +34,13 @@ pub struct ParametricOptions {
     pub registration: Option<(DAffine3, DVec3)>,
     /// An orientation error weighs like the displacement it causes at this lever arm (m).
     pub orientation_lever_m: f64,
+    /// Standard deviation of a weak prior on each length deviation (m) and angle
+    /// deviation (rad), centred on the registered nominal: parameters the poses
+    /// barely see stay near nominal instead of wandering along the flat valleys
+    /// that real data (with errors no geometric model has) leave. Far wider than
+    /// the errors of any real arm, so identified parameters are not pulled.
+    pub prior_length_m: f64,
+    pub prior_angle_rad: f64,
     pub lm: LmOptions,
 }
 
@@ -45,6 +52,8 @@ impl Default for ParametricOptions {
             tool_guess: DVec3::ZERO,
             registration: None,
             orientation_lever_m: 0.5,
+            prior_length_m: 0.01,
+            prior_angle_rad: 1f64.to_radians(),
             lm: LmOptions::default(),
         }
     }
@@ -119,10 +128,10 @@ pub fn calibrate(
         .filter(|p| options.geometry || matches!(p.part, Part::Base | Part::Tool))
         .collect();
     let rows_per_pose = if orientation { 6 } else { 3 };
-    let rows = rows_per_pose * set.len();
-    if rows <= parameters.len() {
+    let measurement_rows = rows_per_pose * set.len();
+    if measurement_rows <= parameters.len() {
         return Err(CalibrateError::Measurements(format!(
-            "{} poses give {rows} equations for {} parameters: measure more poses",
+            "{} poses give {measurement_rows} equations for {} parameters: measure more poses",
             set.len(),
             parameters.len()
         )));
@@ -137,9 +146,16 @@ pub fn calibrate(
                 .recip()
         })
         .collect();
-    let residuals_for = |active: &[Parameter], x: &[f64]| -> Vec<f64> {
+    let prior = |p: &Parameter| {
+        if p.quantity.is_length() {
+            options.prior_length_m
+        } else {
+            options.prior_angle_rad
+        }
+    };
+    let residuals_for = |active: &[Parameter], x: &[f64], prior_scale: f64| -> Vec<f64> {
         let robot = params::apply(&registered, active, x);
-        let mut out = Vec::with_capacity(rows);
+        let mut out = Vec::with_capacity(measurement_rows + x.len());
         for (m, w) in set.measurements.iter().zip(&weights) {
             let Ok(pose) = robot.fk(&m.q) else {
                 out.extend(std::iter::repeat_n(f64::INFINITY, rows_per_pose));
@@ -152,28 +168,58 @@ pub fn calibrate(
                 out.extend((turn * scale).to_array());
             }
         }
+        // The prior as extra residuals: deviation over its standard deviation.
+        out.extend(
+            active
+                .iter()
+                .zip(x)
+                .map(|(p, v)| prior_scale * v / prior(p)),
+        );
         out
     };
     let steps = vec![1e-6; parameters.len()];
-    let jacobian_for = |active: &[Parameter], x: &[f64]| -> DMatrix<f64> {
-        let f = |x: &[f64]| residuals_for(active, x);
-        central_difference_jacobian(&f, x, &steps[..x.len()], rows)
+    let jacobian_for = |active: &[Parameter], x: &[f64], prior_scale: f64| -> DMatrix<f64> {
+        let f = |x: &[f64]| residuals_for(active, x, prior_scale);
+        central_difference_jacobian(&f, x, &steps[..x.len()], measurement_rows + x.len())
     };
 
-    let start = jacobian_for(&parameters, &vec![0.0; parameters.len()]);
+    // Identifiability is a property of the poses alone: leave the prior rows out.
+    let start = jacobian_for(&parameters, &vec![0.0; parameters.len()], 1.0)
+        .rows(0, measurement_rows)
+        .into_owned();
     let identifiability = analyse(&start, set.len());
     let active: Vec<Parameter> = identifiability
         .active
         .iter()
         .map(|&k| parameters[k])
         .collect();
-    let result = levenberg_marquardt(
-        |x| residuals_for(&active, x),
-        |x| jacobian_for(&active, x),
+    // Measurement standard deviations describe the device, not what the model
+    // cannot explain. A short first fit measures the actual residual level; the
+    // prior is then weighed against that level, so on real data (misfit well above
+    // the device noise) it still holds barely-seen parameters near nominal.
+    let first = levenberg_marquardt(
+        |x| residuals_for(&active, x, 1.0),
+        |x| jacobian_for(&active, x, 1.0),
         &vec![0.0; active.len()],
+        &LmOptions {
+            max_iterations: options.lm.max_iterations.min(10),
+            ..options.lm.clone()
+        },
+    );
+    let misfit: f64 = residuals_for(&active, &first.x, 0.0)[..measurement_rows]
+        .iter()
+        .map(|r| r * r)
+        .sum();
+    let degrees_of_freedom = measurement_rows.saturating_sub(active.len()).max(1) as f64;
+    let prior_scale = (misfit / degrees_of_freedom).sqrt().max(1.0);
+    let mut result = levenberg_marquardt(
+        |x| residuals_for(&active, x, prior_scale),
+        |x| jacobian_for(&active, x, prior_scale),
+        &first.x,
         &options.lm,
     );
-    let sigmas = standard_errors(&result.jacobian, result.cost, rows);
+    result.iterations += first.iterations;
+    let sigmas = standard_errors(&result.jacobian, result.cost, measurement_rows);
     let robot = {
         let mut robot = params::apply(&registered, &active, &result.x);
         robot.source = format!(
@@ -209,7 +255,8 @@ pub fn calibrate(
     })
 }
 
-/// Standard errors from `s^2 (JᵀJ)^-1`, with `s^2` the residual variance.
+/// Standard errors from `s^2 (JᵀJ)^-1`, with `s^2` the residual variance over
+/// the measurement rows (`rows`).
 fn standard_errors(jacobian: &DMatrix<f64>, cost: f64, rows: usize) -> Vec<f64> {
     let p = jacobian.ncols();
     let variance = cost / (rows.saturating_sub(p).max(1)) as f64;

@@ -57,16 +57,14 @@ fn geometric_errors_are_removed_to_the_noise_level() {
             &validation,
             &Reality::Simulated(&twin),
         );
-        eprintln!(
-            "{robot}: nominal {:?}\n parametric {:?}\n fixed {:?} cond {} o1 {} iters {}",
-            before.forward,
-            after.forward,
-            calibrated.fixed_names(),
-            calibrated.identifiability.condition_number,
-            calibrated.identifiability.observability_o1,
-            calibrated.iterations
+        // The nominal model is off by about half a millimetre; calibration leaves
+        // the tracker noise (0.01 mm per axis, 0.017 mm in 3D).
+        assert!(before.forward.rms_mm > 0.3, "{robot}: {:?}", before.forward);
+        assert!(
+            after.compensation.rms_mm <= 0.03,
+            "{robot}: {:?}",
+            after.compensation
         );
-        eprintln!(" compensation {:?}", after.compensation);
         assert!(after.forward.rms_mm <= 0.03, "{robot}: {:?}", after.forward);
     }
 }
@@ -93,9 +91,12 @@ fn recovered_parameters_lie_within_three_sigma_of_the_truth() {
             .measure(&joints, &vec![20.0; joints.len()], 9)
             .unwrap();
         let noisy = calibrate(&nominal, &fit, &ParametricOptions::default()).unwrap();
-        // Same starting registration, so base and tool deviations share coordinates.
+        // Same starting registration, so base and tool deviations share coordinates;
+        // no prior, so the reference is the exact equivalent of the truth.
         let same_start = ParametricOptions {
             registration: Some(noisy.registration),
+            prior_length_m: f64::INFINITY,
+            prior_angle_rad: f64::INFINITY,
             ..Default::default()
         };
         let reference = calibrate(&nominal, &clean, &same_start).unwrap();
@@ -112,14 +113,6 @@ fn recovered_parameters_lie_within_three_sigma_of_the_truth() {
                 continue;
             }
             let gap = (estimate.delta - truth.delta).abs();
-            eprintln!(
-                "{robot} {}: {:.3e} vs {:.3e} sigma {:.1e} truth-file {:?}",
-                estimate.parameter,
-                estimate.delta,
-                truth.delta,
-                estimate.sigma,
-                twin.truth().geometric.get(&estimate.parameter.to_string())
-            );
             assert!(
                 gap <= 3.0 * estimate.sigma,
                 "{robot} {}: {} vs {} (sigma {})",
@@ -134,6 +127,10 @@ fn recovered_parameters_lie_within_three_sigma_of_the_truth() {
                 independent += 1;
             }
         }
-        eprintln!("{robot}: {independent} parameters equal the truth file exactly");
+        // Most joint parameters are independent: the fit recovers the very numbers the truth file hides.
+        assert!(
+            independent >= 12,
+            "{robot}: only {independent} independent parameters"
+        );
     }
 }

@@ -37,6 +37,15 @@ enum Command {
     Fk(commands::fk::FkArgs),
     /// Inverse kinematics: joint vectors for tool poses.
     Ik(commands::ik::IkArgs),
+    /// Measurements of a simulated imperfect twin of a robot (the calibration test bench).
+    Simulate(commands::simulate::SimulateArgs),
+    /// Convert other systems' measurement files into gpcal's CSV format.
+    #[command(subcommand)]
+    Import(commands::import::ImportCommand),
+    /// Calibrate a robot from measurements and compare methods on held-out poses.
+    Calibrate(Box<commands::calibrate::CalibrateArgs>),
+    /// Score a saved calibration model on new measurements.
+    Evaluate(commands::calibrate::EvaluateArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +58,10 @@ fn main() -> ExitCode {
         Command::Robot(command) => commands::robot::run(command),
         Command::Fk(args) => commands::fk::run(args),
         Command::Ik(args) => commands::ik::run(args),
+        Command::Simulate(args) => commands::simulate::run(args),
+        Command::Import(command) => commands::import::run(command),
+        Command::Calibrate(args) => commands::calibrate::run_calibrate(*args),
+        Command::Evaluate(args) => commands::calibrate::run_evaluate(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,10 +1,14 @@
 pub mod bench;
+pub mod calibrate;
 pub mod eval;
 pub mod fk;
 pub mod ik;
+pub mod import;
+pub mod plots;
 pub mod pose_io;
 pub mod regress;
 pub mod robot;
+pub mod simulate;
 
 use clap::ValueEnum;
 

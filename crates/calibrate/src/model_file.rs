@@ -1,0 +1,156 @@
+//! MODEL.json for calibrations: versioned, self-contained (nominal and
+//! calibrated robot descriptions inside), readable by `gpcal evaluate`.
+
+use glam::DVec3;
+use gpcal_kinematics::Robot;
+use serde::{Deserialize, Serialize};
+
+use crate::error::CalibrateError;
+use crate::evaluate::Accuracy;
+use crate::methods::Fitted;
+use crate::truth::Frame;
+
+pub const MODEL_FORMAT: &str = "gpcal-calibration";
+pub const MODEL_VERSION: u32 = 1;
+
+/// Where the robot stands in the measurement frame and where the marker sits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Registration {
+    /// Robot base in the measurement frame (closed-form start of the fit).
+    pub base: Frame,
+    /// Marker position on the flange (m).
+    pub marker_m: [f64; 3],
+}
+
+/// One parameter's identified deviation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParameterRecord {
+    pub name: String,
+    pub nominal: f64,
+    pub delta: f64,
+    pub sigma: f64,
+    pub fixed: bool,
+}
+
+/// Scores of the model on its validation poses.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ValidationScores {
+    pub poses: usize,
+    pub mean_mm: f64,
+    pub rms_mm: f64,
+    pub p95_mm: f64,
+    pub max_mm: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationModel {
+    pub format: String,
+    pub version: u32,
+    pub method: String,
+    pub units: String,
+    /// The nominal robot description (TOML).
+    pub nominal: String,
+    /// The calibrated robot description (TOML); its base is the measurement frame's view.
+    pub robot: String,
+    pub registration: Registration,
+    pub parameters: Vec<ParameterRecord>,
+    /// Parameters fixed as unidentifiable from the poses.
+    pub fixed: Vec<String>,
+    /// `None` when infinite.
+    pub condition_number: Option<f64>,
+    pub observability_o1: f64,
+    pub fit_poses: usize,
+    pub validation: Option<ValidationScores>,
+}
+
+impl CalibrationModel {
+    pub fn new(
+        fitted: &Fitted,
+        nominal: &Robot,
+        fit_poses: usize,
+        validation: Option<&Accuracy>,
+    ) -> Self {
+        let c = &fitted.calibration;
+        CalibrationModel {
+            format: MODEL_FORMAT.into(),
+            version: MODEL_VERSION,
+            method: fitted.method.name().into(),
+            units: "m, rad".into(),
+            nominal: nominal.to_toml(),
+            robot: c.robot.to_toml(),
+            registration: Registration {
+                base: Frame::from_affine(&c.registration.0),
+                marker_m: c.registration.1.to_array(),
+            },
+            parameters: c
+                .estimates
+                .iter()
+                .map(|e| ParameterRecord {
+                    name: e.parameter.to_string(),
+                    nominal: e.nominal,
+                    delta: e.delta,
+                    sigma: e.sigma,
+                    fixed: e.fixed,
+                })
+                .collect(),
+            fixed: c.fixed_names(),
+            condition_number: c
+                .identifiability
+                .condition_number
+                .is_finite()
+                .then_some(c.identifiability.condition_number),
+            observability_o1: c.identifiability.observability_o1,
+            fit_poses,
+            validation: validation.map(|a| ValidationScores {
+                poses: a.forward.count,
+                mean_mm: a.forward.mean_mm,
+                rms_mm: a.forward.rms_mm,
+                p95_mm: a.forward.p95_mm,
+                max_mm: a.forward.max_mm,
+            }),
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        // Plain data with finite numbers (infinities are `None`): cannot fail.
+        let mut text = serde_json::to_string_pretty(self).expect("model serialises");
+        text.push('\n');
+        text
+    }
+
+    pub fn from_json(text: &str, path: &str) -> Result<CalibrationModel, CalibrateError> {
+        let bad = |message: String| CalibrateError::BadFile {
+            path: path.into(),
+            message,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
+        let format = value.get("format").and_then(|f| f.as_str()).unwrap_or("");
+        if format != MODEL_FORMAT {
+            return Err(bad(format!(
+                "format is `{format}`, expected `{MODEL_FORMAT}` (a model from `gpcal calibrate -o`)"
+            )));
+        }
+        let version = value.get("version").and_then(|v| v.as_u64()).unwrap_or(0);
+        if version != u64::from(MODEL_VERSION) {
+            return Err(bad(format!(
+                "version {version} is not supported (this gpcal reads version {MODEL_VERSION})"
+            )));
+        }
+        serde_json::from_value(value).map_err(|e| bad(e.to_string()))
+    }
+
+    /// The calibrated robot.
+    pub fn calibrated_robot(&self, path: &str) -> Result<Robot, CalibrateError> {
+        Ok(Robot::from_toml(&self.robot, &format!("{path} (robot)"))?)
+    }
+
+    /// The nominal robot, registered into the measurement frame (for first-order
+    /// compensation estimates).
+    pub fn registered_nominal(&self, path: &str) -> Result<Robot, CalibrateError> {
+        let mut robot = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
+        robot.base = self.registration.base.to_affine() * robot.base;
+        robot.tool *= glam::DAffine3::from_translation(DVec3::from(self.registration.marker_m));
+        Ok(robot)
+    }
+}

@@ -1,0 +1,148 @@
+//! The simulated twin behaves like the physics it claims.
+
+use glam::DAffine3;
+use gpcal_calibrate::simulate::{ErrorKinds, SimulationOptions, Simulator, sample_joints, stream};
+use gpcal_calibrate::singularity::conditioning;
+use gpcal_calibrate::truth::Truth;
+use gpcal_kinematics::builtin;
+
+fn only(errors: &str) -> SimulationOptions {
+    let mut options = SimulationOptions {
+        errors: ErrorKinds::parse(errors).unwrap(),
+        nominal_tool: DAffine3::IDENTITY,
+        seed: 7,
+        ..SimulationOptions::default()
+    };
+    options.noise.position_m = 0.0;
+    options
+}
+
+#[test]
+fn the_truth_file_rebuilds_the_same_twin() {
+    let robot = builtin("irb140").unwrap();
+    let twin = Simulator::new(
+        &robot,
+        &SimulationOptions {
+            errors: ErrorKinds::ALL,
+            seed: 3,
+            ..Default::default()
+        },
+    );
+    let text = twin.truth().to_toml();
+    let again =
+        Simulator::from_truth(Truth::from_toml(&text, "t.toml").unwrap(), "t.toml").unwrap();
+    for q in sample_joints(&robot, 50, &mut stream(1, 1)).unwrap() {
+        let (a, b) = (
+            twin.reached(&q, 25.0).unwrap(),
+            again.reached(&q, 25.0).unwrap(),
+        );
+        assert!((a.translation - b.translation).length() < 1e-12);
+    }
+}
+
+#[test]
+fn an_outstretched_arm_sags_under_gravity() {
+    let robot = builtin("puma560").unwrap();
+    let twin = Simulator::new(&robot, &only("compliance"));
+    // Upper arm and forearm horizontal, reaching out along x.
+    let q = [0.0, 0.0, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
+    let rigid = twin.true_geometry().fk(&q).unwrap().translation;
+    let sagged = twin.reached(&q, 20.0).unwrap().translation;
+    let local = twin
+        .true_geometry()
+        .base
+        .inverse()
+        .transform_vector3(sagged - rigid);
+    assert!(local.z < -1e-5, "tool should drop, moved {local}");
+}
+
+#[test]
+fn links_grow_with_temperature() {
+    let robot = builtin("ur10").unwrap();
+    let twin = Simulator::new(&robot, &only("thermal"));
+    let base = twin.true_geometry().base;
+    let expansion = twin.truth().thermal.unwrap().expansion_per_k;
+    for q in sample_joints(&robot, 20, &mut stream(2, 2)).unwrap() {
+        let cold = base
+            .inverse()
+            .transform_point3(twin.reached(&q, 20.0).unwrap().translation);
+        let warm = base
+            .inverse()
+            .transform_point3(twin.reached(&q, 30.0).unwrap().translation);
+        // Every length scales, so the whole reach scales (the tool is the identity here).
+        assert!((warm - cold * (1.0 + 10.0 * expansion)).length() < 1e-12);
+    }
+}
+
+#[test]
+fn gear_errors_are_the_stated_harmonics() {
+    let robot = builtin("kr5").unwrap();
+    let twin = Simulator::new(&robot, &only("gear"));
+    let q = [0.3, -0.5, 0.9, 1.2, -0.4, 2.0];
+    let actual = twin.actual_joints(&q);
+    for (i, (a, c)) in actual.iter().zip(q).enumerate() {
+        let expected: f64 = twin
+            .truth()
+            .gear
+            .iter()
+            .filter(|h| h.joint == i + 1)
+            .map(|h| h.amplitude_rad * (h.order * c + h.phase_rad).sin())
+            .sum();
+        assert!((a - c - expected).abs() < 1e-15);
+        assert!(expected.abs() > 0.0);
+    }
+}
+
+#[test]
+fn tracker_noise_has_the_requested_spread() {
+    let robot = builtin("irb120").unwrap();
+    let mut options = only("geometric");
+    options.noise.position_m = 1e-5;
+    let twin = Simulator::new(&robot, &options);
+    let joints = sample_joints(&robot, 3000, &mut stream(4, 4)).unwrap();
+    let set = twin.measure(&joints, &vec![20.0; joints.len()], 4).unwrap();
+    let squares: f64 = set
+        .measurements
+        .iter()
+        .map(|m| (m.position - twin.reached(&m.q, 20.0).unwrap().translation).length_squared())
+        .sum();
+    let sigma = (squares / (3.0 * set.len() as f64)).sqrt();
+    assert!((sigma - 1e-5).abs() < 0.05e-5, "{sigma}");
+}
+
+#[test]
+fn sampled_poses_are_inside_limits_above_the_floor_and_well_conditioned() {
+    for name in ["puma560", "ur5", "kr6r700"] {
+        let robot = builtin(name).unwrap();
+        for q in sample_joints(&robot, 200, &mut stream(5, 5)).unwrap() {
+            assert!(robot.within_limits(&q));
+            assert!(robot.fk(&q).unwrap().translation.z >= 0.05);
+            assert!(conditioning(&robot, &q) >= 0.05);
+        }
+    }
+}
+
+#[test]
+fn bad_truth_files_name_the_problem() {
+    let robot = builtin("puma560").unwrap();
+    let twin = Simulator::new(
+        &robot,
+        &SimulationOptions {
+            errors: ErrorKinds::ALL,
+            ..Default::default()
+        },
+    );
+    let good = twin.truth().to_toml();
+    let error = |text: &str| match Truth::from_toml(text, "t.toml") {
+        Ok(truth) => Simulator::from_truth(truth, "t.toml")
+            .unwrap_err()
+            .to_string(),
+        Err(e) => e.to_string(),
+    };
+    assert!(error(&good.replace("gpcal-truth", "other")).contains("expected `gpcal-truth`"));
+    assert!(error(&good.replace("version = 1", "version = 9")).contains("version 9"));
+    assert!(
+        error(&good.replace("\"j2.a\"", "\"j9.a\"")).contains("unknown geometric parameter `j9.a`")
+    );
+    assert!(error("format = ").contains("t.toml"));
+}

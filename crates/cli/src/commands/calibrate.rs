@@ -1,0 +1,375 @@
+//! `gpcal calibrate` and `gpcal evaluate`: fit calibration methods on
+//! measurements and score them on held-out poses.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use glam::DVec3;
+use gpcal_calibrate::MeasurementSet;
+use gpcal_calibrate::evaluate::{Accuracy, Reality, RobotModel, Stats, accuracy};
+use gpcal_calibrate::measurement_csv::read_measurements;
+use gpcal_calibrate::methods::{Fitted, Method, fit};
+use gpcal_calibrate::model_file::CalibrationModel;
+use gpcal_calibrate::parametric::ParametricOptions;
+use gpcal_calibrate::simulate::Simulator;
+use gpcal_calibrate::split::holdout;
+use gpcal_calibrate::truth::Truth;
+use gpcal_kinematics::Robot;
+use serde_json::json;
+
+use super::pose_io::parse_list;
+use super::robot::load_robot;
+use super::with_threads;
+use crate::output::write_atomic;
+
+#[derive(Args)]
+pub struct CalibrateArgs {
+    /// Nominal robot: built-in name or description file.
+    #[arg(long)]
+    robot: String,
+    /// Measurement CSV (gpcal format; see `gpcal import` for others).
+    #[arg(long)]
+    data: PathBuf,
+    /// Methods to fit and compare: nominal, parametric, or all.
+    #[arg(long, default_value = "all")]
+    method: String,
+    /// Validation poses from another file (same measurement frame).
+    #[arg(long, conflicts_with = "holdout")]
+    validate: Option<PathBuf>,
+    /// Fraction of --data held out for validation (when --validate is not given).
+    #[arg(long, default_value_t = 0.3)]
+    holdout: f64,
+    /// Seed of the holdout split.
+    #[arg(long, default_value_t = 1)]
+    split_seed: u64,
+    /// The simulated twin's truth file: compensation is then checked exactly by
+    /// running the twin, instead of the first-order estimate.
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    /// First guess of the marker position on the flange: "x,y,z" in mm.
+    #[arg(long, default_value = "0,0,0", allow_hyphen_values = true)]
+    marker_mm: String,
+    /// Ignore measured orientations.
+    #[arg(long)]
+    no_orientation: bool,
+    /// Worker threads (0: one per core). Results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Save the model of the most accurate method (validation RMS) here.
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+    /// Save that model's calibrated robot description (TOML) here, for `gpcal fk/ik`.
+    #[arg(long)]
+    robot_out: Option<PathBuf>,
+    /// Write a JSON report with every method's scores.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Write SVG plots (error histograms, error per validation pose) into this folder.
+    #[arg(long)]
+    plots: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct EvaluateArgs {
+    /// A model written by `gpcal calibrate -o`.
+    #[arg(long)]
+    model: PathBuf,
+    /// Measurements to score it on (same measurement frame as the calibration).
+    #[arg(long)]
+    data: PathBuf,
+    /// The simulated twin's truth file, for exact compensation accuracy.
+    #[arg(long)]
+    truth: Option<PathBuf>,
+    #[arg(long)]
+    report: Option<PathBuf>,
+}
+
+fn load_measurements(path: &Path, robot: &Robot) -> Result<MeasurementSet> {
+    let set = read_measurements(path, Some((&robot.name, robot.dof())))?;
+    if let Some((row, joint, value)) = set.outside_limits(robot) {
+        let (lo, hi) = robot.joints[joint].limits;
+        bail!(
+            "{}, line {}: joint {} = {value} is outside {}'s limits [{lo}, {hi}]; \
+             give a robot description with the controller's limits",
+            path.display(),
+            row + 2,
+            joint + 1,
+            robot.name
+        );
+    }
+    Ok(set)
+}
+
+fn load_twin(path: &Path) -> Result<Simulator> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let label = path.display().to_string();
+    Ok(Simulator::from_truth(
+        Truth::from_toml(&text, &label)?,
+        &label,
+    )?)
+}
+
+fn stats_json(s: &Stats) -> serde_json::Value {
+    json!({"mean_mm": s.mean_mm, "rms_mm": s.rms_mm, "p95_mm": s.p95_mm, "max_mm": s.max_mm, "poses": s.count})
+}
+
+struct Scored {
+    fitted: Fitted,
+    train: Accuracy,
+    validation: Accuracy,
+    validation_errors_m: Vec<f64>,
+}
+
+pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
+    let nominal = load_robot(&args.robot)?;
+    let methods = Method::parse_list(&args.method)?;
+    if !(0.0..1.0).contains(&args.holdout) {
+        bail!("--holdout must be in [0, 1), got {}", args.holdout);
+    }
+    let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
+    let data = load_measurements(&args.data, &nominal)?;
+    let (fit_set, validation_set, split) = match &args.validate {
+        Some(path) => (
+            data,
+            load_measurements(path, &nominal)?,
+            format!("validation file {}", path.display()),
+        ),
+        None => {
+            let (fit_rows, validation_rows) = holdout(data.len(), args.holdout, args.split_seed);
+            (
+                data.select(&fit_rows),
+                data.select(&validation_rows),
+                format!(
+                    "holdout {} of {}, split seed {}",
+                    args.holdout,
+                    args.data.display(),
+                    args.split_seed
+                ),
+            )
+        }
+    };
+    if validation_set.is_empty() {
+        bail!("no validation poses: give --validate FILE or a --holdout above 0");
+    }
+    let twin = args.truth.as_deref().map(load_twin).transpose()?;
+    let options = ParametricOptions {
+        use_orientation: !args.no_orientation,
+        tool_guess: DVec3::from_slice(&marker) * 1e-3,
+        ..ParametricOptions::default()
+    };
+
+    let scored: Vec<Scored> = with_threads(args.threads, || -> Result<Vec<Scored>> {
+        let mut out = Vec::new();
+        let mut first_order: Option<Robot> = None;
+        for &method in &methods {
+            let fitted = fit(method, &nominal, &fit_set, &options)?;
+            // First-order compensation uses the registered nominal robot's Jacobian.
+            let jacobian_robot =
+                first_order.get_or_insert_with(|| fitted.calibration.registered.clone());
+            let reality = match &twin {
+                Some(t) => Reality::Simulated(t),
+                None => Reality::FirstOrder(jacobian_robot),
+            };
+            let model = RobotModel {
+                robot: &fitted.calibration.robot,
+            };
+            let train = accuracy(&model, &fit_set, &reality);
+            let validation = accuracy(&model, &validation_set, &reality);
+            let validation_errors_m =
+                gpcal_calibrate::evaluate::forward_errors(&model, &validation_set);
+            out.push(Scored {
+                fitted,
+                train,
+                validation,
+                validation_errors_m,
+            });
+        }
+        Ok(out)
+    })??;
+
+    let basis = match &twin {
+        Some(_) => Reality::Simulated(twin.as_ref().expect("twin")).describe(),
+        None => "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position",
+    };
+    println!(
+        "{}: {} fitting poses, {} validation poses ({split})",
+        nominal.name,
+        fit_set.len(),
+        validation_set.len()
+    );
+    println!("compensation: {basis}");
+    println!(
+        "{:<11} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
+        "method", "val mean", "rms", "p95", "max", "comp mean", "rms", "p95", "train mean", "fit s"
+    );
+    for s in &scored {
+        let (v, c) = (&s.validation.forward, &s.validation.compensation);
+        println!(
+            "{:<11} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
+            s.fitted.method.name(),
+            v.mean_mm,
+            v.rms_mm,
+            v.p95_mm,
+            v.max_mm,
+            c.mean_mm,
+            c.rms_mm,
+            c.p95_mm,
+            s.train.forward.mean_mm,
+            s.fitted.fit_s
+        );
+    }
+    println!("(mm; validation = forward accuracy on held-out poses)");
+    for s in scored
+        .iter()
+        .filter(|s| s.fitted.method == Method::Parametric)
+    {
+        let c = &s.fitted.calibration;
+        println!(
+            "parametric: fixed as unidentifiable: {}; condition number {:.3e}, O1 {:.4}, {} iterations",
+            if c.fixed_names().is_empty() {
+                "none".to_string()
+            } else {
+                c.fixed_names().join(", ")
+            },
+            c.identifiability.condition_number,
+            c.identifiability.observability_o1,
+            c.iterations
+        );
+    }
+    if scored.iter().any(|s| s.validation.unreachable > 0) {
+        for s in scored.iter().filter(|s| s.validation.unreachable > 0) {
+            eprintln!(
+                "warning: {}: no joints found for {} validation target(s) (left out of compensation)",
+                s.fitted.method.name(),
+                s.validation.unreachable
+            );
+        }
+    }
+
+    let best = scored
+        .iter()
+        .min_by(|a, b| {
+            a.validation
+                .forward
+                .rms_mm
+                .total_cmp(&b.validation.forward.rms_mm)
+        })
+        .expect("at least one method");
+    if let Some(path) = &args.output {
+        let model = CalibrationModel::new(
+            &best.fitted,
+            &nominal,
+            fit_set.len(),
+            Some(&best.validation),
+        );
+        write_atomic(path, model.to_json().as_bytes())?;
+        eprintln!(
+            "saved the {} model -> {}",
+            best.fitted.method.name(),
+            path.display()
+        );
+    }
+    if let Some(path) = &args.robot_out {
+        write_atomic(path, best.fitted.calibration.robot.to_toml().as_bytes())?;
+    }
+    if let Some(dir) = &args.plots {
+        let series: Vec<(&str, &[f64])> = scored
+            .iter()
+            .map(|s| (s.fitted.method.name(), s.validation_errors_m.as_slice()))
+            .collect();
+        super::plots::write_plots(dir, &series)?;
+    }
+    if let Some(path) = &args.report {
+        let methods_json: Vec<serde_json::Value> = scored
+            .iter()
+            .map(|s| {
+                let c = &s.fitted.calibration;
+                let v = &s.validation.forward;
+                json!({
+                    "method": s.fitted.method.name(),
+                    "val_mean_mm": v.mean_mm,
+                    "val_rms_mm": v.rms_mm,
+                    "val_p95_mm": v.p95_mm,
+                    "val_max_mm": v.max_mm,
+                    "train_mean_mm": s.train.forward.mean_mm,
+                    "train_rms_mm": s.train.forward.rms_mm,
+                    "fit_s": s.fitted.fit_s,
+                    "compensation": stats_json(&s.validation.compensation),
+                    "unreachable": s.validation.unreachable,
+                    "orientation_deg": s.validation.orientation_deg.as_ref().map(stats_json),
+                    "fixed": c.fixed_names(),
+                    "condition_number": c.identifiability.condition_number.is_finite().then_some(c.identifiability.condition_number),
+                    "observability_o1": c.identifiability.observability_o1,
+                    "iterations": c.iterations,
+                    "parameters": c.estimates.iter().map(|e| json!({
+                        "name": e.parameter.to_string(), "nominal": e.nominal,
+                        "delta": e.delta, "sigma": e.sigma, "fixed": e.fixed,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
+        let report = json!({
+            "robot": nominal.name,
+            "data": args.data.display().to_string(),
+            "fit_poses": fit_set.len(),
+            "validation_poses": validation_set.len(),
+            "split": split,
+            "compensation_basis": basis,
+            "methods": methods_json,
+        });
+        let mut text = serde_json::to_string_pretty(&report)?;
+        text.push('\n');
+        write_atomic(path, text.as_bytes())?;
+    }
+    Ok(())
+}
+
+pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
+    let label = args.model.display().to_string();
+    let text =
+        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let model = CalibrationModel::from_json(&text, &label)?;
+    let robot = model.calibrated_robot(&label)?;
+    let set = load_measurements(&args.data, &robot)?;
+    let twin = args.truth.as_deref().map(load_twin).transpose()?;
+    let registered = model.registered_nominal(&label)?;
+    let reality = match &twin {
+        Some(t) => Reality::Simulated(t),
+        None => Reality::FirstOrder(&registered),
+    };
+    let scores = accuracy(&RobotModel { robot: &robot }, &set, &reality);
+    let (f, c) = (&scores.forward, &scores.compensation);
+    println!(
+        "{} model on {} poses of {}",
+        model.method,
+        set.len(),
+        args.data.display()
+    );
+    println!("compensation: {}", reality.describe());
+    println!(
+        "forward      mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
+        f.mean_mm, f.rms_mm, f.p95_mm, f.max_mm
+    );
+    println!(
+        "compensation mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
+        c.mean_mm, c.rms_mm, c.p95_mm, c.max_mm
+    );
+    if let Some(path) = &args.report {
+        let report = json!({
+            "model": label,
+            "method": model.method,
+            "data": args.data.display().to_string(),
+            "poses": set.len(),
+            "compensation_basis": reality.describe(),
+            "val_mean_mm": f.mean_mm, "val_rms_mm": f.rms_mm, "val_p95_mm": f.p95_mm, "val_max_mm": f.max_mm,
+            "compensation": stats_json(c),
+            "unreachable": scores.unreachable,
+        });
+        let mut text = serde_json::to_string_pretty(&report)?;
+        text.push('\n');
+        write_atomic(path, text.as_bytes())?;
+    }
+    Ok(())
+}

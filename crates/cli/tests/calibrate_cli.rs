@@ -1,0 +1,297 @@
+//! `gpcal simulate`, `import`, `calibrate` and `evaluate` as a user runs them.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn gpcal(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gpcal"))
+        .args(args)
+        .output()
+        .expect("gpcal runs")
+}
+
+fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn fails(o: &Output) -> String {
+    assert!(!o.status.success(), "expected failure");
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("gpcal-calibrate-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn simulate_calibrate_evaluate_round_trip() {
+    let dir = scratch("round-trip");
+    let (fit, val, truth) = (
+        dir.join("fit.csv"),
+        dir.join("val.csv"),
+        dir.join("truth.toml"),
+    );
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "irb120",
+        "--poses",
+        "80",
+        "--seed",
+        "2",
+        "--save-truth",
+        s(&truth),
+        "-o",
+        s(&fit),
+    ]));
+    ok(&gpcal(&[
+        "simulate",
+        "--truth",
+        s(&truth),
+        "--poses",
+        "300",
+        "--seed",
+        "3",
+        "--mm",
+        "--degrees",
+        "-o",
+        s(&val),
+    ]));
+    assert!(
+        std::fs::read_to_string(&val)
+            .unwrap()
+            .starts_with("q1_deg,")
+    );
+    let (model, report, robot_file, plots) = (
+        dir.join("model.json"),
+        dir.join("report.json"),
+        dir.join("cal.toml"),
+        dir.join("plots"),
+    );
+    let table = ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "irb120",
+        "--data",
+        s(&fit),
+        "--validate",
+        s(&val),
+        "--truth",
+        s(&truth),
+        "-o",
+        s(&model),
+        "--report",
+        s(&report),
+        "--robot-out",
+        s(&robot_file),
+        "--plots",
+        s(&plots),
+    ]));
+    assert!(
+        table.contains("nominal") && table.contains("parametric"),
+        "{table}"
+    );
+    assert!(table.contains("compensation: exact"), "{table}");
+
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let methods = report["methods"].as_array().unwrap();
+    assert_eq!(methods.len(), 2);
+    for key in [
+        "val_mean_mm",
+        "val_rms_mm",
+        "val_p95_mm",
+        "val_max_mm",
+        "train_mean_mm",
+        "fit_s",
+    ] {
+        assert!(methods.iter().all(|m| m[key].as_f64().is_some()), "{key}");
+    }
+    let nominal_rms = methods[0]["val_rms_mm"].as_f64().unwrap();
+    let parametric_rms = methods[1]["val_rms_mm"].as_f64().unwrap();
+    assert!(
+        parametric_rms < 0.03 && nominal_rms > 10.0 * parametric_rms,
+        "{nominal_rms} {parametric_rms}"
+    );
+    assert!(
+        methods[1]["fixed"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|f| f == "j1.d")
+    );
+    for plot in ["histogram.svg", "per_pose.svg"] {
+        assert!(
+            std::fs::read_to_string(plots.join(plot))
+                .unwrap()
+                .starts_with("<svg")
+        );
+    }
+
+    // The saved model scores the same on the same poses, and its robot works with fk.
+    let scores = ok(&gpcal(&[
+        "evaluate",
+        "--model",
+        s(&model),
+        "--data",
+        s(&val),
+        "--truth",
+        s(&truth),
+    ]));
+    assert!(scores.contains("parametric model on 300 poses"), "{scores}");
+    let rms: f64 = scores
+        .lines()
+        .find(|l| l.starts_with("forward"))
+        .unwrap()
+        .split_whitespace()
+        .nth(4)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (rms - parametric_rms).abs() < 1e-3,
+        "{rms} vs {parametric_rms}"
+    );
+    ok(&gpcal(&[
+        "fk",
+        "--robot",
+        s(&robot_file),
+        "--joints",
+        "0,0,0,0,0.5,0",
+    ]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_inputs_are_named_and_nothing_is_written() {
+    let dir = scratch("bad");
+    let out = dir.join("out.json");
+    let semicolons = dir.join("semi.csv");
+    std::fs::write(&semicolons, "q1_rad;q2_rad\n1;2\n").unwrap();
+    let error = fails(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&semicolons),
+        "-o",
+        s(&out),
+    ]));
+    assert!(
+        error.contains("semi.csv") && error.contains("separated by `;`"),
+        "{error}"
+    );
+
+    let short = dir.join("short.csv");
+    std::fs::write(&short, "q1_rad,q2_rad,x_m,y_m,z_m\n1,2,3,4,5\n").unwrap();
+    let error = fails(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&short),
+    ]));
+    assert!(
+        error.contains("2 joint columns but robot `Puma 560` has 6"),
+        "{error}"
+    );
+
+    let nan = dir.join("nan.csv");
+    std::fs::write(
+        &nan,
+        "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_m,y_m,z_m\n0,0,0,0,0,0,1,NaN,3\n",
+    )
+    .unwrap();
+    let error = fails(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&nan),
+    ]));
+    assert!(error.contains("line 2, column `y_m`"), "{error}");
+
+    let outside = dir.join("outside.csv");
+    let mut text = String::from("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_m,y_m,z_m\n");
+    for _ in 0..10 {
+        text.push_str("3.0,0,0,0,0,0,1,2,3\n");
+    }
+    std::fs::write(&outside, text).unwrap();
+    let error = fails(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&outside),
+    ]));
+    assert!(error.contains("line 2: joint 1 = 3 is outside"), "{error}");
+
+    let error = fails(&gpcal(&[
+        "simulate",
+        "--robot",
+        "puma560",
+        "--errors",
+        "geometric,wobble",
+        "-o",
+        s(&dir.join("x.csv")),
+    ]));
+    assert!(error.contains("unknown error kind `wobble`"), "{error}");
+    let error = fails(&gpcal(&[
+        "simulate",
+        "--robot",
+        "puma560",
+        "--noise-mm=-1",
+        "-o",
+        s(&dir.join("x.csv")),
+    ]));
+    assert!(error.contains("--noise-mm"), "{error}");
+    let error = fails(&gpcal(&[
+        "evaluate",
+        "--model",
+        s(&semicolons),
+        "--data",
+        s(&short),
+    ]));
+    assert!(error.contains("not JSON"), "{error}");
+    let error = fails(&gpcal(&["import", "ipa", s(&short), "-o", s(&out)]));
+    assert!(error.contains("no `;` in the header"), "{error}");
+    assert!(!out.exists() && !dir.join("x.csv").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn import_ipa_series_when_present() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/ipa-ur10/Series_D/measurements_iso_cubes.csv");
+    if !file.exists() {
+        eprintln!("skipped: {} is absent", file.display());
+        return;
+    }
+    let dir = scratch("ipa");
+    let out = dir.join("d.csv");
+    ok(&gpcal(&["import", "ipa", s(&file), "--mm", "-o", s(&out)]));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_mm,y_mm,z_mm,std_x_mm,std_y_mm,std_z_mm,temperature_c\n"));
+    assert_eq!(text.lines().count(), 633);
+    let table = ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "ur10",
+        "--data",
+        s(&out),
+        "--holdout",
+        "0.5",
+        "--method",
+        "parametric",
+    ]));
+    assert!(table.contains("first-order estimate"), "{table}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
