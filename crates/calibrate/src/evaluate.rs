@@ -39,30 +39,36 @@ impl PoseModel for RobotModel<'_> {
     }
 }
 
-/// Error statistics in millimetres.
+/// Error statistics (mm for positions, degrees for orientations).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stats {
     pub count: usize,
-    pub mean_mm: f64,
-    pub rms_mm: f64,
-    pub p95_mm: f64,
-    pub max_mm: f64,
+    pub mean: f64,
+    pub rms: f64,
+    pub p95: f64,
+    pub max: f64,
 }
 
 impl Stats {
-    /// Statistics of distances given in metres.
+    /// Statistics in mm of distances given in metres.
     pub fn of(errors_m: &[f64]) -> Stats {
-        let n = errors_m.len();
+        let mm: Vec<f64> = errors_m.iter().map(|e| e * 1e3).collect();
+        Stats::of_values(&mm)
+    }
+
+    /// Statistics of values in their own unit.
+    pub fn of_values(values: &[f64]) -> Stats {
+        let n = values.len();
         if n == 0 {
             return Stats {
                 count: 0,
-                mean_mm: f64::NAN,
-                rms_mm: f64::NAN,
-                p95_mm: f64::NAN,
-                max_mm: f64::NAN,
+                mean: f64::NAN,
+                rms: f64::NAN,
+                p95: f64::NAN,
+                max: f64::NAN,
             };
         }
-        let mut sorted: Vec<f64> = errors_m.iter().map(|e| e * 1e3).collect();
+        let mut sorted = values.to_vec();
         sorted.sort_by(f64::total_cmp);
         let mean = sorted.iter().sum::<f64>() / n as f64;
         let rms = (sorted.iter().map(|e| e * e).sum::<f64>() / n as f64).sqrt();
@@ -70,10 +76,10 @@ impl Stats {
         let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
         Stats {
             count: n,
-            mean_mm: mean,
-            rms_mm: rms,
-            p95_mm: sorted[rank - 1],
-            max_mm: sorted[n - 1],
+            mean,
+            rms,
+            p95: sorted[rank - 1],
+            max: sorted[n - 1],
         }
     }
 }
@@ -131,7 +137,7 @@ pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) 
         .filter_map(|m| {
             let measured = m.orientation?;
             let predicted = model.predict(m)?;
-            Some(angle_between(&measured, &predicted.matrix3).to_degrees() * 1e-3)
+            Some(angle_between(&measured, &predicted.matrix3).to_degrees())
         })
         .collect();
     let temperature = set.extra_index(TEMPERATURE_COLUMN);
@@ -145,8 +151,7 @@ pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) 
     Accuracy {
         forward: Stats::of(&forward),
         compensation: Stats::of(&reached),
-        // Stats reports "mm" of metres; degrees were scaled by 1e-3 to come out as degrees.
-        orientation_deg: (!orientation.is_empty()).then(|| Stats::of(&orientation)),
+        orientation_deg: (!orientation.is_empty()).then(|| Stats::of_values(&orientation)),
         unreachable,
     }
 }
@@ -199,9 +204,9 @@ mod tests {
         let errors: Vec<f64> = (1..=100).map(|i| i as f64 * 1e-3).collect();
         let s = Stats::of(&errors);
         assert_eq!(s.count, 100);
-        assert!((s.mean_mm - 50.5).abs() < 1e-9);
-        assert!((s.p95_mm - 95.0).abs() < 1e-9);
-        assert!((s.max_mm - 100.0).abs() < 1e-9);
-        assert!((s.rms_mm - (338350.0f64 / 100.0).sqrt()).abs() < 1e-9);
+        assert!((s.mean - 50.5).abs() < 1e-9);
+        assert!((s.p95 - 95.0).abs() < 1e-9);
+        assert!((s.max - 100.0).abs() < 1e-9);
+        assert!((s.rms - (338350.0f64 / 100.0).sqrt()).abs() < 1e-9);
     }
 }

@@ -103,10 +103,10 @@ impl CalibrationModel {
             fit_poses,
             validation: validation.map(|a| ValidationScores {
                 poses: a.forward.count,
-                mean_mm: a.forward.mean_mm,
-                rms_mm: a.forward.rms_mm,
-                p95_mm: a.forward.p95_mm,
-                max_mm: a.forward.max_mm,
+                mean_mm: a.forward.mean,
+                rms_mm: a.forward.rms,
+                p95_mm: a.forward.p95,
+                max_mm: a.forward.max,
             }),
         }
     }

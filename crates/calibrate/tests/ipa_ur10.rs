@@ -59,17 +59,17 @@ fn parametric_ur10_reaches_the_published_accuracy() {
             );
             eprintln!(
                 "{name} seed {seed}: nominal mean {:.3} rms {:.3} | parametric mean {:.3} rms {:.3} p95 {:.3} max {:.3} | comp {:.3} | fixed {:?} cond {:.0}",
-                before.forward.mean_mm,
-                before.forward.rms_mm,
-                after.forward.mean_mm,
-                after.forward.rms_mm,
-                after.forward.p95_mm,
-                after.forward.max_mm,
-                after.compensation.mean_mm,
+                before.forward.mean,
+                before.forward.rms,
+                after.forward.mean,
+                after.forward.rms,
+                after.forward.p95,
+                after.forward.max,
+                after.compensation.mean,
                 calibrated.fixed_names(),
                 calibrated.identifiability.condition_number
             );
-            means.push(after.forward.mean_mm);
+            means.push(after.forward.mean);
         }
         let mean = means.iter().sum::<f64>() / means.len() as f64;
         eprintln!("{name}: parametric validation mean over 5 seeds {mean:.3} mm");

@@ -59,13 +59,13 @@ fn geometric_errors_are_removed_to_the_noise_level() {
         );
         // The nominal model is off by about half a millimetre; calibration leaves
         // the tracker noise (0.01 mm per axis, 0.017 mm in 3D).
-        assert!(before.forward.rms_mm > 0.3, "{robot}: {:?}", before.forward);
+        assert!(before.forward.rms > 0.3, "{robot}: {:?}", before.forward);
         assert!(
-            after.compensation.rms_mm <= 0.03,
+            after.compensation.rms <= 0.03,
             "{robot}: {:?}",
             after.compensation
         );
-        assert!(after.forward.rms_mm <= 0.03, "{robot}: {:?}", after.forward);
+        assert!(after.forward.rms <= 0.03, "{robot}: {:?}", after.forward);
     }
 }
 
@@ -133,4 +133,42 @@ fn recovered_parameters_lie_within_three_sigma_of_the_truth() {
             "{robot}: only {independent} independent parameters"
         );
     }
+}
+
+/// With a 6D probe the tool's rotation becomes identifiable and the model
+/// predicts orientation too.
+#[test]
+fn measured_orientation_is_used_and_predicted() {
+    let nominal = builtin("kr6r700").unwrap();
+    let options = SimulationOptions {
+        orientation: true,
+        seed: 11,
+        ..SimulationOptions::default()
+    };
+    let twin = Simulator::new(&nominal, &options);
+    let joints = sample_joints(&nominal, 600, &mut stream(11, 1)).unwrap();
+    let set = twin
+        .measure(&joints, &vec![20.0; joints.len()], 11)
+        .unwrap();
+    assert!(set.has_orientation());
+    let fit = set.select(&(0..100).collect::<Vec<_>>());
+    let validation = set.select(&(100..600).collect::<Vec<_>>());
+    let calibrated = calibrate(&nominal, &fit, &ParametricOptions::default()).unwrap();
+    let tool_rotation = calibrated
+        .estimates
+        .iter()
+        .filter(|e| e.parameter.to_string().starts_with("tool.r"))
+        .count();
+    assert_eq!(tool_rotation, 3);
+    let scores = accuracy(
+        &RobotModel {
+            robot: &calibrated.robot,
+        },
+        &validation,
+        &Reality::Simulated(&twin),
+    );
+    assert!(scores.forward.rms <= 0.03, "{:?}", scores.forward);
+    // Orientation noise is 0.001 degrees per axis.
+    let orientation = scores.orientation_deg.unwrap();
+    assert!(orientation.rms < 0.005, "{orientation:?}");
 }

@@ -28,6 +28,7 @@ pub mod link;
 pub mod robot;
 pub mod trig;
 pub mod urdf;
+mod urdf_export;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use description::{DescriptionError, rotation_from_rpy, rpy_from_rotation};

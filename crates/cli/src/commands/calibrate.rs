@@ -59,7 +59,8 @@ pub struct CalibrateArgs {
     /// Save the model of the most accurate method (validation RMS) here.
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
-    /// Save that model's calibrated robot description (TOML) here, for `gpcal fk/ik`.
+    /// Save that model's calibrated robot here, for `gpcal fk/ik` and other tools:
+    /// URDF when the name ends in `.urdf`, gpcal's TOML description otherwise.
     #[arg(long)]
     robot_out: Option<PathBuf>,
     /// Write a JSON report with every method's scores.
@@ -112,7 +113,7 @@ fn load_twin(path: &Path) -> Result<Simulator> {
 }
 
 fn stats_json(s: &Stats) -> serde_json::Value {
-    json!({"mean_mm": s.mean_mm, "rms_mm": s.rms_mm, "p95_mm": s.p95_mm, "max_mm": s.max_mm, "poses": s.count})
+    json!({"mean": s.mean, "rms": s.rms, "p95": s.p95, "max": s.max, "poses": s.count})
 }
 
 struct Scored {
@@ -209,14 +210,14 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         println!(
             "{:<11} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
             s.fitted.method.name(),
-            v.mean_mm,
-            v.rms_mm,
-            v.p95_mm,
-            v.max_mm,
-            c.mean_mm,
-            c.rms_mm,
-            c.p95_mm,
-            s.train.forward.mean_mm,
+            v.mean,
+            v.rms,
+            v.p95,
+            v.max,
+            c.mean,
+            c.rms,
+            c.p95,
+            s.train.forward.mean,
             s.fitted.fit_s
         );
     }
@@ -253,8 +254,8 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         .min_by(|a, b| {
             a.validation
                 .forward
-                .rms_mm
-                .total_cmp(&b.validation.forward.rms_mm)
+                .rms
+                .total_cmp(&b.validation.forward.rms)
         })
         .expect("at least one method");
     if let Some(path) = &args.output {
@@ -272,7 +273,16 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         );
     }
     if let Some(path) = &args.robot_out {
-        write_atomic(path, best.fitted.calibration.robot.to_toml().as_bytes())?;
+        let robot = &best.fitted.calibration.robot;
+        let is_urdf = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        let text = if is_urdf {
+            robot.to_urdf()
+        } else {
+            robot.to_toml()
+        };
+        write_atomic(path, text.as_bytes())?;
     }
     if let Some(dir) = &args.plots {
         let series: Vec<(&str, &[f64])> = scored
@@ -289,14 +299,14 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 let v = &s.validation.forward;
                 json!({
                     "method": s.fitted.method.name(),
-                    "val_mean_mm": v.mean_mm,
-                    "val_rms_mm": v.rms_mm,
-                    "val_p95_mm": v.p95_mm,
-                    "val_max_mm": v.max_mm,
-                    "train_mean_mm": s.train.forward.mean_mm,
-                    "train_rms_mm": s.train.forward.rms_mm,
+                    "val_mean_mm": v.mean,
+                    "val_rms_mm": v.rms,
+                    "val_p95_mm": v.p95,
+                    "val_max_mm": v.max,
+                    "train_mean_mm": s.train.forward.mean,
+                    "train_rms_mm": s.train.forward.rms,
                     "fit_s": s.fitted.fit_s,
-                    "compensation": stats_json(&s.validation.compensation),
+                    "compensation_mm": stats_json(&s.validation.compensation),
                     "unreachable": s.validation.unreachable,
                     "orientation_deg": s.validation.orientation_deg.as_ref().map(stats_json),
                     "fixed": c.fixed_names(),
@@ -350,11 +360,11 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
     println!("compensation: {}", reality.describe());
     println!(
         "forward      mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
-        f.mean_mm, f.rms_mm, f.p95_mm, f.max_mm
+        f.mean, f.rms, f.p95, f.max
     );
     println!(
         "compensation mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
-        c.mean_mm, c.rms_mm, c.p95_mm, c.max_mm
+        c.mean, c.rms, c.p95, c.max
     );
     if let Some(path) = &args.report {
         let report = json!({
@@ -363,8 +373,8 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
             "data": args.data.display().to_string(),
             "poses": set.len(),
             "compensation_basis": reality.describe(),
-            "val_mean_mm": f.mean_mm, "val_rms_mm": f.rms_mm, "val_p95_mm": f.p95_mm, "val_max_mm": f.max_mm,
-            "compensation": stats_json(c),
+            "val_mean_mm": f.mean, "val_rms_mm": f.rms, "val_p95_mm": f.p95, "val_max_mm": f.max,
+            "compensation_mm": stats_json(c),
             "unreachable": scores.unreachable,
         });
         let mut text = serde_json::to_string_pretty(&report)?;

@@ -14,6 +14,9 @@ pub enum RobotCommand {
     Show {
         /// Built-in name (see `gpcal robot list`) or path to a description file.
         robot: String,
+        /// Print URDF instead of gpcal's TOML description.
+        #[arg(long)]
+        urdf: bool,
     },
 }
 
@@ -61,7 +64,17 @@ pub fn run(command: RobotCommand) -> Result<()> {
                 );
             }
         }
-        RobotCommand::Show { robot } => print!("{}", load_robot(&robot)?.to_toml()),
+        RobotCommand::Show { robot, urdf } => {
+            let robot = load_robot(&robot)?;
+            print!(
+                "{}",
+                if urdf {
+                    robot.to_urdf()
+                } else {
+                    robot.to_toml()
+                }
+            );
+        }
     }
     Ok(())
 }
