@@ -295,3 +295,60 @@ fn import_ipa_series_when_present() {
     assert!(table.contains("first-order estimate"), "{table}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Same text, numbers equal to 1e-12 relative (another platform's libm may
+/// round a sine differently in the last bit).
+fn assert_same_numbers(a: &str, b: &str, what: &str) {
+    let tokens = |t: &str| -> Vec<String> {
+        t.split([',', '\n', ' ', '[', ']'])
+            .filter(|w| !w.is_empty())
+            .map(str::to_string)
+            .collect()
+    };
+    let (ta, tb) = (tokens(a), tokens(b));
+    assert_eq!(ta.len(), tb.len(), "{what}: different length");
+    for (x, y) in ta.iter().zip(&tb) {
+        match (x.parse::<f64>(), y.parse::<f64>()) {
+            (Ok(u), Ok(v)) => assert!(
+                (u - v).abs() <= 1e-12 * (1.0 + u.abs()),
+                "{what}: {x} vs {y}"
+            ),
+            _ => assert_eq!(x, y, "{what}"),
+        }
+    }
+}
+
+/// `data/` holds what `gpcal simulate` makes (data/README.md gives the command).
+#[test]
+fn demo_measurements_regenerate() {
+    let dir = scratch("demo");
+    let (csv, truth) = (dir.join("m.csv"), dir.join("t.toml"));
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "puma560",
+        "--errors",
+        "all",
+        "--poses",
+        "300",
+        "--seed",
+        "1",
+        "--save-truth",
+        s(&truth),
+        "-o",
+        s(&csv),
+    ]));
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data");
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    assert_same_numbers(
+        &read(&csv),
+        &read(&data.join("puma560-measurements.csv")),
+        "measurements",
+    );
+    assert_same_numbers(
+        &read(&truth),
+        &read(&data.join("puma560-truth.toml")),
+        "truth",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -12,11 +12,10 @@
 //!
 //! Status: initialisation (grow, full, ramped half-and-half, PTC2), variation
 //! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
-//! selection with parsimony, and a generational loop with elitism that is
-//! reproducible for any thread count, with a Pareto front of accuracy against
-//! length. Still to come (issue 3): local search (Levenberg-Marquardt),
-//! steady-state mode, budgets,
-//! checkpoints, multi-output and `gpcal regress`.
+//! selection with parsimony, a generational loop with elitism and budgets that
+//! is reproducible for any thread count, a Pareto front of accuracy against
+//! length, and multi-target runs in parallel. Still to come (issue 3): local
+//! search (Levenberg-Marquardt), steady-state mode, checkpoints.
 //!
 //! ```
 //! use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover};
@@ -39,6 +38,7 @@ pub mod engine;
 pub mod fitness;
 pub mod front;
 pub mod model;
+pub mod multi;
 pub mod mutation;
 pub mod primitives;
 pub mod selection;
@@ -49,4 +49,5 @@ pub use engine::{Config, Individual, RunSummary, run};
 pub use fitness::Metric;
 pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};
+pub use multi::run_targets;
 pub use primitives::{Limits, PrimitiveSet};

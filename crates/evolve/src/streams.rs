@@ -19,3 +19,8 @@ pub fn individual_rng(seed: u64, generation: u64, index: u64) -> Pcg64Mcg {
     let key = mix(mix(mix(seed) ^ generation.wrapping_mul(0x9e37_79b9_7f4a_7c15)) ^ index);
     Pcg64Mcg::seed_from_u64(key)
 }
+
+/// The seed of target `index` in a multi-target call seeded `seed`.
+pub fn target_seed(seed: u64, index: u64) -> u64 {
+    mix(mix(seed ^ 0x5851_f42d_4c95_7f2d) ^ index)
+}
