@@ -39,6 +39,21 @@ impl PoseModel for RobotModel<'_> {
     }
 }
 
+/// [`RobotModel`] owning its robot (a model loaded from a file).
+pub struct RobotModelOwned {
+    pub robot: Robot,
+}
+
+impl PoseModel for RobotModelOwned {
+    fn predict(&self, m: &Measurement) -> Option<DAffine3> {
+        RobotModel { robot: &self.robot }.predict(m)
+    }
+
+    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
+        RobotModel { robot: &self.robot }.command(target, m)
+    }
+}
+
 /// Error statistics (mm for positions, degrees for orientations).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stats {
@@ -113,9 +128,13 @@ pub struct Accuracy {
     pub orientation_deg: Option<Stats>,
     /// Poses where the model found no joints for the target.
     pub unreachable: usize,
+    /// Poses where the model gave no forward prediction (an inverse model whose
+    /// inversion left the joint limits); left out of `forward`.
+    pub unpredicted: usize,
 }
 
-/// Distances (m) between predicted and measured positions.
+/// Distances (m) between predicted and measured positions (infinite where the
+/// model gives no prediction).
 pub fn forward_errors(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<f64> {
     set.measurements
         .iter()
@@ -131,6 +150,8 @@ pub fn forward_errors(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<f64> {
 pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) -> Accuracy {
     use rayon::prelude::*;
     let forward = forward_errors(model, set);
+    let unpredicted = forward.iter().filter(|e| !e.is_finite()).count();
+    let forward: Vec<f64> = forward.into_iter().filter(|e| e.is_finite()).collect();
     let orientation: Vec<f64> = set
         .measurements
         .iter()
@@ -153,6 +174,7 @@ pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) 
         compensation: Stats::of(&reached),
         orientation_deg: (!orientation.is_empty()).then(|| Stats::of_values(&orientation)),
         unreachable,
+        unpredicted,
     }
 }
 

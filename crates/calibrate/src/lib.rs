@@ -26,6 +26,10 @@
 
 pub mod error;
 pub mod evaluate;
+pub mod features;
+pub mod gp_fit;
+pub mod gp_forward;
+pub mod gp_inverse;
 pub mod gravity;
 pub mod identifiability;
 pub mod ipa;

@@ -80,3 +80,29 @@ impl MeasurementSet {
         })
     }
 }
+
+impl MeasurementSet {
+    /// The set with its extra inputs reordered to `names` (what a model reads);
+    /// columns it does not need are dropped.
+    pub fn with_extras(&self, names: &[String]) -> Result<MeasurementSet, String> {
+        let indices: Vec<usize> = names
+            .iter()
+            .map(|n| {
+                self.extra_index(n).ok_or_else(|| {
+                    format!("the model reads column `{n}`, which the measurements lack")
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(MeasurementSet {
+            extra_names: names.to_vec(),
+            measurements: self
+                .measurements
+                .iter()
+                .map(|m| Measurement {
+                    extra: indices.iter().map(|&i| m.extra[i]).collect(),
+                    ..m.clone()
+                })
+                .collect(),
+        })
+    }
+}

@@ -5,6 +5,10 @@ use std::time::Instant;
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
+use crate::evaluate::{PoseModel, RobotModel};
+use crate::gp_fit::{EvolvedProgram, GpSettings};
+use crate::gp_forward::ForwardCorrection;
+use crate::gp_inverse::InverseCorrection;
 use crate::measurement::MeasurementSet;
 use crate::parametric::{ParametricCalibration, ParametricOptions, calibrate};
 
@@ -15,35 +19,64 @@ pub enum Method {
     Nominal,
     /// Nominal plus identified geometric deviations.
     Parametric,
+    /// The seed paper's inverse static calibration: evolved per-joint
+    /// corrections of the registered nominal model's IK.
+    GpInverse,
+    /// Evolved position corrections of the registered nominal model's FK.
+    GpForward,
+    /// Parametric calibration, then evolved IK corrections of what it leaves.
+    Hybrid,
+    /// Parametric calibration, then evolved FK corrections of what it leaves.
+    HybridForward,
 }
 
 impl Method {
-    pub const ALL: [Method; 2] = [Method::Nominal, Method::Parametric];
+    pub const ALL: [Method; 6] = [
+        Method::Nominal,
+        Method::Parametric,
+        Method::GpInverse,
+        Method::GpForward,
+        Method::Hybrid,
+        Method::HybridForward,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Method::Nominal => "nominal",
             Method::Parametric => "parametric",
+            Method::GpInverse => "gp-inverse",
+            Method::GpForward => "gp-forward",
+            Method::Hybrid => "hybrid",
+            Method::HybridForward => "hybrid-forward",
         }
     }
 
-    /// Parses `nominal,parametric` or `all`.
+    /// Whether the method evolves programs.
+    pub fn uses_gp(self) -> bool {
+        !matches!(self, Method::Nominal | Method::Parametric)
+    }
+
+    /// Parses a comma-separated list of method names, or `all`.
     pub fn parse_list(text: &str) -> Result<Vec<Method>, CalibrateError> {
         let mut out = Vec::new();
         for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
-            let found: &[Method] = match word {
-                "all" => &Method::ALL,
-                "nominal" => &[Method::Nominal],
-                "parametric" => &[Method::Parametric],
-                other => {
-                    return Err(CalibrateError::Options(format!(
-                        "unknown method `{other}` (choose from nominal, parametric, all)"
-                    )));
+            let found: Vec<Method> = if word == "all" {
+                Method::ALL.to_vec()
+            } else {
+                match Method::ALL.iter().find(|m| m.name() == word) {
+                    Some(m) => vec![*m],
+                    None => {
+                        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+                        return Err(CalibrateError::Options(format!(
+                            "unknown method `{word}` (choose from {}, all)",
+                            names.join(", ")
+                        )));
+                    }
                 }
             };
             for m in found {
-                if !out.contains(m) {
-                    out.push(*m);
+                if !out.contains(&m) {
+                    out.push(m);
                 }
             }
         }
@@ -54,13 +87,58 @@ impl Method {
     }
 }
 
-/// A fitted method.
+/// The evolved layer of a GP method.
+#[derive(Clone, Debug)]
+pub enum Correction {
+    Inverse(InverseCorrection),
+    Forward(ForwardCorrection),
+}
+
+impl Correction {
+    pub fn programs(&self) -> &[EvolvedProgram] {
+        match self {
+            Correction::Inverse(c) => &c.programs,
+            Correction::Forward(c) => &c.programs,
+        }
+    }
+
+    pub fn names(&self) -> &[String] {
+        match self {
+            Correction::Inverse(c) => &c.names,
+            Correction::Forward(c) => &c.names,
+        }
+    }
+
+    pub fn form(&self) -> &'static str {
+        match self {
+            Correction::Inverse(_) => "inverse",
+            Correction::Forward(_) => "forward",
+        }
+    }
+}
+
+/// A fitted method: its kinematic base (registration, and parametric deltas
+/// when it has them) and its evolved layer, if any.
 #[derive(Clone, Debug)]
 pub struct Fitted {
     pub method: Method,
     pub calibration: ParametricCalibration,
+    pub correction: Option<Correction>,
     /// Wall time of the fit (s).
     pub fit_s: f64,
+}
+
+impl Fitted {
+    /// The whole model, as evaluation sees it.
+    pub fn model(&self) -> Box<dyn PoseModel + '_> {
+        match &self.correction {
+            Some(Correction::Inverse(c)) => Box::new(c.clone()),
+            Some(Correction::Forward(c)) => Box::new(c.clone()),
+            None => Box::new(RobotModel {
+                robot: &self.calibration.robot,
+            }),
+        }
+    }
 }
 
 /// Fits `method` to `set`.
@@ -69,16 +147,32 @@ pub fn fit(
     nominal: &Robot,
     set: &MeasurementSet,
     options: &ParametricOptions,
+    gp: &GpSettings,
 ) -> Result<Fitted, CalibrateError> {
     let start = Instant::now();
+    let geometric = matches!(
+        method,
+        Method::Parametric | Method::Hybrid | Method::HybridForward
+    );
     let options = ParametricOptions {
-        geometry: method == Method::Parametric,
+        geometry: geometric,
         ..options.clone()
     };
     let calibration = calibrate(nominal, set, &options)?;
+    let base = &calibration.robot;
+    let correction = match method {
+        Method::Nominal | Method::Parametric => None,
+        Method::GpInverse | Method::Hybrid => Some(Correction::Inverse(InverseCorrection::fit(
+            base, nominal, set, gp,
+        )?)),
+        Method::GpForward | Method::HybridForward => Some(Correction::Forward(
+            ForwardCorrection::fit(base, nominal, set, gp)?,
+        )),
+    };
     Ok(Fitted {
         method,
         calibration,
+        correction,
         fit_s: start.elapsed().as_secs_f64(),
     })
 }

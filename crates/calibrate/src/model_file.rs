@@ -6,8 +6,12 @@ use gpcal_kinematics::Robot;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CalibrateError;
-use crate::evaluate::Accuracy;
-use crate::methods::Fitted;
+use crate::evaluate::{Accuracy, PoseModel, RobotModelOwned};
+use crate::features::{FeatureSpec, Features};
+use crate::gp_fit::EvolvedProgram;
+use crate::gp_forward::ForwardCorrection;
+use crate::gp_inverse::InverseCorrection;
+use crate::methods::{Correction, Fitted};
 use crate::truth::Frame;
 
 pub const MODEL_FORMAT: &str = "gpcal-calibration";
@@ -42,6 +46,34 @@ pub struct ValidationScores {
     pub max_mm: f64,
 }
 
+/// One evolved program: `slope * program(inputs) + intercept`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProgramRecord {
+    /// What it predicts: `q1..qN` (rad, inverse form) or `dx, dy, dz` (m, forward form).
+    pub output: String,
+    pub infix: String,
+    /// The program in gpcal's binary encoding (`GPVM`), hex.
+    pub bytecode_hex: String,
+    pub slope: f64,
+    pub intercept: f64,
+    pub length: usize,
+}
+
+/// The evolved layer between the kinematic model and the joint command.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CorrectionRecord {
+    /// `inverse`: added to the model's IK output; `forward`: added to its FK position
+    /// (robot base frame).
+    pub form: String,
+    /// Which inputs (`joints,trig,torque,extra`).
+    pub feature_spec: String,
+    /// The programs' variables, in order.
+    pub inputs: Vec<String>,
+    /// Extra measurement columns the inputs include, in order.
+    pub extra_names: Vec<String>,
+    pub programs: Vec<ProgramRecord>,
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationModel {
     pub format: String,
@@ -61,6 +93,23 @@ pub struct CalibrationModel {
     pub observability_o1: f64,
     pub fit_poses: usize,
     pub validation: Option<ValidationScores>,
+    /// The evolved corrections, for GP methods.
+    #[serde(default)]
+    pub correction: Option<CorrectionRecord>,
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+fn unhex(text: &str) -> Option<Vec<u8>> {
+    if !text.len().is_multiple_of(2) {
+        return None;
+    }
+    (0..text.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
+        .collect()
 }
 
 impl CalibrationModel {
@@ -101,6 +150,30 @@ impl CalibrationModel {
                 .then_some(c.identifiability.condition_number),
             observability_o1: c.identifiability.observability_o1,
             fit_poses,
+            correction: fitted.correction.as_ref().map(|c| {
+                let (spec, extra) = match c {
+                    Correction::Inverse(k) => (k.features.spec, &k.features.extra_names),
+                    Correction::Forward(k) => (k.features.spec, &k.features.extra_names),
+                };
+                CorrectionRecord {
+                    form: c.form().into(),
+                    feature_spec: spec.describe(),
+                    inputs: c.names().to_vec(),
+                    extra_names: extra.clone(),
+                    programs: c
+                        .programs()
+                        .iter()
+                        .map(|p| ProgramRecord {
+                            output: p.output.clone(),
+                            infix: p.infix.clone(),
+                            bytecode_hex: hex(&p.model.program.encode()),
+                            slope: p.model.scaling.0,
+                            intercept: p.model.scaling.1,
+                            length: p.length(),
+                        })
+                        .collect(),
+                }
+            }),
             validation: validation.map(|a| ValidationScores {
                 poses: a.forward.count,
                 mean_mm: a.forward.mean,
@@ -143,6 +216,90 @@ impl CalibrationModel {
     /// The calibrated robot.
     pub fn calibrated_robot(&self, path: &str) -> Result<Robot, CalibrateError> {
         Ok(Robot::from_toml(&self.robot, &format!("{path} (robot)"))?)
+    }
+
+    /// The whole model (kinematics and evolved layer) for evaluation.
+    pub fn pose_model(&self, path: &str) -> Result<Box<dyn PoseModel>, CalibrateError> {
+        let robot = self.calibrated_robot(path)?;
+        let Some(record) = &self.correction else {
+            return Ok(Box::new(RobotModelOwned { robot }));
+        };
+        let bad = |message: String| CalibrateError::BadFile {
+            path: path.into(),
+            message,
+        };
+        let nominal = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
+        let spec = FeatureSpec::parse(&record.feature_spec)?;
+        let features = Features::new(spec, &nominal, &record.extra_names);
+        let names = features.names();
+        if names != record.inputs {
+            return Err(bad(format!(
+                "correction inputs {:?} do not match the feature layout {names:?}",
+                record.inputs
+            )));
+        }
+        let expected = match record.form.as_str() {
+            "inverse" => robot.dof(),
+            "forward" => 3,
+            other => return Err(bad(format!("unknown correction form `{other}`"))),
+        };
+        if record.programs.len() != expected {
+            return Err(bad(format!(
+                "{} correction needs {expected} programs, found {}",
+                record.form,
+                record.programs.len()
+            )));
+        }
+        let mut programs = Vec::new();
+        for (k, p) in record.programs.iter().enumerate() {
+            let bytes = unhex(&p.bytecode_hex).ok_or_else(|| {
+                bad(format!(
+                    "program {} ({}): bytecode_hex is not hex",
+                    k + 1,
+                    p.output
+                ))
+            })?;
+            let program = gpcal_vm::Program::decode(&bytes)
+                .map_err(|e| bad(format!("program {} ({}): {e}", k + 1, p.output)))?;
+            program
+                .validate(names.len())
+                .map_err(|e| bad(format!("program {} ({}): {e}", k + 1, p.output)))?;
+            if !(p.slope.is_finite() && p.intercept.is_finite()) {
+                return Err(bad(format!(
+                    "program {} ({}): slope and intercept must be finite",
+                    k + 1,
+                    p.output
+                )));
+            }
+            programs.push(EvolvedProgram {
+                output: p.output.clone(),
+                model: gpcal_evolve::model::Model {
+                    program,
+                    scaling: (p.slope, p.intercept),
+                },
+                infix: p.infix.clone(),
+                convergence: Vec::new(),
+            });
+        }
+        Ok(match record.form.as_str() {
+            "inverse" => Box::new(InverseCorrection {
+                base: robot,
+                features,
+                names,
+                programs,
+            }),
+            _ => Box::new(ForwardCorrection {
+                base: robot,
+                features,
+                names,
+                programs,
+            }),
+        })
+    }
+
+    /// Extra measurement columns the model reads, in order.
+    pub fn extra_inputs(&self) -> &[String] {
+        self.correction.as_ref().map_or(&[], |c| &c.extra_names)
     }
 
     /// The nominal robot, registered into the measurement frame (for first-order

@@ -27,6 +27,10 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+fn rms_of(method: &serde_json::Value) -> f64 {
+    method["val_rms_mm"].as_f64().unwrap()
+}
+
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
@@ -86,6 +90,10 @@ fn simulate_calibrate_evaluate_round_trip() {
         s(&val),
         "--truth",
         s(&truth),
+        "--population",
+        "200",
+        "--generations",
+        "8",
         "-o",
         s(&model),
         "--report",
@@ -104,7 +112,7 @@ fn simulate_calibrate_evaluate_round_trip() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let methods = report["methods"].as_array().unwrap();
-    assert_eq!(methods.len(), 2);
+    assert_eq!(methods.len(), 6);
     for key in [
         "val_mean_mm",
         "val_rms_mm",
@@ -115,12 +123,18 @@ fn simulate_calibrate_evaluate_round_trip() {
     ] {
         assert!(methods.iter().all(|m| m[key].as_f64().is_some()), "{key}");
     }
-    let nominal_rms = methods[0]["val_rms_mm"].as_f64().unwrap();
-    let parametric_rms = methods[1]["val_rms_mm"].as_f64().unwrap();
+    let rms = |k: usize| rms_of(&methods[k]);
+    let (nominal_rms, parametric_rms) = (rms(0), rms(1));
     assert!(
         parametric_rms < 0.03 && nominal_rms > 10.0 * parametric_rms,
         "{nominal_rms} {parametric_rms}"
     );
+    // Every GP method reports its programs, and its layer only helps.
+    for (k, method) in methods.iter().enumerate().skip(2) {
+        let outputs = method["programs"]["outputs"].as_array().unwrap();
+        assert!(!outputs.is_empty() && outputs.iter().all(|p| p["infix"].as_str().is_some()));
+        assert!(rms(k) < nominal_rms, "{}: {}", method["method"], rms(k));
+    }
     assert!(
         methods[1]["fixed"]
             .as_array()
@@ -146,7 +160,13 @@ fn simulate_calibrate_evaluate_round_trip() {
         "--truth",
         s(&truth),
     ]));
-    assert!(scores.contains("parametric model on 300 poses"), "{scores}");
+    // The saved model is the most accurate method's, programs included.
+    let best = (0..6).min_by(|&a, &b| rms(a).total_cmp(&rms(b))).unwrap();
+    let best_name = methods[best]["method"].as_str().unwrap();
+    assert!(
+        scores.contains(&format!("{best_name} model on 300 poses")),
+        "{scores}"
+    );
     let rms: f64 = scores
         .lines()
         .find(|l| l.starts_with("forward"))
@@ -157,8 +177,9 @@ fn simulate_calibrate_evaluate_round_trip() {
         .parse()
         .unwrap();
     assert!(
-        (rms - parametric_rms).abs() < 1e-3,
-        "{rms} vs {parametric_rms}"
+        (rms - rms_of(&methods[best])).abs() < 1e-3,
+        "{rms} vs {}",
+        methods[best]
     );
     ok(&gpcal(&[
         "fk",

@@ -11,6 +11,7 @@ use thiserror::Error;
 
 use crate::fitness::{Metric, evaluate};
 use crate::front::ParetoFront;
+use crate::local_search::{LocalSearch, optimise_constants};
 use crate::primitives::{Limits, PrimitiveSet};
 use crate::selection::{Rank, tournament};
 use crate::streams::individual_rng;
@@ -39,6 +40,8 @@ pub struct Config {
     /// Stop after this much wall-clock time (checked between generations). The
     /// only setting that makes a run depend on the machine's speed.
     pub time_limit: Option<std::time::Duration>,
+    /// Levenberg-Marquardt on the constants of new individuals (Lamarckian).
+    pub local_search: Option<LocalSearch>,
 }
 
 impl Config {
@@ -61,6 +64,7 @@ impl Config {
             target_fitness: None,
             max_evaluations: None,
             time_limit: None,
+            local_search: None,
         }
     }
 }
@@ -91,6 +95,8 @@ pub struct RunSummary {
     pub evaluations: u64,
     /// Sum of program length x rows over every evaluation.
     pub node_evals: u64,
+    /// The same, over the local search's evaluations (values and derivatives).
+    pub node_evals_local_search: u64,
     pub history: Vec<GenerationStats>,
     /// Accuracy against length over the whole run.
     pub front: ParetoFront,
@@ -146,6 +152,8 @@ pub fn run<T: Real + Into<f64>>(
         evaluations: 0,
         node_evals: 0,
     };
+    let mut search = Search::new(config, data, target);
+    programs = search.improve(config, programs, 0, 0)?;
     let mut history = Vec::with_capacity(config.generations + 1);
     let mut population = evaluator.score(config, data, target, programs)?;
     let mut generation = 0;
@@ -176,6 +184,7 @@ pub fn run<T: Real + Into<f64>>(
                 generations: generation,
                 evaluations: evaluator.evaluations,
                 node_evals: evaluator.node_evals,
+                node_evals_local_search: search.node_evals,
                 history,
                 front,
             });
@@ -198,7 +207,77 @@ pub fn run<T: Real + Into<f64>>(
                 breed(config, &population, &ranks, generation as u64, i as u64)
             })
             .collect();
+        programs = search.improve(config, programs, generation as u64, elites)?;
         population = evaluator.score(config, data, target, programs)?;
+    }
+}
+
+/// Local search state: the data in f64 (the search's Jacobians are f64) and its counter.
+struct Search {
+    data: Option<(Dataset<f64>, Vec<f64>)>,
+    node_evals: u64,
+}
+
+impl Search {
+    fn new<T: Real + Into<f64>>(config: &Config, data: &Dataset<T>, target: &[T]) -> Search {
+        let data = config
+            .local_search
+            .filter(|s| s.iterations > 0 && s.probability > 0.0)
+            .map(|_| {
+                let columns: Vec<Vec<f64>> = data
+                    .columns()
+                    .iter()
+                    .map(|c| c.iter().map(|&v| v.into()).collect())
+                    .collect();
+                let names = data.names().to_vec();
+                (
+                    Dataset::from_columns(names, columns).expect("same shape as the run's dataset"),
+                    target.iter().map(|&v| v.into()).collect(),
+                )
+            });
+        Search {
+            data,
+            node_evals: 0,
+        }
+    }
+
+    /// Optimises each program after the first `skip` (the elites, already
+    /// optimised) with the configured probability, from its own random stream.
+    fn improve(
+        &mut self,
+        config: &Config,
+        programs: Vec<Program>,
+        generation: u64,
+        skip: usize,
+    ) -> Result<Vec<Program>, EngineError> {
+        let (Some((data, target)), Some(search)) = (&self.data, config.local_search) else {
+            return Ok(programs);
+        };
+        // A stream apart from breeding's, so turning the search on leaves breeding's draws alone.
+        let salt = config.seed ^ 0x4c4d_5f53_4541_5243;
+        let results: Vec<(Program, u64)> = programs
+            .into_par_iter()
+            .enumerate()
+            .map(|(i, program)| {
+                let chosen = i >= skip
+                    && individual_rng(salt, generation, i as u64)
+                        .random_bool(search.probability.clamp(0.0, 1.0));
+                if !chosen {
+                    return Ok((program, 0));
+                }
+                let valid = ValidProgram::new(program, data.num_vars())?;
+                let found = optimise_constants(
+                    &valid,
+                    data,
+                    target,
+                    search.iterations,
+                    config.linear_scaling,
+                );
+                Ok((found.program, found.node_evals))
+            })
+            .collect::<Result<_, EngineError>>()?;
+        self.node_evals += results.iter().map(|(_, n)| n).sum::<u64>();
+        Ok(results.into_iter().map(|(p, _)| p).collect())
     }
 }
 

@@ -37,6 +37,7 @@ pub mod crossover;
 pub mod engine;
 pub mod fitness;
 pub mod front;
+pub mod local_search;
 pub mod model;
 pub mod multi;
 pub mod mutation;

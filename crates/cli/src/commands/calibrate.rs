@@ -7,7 +7,9 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use glam::DVec3;
 use gpcal_calibrate::MeasurementSet;
-use gpcal_calibrate::evaluate::{Accuracy, Reality, RobotModel, Stats, accuracy};
+use gpcal_calibrate::evaluate::{Accuracy, Reality, Stats, accuracy};
+use gpcal_calibrate::features::FeatureSpec;
+use gpcal_calibrate::gp_fit::GpSettings;
 use gpcal_calibrate::measurement_csv::read_measurements;
 use gpcal_calibrate::methods::{Fitted, Method, fit};
 use gpcal_calibrate::model_file::CalibrationModel;
@@ -31,7 +33,8 @@ pub struct CalibrateArgs {
     /// Measurement CSV (gpcal format; see `gpcal import` for others).
     #[arg(long)]
     data: PathBuf,
-    /// Methods to fit and compare: nominal, parametric, or all.
+    /// Methods to fit and compare: nominal, parametric, gp-inverse, gp-forward,
+    /// hybrid (parametric then evolved IK corrections), hybrid-forward, or all.
     #[arg(long, default_value = "all")]
     method: String,
     /// Validation poses from another file (same measurement frame).
@@ -56,6 +59,8 @@ pub struct CalibrateArgs {
     /// Worker threads (0: one per core). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    #[command(flatten)]
+    gp: GpArgs,
     /// Save the model of the most accurate method (validation RMS) here.
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
@@ -69,6 +74,64 @@ pub struct CalibrateArgs {
     /// Write SVG plots (error histograms, error per validation pose) into this folder.
     #[arg(long)]
     plots: Option<PathBuf>,
+}
+
+/// The GP engine's options for the evolved corrections.
+#[derive(Args)]
+pub struct GpArgs {
+    /// GP population per output (joint or axis).
+    #[arg(long, default_value_t = 500)]
+    population: usize,
+    #[arg(long, default_value_t = 30)]
+    generations: usize,
+    /// Functions, comma-separated: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
+    #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,sin,cos")]
+    functions: Vec<String>,
+    #[arg(long, default_value_t = 40)]
+    max_length: usize,
+    #[arg(long, default_value_t = 10)]
+    max_depth: usize,
+    #[arg(long, default_value_t = 5)]
+    tournament: usize,
+    /// Inputs the corrections may read: joints, trig (sin/cos of joints), torque
+    /// (nominal gravity torques), extra (the file's extra columns).
+    #[arg(long, default_value = "joints,trig,torque,extra")]
+    gp_inputs: String,
+    /// Seed of the evolution (the same seed gives the same models on any thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Wall-clock budget per evolved output, seconds (results then depend on machine speed).
+    #[arg(long)]
+    time_limit: Option<f64>,
+}
+
+impl GpArgs {
+    fn settings(&self) -> Result<GpSettings> {
+        if self.population == 0 {
+            bail!("--population must be at least 1");
+        }
+        if self.max_length == 0 || self.max_depth == 0 {
+            bail!("--max-length and --max-depth must be at least 1");
+        }
+        let time_limit = match self.time_limit {
+            Some(s) if !(s.is_finite() && s > 0.0) => {
+                bail!("--time-limit must be a positive number of seconds, got {s}")
+            }
+            Some(s) => Some(std::time::Duration::from_secs_f64(s)),
+            None => None,
+        };
+        Ok(GpSettings {
+            population: self.population,
+            generations: self.generations,
+            functions: super::regress::functions(&self.functions)?,
+            max_length: self.max_length,
+            max_depth: self.max_depth,
+            tournament: self.tournament.max(1),
+            seed: self.seed,
+            time_limit,
+            inputs: FeatureSpec::parse(&self.gp_inputs)?,
+        })
+    }
 }
 
 #[derive(Args)]
@@ -155,6 +218,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         bail!("no validation poses: give --validate FILE or a --holdout above 0");
     }
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
+    let gp = args.gp.settings()?;
     let options = ParametricOptions {
         use_orientation: !args.no_orientation,
         tool_guess: DVec3::from_slice(&marker) * 1e-3,
@@ -165,7 +229,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         let mut out = Vec::new();
         let mut first_order: Option<Robot> = None;
         for &method in &methods {
-            let fitted = fit(method, &nominal, &fit_set, &options)?;
+            let fitted = fit(method, &nominal, &fit_set, &options, &gp)?;
             // First-order compensation uses the registered nominal robot's Jacobian.
             let jacobian_robot =
                 first_order.get_or_insert_with(|| fitted.calibration.registered.clone());
@@ -173,13 +237,12 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 Some(t) => Reality::Simulated(t),
                 None => Reality::FirstOrder(jacobian_robot),
             };
-            let model = RobotModel {
-                robot: &fitted.calibration.robot,
-            };
-            let train = accuracy(&model, &fit_set, &reality);
-            let validation = accuracy(&model, &validation_set, &reality);
+            let model = fitted.model();
+            let train = accuracy(model.as_ref(), &fit_set, &reality);
+            let validation = accuracy(model.as_ref(), &validation_set, &reality);
             let validation_errors_m =
-                gpcal_calibrate::evaluate::forward_errors(&model, &validation_set);
+                gpcal_calibrate::evaluate::forward_errors(model.as_ref(), &validation_set);
+            drop(model);
             out.push(Scored {
                 fitted,
                 train,
@@ -239,12 +302,34 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             c.iterations
         );
     }
-    if scored.iter().any(|s| s.validation.unreachable > 0) {
-        for s in scored.iter().filter(|s| s.validation.unreachable > 0) {
+    for s in &scored {
+        if let Some(correction) = &s.fitted.correction {
+            for p in correction.programs() {
+                println!(
+                    "{} {} (length {}): {} * ({}) + {}",
+                    s.fitted.method.name(),
+                    p.output,
+                    p.length(),
+                    p.model.scaling.0,
+                    p.infix,
+                    p.model.scaling.1
+                );
+            }
+        }
+    }
+    for s in &scored {
+        if s.validation.unreachable > 0 {
             eprintln!(
-                "warning: {}: no joints found for {} validation target(s) (left out of compensation)",
+                "warning: {}: no joints within limits for {} validation target(s) (left out of compensation)",
                 s.fitted.method.name(),
                 s.validation.unreachable
+            );
+        }
+        if s.validation.unpredicted > 0 {
+            eprintln!(
+                "warning: {}: no forward prediction for {} validation pose(s) (left out of val)",
+                s.fitted.method.name(),
+                s.validation.unpredicted
             );
         }
     }
@@ -308,11 +393,21 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                     "fit_s": s.fitted.fit_s,
                     "compensation_mm": stats_json(&s.validation.compensation),
                     "unreachable": s.validation.unreachable,
+                    "unpredicted": s.validation.unpredicted,
                     "orientation_deg": s.validation.orientation_deg.as_ref().map(stats_json),
                     "fixed": c.fixed_names(),
                     "condition_number": c.identifiability.condition_number.is_finite().then_some(c.identifiability.condition_number),
                     "observability_o1": c.identifiability.observability_o1,
                     "iterations": c.iterations,
+                    "programs": s.fitted.correction.as_ref().map(|k| json!({
+                        "form": k.form(),
+                        "inputs": k.names(),
+                        "outputs": k.programs().iter().map(|p| json!({
+                            "output": p.output, "infix": p.infix, "length": p.length(),
+                            "slope": p.model.scaling.0, "intercept": p.model.scaling.1,
+                            "convergence": p.convergence,
+                        })).collect::<Vec<_>>(),
+                    })),
                     "parameters": c.estimates.iter().map(|e| json!({
                         "name": e.parameter.to_string(), "nominal": e.nominal,
                         "delta": e.delta, "sigma": e.sigma, "fixed": e.fixed,
@@ -342,14 +437,17 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
     let model = CalibrationModel::from_json(&text, &label)?;
     let robot = model.calibrated_robot(&label)?;
-    let set = load_measurements(&args.data, &robot)?;
+    let set = load_measurements(&args.data, &robot)?
+        .with_extras(model.extra_inputs())
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.data.display()))?;
+    let pose_model = model.pose_model(&label)?;
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
     let registered = model.registered_nominal(&label)?;
     let reality = match &twin {
         Some(t) => Reality::Simulated(t),
         None => Reality::FirstOrder(&registered),
     };
-    let scores = accuracy(&RobotModel { robot: &robot }, &set, &reality);
+    let scores = accuracy(pose_model.as_ref(), &set, &reality);
     let (f, c) = (&scores.forward, &scores.compensation);
     println!(
         "{} model on {} poses of {}",

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
+use gpcal_evolve::local_search::LocalSearch;
 use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet, run, scores};
 use gpcal_vm::csv::read_csv;
 use gpcal_vm::{Op, Program, infix};
@@ -67,6 +68,13 @@ pub struct RegressArgs {
     /// Stop before exceeding this many program evaluations.
     #[arg(long)]
     max_evaluations: Option<u64>,
+    /// Levenberg-Marquardt iterations on the constants of each new individual
+    /// (exact Jacobians from the VM; 0 turns local search off).
+    #[arg(long, default_value_t = 0)]
+    local_search_iterations: usize,
+    /// Probability that a new individual gets local search.
+    #[arg(long, default_value_t = 1.0)]
+    local_search_probability: f64,
     /// Stop once the training fitness (MSE after scaling) reaches this.
     #[arg(long)]
     target_fitness: Option<f64>,
@@ -142,7 +150,7 @@ fn parse_range(text: &str, rows: usize, flag: &str) -> Result<Vec<usize>> {
     Ok((a..b).collect())
 }
 
-fn functions(names: &[String]) -> Result<Vec<Op>> {
+pub fn functions(names: &[String]) -> Result<Vec<Op>> {
     names
         .iter()
         .map(|n| {
@@ -255,6 +263,16 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     config.seed = args.seed;
     config.max_evaluations = args.max_evaluations;
     config.target_fitness = args.target_fitness;
+    if !(0.0..=1.0).contains(&args.local_search_probability) {
+        bail!(
+            "--local-search-probability must be in [0, 1], got {}",
+            args.local_search_probability
+        );
+    }
+    config.local_search = (args.local_search_iterations > 0).then_some(LocalSearch {
+        iterations: args.local_search_iterations,
+        probability: args.local_search_probability,
+    });
     config.time_limit = match args.time_limit {
         Some(s) if s.is_finite() && s >= 0.0 => Some(std::time::Duration::from_secs_f64(s)),
         Some(s) => bail!("--time-limit must be a non-negative number of seconds, got {s}"),
@@ -328,7 +346,7 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
             intercept: model.scaling.1,
             settings: serde_json::json!({
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
-                "max_depth": args.max_depth, "functions": args.functions, "tournament": args.tournament,
+                "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "functions": args.functions, "tournament": args.tournament,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
             }),
             scores: serde_json::json!({
@@ -347,7 +365,7 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
             generations: summary.generations,
             evaluations: summary.evaluations,
             node_evals: summary.node_evals,
-            node_evals_local_search: 0,
+            node_evals_local_search: summary.node_evals_local_search,
             gpops: summary.node_evals as f64 / wall / 1e9,
             r2_train: train_scores.r2,
             r2_test: test_scores.map(|s| s.r2),

@@ -1,0 +1,146 @@
+//! The seed paper's inverse static calibration: for each measured pose, the
+//! joints commanded minus the joints the base model's inverse kinematics gives
+//! for the pose reached; GP evolves one correction per joint. At run time:
+//! target pose -> base IK -> + evolved corrections -> joint command.
+//!
+//! The base model is the registered nominal robot (the paper's method) or a
+//! parametrically calibrated one (the hybrid): the corrections are a separate
+//! layer, so the base stays untouched and the layer can be switched off.
+
+use glam::{DAffine3, DMat3, DVec3};
+use gpcal_kinematics::Robot;
+use gpcal_kinematics::ik::numeric::{Options, solve};
+use rayon::prelude::*;
+
+use crate::error::CalibrateError;
+use crate::evaluate::PoseModel;
+use crate::features::{Features, PoseInputs};
+use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_row};
+use crate::measurement::{Measurement, MeasurementSet};
+
+/// A base model plus evolved per-joint corrections of its inverse kinematics.
+#[derive(Clone, Debug)]
+pub struct InverseCorrection {
+    pub base: Robot,
+    pub features: Features,
+    pub names: Vec<String>,
+    /// One per joint: `q_command - q_base` as a function of the features at `q_base`.
+    pub programs: Vec<EvolvedProgram>,
+}
+
+/// Joints of `robot` reaching `target`, nearest `near`: closed form when the
+/// model has one, numeric (seeded at `near`) otherwise.
+pub fn base_ik(robot: &Robot, target: &DAffine3, near: &[f64]) -> Option<Vec<f64>> {
+    if robot.analytic_class().is_some() {
+        return robot.ik(target, near).ok().map(|s| s.q);
+    }
+    solve(robot, target, near, &Options::default()).ok()
+}
+
+/// The pose a measurement asks for: its measured position, and its measured
+/// orientation or else the one the commanded joints give on `robot`.
+pub fn target_of(robot: &Robot, m: &Measurement) -> Option<DAffine3> {
+    let orientation: DMat3 = match m.orientation {
+        Some(r) => r,
+        None => robot.fk(&m.q).ok()?.matrix3,
+    };
+    Some(DAffine3 {
+        matrix3: orientation,
+        translation: m.position,
+    })
+}
+
+impl InverseCorrection {
+    /// Fits corrections of `base`'s IK on `set`; torques come from `nominal`'s masses.
+    pub fn fit(
+        base: &Robot,
+        nominal: &Robot,
+        set: &MeasurementSet,
+        settings: &GpSettings,
+    ) -> Result<InverseCorrection, CalibrateError> {
+        let features = Features::new(settings.inputs, nominal, &set.extra_names);
+        let names = features.names();
+        let rows: Vec<Option<PoseInputs>> = set
+            .measurements
+            .par_iter()
+            .map(|m| {
+                let target = target_of(base, m)?;
+                let q = base_ik(base, &target, &m.q)?;
+                Some((q, m.extra.clone()))
+            })
+            .collect();
+        let missing = rows.iter().filter(|r| r.is_none()).count();
+        let kept: Vec<(usize, PoseInputs)> = rows
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, r)| r.map(|r| (i, r)))
+            .collect();
+        if kept.len() < 10 {
+            return Err(CalibrateError::Measurements(format!(
+                "GP inverse: the base model's IK reached only {} of {} poses ({missing} unreachable)",
+                kept.len(),
+                set.len()
+            )));
+        }
+        let dof = base.dof();
+        let targets: Vec<Vec<f64>> = (0..dof)
+            .map(|j| {
+                kept.iter()
+                    .map(|(i, (q, _))| set.measurements[*i].q[j] - q[j])
+                    .collect()
+            })
+            .collect();
+        let rows: Vec<PoseInputs> = kept.into_iter().map(|(_, r)| r).collect();
+        let columns = features.columns(&rows);
+        let outputs: Vec<String> = (1..=dof).map(|j| format!("q{j}")).collect();
+        let outputs: Vec<&str> = outputs.iter().map(String::as_str).collect();
+        let programs = fit_outputs(settings, &names, columns, &outputs, &targets)?;
+        Ok(InverseCorrection {
+            base: base.clone(),
+            features,
+            names,
+            programs,
+        })
+    }
+
+    /// The evolved correction at base joints `q` with extra inputs `extra`.
+    pub fn correction(&self, q: &[f64], extra: &[f64]) -> Vec<f64> {
+        let mut row = Vec::new();
+        self.features.row(q, extra, &mut row);
+        predict_row(&self.programs, &self.names, &row)
+    }
+
+    /// The corrected command for `target`, nearest `near`.
+    pub fn command_for(&self, target: &DAffine3, near: &[f64], extra: &[f64]) -> Option<Vec<f64>> {
+        let q = base_ik(&self.base, target, near)?;
+        let dq = self.correction(&q, extra);
+        Some(q.iter().zip(dq).map(|(a, b)| a + b).collect())
+    }
+}
+
+impl PoseModel for InverseCorrection {
+    /// Where the commanded joints lead according to this model: the position
+    /// whose corrected command is `m.q`, found by Newton steps through the base
+    /// model's Jacobian (the correction is small and smooth).
+    fn predict(&self, m: &Measurement) -> Option<DAffine3> {
+        let start = self.base.fk(&m.q).ok()?;
+        let mut target = start;
+        for _ in 0..20 {
+            let q = self.command_for(&target, &m.q, &m.extra)?;
+            let jacobian = self.base.jacobian(&q).ok()?;
+            let mut step = DVec3::ZERO;
+            for (column, (want, got)) in jacobian.columns.iter().zip(m.q.iter().zip(&q)) {
+                step += DVec3::new(column[0], column[1], column[2]) * (want - got);
+            }
+            target.translation += step;
+            if step.length() < 1e-12 {
+                break;
+            }
+        }
+        Some(target)
+    }
+
+    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
+        self.command_for(target, &m.q, &m.extra)
+    }
+}

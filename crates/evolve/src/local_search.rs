@@ -1,0 +1,192 @@
+//! Local constant optimisation: Levenberg-Marquardt on a program's constants
+//! (and its linear scaling), with the exact Jacobian from the VM's forward-mode
+//! derivatives. The improved constants are written back into the program
+//! (Lamarckian learning): children inherit them.
+
+use gpcal_vm::gradient::{GradientScratch, constant_jacobian_with};
+use gpcal_vm::{Dataset, Program, ValidProgram};
+use nalgebra::{DMatrix, DVector};
+
+/// How much local search a run does.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LocalSearch {
+    /// Levenberg-Marquardt iterations per optimised individual.
+    pub iterations: usize,
+    /// Probability that an individual is optimised.
+    pub probability: f64,
+}
+
+/// The outcome for one program.
+pub struct Optimised {
+    pub program: Program,
+    /// Program length x rows over every evaluation the search made.
+    pub node_evals: u64,
+}
+
+/// Minimises the squared error of `slope * program + intercept` (or of the
+/// program itself without `scaling`) against `target` over the constants.
+pub fn optimise_constants(
+    program: &ValidProgram,
+    data: &Dataset<f64>,
+    target: &[f64],
+    iterations: usize,
+    scaling: bool,
+) -> Optimised {
+    let k = program.constants().len();
+    let rows = data.rows();
+    let cost_per_pass = (program.len() * rows) as u64;
+    if k == 0 || iterations == 0 || rows == 0 {
+        return Optimised {
+            program: program.program().clone(),
+            node_evals: 0,
+        };
+    }
+    let mut current = program.clone();
+    let mut scratch = GradientScratch::default();
+    let (mut values, mut jacobian) = (vec![0.0; rows], vec![0.0; rows * k]);
+    let (mut trial_values, mut trial_jacobian) = (vec![0.0; rows], vec![0.0; rows * k]);
+    constant_jacobian_with(
+        &mut scratch,
+        &current,
+        data,
+        0..rows,
+        &mut values,
+        &mut jacobian,
+    );
+    let mut node_evals = cost_per_pass;
+    let mut line = if scaling {
+        least_squares_line(&values, target)
+    } else {
+        (1.0, 0.0)
+    };
+    let mut cost = sse(&values, target, line);
+    let mut lambda = 1e-3;
+    let p = k + if scaling { 2 } else { 0 };
+    for _ in 0..iterations {
+        // Residuals r = a f + b - y; columns: a df/dc_k, then f and 1 for the scaling.
+        let (a, b) = line;
+        let j = DMatrix::from_fn(rows, p, |i, c| {
+            if c < k {
+                a * jacobian[c * rows + i]
+            } else if c == k {
+                values[i]
+            } else {
+                1.0
+            }
+        });
+        let r = DVector::from_iterator(rows, (0..rows).map(|i| a * values[i] + b - target[i]));
+        let jt = j.transpose();
+        let normal = &jt * &j;
+        let gradient = &jt * &r;
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut damped = normal.clone();
+            for c in 0..p {
+                damped[(c, c)] += lambda * normal[(c, c)].max(1e-12);
+            }
+            let Some(cholesky) = damped.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let step = cholesky.solve(&(-&gradient));
+            if !step.iter().all(|s| s.is_finite()) {
+                lambda *= 10.0;
+                continue;
+            }
+            let constants: Vec<f64> = current
+                .constants()
+                .iter()
+                .zip(step.iter())
+                .map(|(c, s)| c + s)
+                .collect();
+            let mut trial = current.clone();
+            if trial.set_constants(&constants).is_err() {
+                break;
+            }
+            let trial_line = if scaling {
+                (a + step[k], b + step[k + 1])
+            } else {
+                (1.0, 0.0)
+            };
+            constant_jacobian_with(
+                &mut scratch,
+                &trial,
+                data,
+                0..rows,
+                &mut trial_values,
+                &mut trial_jacobian,
+            );
+            node_evals += cost_per_pass;
+            let trial_cost = sse(&trial_values, target, trial_line);
+            if trial_cost.is_finite() && trial_cost < cost {
+                current = trial;
+                std::mem::swap(&mut values, &mut trial_values);
+                std::mem::swap(&mut jacobian, &mut trial_jacobian);
+                line = trial_line;
+                cost = trial_cost;
+                lambda = (lambda / 3.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            lambda *= 4.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    Optimised {
+        program: current.into_program(),
+        node_evals,
+    }
+}
+
+fn sse(values: &[f64], target: &[f64], (a, b): (f64, f64)) -> f64 {
+    values
+        .iter()
+        .zip(target)
+        .map(|(v, t)| {
+            let e = a * v + b - t;
+            e * e
+        })
+        .sum()
+}
+
+/// The least-squares `(slope, intercept)` of `target` on `values`.
+fn least_squares_line(values: &[f64], target: &[f64]) -> (f64, f64) {
+    let n = values.len().max(1) as f64;
+    let mean_v = values.iter().sum::<f64>() / n;
+    let mean_t = target.iter().sum::<f64>() / n;
+    let (mut cov, mut var) = (0.0, 0.0);
+    for (v, t) in values.iter().zip(target) {
+        cov += (v - mean_v) * (t - mean_t);
+        var += (v - mean_v) * (v - mean_v);
+    }
+    let slope = if var > 0.0 { cov / var } else { 0.0 };
+    (slope, mean_t - slope * mean_v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gpcal_vm::infix::parse;
+
+    /// The right structure with wrong constants converges to the true ones.
+    #[test]
+    fn recovers_the_constants_of_a_known_formula() {
+        let names = vec!["x".to_string()];
+        let x: Vec<f64> = (0..300).map(|i| i as f64 / 50.0 - 3.0).collect();
+        let y: Vec<f64> = x.iter().map(|v| (1.7 * v).sin() + 0.4 * v * v).collect();
+        let data = Dataset::from_columns(names.clone(), vec![x]).unwrap();
+        let start = parse("sin(1.2 * x) + 0.1 * square(x)", &names)
+            .unwrap()
+            .validate(1)
+            .unwrap();
+        for scaling in [false, true] {
+            let found = optimise_constants(&start, &data, &y, 50, scaling);
+            let constants = &found.program.constants;
+            assert!((constants[0] - 1.7).abs() < 1e-8, "{constants:?}");
+            assert!((constants[1] - 0.4).abs() < 1e-8, "{constants:?}");
+            assert!(found.node_evals > 0);
+        }
+    }
+}
