@@ -4,10 +4,13 @@
 use std::time::Duration;
 
 use gpcal_evolve::engine::Config;
+use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
 use gpcal_evolve::run_targets;
-use gpcal_vm::{Dataset, Op};
+use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
+
+use crate::split::holdout;
 
 use crate::error::CalibrateError;
 use crate::features::FeatureSpec;
@@ -25,6 +28,11 @@ pub struct GpSettings {
     /// Wall-clock budget per output (makes results depend on machine speed).
     pub time_limit: Option<Duration>,
     pub inputs: FeatureSpec,
+    /// Levenberg-Marquardt iterations on each new program's constants (0: off).
+    pub local_search_iterations: usize,
+    /// Fraction of the fitting poses kept aside to choose, among the run's
+    /// Pareto front, the program that generalises best (or no correction at all).
+    pub selection_fraction: f64,
 }
 
 impl Default for GpSettings {
@@ -39,6 +47,8 @@ impl Default for GpSettings {
             seed: 1,
             time_limit: None,
             inputs: FeatureSpec::default(),
+            local_search_iterations: 0,
+            selection_fraction: 0.25,
         }
     }
 }
@@ -53,6 +63,21 @@ pub struct EvolvedProgram {
     pub infix: String,
     /// Best training fitness (MSE after linear scaling) per generation.
     pub convergence: Vec<f64>,
+    /// Predictions are clamped into this range: the targets seen in fitting,
+    /// widened by half their span on each side. A correction never extrapolates
+    /// far beyond what was measured (a formula can explode outside its data).
+    pub bounds: (f64, f64),
+}
+
+/// The range a correction may take, from the targets it was fitted on.
+pub fn bounds_of(target: &[f64]) -> (f64, f64) {
+    let lo = target.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = target.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (0.0, 0.0);
+    }
+    let margin = 0.5 * (hi - lo);
+    (lo - margin, hi + margin)
 }
 
 impl EvolvedProgram {
@@ -62,6 +87,12 @@ impl EvolvedProgram {
 }
 
 /// Evolves one program per target over the feature `columns` (named `names`).
+///
+/// The engine sees a share of the rows; the rest choose, from each run's
+/// Pareto front of accuracy against length, the program with the smallest
+/// held-out error, or no correction when none beats zero (so a layer never
+/// fits noise into the model). The chosen program's constants and scaling are
+/// then refitted on every row.
 pub fn fit_outputs(
     settings: &GpSettings,
     names: &[String],
@@ -72,6 +103,21 @@ pub fn fit_outputs(
     let engine = |e: gpcal_evolve::engine::EngineError| CalibrateError::Options(format!("GP: {e}"));
     let data = Dataset::from_columns(names.to_vec(), columns)
         .map_err(|e| CalibrateError::Options(format!("GP inputs: {e}")))?;
+    let rows = data.rows();
+    let (train_rows, check_rows) = if settings.selection_fraction > 0.0 && rows >= 20 {
+        holdout(
+            rows,
+            settings.selection_fraction,
+            settings.seed ^ 0x005e_1ec7,
+        )
+    } else {
+        ((0..rows).collect(), Vec::new())
+    };
+    let train = data.select_rows(&train_rows);
+    let check = data.select_rows(&check_rows);
+    let pick = |t: &Vec<f64>, r: &[usize]| -> Vec<f64> { r.iter().map(|&i| t[i]).collect() };
+    let train_targets: Vec<Vec<f64>> = targets.iter().map(|t| pick(t, &train_rows)).collect();
+
     let mut config = Config::new(
         PrimitiveSet::new(&settings.functions, names.len()),
         Limits {
@@ -84,20 +130,90 @@ pub fn fit_outputs(
     config.tournament_size = settings.tournament;
     config.seed = settings.seed;
     config.time_limit = settings.time_limit;
-    let runs = run_targets(&config, &data, targets).map_err(engine)?;
-    Ok(runs
-        .into_iter()
-        .zip(outputs)
-        .map(|(run, output)| EvolvedProgram {
-            output: output.to_string(),
-            infix: gpcal_vm::infix::print(&run.best.program, names),
-            model: Model {
-                program: run.best.program,
-                scaling: run.best.scaling,
+    config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
+        iterations: settings.local_search_iterations,
+        probability: 1.0,
+    });
+    let runs = run_targets(&config, &train, &train_targets).map_err(engine)?;
+    let mut out = Vec::with_capacity(runs.len());
+    for ((run, output), target) in runs.into_iter().zip(outputs).zip(targets) {
+        let check_target = pick(target, &check_rows);
+        let mut best: Option<(f64, Program)> = None;
+        if check_rows.is_empty() {
+            best = Some((0.0, run.best.program.clone()));
+        } else {
+            let zero = check_target.iter().map(|t| t * t).sum::<f64>() / check_target.len() as f64;
+            for member in run.front.members() {
+                let model = Model {
+                    program: member.program.clone(),
+                    scaling: member.scaling,
+                };
+                let Ok(predicted) = model.predict(&check) else {
+                    continue;
+                };
+                let mse = predicted
+                    .iter()
+                    .zip(&check_target)
+                    .map(|(p, t)| (p - t) * (p - t))
+                    .sum::<f64>()
+                    / check_target.len() as f64;
+                if mse < zero && best.as_ref().is_none_or(|(b, _)| mse < *b) {
+                    best = Some((mse, member.program.clone()));
+                }
+            }
+        }
+        let model = match best {
+            Some((_, program)) => refit(
+                program,
+                &data,
+                target,
+                settings.local_search_iterations.max(10),
+            ),
+            None => Model {
+                program: Program {
+                    code: vec![Instr {
+                        op: Op::Const,
+                        arg: 0,
+                    }],
+                    constants: vec![0.0],
+                },
+                scaling: (0.0, 0.0),
             },
+        };
+        out.push(EvolvedProgram {
+            output: output.to_string(),
+            infix: gpcal_vm::infix::print(&model.program, names),
+            model,
             convergence: run.history.iter().map(|g| g.best_fitness).collect(),
-        })
-        .collect())
+            bounds: bounds_of(target),
+        });
+    }
+    Ok(out)
+}
+
+/// The chosen structure's constants and linear scaling, fitted on every row.
+fn refit(program: Program, data: &Dataset<f64>, target: &[f64], iterations: usize) -> Model {
+    let Ok(valid) = ValidProgram::new(program.clone(), data.num_vars()) else {
+        return Model {
+            program,
+            scaling: (0.0, 0.0),
+        };
+    };
+    let program = optimise_constants(&valid, data, target, iterations, true).program;
+    let model = Model {
+        program,
+        scaling: (1.0, 0.0),
+    };
+    let raw = model.predict(data).unwrap_or_default();
+    let scaling = if raw.len() == target.len() && raw.iter().all(|v| v.is_finite()) {
+        least_squares_line(&raw, target)
+    } else {
+        (0.0, 0.0)
+    };
+    Model {
+        program: model.program,
+        scaling,
+    }
 }
 
 /// Evaluates the programs on one feature row (a tiny dataset of one row).
@@ -108,6 +224,9 @@ pub fn predict_row(programs: &[EvolvedProgram], names: &[String], row: &[f64]) -
     };
     programs
         .iter()
-        .map(|p| p.model.predict(&data).map_or(0.0, |v| v[0]))
+        .map(|p| {
+            let v = p.model.predict(&data).map_or(0.0, |v| v[0]);
+            v.clamp(p.bounds.0, p.bounds.1)
+        })
         .collect()
 }

@@ -18,6 +18,11 @@ use crate::features::{Features, PoseInputs};
 use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_row};
 use crate::measurement::{Measurement, MeasurementSet};
 
+/// A pose whose base-model IK lands further than this from the commanded joints
+/// (rad) reached another configuration (near a branch boundary or a limit): no
+/// calibration error is that large, so the pose is left out of fitting.
+pub const MAX_CORRECTION_RAD: f64 = 0.05;
+
 /// A base model plus evolved per-joint corrections of its inverse kinematics.
 #[derive(Clone, Debug)]
 pub struct InverseCorrection {
@@ -26,6 +31,8 @@ pub struct InverseCorrection {
     pub names: Vec<String>,
     /// One per joint: `q_command - q_base` as a function of the features at `q_base`.
     pub programs: Vec<EvolvedProgram>,
+    /// Fitting poses left out: base IK unreachable or in another configuration.
+    pub skipped: usize,
 }
 
 /// Joints of `robot` reaching `target`, nearest `near`: closed form when the
@@ -66,7 +73,11 @@ impl InverseCorrection {
             .map(|m| {
                 let target = target_of(base, m)?;
                 let q = base_ik(base, &target, &m.q)?;
-                Some((q, m.extra.clone()))
+                let consistent = q
+                    .iter()
+                    .zip(&m.q)
+                    .all(|(a, b)| (a - b).abs() <= MAX_CORRECTION_RAD);
+                consistent.then(|| (q, m.extra.clone()))
             })
             .collect();
         let missing = rows.iter().filter(|r| r.is_none()).count();
@@ -77,7 +88,7 @@ impl InverseCorrection {
             .collect();
         if kept.len() < 10 {
             return Err(CalibrateError::Measurements(format!(
-                "GP inverse: the base model's IK reached only {} of {} poses ({missing} unreachable)",
+                "GP inverse: the base model's IK reached only {} of {} poses in their configuration ({missing} left out)",
                 kept.len(),
                 set.len()
             )));
@@ -100,6 +111,7 @@ impl InverseCorrection {
             features,
             names,
             programs,
+            skipped: missing,
         })
     }
 

@@ -159,16 +159,16 @@ pub fn fit(
         ..options.clone()
     };
     let calibration = calibrate(nominal, set, &options)?;
-    let base = &calibration.robot;
-    let correction = match method {
-        Method::Nominal | Method::Parametric => None,
-        Method::GpInverse | Method::Hybrid => Some(Correction::Inverse(InverseCorrection::fit(
-            base, nominal, set, gp,
-        )?)),
-        Method::GpForward | Method::HybridForward => Some(Correction::Forward(
-            ForwardCorrection::fit(base, nominal, set, gp)?,
-        )),
-    };
+    let correction =
+        match method {
+            Method::Nominal | Method::Parametric => None,
+            Method::GpInverse | Method::Hybrid => Some(Correction::Inverse(
+                InverseCorrection::fit(&calibration.robot, nominal, set, gp)?,
+            )),
+            Method::GpForward | Method::HybridForward => Some(Correction::Forward(
+                ForwardCorrection::fit(&calibration.robot, nominal, set, gp)?,
+            )),
+        };
     Ok(Fitted {
         method,
         calibration,

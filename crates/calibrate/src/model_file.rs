@@ -57,6 +57,8 @@ pub struct ProgramRecord {
     pub slope: f64,
     pub intercept: f64,
     pub length: usize,
+    /// The output is clamped into `[lo, hi]` (what fitting saw, widened).
+    pub clamp: [f64; 2],
 }
 
 /// The evolved layer between the kinematic model and the joint command.
@@ -170,6 +172,7 @@ impl CalibrationModel {
                             slope: p.model.scaling.0,
                             intercept: p.model.scaling.1,
                             length: p.length(),
+                            clamp: [p.bounds.0, p.bounds.1],
                         })
                         .collect(),
                 }
@@ -264,9 +267,13 @@ impl CalibrationModel {
             program
                 .validate(names.len())
                 .map_err(|e| bad(format!("program {} ({}): {e}", k + 1, p.output)))?;
-            if !(p.slope.is_finite() && p.intercept.is_finite()) {
+            if !(p.slope.is_finite()
+                && p.intercept.is_finite()
+                && p.clamp.iter().all(|c| c.is_finite())
+                && p.clamp[0] <= p.clamp[1])
+            {
                 return Err(bad(format!(
-                    "program {} ({}): slope and intercept must be finite",
+                    "program {} ({}): slope, intercept and clamp must be finite (clamp low <= high)",
                     k + 1,
                     p.output
                 )));
@@ -279,6 +286,7 @@ impl CalibrationModel {
                 },
                 infix: p.infix.clone(),
                 convergence: Vec::new(),
+                bounds: (p.clamp[0], p.clamp[1]),
             });
         }
         Ok(match record.form.as_str() {
@@ -287,6 +295,7 @@ impl CalibrationModel {
                 features,
                 names,
                 programs,
+                skipped: 0,
             }),
             _ => Box::new(ForwardCorrection {
                 base: robot,

@@ -152,7 +152,7 @@ fn sse(values: &[f64], target: &[f64], (a, b): (f64, f64)) -> f64 {
 }
 
 /// The least-squares `(slope, intercept)` of `target` on `values`.
-fn least_squares_line(values: &[f64], target: &[f64]) -> (f64, f64) {
+pub fn least_squares_line(values: &[f64], target: &[f64]) -> (f64, f64) {
     let n = values.len().max(1) as f64;
     let mean_v = values.iter().sum::<f64>() / n;
     let mean_t = target.iter().sum::<f64>() / n;

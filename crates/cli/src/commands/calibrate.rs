@@ -11,7 +11,7 @@ use gpcal_calibrate::evaluate::{Accuracy, Reality, Stats, accuracy};
 use gpcal_calibrate::features::FeatureSpec;
 use gpcal_calibrate::gp_fit::GpSettings;
 use gpcal_calibrate::measurement_csv::read_measurements;
-use gpcal_calibrate::methods::{Fitted, Method, fit};
+use gpcal_calibrate::methods::{Correction, Fitted, Method, fit};
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::parametric::ParametricOptions;
 use gpcal_calibrate::simulate::Simulator;
@@ -103,6 +103,14 @@ pub struct GpArgs {
     /// Wall-clock budget per evolved output, seconds (results then depend on machine speed).
     #[arg(long)]
     time_limit: Option<f64>,
+    /// Levenberg-Marquardt iterations on each new program's constants (0: off;
+    /// about 25x the evolution's time at 5, for a small gain here).
+    #[arg(long, default_value_t = 0)]
+    local_search_iterations: usize,
+    /// Share of the fitting poses kept aside to choose each correction from the
+    /// Pareto front (and to drop corrections that do not generalise).
+    #[arg(long, default_value_t = 0.25)]
+    selection_fraction: f64,
 }
 
 impl GpArgs {
@@ -130,6 +138,15 @@ impl GpArgs {
             seed: self.seed,
             time_limit,
             inputs: FeatureSpec::parse(&self.gp_inputs)?,
+            local_search_iterations: self.local_search_iterations,
+            selection_fraction: if (0.0..0.9).contains(&self.selection_fraction) {
+                self.selection_fraction
+            } else {
+                bail!(
+                    "--selection-fraction must be in [0, 0.9), got {}",
+                    self.selection_fraction
+                )
+            },
         })
     }
 }
@@ -318,6 +335,15 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         }
     }
     for s in &scored {
+        if let Some(Correction::Inverse(layer)) = &s.fitted.correction
+            && layer.skipped > 0
+        {
+            eprintln!(
+                "note: {}: {} fitting pose(s) left out (base IK unreachable or in another configuration)",
+                s.fitted.method.name(),
+                layer.skipped
+            );
+        }
         if s.validation.unreachable > 0 {
             eprintln!(
                 "warning: {}: no joints within limits for {} validation target(s) (left out of compensation)",

@@ -1,0 +1,198 @@
+//! Evolved corrections against simulated twins whose errors are known.
+
+use gpcal_calibrate::MeasurementSet;
+use gpcal_calibrate::evaluate::{Reality, accuracy, forward_errors};
+use gpcal_calibrate::gp_fit::GpSettings;
+use gpcal_calibrate::methods::{Method, fit};
+use gpcal_calibrate::model_file::CalibrationModel;
+use gpcal_calibrate::parametric::ParametricOptions;
+use gpcal_calibrate::simulate::{
+    ErrorKinds, SimulationOptions, Simulator, sample_joints, stream, temperature_profile,
+};
+use gpcal_kinematics::builtin;
+
+fn twin(errors: &str, seed: u64) -> (Simulator, MeasurementSet, MeasurementSet) {
+    let nominal = builtin("puma560").unwrap();
+    let options = SimulationOptions {
+        errors: ErrorKinds::parse(errors).unwrap(),
+        seed,
+        ..SimulationOptions::default()
+    };
+    let twin = Simulator::new(&nominal, &options);
+    let joints = sample_joints(&nominal, 600, &mut stream(seed, 100)).unwrap();
+    let temperatures = temperature_profile(600, options.errors.thermal, 20.0, seed);
+    let set = twin.measure(&joints, &temperatures, seed).unwrap();
+    let fit_set = set.select(&(0..200).collect::<Vec<_>>());
+    let validation = set.select(&(200..600).collect::<Vec<_>>());
+    (twin, fit_set, validation)
+}
+
+fn settings() -> GpSettings {
+    GpSettings {
+        population: 300,
+        generations: 20,
+        ..GpSettings::default()
+    }
+}
+
+fn compensation_rms(method: Method, errors: &str) -> (f64, f64) {
+    let (twin, fit_set, validation) = twin(errors, 3);
+    let nominal = builtin("puma560").unwrap();
+    let reality = Reality::Simulated(&twin);
+    let score = |m: Method| {
+        let fitted = fit(
+            m,
+            &nominal,
+            &fit_set,
+            &ParametricOptions::default(),
+            &settings(),
+        )
+        .unwrap();
+        accuracy(fitted.model().as_ref(), &validation, &reality)
+            .compensation
+            .rms
+    };
+    let baseline = if method == Method::GpInverse {
+        Method::Nominal
+    } else {
+        Method::Parametric
+    };
+    (score(baseline), score(method))
+}
+
+/// Gear transmission errors are per-joint harmonics: the paper's per-joint
+/// inverse corrections remove most of them.
+#[test]
+fn gp_inverse_removes_most_gear_error() {
+    let (nominal, gp) = compensation_rms(Method::GpInverse, "gear");
+    assert!(
+        gp < 0.5 * nominal,
+        "nominal {nominal} mm, gp-inverse {gp} mm"
+    );
+}
+
+/// Thermal growth scales the reach with temperature: a forward layer reading
+/// the temperature column removes most of what parametric calibration leaves.
+#[test]
+fn hybrid_forward_removes_thermal_error_parametric_leaves() {
+    let (parametric, hybrid) = compensation_rms(Method::HybridForward, "thermal");
+    assert!(
+        hybrid < 0.8 * parametric,
+        "parametric {parametric} mm, hybrid-forward {hybrid} mm"
+    );
+}
+
+/// On every error kind at once the hybrid beats parametric calibration alone.
+#[test]
+fn hybrid_beats_parametric_on_every_error_kind() {
+    let (parametric, hybrid) =
+        compensation_rms(Method::Hybrid, "geometric,compliance,gear,thermal");
+    assert!(
+        hybrid < 0.9 * parametric,
+        "parametric {parametric} mm, hybrid {hybrid} mm"
+    );
+}
+
+/// A saved model predicts and commands exactly what the fitted one does, and
+/// the same seed gives the same programs on one thread and on two.
+#[test]
+fn model_files_round_trip_and_runs_are_reproducible() {
+    let (_, fit_set, validation) = twin("geometric,gear", 4);
+    let nominal = builtin("puma560").unwrap();
+    for method in [Method::Hybrid, Method::HybridForward] {
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    fit(
+                        method,
+                        &nominal,
+                        &fit_set,
+                        &ParametricOptions::default(),
+                        &settings(),
+                    )
+                    .unwrap()
+                })
+        };
+        let (one, two) = (run(1), run(2));
+        let programs = |f: &gpcal_calibrate::methods::Fitted| -> Vec<String> {
+            f.correction
+                .as_ref()
+                .unwrap()
+                .programs()
+                .iter()
+                .map(|p| p.infix.clone())
+                .collect()
+        };
+        assert_eq!(programs(&one), programs(&two), "{}", method.name());
+
+        let record = CalibrationModel::new(&one, &nominal, fit_set.len(), None);
+        let back = CalibrationModel::from_json(&record.to_json(), "model.json").unwrap();
+        assert_eq!(back, record);
+        let loaded = back.pose_model("model.json").unwrap();
+        let fitted = one.model();
+        let (a, b) = (
+            forward_errors(fitted.as_ref(), &validation),
+            forward_errors(loaded.as_ref(), &validation),
+        );
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-12, "{}: {x} vs {y}", method.name());
+        }
+    }
+}
+
+#[test]
+fn damaged_model_files_name_the_problem() {
+    let (_, fit_set, _) = twin("gear", 5);
+    let nominal = builtin("puma560").unwrap();
+    let fitted = fit(
+        Method::GpInverse,
+        &nominal,
+        &fit_set,
+        &ParametricOptions::default(),
+        &settings(),
+    )
+    .unwrap();
+    let good = CalibrationModel::new(&fitted, &nominal, fit_set.len(), None);
+    let error = |edit: &dyn Fn(&mut CalibrationModel)| {
+        let mut model = good.clone();
+        edit(&mut model);
+        match CalibrationModel::from_json(&model.to_json(), "m.json") {
+            Ok(m) => m
+                .pose_model("m.json")
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default(),
+            Err(e) => e.to_string(),
+        }
+    };
+    assert!(
+        error(&|m| m.correction.as_mut().unwrap().programs[0].bytecode_hex = "zz".into())
+            .contains("not hex")
+    );
+    assert!(
+        error(&|m| m.correction.as_mut().unwrap().programs[0]
+            .bytecode_hex
+            .truncate(10))
+        .contains("program 1")
+    );
+    assert!(
+        error(&|m| {
+            m.correction.as_mut().unwrap().programs.pop();
+        })
+        .contains("needs 6 programs")
+    );
+    assert!(
+        error(&|m| m.correction.as_mut().unwrap().form = "sideways".into())
+            .contains("unknown correction form")
+    );
+    assert!(error(&|m| m.version = 7).contains("version 7"));
+    assert!(
+        CalibrationModel::from_json("{", "m.json")
+            .unwrap_err()
+            .to_string()
+            .contains("not JSON")
+    );
+}
