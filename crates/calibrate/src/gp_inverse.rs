@@ -17,11 +17,14 @@ use crate::evaluate::PoseModel;
 use crate::features::{Features, PoseInputs};
 use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_row};
 use crate::measurement::{Measurement, MeasurementSet};
+use crate::simulate::MIN_CONDITIONING;
+use crate::singularity::conditioning;
 
 /// A pose whose base-model IK lands further than this from the commanded joints
-/// (rad) reached another configuration (near a branch boundary or a limit): no
-/// calibration error is that large, so the pose is left out of fitting.
-pub const MAX_CORRECTION_RAD: f64 = 0.05;
+/// (rad, about 1 degree) reached another configuration (near a branch boundary
+/// or a limit): no calibration error is that large, so the pose is left out of
+/// fitting. So are poses near a singularity, where IK amplifies every error.
+pub const MAX_CORRECTION_RAD: f64 = 0.02;
 
 /// A base model plus evolved per-joint corrections of its inverse kinematics.
 #[derive(Clone, Debug)]
@@ -76,7 +79,8 @@ impl InverseCorrection {
                 let consistent = q
                     .iter()
                     .zip(&m.q)
-                    .all(|(a, b)| (a - b).abs() <= MAX_CORRECTION_RAD);
+                    .all(|(a, b)| (a - b).abs() <= MAX_CORRECTION_RAD)
+                    && conditioning(base, &m.q) >= MIN_CONDITIONING;
                 consistent.then(|| (q, m.extra.clone()))
             })
             .collect();
@@ -88,7 +92,7 @@ impl InverseCorrection {
             .collect();
         if kept.len() < 10 {
             return Err(CalibrateError::Measurements(format!(
-                "GP inverse: the base model's IK reached only {} of {} poses in their configuration ({missing} left out)",
+                "GP inverse: only {} of {} poses are usable (base IK unreachable, in another configuration or near a singularity for {missing})",
                 kept.len(),
                 set.len()
             )));

@@ -339,7 +339,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             && layer.skipped > 0
         {
             eprintln!(
-                "note: {}: {} fitting pose(s) left out (base IK unreachable or in another configuration)",
+                "note: {}: {} fitting pose(s) left out (base IK unreachable, in another configuration or near a singularity)",
                 s.fitted.method.name(),
                 layer.skipped
             );
