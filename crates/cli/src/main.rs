@@ -46,6 +46,8 @@ enum Command {
     Calibrate(Box<commands::calibrate::CalibrateArgs>),
     /// Score a saved calibration model on new measurements.
     Evaluate(commands::calibrate::EvaluateArgs),
+    /// Turn Cartesian targets into corrected joint commands with a saved model.
+    Apply(commands::apply::ApplyArgs),
 }
 
 fn main() -> ExitCode {
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Import(command) => commands::import::run(command),
         Command::Calibrate(args) => commands::calibrate::run_calibrate(*args),
         Command::Evaluate(args) => commands::calibrate::run_evaluate(args),
+        Command::Apply(args) => commands::apply::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

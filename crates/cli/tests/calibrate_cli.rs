@@ -375,3 +375,132 @@ fn demo_measurements_regenerate() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `apply` inverts the model: targets made by the calibrated robot's fk come
+/// back as joints whose fk is the target; an unreachable target gets an error
+/// row while the others are written.
+#[test]
+fn apply_turns_targets_into_joints_the_model_reaches() {
+    let dir = scratch("apply");
+    let (fit, truth) = (dir.join("fit.csv"), dir.join("truth.toml"));
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "kr6r700",
+        "--poses",
+        "60",
+        "--seed",
+        "8",
+        "--save-truth",
+        s(&truth),
+        "-o",
+        s(&fit),
+    ]));
+    let (model, robot) = (dir.join("model.json"), dir.join("cal.toml"));
+    ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "kr6r700",
+        "--data",
+        s(&fit),
+        "--method",
+        "parametric",
+        "-o",
+        s(&model),
+        "--robot-out",
+        s(&robot),
+    ]));
+    let joints = dir.join("joints.csv");
+    std::fs::write(
+        &joints,
+        "q1,q2,q3,q4,q5,q6\n0.1,0.2,0.3,0.4,0.5,0.6\n-0.5,0.4,-0.3,1.0,-0.8,0.2\n",
+    )
+    .unwrap();
+    let poses = ok(&gpcal(&["fk", "--robot", s(&robot), "--data", s(&joints)]));
+    let mut targets = String::from("x,y,z,roll,pitch,yaw\n");
+    for line in poses.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        targets.push_str(&cells[6..12].join(","));
+        targets.push('\n');
+    }
+    targets.push_str("100,100,100,0,0,0\n");
+    let targets_file = dir.join("targets.csv");
+    std::fs::write(&targets_file, targets).unwrap();
+    let out = dir.join("commands.csv");
+    ok(&gpcal(&[
+        "apply",
+        "--model",
+        s(&model),
+        "--targets",
+        s(&targets_file),
+        "--frame",
+        "measurement",
+        "-o",
+        s(&out),
+    ]));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4, "{text}");
+    assert!(
+        lines[3].ends_with("no joints within limits reach this target"),
+        "{text}"
+    );
+    let mut reached = String::from("q1,q2,q3,q4,q5,q6\n");
+    for line in &lines[1..3] {
+        let cells: Vec<&str> = line.split(',').collect();
+        reached.push_str(&cells[7..13].join(","));
+        reached.push('\n');
+    }
+    let reached_file = dir.join("reached.csv");
+    std::fs::write(&reached_file, reached).unwrap();
+    let again = ok(&gpcal(&[
+        "fk",
+        "--robot",
+        s(&robot),
+        "--data",
+        s(&reached_file),
+    ]));
+    for (a, b) in poses.lines().skip(1).zip(again.lines().skip(1)) {
+        let p = |l: &str| -> Vec<f64> {
+            l.split(',')
+                .skip(6)
+                .take(3)
+                .map(|v| v.parse().unwrap())
+                .collect()
+        };
+        let (pa, pb) = (p(a), p(b));
+        assert!(
+            pa.iter().zip(&pb).all(|(x, y)| (x - y).abs() < 1e-9),
+            "{a} vs {b}"
+        );
+    }
+    // A model with an evolved layer reading temperature needs that column.
+    let hybrid = dir.join("hybrid.json");
+    ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "kr6r700",
+        "--data",
+        s(&fit),
+        "--method",
+        "hybrid",
+        "--population",
+        "50",
+        "--generations",
+        "2",
+        "-o",
+        s(&hybrid),
+    ]));
+    let error = fails(&gpcal(&[
+        "apply",
+        "--model",
+        s(&hybrid),
+        "--targets",
+        s(&targets_file),
+        "-o",
+        s(&dir.join("h.csv")),
+    ]));
+    assert!(error.contains("reads column `temperature_c`"), "{error}");
+    assert!(!dir.join("h.csv").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,3 +1,4 @@
+pub mod apply;
 pub mod bench;
 pub mod calibrate;
 pub mod eval;
