@@ -209,3 +209,37 @@ fn bad_regress_input_is_explained() {
     }
     assert!(!d.join("never.json").exists());
 }
+
+#[test]
+fn export_prints_the_best_model_as_source() {
+    for (language, marker) in [
+        ("c", "double model(const double *x)"),
+        ("rust", "pub fn model(x: &[f64]) -> f64"),
+        ("sympy", "*"),
+    ] {
+        let out = gpcal(&[
+            "regress",
+            "--data",
+            &demo(),
+            "--target",
+            "y",
+            "--population",
+            "60",
+            "--generations",
+            "3",
+            "--export",
+            language,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let export = text
+            .split("export (")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{text}"));
+        assert!(export.contains(marker), "{language}: {export}");
+    }
+}

@@ -40,6 +40,7 @@ pub mod csv;
 pub mod dataset;
 pub mod encoding;
 pub mod error;
+pub mod export;
 pub mod gradient;
 pub mod infix;
 pub mod interpreter;

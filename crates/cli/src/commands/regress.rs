@@ -16,6 +16,27 @@ use serde::{Deserialize, Serialize};
 use super::with_threads;
 use crate::output::{csv_field, write_atomic, write_or_print};
 
+/// Languages `--export` writes the best model in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ExportLanguage {
+    /// A SymPy expression (`sympy.sympify` reads it).
+    Sympy,
+    /// A C function with the VM's protected operations as helpers.
+    C,
+    /// A Rust function likewise.
+    Rust,
+}
+
+impl ExportLanguage {
+    pub fn language(self) -> gpcal_vm::export::Language {
+        match self {
+            ExportLanguage::Sympy => gpcal_vm::export::Language::Sympy,
+            ExportLanguage::C => gpcal_vm::export::Language::C,
+            ExportLanguage::Rust => gpcal_vm::export::Language::Rust,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
     On,
@@ -75,6 +96,9 @@ pub struct RegressArgs {
     /// Probability that a new individual gets local search.
     #[arg(long, default_value_t = 1.0)]
     local_search_probability: f64,
+    /// Also print the best model as source code (inputs in the order of --inputs).
+    #[arg(long, value_enum)]
+    export: Option<ExportLanguage>,
     /// Stop once the training fitness (MSE after scaling) reaches this.
     #[arg(long)]
     target_fitness: Option<f64>,
@@ -331,6 +355,15 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
         println!(
             "  {:>4}  {:.6e}  {}",
             entry.length, entry.mse_train, entry.model
+        );
+    }
+    if let Some(export) = args.export {
+        let language = export.language();
+        println!("export ({export:?}, inputs {}):", inputs.join(", "));
+        print!("{}", gpcal_vm::export::helpers(language));
+        println!(
+            "{}",
+            gpcal_vm::export::function(&model.program, &inputs, language, "model", model.scaling)
         );
     }
 

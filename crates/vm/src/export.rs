@@ -1,0 +1,203 @@
+//! Programs as source code in other languages: C and Rust functions that
+//! compute what the VM computes (same protected operations, same saturation),
+//! and SymPy expressions for symbolic work (protected operations as
+//! `Piecewise`; saturation and the `exp` clamp left out, as they never bind on
+//! the data a model was fitted to).
+
+use crate::op::Op;
+use crate::program::Program;
+use crate::structure::subtree_start;
+
+/// A target language.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Language {
+    C,
+    Rust,
+    Sympy,
+}
+
+/// `name` as an identifier: anything but letters, digits and `_` becomes `_`,
+/// and a leading digit gets a `v` in front.
+pub fn identifier(name: &str) -> String {
+    let mut out: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
+        out.insert(0, 'v');
+    }
+    out
+}
+
+/// The helper functions C and Rust expressions call (`gp_add`, `gp_div`, ...),
+/// each the VM's definition of the operation in `op.rs`.
+pub fn helpers(language: Language) -> &'static str {
+    match language {
+        Language::C => C_HELPERS,
+        Language::Rust => RUST_HELPERS,
+        Language::Sympy => "",
+    }
+}
+
+const C_HELPERS: &str = r#"#include <float.h>
+#include <math.h>
+
+/* The VM's operations (gpcal crates/vm/src/op.rs): total on finite inputs. */
+static inline double gp_sat(double v) { return v > DBL_MAX ? DBL_MAX : (v < -DBL_MAX ? -DBL_MAX : v); }
+static inline double gp_add(double a, double b) { return gp_sat(a + b); }
+static inline double gp_sub(double a, double b) { return gp_sat(a - b); }
+static inline double gp_mul(double a, double b) { return gp_sat(a * b); }
+static inline double gp_div(double a, double b) { return fabs(b) > 0.001 ? gp_sat(a / b) : 1.0; }
+static inline double gp_aq(double a, double b) { return a / sqrt(1.0 + b * b); }
+static inline double gp_neg(double a) { return -a; }
+static inline double gp_square(double a) { return gp_sat(a * a); }
+static inline double gp_abs(double a) { return fabs(a); }
+static inline double gp_sin(double a) { return sin(a); }
+static inline double gp_cos(double a) { return cos(a); }
+static inline double gp_tanh(double a) { return tanh(a); }
+static inline double gp_exp(double a) { return gp_sat(exp(a < -708.0 ? -708.0 : (a > 709.0 ? 709.0 : a))); }
+static inline double gp_log(double a) { return fabs(a) > 0.001 ? log(fabs(a)) : 0.0; }
+static inline double gp_sqrt(double a) { return sqrt(fabs(a)); }
+"#;
+
+const RUST_HELPERS: &str = r#"// The VM's operations (gpcal crates/vm/src/op.rs): total on finite inputs.
+#[allow(dead_code)]
+mod gp {
+    fn sat(v: f64) -> f64 { v.clamp(-f64::MAX, f64::MAX) }
+    pub fn add(a: f64, b: f64) -> f64 { sat(a + b) }
+    pub fn sub(a: f64, b: f64) -> f64 { sat(a - b) }
+    pub fn mul(a: f64, b: f64) -> f64 { sat(a * b) }
+    pub fn div(a: f64, b: f64) -> f64 { if b.abs() > 0.001 { sat(a / b) } else { 1.0 } }
+    pub fn aq(a: f64, b: f64) -> f64 { a / (1.0 + b * b).sqrt() }
+    pub fn neg(a: f64) -> f64 { -a }
+    pub fn square(a: f64) -> f64 { sat(a * a) }
+    pub fn abs(a: f64) -> f64 { a.abs() }
+    pub fn sin(a: f64) -> f64 { a.sin() }
+    pub fn cos(a: f64) -> f64 { a.cos() }
+    pub fn tanh(a: f64) -> f64 { a.tanh() }
+    pub fn exp(a: f64) -> f64 { sat(a.clamp(-708.0, 709.0).exp()) }
+    pub fn log(a: f64) -> f64 { if a.abs() > 0.001 { a.abs().ln() } else { 0.0 } }
+    pub fn sqrt(a: f64) -> f64 { a.abs().sqrt() }
+}
+"#;
+
+/// The program (which must be valid) as an expression over variables `names`.
+pub fn expression(program: &Program, names: &[String], language: Language) -> String {
+    node(program, program.code.len() - 1, names, language)
+}
+
+fn constant(value: f64, language: Language) -> String {
+    // `{:?}` prints the shortest text that reads back to the same bits, with a
+    // decimal point (Rust needs it to type the literal as f64).
+    let text = format!("{value:?}");
+    match language {
+        Language::Sympy if value < 0.0 => format!("({text})"),
+        _ => text,
+    }
+}
+
+fn node(program: &Program, at: usize, names: &[String], language: Language) -> String {
+    let instr = program.code[at];
+    let call = |name: &str, args: &[String]| match language {
+        Language::C => format!("gp_{name}({})", args.join(", ")),
+        _ => format!("gp::{name}({})", args.join(", ")),
+    };
+    match instr.op {
+        Op::Var => identifier(&names[instr.arg as usize]),
+        Op::Const => constant(program.constants[instr.arg as usize], language),
+        op if op.arity() == 2 => {
+            let b_start = subtree_start(&program.code, at - 1);
+            let a = node(program, b_start - 1, names, language);
+            let b = node(program, at - 1, names, language);
+            if language == Language::Sympy {
+                return match op {
+                    Op::Add => format!("({a} + {b})"),
+                    Op::Sub => format!("({a} - {b})"),
+                    Op::Mul => format!("({a}*{b})"),
+                    Op::Div => format!("Piecewise(({a}/{b}, Abs({b}) > 0.001), (1, True))"),
+                    _ => format!("({a}/sqrt(1 + ({b})**2))"),
+                };
+            }
+            call(op.name(), &[a, b])
+        }
+        op => {
+            let a = node(program, at - 1, names, language);
+            if language == Language::Sympy {
+                return match op {
+                    Op::Neg => format!("(-{a})"),
+                    Op::Square => format!("({a})**2"),
+                    Op::Abs => format!("Abs({a})"),
+                    Op::Sin => format!("sin({a})"),
+                    Op::Cos => format!("cos({a})"),
+                    Op::Tanh => format!("tanh({a})"),
+                    Op::Exp => format!("exp({a})"),
+                    Op::Log => format!("Piecewise((log(Abs({a})), Abs({a}) > 0.001), (0, True))"),
+                    _ => format!("sqrt(Abs({a}))"),
+                };
+            }
+            call(op.name(), &[a])
+        }
+    }
+}
+
+/// A whole function `name(x) = slope * program(x) + intercept`, reading its
+/// variables from an array in the order of `names` (C: `const double *x`;
+/// Rust: `&[f64]`), or for SymPy the expression alone.
+pub fn function(
+    program: &Program,
+    names: &[String],
+    language: Language,
+    name: &str,
+    (slope, intercept): (f64, f64),
+) -> String {
+    let body = expression(program, names, language);
+    let (slope, intercept) = (constant(slope, language), constant(intercept, language));
+    let bindings = |prefix: &str, suffix: &str| -> String {
+        names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| format!("    {prefix}{} = x[{k}]{suffix};\n", identifier(n)))
+            .collect()
+    };
+    match language {
+        Language::C => format!(
+            "double {name}(const double *x) {{\n{}    (void)x;\n    return {slope} * {body} + {intercept};\n}}\n",
+            bindings("const double ", "")
+        ),
+        Language::Rust => format!(
+            "#[allow(unused_variables, clippy::all)]\npub fn {name}(x: &[f64]) -> f64 {{\n{}    {slope} * {body} + {intercept}\n}}\n",
+            bindings("let ", "")
+        ),
+        Language::Sympy => format!("{slope}*{body} + {intercept}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::infix::parse;
+
+    #[test]
+    fn identifiers_are_valid() {
+        assert_eq!(identifier("temperature_c"), "temperature_c");
+        assert_eq!(identifier("x [mm]"), "x__mm_");
+        assert_eq!(identifier("2x"), "v2x");
+    }
+
+    #[test]
+    fn sympy_text_reads_as_the_formula() {
+        let names = vec!["x".to_string(), "y".to_string()];
+        let program = parse("x / (y - 0.5) + sqrt(x)", &names).unwrap();
+        let text = function(&program, &names, Language::Sympy, "f", (2.0, -1.0));
+        assert_eq!(
+            text,
+            "2.0*(Piecewise((x/(y - 0.5), Abs((y - 0.5)) > 0.001), (1, True)) + sqrt(Abs(x))) + (-1.0)"
+        );
+    }
+}
