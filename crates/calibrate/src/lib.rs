@@ -26,6 +26,7 @@
 
 pub mod error;
 pub mod evaluate;
+pub mod export;
 pub mod features;
 pub mod gp_fit;
 pub mod gp_forward;

@@ -48,6 +48,8 @@ enum Command {
     Evaluate(commands::calibrate::EvaluateArgs),
     /// Turn Cartesian targets into corrected joint commands with a saved model.
     Apply(commands::apply::ApplyArgs),
+    /// Write a model's evolved correction layer as standalone C, Rust or Python.
+    Export(commands::export::ExportArgs),
 }
 
 fn main() -> ExitCode {
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Calibrate(args) => commands::calibrate::run_calibrate(*args),
         Command::Evaluate(args) => commands::calibrate::run_evaluate(args),
         Command::Apply(args) => commands::apply::run(args),
+        Command::Export(args) => commands::export::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

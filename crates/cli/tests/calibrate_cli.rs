@@ -502,5 +502,12 @@ fn apply_turns_targets_into_joints_the_model_reaches() {
     ]));
     assert!(error.contains("reads column `temperature_c`"), "{error}");
     assert!(!dir.join("h.csv").exists());
+    // Its layer exports; the parametric model has none to export.
+    let source = ok(&gpcal(&["export", "--model", s(&hybrid), "--lang", "c"]));
+    assert!(
+        source.contains("void gpcal_correction(const double *q, const double *extra, double *out)")
+    );
+    let error = fails(&gpcal(&["export", "--model", s(&model), "--lang", "rust"]));
+    assert!(error.contains("no evolved layer"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

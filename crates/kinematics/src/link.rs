@@ -123,6 +123,30 @@ impl Joint {
         }
     }
 
+    /// `(before, axis, after)` with `transform(q) = before * motion(axis, m) * after`,
+    /// where `motion` turns about (or slides along) the unit `axis` by the motion
+    /// variable `m`: every convention in one form, for exporters.
+    pub fn motion_split(&self) -> (DAffine3, DVec3, DAffine3) {
+        let tz = |d: f64| DAffine3::from_translation(DVec3::new(0.0, 0.0, d));
+        let tx = |a: f64| DAffine3::from_translation(DVec3::new(a, 0.0, 0.0));
+        match self.geometry {
+            Geometry::Dh { d, a, alpha } => (
+                DAffine3::IDENTITY,
+                DVec3::Z,
+                tz(d) * tx(a) * DAffine3::from_rotation_x(alpha),
+            ),
+            Geometry::Hayati { d, a, alpha, beta } => (
+                DAffine3::IDENTITY,
+                DVec3::Z,
+                tz(d) * tx(a) * DAffine3::from_rotation_x(alpha) * DAffine3::from_rotation_y(beta),
+            ),
+            Geometry::ModifiedDh { a, alpha, d } => {
+                (DAffine3::from_rotation_x(alpha) * tx(a), DVec3::Z, tz(d))
+            }
+            Geometry::Origin { origin, axis } => (origin, axis, DAffine3::IDENTITY),
+        }
+    }
+
     /// The joint's motion axis in world coordinates, as `(point on axis, unit direction)`,
     /// given the world frames before (`previous`) and after (`this`) the joint.
     #[inline]

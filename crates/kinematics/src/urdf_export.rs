@@ -8,34 +8,11 @@
 
 use std::fmt::Write;
 
-use glam::{DAffine3, DVec3};
+use glam::DAffine3;
 
 use crate::description::rpy_from_rotation;
-use crate::link::{Geometry, Joint, JointKind};
+use crate::link::JointKind;
 use crate::robot::Robot;
-
-/// `(before, axis, after)` with `transform(q) = before * motion(axis, m) * after`.
-fn split(joint: &Joint) -> (DAffine3, DVec3, DAffine3) {
-    let z = DVec3::Z;
-    let tz = |d: f64| DAffine3::from_translation(DVec3::new(0.0, 0.0, d));
-    let tx = |a: f64| DAffine3::from_translation(DVec3::new(a, 0.0, 0.0));
-    match joint.geometry {
-        Geometry::Dh { d, a, alpha } => (
-            DAffine3::IDENTITY,
-            z,
-            tz(d) * tx(a) * DAffine3::from_rotation_x(alpha),
-        ),
-        Geometry::Hayati { d, a, alpha, beta } => (
-            DAffine3::IDENTITY,
-            z,
-            tz(d) * tx(a) * DAffine3::from_rotation_x(alpha) * DAffine3::from_rotation_y(beta),
-        ),
-        Geometry::ModifiedDh { a, alpha, d } => {
-            (DAffine3::from_rotation_x(alpha) * tx(a), z, tz(d))
-        }
-        Geometry::Origin { origin, axis } => (origin, axis, DAffine3::IDENTITY),
-    }
-}
 
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")
@@ -69,7 +46,7 @@ impl Robot {
         let mut after = self.base;
         let mut parent = "base_link".to_string();
         for (i, joint) in self.joints.iter().enumerate() {
-            let (before, axis, next_after) = split(joint);
+            let (before, axis, next_after) = joint.motion_split();
             let home = match joint.kind {
                 JointKind::Revolute => DAffine3::from_axis_angle(axis, joint.offset),
                 JointKind::Prismatic => DAffine3::from_translation(axis * joint.offset),

@@ -13,6 +13,8 @@ use crate::structure::subtree_start;
 pub enum Language {
     C,
     Rust,
+    /// Plain Python (`math`), computing what the VM computes.
+    Python,
     Sympy,
 }
 
@@ -41,6 +43,7 @@ pub fn helpers(language: Language) -> &'static str {
     match language {
         Language::C => C_HELPERS,
         Language::Rust => RUST_HELPERS,
+        Language::Python => PYTHON_HELPERS,
         Language::Sympy => "",
     }
 }
@@ -87,6 +90,27 @@ mod gp {
 }
 "#;
 
+const PYTHON_HELPERS: &str = r#"import math
+
+# The VM's operations (gpcal crates/vm/src/op.rs): total on finite inputs.
+_MAX = 1.7976931348623157e308
+def gp_sat(v): return max(-_MAX, min(_MAX, v))
+def gp_add(a, b): return gp_sat(a + b)
+def gp_sub(a, b): return gp_sat(a - b)
+def gp_mul(a, b): return gp_sat(a * b)
+def gp_div(a, b): return gp_sat(a / b) if abs(b) > 0.001 else 1.0
+def gp_aq(a, b): return a / math.sqrt(1.0 + b * b)
+def gp_neg(a): return -a
+def gp_square(a): return gp_sat(a * a)
+def gp_abs(a): return abs(a)
+def gp_sin(a): return math.sin(a)
+def gp_cos(a): return math.cos(a)
+def gp_tanh(a): return math.tanh(a)
+def gp_exp(a): return gp_sat(math.exp(max(-708.0, min(709.0, a))))
+def gp_log(a): return math.log(abs(a)) if abs(a) > 0.001 else 0.0
+def gp_sqrt(a): return math.sqrt(abs(a))
+"#;
+
 /// The program (which must be valid) as an expression over variables `names`.
 pub fn expression(program: &Program, names: &[String], language: Language) -> String {
     node(program, program.code.len() - 1, names, language)
@@ -105,8 +129,8 @@ fn constant(value: f64, language: Language) -> String {
 fn node(program: &Program, at: usize, names: &[String], language: Language) -> String {
     let instr = program.code[at];
     let call = |name: &str, args: &[String]| match language {
-        Language::C => format!("gp_{name}({})", args.join(", ")),
-        _ => format!("gp::{name}({})", args.join(", ")),
+        Language::Rust => format!("gp::{name}({})", args.join(", ")),
+        _ => format!("gp_{name}({})", args.join(", ")),
     };
     match instr.op {
         Op::Var => identifier(&names[instr.arg as usize]),
@@ -158,10 +182,18 @@ pub fn function(
 ) -> String {
     let body = expression(program, names, language);
     let (slope, intercept) = (constant(slope, language), constant(intercept, language));
+    // Only the variables the program reads (unused locals are warnings in C).
+    let mut used = vec![false; names.len()];
+    for instr in &program.code {
+        if instr.op == Op::Var {
+            used[instr.arg as usize] = true;
+        }
+    }
     let bindings = |prefix: &str, suffix: &str| -> String {
         names
             .iter()
             .enumerate()
+            .filter(|(k, _)| used[*k])
             .map(|(k, n)| format!("    {prefix}{} = x[{k}]{suffix};\n", identifier(n)))
             .collect()
     };
@@ -173,6 +205,10 @@ pub fn function(
         Language::Rust => format!(
             "#[allow(unused_variables, clippy::all)]\npub fn {name}(x: &[f64]) -> f64 {{\n{}    {slope} * {body} + {intercept}\n}}\n",
             bindings("let ", "")
+        ),
+        Language::Python => format!(
+            "def {name}(x):\n{}    return {slope} * {body} + {intercept}\n",
+            bindings("", "").replace(";\n", "\n")
         ),
         Language::Sympy => format!("{slope}*{body} + {intercept}"),
     }

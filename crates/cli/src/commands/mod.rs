@@ -2,6 +2,7 @@ pub mod apply;
 pub mod bench;
 pub mod calibrate;
 pub mod eval;
+pub mod export;
 pub mod fk;
 pub mod ik;
 pub mod import;

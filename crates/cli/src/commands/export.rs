@@ -1,0 +1,43 @@
+//! `gpcal export`: a calibration model's evolved layer as standalone source.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use gpcal_calibrate::model_file::CalibrationModel;
+use gpcal_vm::export::Language;
+
+use crate::output::write_or_print;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Lang {
+    C,
+    Rust,
+    Python,
+}
+
+#[derive(Args)]
+pub struct ExportArgs {
+    /// A model written by `gpcal calibrate -o` (a GP method's).
+    #[arg(long)]
+    model: PathBuf,
+    #[arg(long, value_enum)]
+    lang: Lang,
+    /// Source file to write (standard output when omitted).
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+}
+
+pub fn run(args: ExportArgs) -> Result<()> {
+    let label = args.model.display().to_string();
+    let text =
+        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let model = CalibrationModel::from_json(&text, &label)?;
+    let language = match args.lang {
+        Lang::C => Language::C,
+        Lang::Rust => Language::Rust,
+        Lang::Python => Language::Python,
+    };
+    let source = gpcal_calibrate::export::export(&model, language, &label)?;
+    write_or_print(args.output.as_deref(), source.as_bytes())
+}
