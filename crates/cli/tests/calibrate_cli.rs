@@ -144,7 +144,12 @@ fn simulate_calibrate_evaluate_round_trip() {
             .iter()
             .any(|f| f == "j1.d")
     );
-    for plot in ["histogram.svg", "per_pose.svg"] {
+    for plot in [
+        "histogram.svg",
+        "per_pose.svg",
+        "convergence_hybrid.svg",
+        "convergence_gp-forward.svg",
+    ] {
         assert!(
             std::fs::read_to_string(plots.join(plot))
                 .unwrap()

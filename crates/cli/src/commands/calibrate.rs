@@ -71,7 +71,8 @@ pub struct CalibrateArgs {
     /// Write a JSON report with every method's scores.
     #[arg(long)]
     report: Option<PathBuf>,
-    /// Write SVG plots (error histograms, error per validation pose) into this folder.
+    /// Write SVG plots into this folder: error histograms and error per validation
+    /// pose for every method, and each GP method's convergence per output.
     #[arg(long)]
     plots: Option<PathBuf>,
 }
@@ -401,6 +402,17 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             .map(|s| (s.fitted.method.name(), s.validation_errors_m.as_slice()))
             .collect();
         super::plots::write_plots(dir, &series)?;
+        for s in &scored {
+            if let Some(correction) = &s.fitted.correction {
+                let curves: Vec<(&str, &[f64])> = correction
+                    .programs()
+                    .iter()
+                    .map(|p| (p.output.as_str(), p.convergence.as_slice()))
+                    .collect();
+                let file = dir.join(format!("convergence_{}.svg", s.fitted.method.name()));
+                super::plots::write_convergence(&file, s.fitted.method.name(), &curves)?;
+            }
+        }
     }
     if let Some(path) = &args.report {
         let methods_json: Vec<serde_json::Value> = scored

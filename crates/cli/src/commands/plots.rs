@@ -1,5 +1,6 @@
 //! SVG plots of calibration errors (plotters): a histogram of validation errors
-//! per method and the error of every validation pose.
+//! per method, the error of every validation pose, and the convergence of each
+//! evolved output.
 
 use std::path::Path;
 
@@ -144,4 +145,68 @@ fn per_pose(series: &[(&str, Vec<f64>)], top: f64) -> Result<String> {
         root.present()?;
     }
     Ok(svg)
+}
+
+/// Best training fitness per generation of each output (log scale), one line each.
+pub fn write_convergence(path: &Path, method: &str, curves: &[(&str, &[f64])]) -> Result<()> {
+    let generations = curves
+        .iter()
+        .map(|(_, c)| c.len())
+        .max()
+        .unwrap_or(1)
+        .max(2);
+    let positive = curves
+        .iter()
+        .flat_map(|(_, c)| c.iter().copied())
+        .filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = positive.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo * 0.9, hi * 1.1)
+    } else {
+        (1e-12, 1.0)
+    };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 540)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("{method}: best training MSE per generation"),
+                ("sans-serif", 22),
+            )
+            .margin(16)
+            .x_label_area_size(44)
+            .y_label_area_size(72)
+            .build_cartesian_2d(0usize..generations - 1, (lo..hi).log_scale())?;
+        chart
+            .configure_mesh()
+            .x_desc("generation")
+            .y_desc("MSE (log scale)")
+            .draw()?;
+        for (k, (name, curve)) in curves.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    curve
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, v)| v.is_finite() && **v > 0.0)
+                        .map(|(g, v)| (g, *v)),
+                    colour.stroke_width(2),
+                ))?
+                .label(*name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        root.present()?;
+    }
+    write_atomic(path, svg.as_bytes())
 }
