@@ -243,3 +243,82 @@ fn export_prints_the_best_model_as_source() {
         assert!(export.contains(marker), "{language}: {export}");
     }
 }
+
+/// A run checkpointed at generation 3 and resumed to 6 ends where a run of 6
+/// generations ends; a damaged checkpoint is refused.
+#[test]
+fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
+    let dir = dir("checkpoint");
+    let (checkpoint, whole, resumed) = (
+        dir.join("run.gpck"),
+        dir.join("whole.json"),
+        dir.join("resumed.json"),
+    );
+    let common = [
+        "regress",
+        "--data",
+        &demo(),
+        "--target",
+        "y",
+        "--population",
+        "80",
+        "--local-search-iterations",
+        "2",
+    ];
+    let run = |extra: &[&str]| {
+        let mut args: Vec<&str> = common.to_vec();
+        args.extend_from_slice(extra);
+        let out = gpcal(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&[
+        "--generations",
+        "6",
+        "--quiet",
+        "--report",
+        whole.to_str().unwrap(),
+    ]);
+    run(&[
+        "--generations",
+        "3",
+        "--checkpoint",
+        checkpoint.to_str().unwrap(),
+        "--checkpoint-every",
+        "3",
+    ]);
+    run(&[
+        "--generations",
+        "6",
+        "--resume",
+        checkpoint.to_str().unwrap(),
+        "--report",
+        resumed.to_str().unwrap(),
+    ]);
+    let read = |p: &PathBuf| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&whole), read(&resumed));
+    for key in [
+        "model",
+        "generations",
+        "evaluations",
+        "node_evals",
+        "node_evals_local_search",
+        "r2_train",
+    ] {
+        assert_eq!(a[key], b[key], "{key}");
+    }
+    std::fs::write(&checkpoint, b"GPCK\x01\x00\x00\x00short").unwrap();
+    let out = gpcal(&[&common[..], &["--resume", checkpoint.to_str().unwrap()]].concat());
+    assert!(!out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("truncated"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

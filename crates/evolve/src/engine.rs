@@ -114,6 +114,26 @@ pub enum EngineError {
     InvalidProgram(#[from] ProgramError),
     #[error("evaluation failed: {0}")]
     Evaluation(#[from] gpcal_vm::EvalError),
+    #[error("cannot resume: {0}")]
+    Resume(String),
+    #[error("{0}")]
+    Observer(String),
+}
+
+/// Everything a run needs to go on from the start of a generation: the scored
+/// population, the front and history so far, and the counters. Random streams
+/// are derived from (seed, generation, index), so nothing else is needed for a
+/// resumed run to end exactly where the uninterrupted one would.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunState {
+    pub seed: u64,
+    pub generation: usize,
+    pub population: Vec<Individual>,
+    pub front: ParetoFront,
+    pub history: Vec<GenerationStats>,
+    pub evaluations: u64,
+    pub node_evals: u64,
+    pub node_evals_local_search: u64,
 }
 
 /// Evolve programs predicting `target` from `data`.
@@ -121,6 +141,19 @@ pub fn run<T: Real + Into<f64>>(
     config: &Config,
     data: &Dataset<T>,
     target: &[T],
+) -> Result<RunSummary, EngineError> {
+    run_resumable(config, data, target, None, &mut |_| Ok(()))
+}
+
+/// [`run`], starting from `resume` when given, and showing `observer` the
+/// state at the start of every generation (to save checkpoints, report progress).
+/// An observer's error stops the run.
+pub fn run_resumable<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    resume: Option<RunState>,
+    observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
 ) -> Result<RunSummary, EngineError> {
     if config.population_size == 0 {
         return Err(EngineError::EmptyPopulation);
@@ -153,12 +186,55 @@ pub fn run<T: Real + Into<f64>>(
         node_evals: 0,
     };
     let mut search = Search::new(config, data, target);
-    programs = search.improve(config, programs, 0, 0)?;
-    let mut history = Vec::with_capacity(config.generations + 1);
-    let mut population = evaluator.score(config, data, target, programs)?;
-    let mut generation = 0;
-    let mut front = ParetoFront::new();
+    let (mut population, mut generation, mut front, mut history) = match resume {
+        Some(state) => {
+            if state.seed != config.seed || state.population.len() != n {
+                return Err(EngineError::Resume(format!(
+                    "the checkpoint is of a run with seed {} and population {}, this run has seed {} and population {n}",
+                    state.seed,
+                    state.population.len(),
+                    config.seed
+                )));
+            }
+            evaluator.evaluations = state.evaluations;
+            evaluator.node_evals = state.node_evals;
+            search.node_evals = state.node_evals_local_search;
+            (
+                state.population,
+                state.generation,
+                state.front,
+                state.history,
+            )
+        }
+        None => {
+            programs = search.improve(config, programs, 0, 0)?;
+            let population = evaluator.score(config, data, target, programs)?;
+            (
+                population,
+                0,
+                ParetoFront::new(),
+                Vec::with_capacity(config.generations + 1),
+            )
+        }
+    };
     loop {
+        let state = RunState {
+            seed: config.seed,
+            generation,
+            population,
+            front,
+            history,
+            evaluations: evaluator.evaluations,
+            node_evals: evaluator.node_evals,
+            node_evals_local_search: search.node_evals,
+        };
+        observer(&state).map_err(EngineError::Observer)?;
+        RunState {
+            population,
+            front,
+            history,
+            ..
+        } = state;
         let order = ranking(&population);
         for &i in &order {
             front.offer(&population[i]);

@@ -24,6 +24,14 @@ impl ParetoFront {
         &self.members
     }
 
+    /// A front saved earlier (a checkpoint), exactly as it was: which near-ties
+    /// it holds depends on the order candidates came in, so re-offering would
+    /// not reproduce it. Members are kept sorted by length.
+    pub fn from_members(mut members: Vec<Individual>) -> Self {
+        members.sort_by_key(|m| m.program.len());
+        ParetoFront { members }
+    }
+
     /// Offer a candidate; it enters if nothing on the front dominates it, and
     /// evicts what it dominates. Returns whether it entered.
     pub fn offer(&mut self, candidate: &Individual) -> bool {

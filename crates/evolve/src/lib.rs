@@ -31,6 +31,7 @@
 //! assert!(child.validate(2).is_ok() && child.len() <= 30);
 //! ```
 
+pub mod checkpoint;
 pub mod checks;
 pub mod creator;
 pub mod crossover;
@@ -46,7 +47,7 @@ pub mod selection;
 mod splice;
 pub mod streams;
 
-pub use engine::{Config, Individual, RunSummary, run};
+pub use engine::{Config, Individual, RunState, RunSummary, run, run_resumable};
 pub use fitness::Metric;
 pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};

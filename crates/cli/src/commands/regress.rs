@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use gpcal_evolve::local_search::LocalSearch;
-use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet, run, scores};
+use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet, scores};
 use gpcal_vm::csv::read_csv;
 use gpcal_vm::{Op, Program, infix};
 use rand::SeedableRng;
@@ -102,6 +102,20 @@ pub struct RegressArgs {
     /// Stop once the training fitness (MSE after scaling) reaches this.
     #[arg(long)]
     target_fitness: Option<f64>,
+    /// Save the run's whole state here every --checkpoint-every generations
+    /// (written atomically), to continue it later with --resume.
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    #[arg(long, default_value_t = 5)]
+    checkpoint_every: usize,
+    /// Continue a run from a checkpoint (same data and settings); it ends exactly
+    /// where the uninterrupted run would.
+    #[arg(long)]
+    resume: Option<PathBuf>,
+    /// Progress: a line per generation on a terminal that rewrites itself,
+    /// plain lines otherwise; `--quiet` turns it off.
+    #[arg(long)]
+    quiet: bool,
     /// Write the model (JSON) here.
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
@@ -307,7 +321,33 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     } else {
         args.threads
     };
-    let summary = with_threads(threads, || run(&config, &train_data, &train_y))??;
+    let resume = match &args.resume {
+        Some(path) => {
+            let bytes =
+                std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+            Some(
+                gpcal_evolve::checkpoint::decode(&bytes)
+                    .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
+            )
+        }
+        None => None,
+    };
+    let every = args.checkpoint_every.max(1);
+    let progress = Progress::new(args.quiet, config.generations);
+    let mut observer = |state: &gpcal_evolve::RunState| -> Result<(), String> {
+        progress.show(state);
+        if let Some(path) = &args.checkpoint
+            && state.generation.is_multiple_of(every)
+        {
+            write_atomic(path, &gpcal_evolve::checkpoint::encode(state))
+                .map_err(|e| format!("{e:#}"))?;
+        }
+        Ok(())
+    };
+    let summary = with_threads(threads, || {
+        gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
+    })??;
+    progress.finish();
 
     let model = Model {
         program: summary.best.program.clone(),
@@ -485,4 +525,57 @@ fn unhex(text: &str) -> Option<Vec<u8>> {
         .step_by(2)
         .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
         .collect()
+}
+
+/// Per-generation progress on standard error: generation, best fitness, front
+/// size, GPops/s and ETA; one self-rewriting line on a terminal.
+struct Progress {
+    enabled: bool,
+    terminal: bool,
+    generations: usize,
+    started: Instant,
+}
+
+impl Progress {
+    fn new(quiet: bool, generations: usize) -> Progress {
+        use std::io::IsTerminal;
+        Progress {
+            enabled: !quiet,
+            terminal: std::io::stderr().is_terminal(),
+            generations,
+            started: Instant::now(),
+        }
+    }
+
+    fn show(&self, state: &gpcal_evolve::RunState) {
+        if !self.enabled {
+            return;
+        }
+        let elapsed = self.started.elapsed().as_secs_f64().max(1e-9);
+        let best = state
+            .population
+            .iter()
+            .map(|i| i.fitness)
+            .fold(f64::INFINITY, f64::min);
+        let done = state.generation.max(1) as f64;
+        let eta = elapsed / done * (self.generations.saturating_sub(state.generation)) as f64;
+        let line = format!(
+            "generation {}/{}  best {best:.6e}  front {}  {:.2} GPops/s  ETA {eta:.1} s",
+            state.generation,
+            self.generations,
+            state.front.members().len(),
+            state.node_evals as f64 / elapsed / 1e9
+        );
+        if self.terminal {
+            eprint!("\r{line}\x1b[K");
+        } else {
+            eprintln!("{line}");
+        }
+    }
+
+    fn finish(&self) {
+        if self.enabled && self.terminal {
+            eprintln!();
+        }
+    }
 }
