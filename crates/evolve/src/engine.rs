@@ -42,6 +42,10 @@ pub struct Config {
     pub time_limit: Option<std::time::Duration>,
     /// Levenberg-Marquardt on the constants of new individuals (Lamarckian).
     pub local_search: Option<LocalSearch>,
+    /// Score each generation on this many rows drawn afresh (seeded by the
+    /// generation), instead of every row: large data at a fraction of the cost.
+    pub sample_rows: Option<usize>,
+    pub replacement: Replacement,
 }
 
 impl Config {
@@ -65,6 +69,8 @@ impl Config {
             max_evaluations: None,
             time_limit: None,
             local_search: None,
+            sample_rows: None,
+            replacement: Replacement::Generational,
         }
     }
 }
@@ -208,7 +214,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
         }
         None => {
             programs = search.improve(config, programs, 0, 0)?;
-            let population = evaluator.score(config, data, target, programs)?;
+            let population = evaluator.score(config, data, target, programs, 0)?;
             (
                 population,
                 0,
@@ -273,6 +279,19 @@ pub fn run_resumable<T: Real + Into<f64>>(
                 length: i.program.len(),
             })
             .collect();
+        if config.replacement == Replacement::SteadyState {
+            population = steady_state_step(
+                config,
+                data,
+                target,
+                population,
+                &ranks,
+                generation as u64,
+                &mut evaluator,
+                &mut search,
+            )?;
+            continue;
+        }
         let elites = config.elitism.min(n);
         programs = (0..n)
             .into_par_iter()
@@ -284,7 +303,79 @@ pub fn run_resumable<T: Real + Into<f64>>(
             })
             .collect();
         programs = search.improve(config, programs, generation as u64, elites)?;
-        population = evaluator.score(config, data, target, programs)?;
+        population = evaluator.score(config, data, target, programs, generation as u64)?;
+    }
+}
+
+/// How children enter the population.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Replacement {
+    /// Children replace the whole population (but the elites).
+    Generational,
+    /// Each child replaces the loser of a tournament among the current
+    /// population, if it is better: a batch of `population_size` children per
+    /// "generation", bred in parallel from the same parents and inserted one
+    /// after another in index order (so the result does not depend on threads).
+    SteadyState,
+}
+
+/// One batch of steady-state replacement.
+#[allow(clippy::too_many_arguments)]
+fn steady_state_step<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    mut population: Vec<Individual>,
+    ranks: &[Rank],
+    generation: u64,
+    evaluator: &mut Evaluator<T>,
+    search: &mut Search,
+) -> Result<Vec<Individual>, EngineError> {
+    let n = population.len();
+    let children: Vec<Program> = (0..n)
+        .into_par_iter()
+        .map(|i| breed(config, &population, ranks, generation, i as u64))
+        .collect();
+    let children = search.improve(config, children, generation, 0)?;
+    let children = if config.sample_rows.is_some() {
+        // Fitness on this generation's rows only compares with the same rows.
+        let parents: Vec<Program> = population.into_iter().map(|i| i.program).collect();
+        let mut all = evaluator.score(
+            config,
+            data,
+            target,
+            parents.into_iter().chain(children).collect(),
+            generation,
+        )?;
+        let children = all.split_off(n);
+        population = all;
+        children
+    } else {
+        evaluator.score(config, data, target, children, generation)?
+    };
+    let salt = config.seed ^ 0x5354_4541_4459_5354;
+    for (i, child) in children.into_iter().enumerate() {
+        let mut rng = individual_rng(salt, generation, i as u64);
+        let mut loser = rng.random_range(0..n);
+        for _ in 1..config.tournament_size.max(1) {
+            let other = rng.random_range(0..n);
+            if worse(&population[other], &population[loser]) {
+                loser = other;
+            }
+        }
+        if worse(&population[loser], &child) {
+            population[loser] = child;
+        }
+    }
+    Ok(population)
+}
+
+/// Whether `a` ranks below `b`: higher fitness, then longer.
+fn worse(a: &Individual, b: &Individual) -> bool {
+    match a.fitness.partial_cmp(&b.fitness) {
+        Some(Ordering::Greater) => true,
+        Some(Ordering::Less) => false,
+        _ => a.program.len() > b.program.len(),
     }
 }
 
@@ -413,7 +504,22 @@ impl<T: Real + Into<f64>> Evaluator<T> {
         data: &Dataset<T>,
         target: &[T],
         programs: Vec<Program>,
+        generation: u64,
     ) -> Result<Vec<Individual>, EngineError> {
+        if let Some(k) = config.sample_rows.filter(|&k| k > 0 && k < data.rows()) {
+            // Every individual of a generation is scored on the same rows, so
+            // the ranking is fair; the next generation draws new ones.
+            let mut rng = individual_rng(config.seed ^ 0x5a4d_504c_4552_4f57, generation, 0);
+            let mut rows = rand::seq::index::sample(&mut rng, data.rows(), k).into_vec();
+            rows.sort_unstable();
+            let subset = data.select_rows(&rows);
+            let subset_target: Vec<T> = rows.iter().map(|&r| target[r]).collect();
+            let config = Config {
+                sample_rows: None,
+                ..config.clone()
+            };
+            return self.score(&config, &subset, &subset_target, programs, generation);
+        }
         let valid: Vec<ValidProgram> = programs
             .into_iter()
             .map(|p| ValidProgram::new(p, data.num_vars()))

@@ -14,8 +14,9 @@
 //! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
 //! selection with parsimony, a generational loop with elitism and budgets that
 //! is reproducible for any thread count, a Pareto front of accuracy against
-//! length, and multi-target runs in parallel. Still to come (issue 3): local
-//! search (Levenberg-Marquardt), steady-state mode, checkpoints.
+//! length, Levenberg-Marquardt local search on constants (exact VM Jacobians),
+//! generational and steady-state replacement, sampled rows, checkpoints with
+//! exact resume, and multi-target runs in parallel.
 //!
 //! ```
 //! use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover};
@@ -47,7 +48,7 @@ pub mod selection;
 mod splice;
 pub mod streams;
 
-pub use engine::{Config, Individual, RunState, RunSummary, run, run_resumable};
+pub use engine::{Config, Individual, Replacement, RunState, RunSummary, run, run_resumable};
 pub use fitness::Metric;
 pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};

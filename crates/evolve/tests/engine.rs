@@ -130,3 +130,57 @@ fn budgets_and_targets_stop_the_run() {
     c.time_limit = Some(std::time::Duration::ZERO);
     assert_eq!(run(&c, &data, &y).unwrap().generations, 0);
 }
+
+/// Scoring on a fresh sample of rows each generation still finds the formula,
+/// costs the sampled rows only, and stays reproducible across thread counts.
+#[test]
+fn sampled_rows_are_cheaper_and_reproducible() {
+    let (data, y) = koza1(2000);
+    let mut sampled = config(7);
+    sampled.sample_rows = Some(200);
+    sampled.generations = 15;
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| run(&sampled, &data, &y)).unwrap();
+    let two = pool(2).install(|| run(&sampled, &data, &y)).unwrap();
+    assert_eq!(one.best, two.best);
+    assert_eq!(one.node_evals, two.node_evals);
+    let mut full = sampled.clone();
+    full.sample_rows = None;
+    let whole = run(&full, &data, &y).unwrap();
+    assert!(
+        one.node_evals * 5 < whole.node_evals,
+        "{} vs {}",
+        one.node_evals,
+        whole.node_evals
+    );
+    assert!(one.best.fitness < 0.05, "{}", one.best.fitness);
+}
+
+/// Steady-state replacement solves the same problem, reproducibly.
+#[test]
+fn steady_state_finds_koza1_on_any_thread_count() {
+    let (data, y) = koza1(200);
+    let mut steady = config(7);
+    steady.replacement = gpcal_evolve::Replacement::SteadyState;
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| run(&steady, &data, &y)).unwrap();
+    let two = pool(2).install(|| run(&steady, &data, &y)).unwrap();
+    assert_eq!(one.best, two.best);
+    assert!(one.best.fitness < 0.01, "{}", one.best.fitness);
+    // The best never gets worse: a child only replaces a loser when better.
+    assert!(
+        one.history
+            .windows(2)
+            .all(|w| w[1].best_fitness <= w[0].best_fitness)
+    );
+}

@@ -38,6 +38,12 @@ impl ExportLanguage {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ReplacementArg {
+    Generational,
+    SteadyState,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
     On,
     Off,
@@ -108,6 +114,14 @@ pub struct RegressArgs {
     checkpoint: Option<PathBuf>,
     #[arg(long, default_value_t = 5)]
     checkpoint_every: usize,
+    /// Score each generation on this many training rows, drawn afresh each
+    /// generation (the final scores use every row).
+    #[arg(long)]
+    sample_rows: Option<usize>,
+    /// Generational (children replace the population but the elite) or
+    /// steady-state (each child replaces a tournament's loser when better).
+    #[arg(long, value_enum, default_value = "generational")]
+    replacement: ReplacementArg,
     /// Continue a run from a checkpoint (same data and settings); it ends exactly
     /// where the uninterrupted run would.
     #[arg(long)]
@@ -301,6 +315,14 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     config.seed = args.seed;
     config.max_evaluations = args.max_evaluations;
     config.target_fitness = args.target_fitness;
+    if args.sample_rows == Some(0) {
+        bail!("--sample-rows must be at least 1");
+    }
+    config.sample_rows = args.sample_rows;
+    config.replacement = match args.replacement {
+        ReplacementArg::Generational => gpcal_evolve::Replacement::Generational,
+        ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
+    };
     if !(0.0..=1.0).contains(&args.local_search_probability) {
         bail!(
             "--local-search-probability must be in [0, 1], got {}",
