@@ -322,3 +322,40 @@ fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// NaN and infinite cells are refused with their place, or dropped and counted.
+#[test]
+fn invalid_cells_are_refused_or_dropped_on_request() {
+    let d = dir("nan");
+    let file = d.join("nan.csv");
+    std::fs::write(&file, "x,y\n1,2\n2,NaN\n3,6\ninf,1\n4,8\n5,10\n6,12\n").unwrap();
+    let base = [
+        "regress",
+        "--data",
+        file.to_str().unwrap(),
+        "--target",
+        "y",
+        "--population",
+        "30",
+        "--generations",
+        "2",
+        "--quiet",
+    ];
+    let refused = gpcal(&base);
+    assert!(!refused.status.success());
+    assert!(
+        String::from_utf8_lossy(&refused.stderr)
+            .contains("line 3, column `y`: `NaN` is not finite")
+    );
+    let dropped = gpcal(&[&base[..], &["--drop-invalid"]].concat());
+    assert!(
+        dropped.status.success(),
+        "{}",
+        String::from_utf8_lossy(&dropped.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&dropped.stderr)
+            .contains("dropped 2 row(s) with NaN or infinite cells (lines 3, 5)")
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -53,15 +53,33 @@ pub enum CsvError {
 
 /// Read a CSV file with a header of column names and numeric cells.
 pub fn read_csv<T: Real>(path: &Path) -> Result<Dataset<T>, CsvError> {
+    read_csv_with(path, false)
+}
+
+/// [`read_csv`], keeping `NaN` and infinite cells when `allow_non_finite`
+/// (for callers that drop such rows and report them).
+pub fn read_csv_with<T: Real>(path: &Path, allow_non_finite: bool) -> Result<Dataset<T>, CsvError> {
     let file = File::open(path).map_err(|reason| CsvError::Io {
         path: path.to_owned(),
         reason,
     })?;
-    read_csv_from(BufReader::with_capacity(1 << 20, file), path)
+    read_csv_from_with(
+        BufReader::with_capacity(1 << 20, file),
+        path,
+        allow_non_finite,
+    )
 }
 
 /// Read CSV text from any reader; `path` only labels errors.
 pub fn read_csv_from<T: Real, R: Read>(reader: R, path: &Path) -> Result<Dataset<T>, CsvError> {
+    read_csv_from_with(reader, path, false)
+}
+
+fn read_csv_from_with<T: Real, R: Read>(
+    reader: R,
+    path: &Path,
+    allow_non_finite: bool,
+) -> Result<Dataset<T>, CsvError> {
     let mut reader = BufReader::new(reader);
     let io_error = |reason| CsvError::Io {
         path: path.to_owned(),
@@ -105,7 +123,7 @@ pub fn read_csv_from<T: Real, R: Read>(reader: R, path: &Path) -> Result<Dataset
                 column: names[k].clone(),
                 cell: cell.to_string(),
             })?;
-            if !value.is_finite() {
+            if !value.is_finite() && !allow_non_finite {
                 return Err(CsvError::NotFinite {
                     path: path.to_owned(),
                     line: line_number,

@@ -114,6 +114,10 @@ pub struct RegressArgs {
     checkpoint: Option<PathBuf>,
     #[arg(long, default_value_t = 5)]
     checkpoint_every: usize,
+    /// Drop rows with NaN or infinite cells in the target or an input (and say
+    /// how many), instead of refusing the file.
+    #[arg(long)]
+    drop_invalid: bool,
     /// Score each generation on this many training rows, drawn afresh each
     /// generation (the final scores use every row).
     #[arg(long)]
@@ -221,7 +225,7 @@ pub fn functions(names: &[String]) -> Result<Vec<Op>> {
 
 pub fn run_regress(args: RegressArgs) -> Result<()> {
     let started = Instant::now();
-    let data = read_csv::<f64>(&args.data)?;
+    let data = gpcal_vm::csv::read_csv_with::<f64>(&args.data, args.drop_invalid)?;
     let where_ = args.data.display();
     let target_index = data
         .index_of(&args.target)
@@ -251,6 +255,35 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     if inputs.is_empty() {
         bail!("{where_}: no input columns besides the target");
     }
+    let data = if args.drop_invalid {
+        let used: Vec<usize> = input_indices
+            .iter()
+            .copied()
+            .chain([target_index])
+            .collect();
+        let keep: Vec<usize> = (0..data.rows())
+            .filter(|&r| used.iter().all(|&c| data.column(c)[r].is_finite()))
+            .collect();
+        let dropped = data.rows() - keep.len();
+        if dropped > 0 {
+            let lines: Vec<String> = (0..data.rows())
+                .filter(|r| keep.binary_search(r).is_err())
+                .take(5)
+                .map(|r| (r + 2).to_string())
+                .collect();
+            eprintln!(
+                "dropped {dropped} row(s) with NaN or infinite cells (lines {}{})",
+                lines.join(", "),
+                if dropped > 5 { ", ..." } else { "" }
+            );
+        }
+        if keep.is_empty() {
+            bail!("{where_}: every row has a NaN or infinite cell");
+        }
+        data.select_rows(&keep)
+    } else {
+        data
+    };
     let set = PrimitiveSet::new(&functions(&args.functions)?, inputs.len());
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
         bail!(
