@@ -13,6 +13,7 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
+use super::Precision;
 use super::with_threads;
 use crate::output::{csv_field, write_atomic, write_or_print};
 
@@ -114,6 +115,10 @@ pub struct RegressArgs {
     checkpoint: Option<PathBuf>,
     #[arg(long, default_value_t = 5)]
     checkpoint_every: usize,
+    /// Floating-point type the evolution evaluates in (f32: twice the SIMD lanes;
+    /// final scores are always computed in f64).
+    #[arg(long, value_enum, default_value = "f64")]
+    precision: Precision,
     /// Drop rows with NaN or infinite cells in the target or an input (and say
     /// how many), instead of refusing the file.
     #[arg(long)]
@@ -399,9 +404,24 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
         }
         Ok(())
     };
-    let summary = with_threads(threads, || {
-        gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
-    })??;
+    let summary = match args.precision {
+        Precision::F64 => with_threads(threads, || {
+            gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
+        })??,
+        Precision::F32 => {
+            // Evolution in f32 (twice the SIMD lanes); scores below are in f64.
+            let columns: Vec<Vec<f32>> = train_data
+                .columns()
+                .iter()
+                .map(|c| c.iter().map(|&v| v as f32).collect())
+                .collect();
+            let data32 = gpcal_vm::Dataset::from_columns(train_data.names().to_vec(), columns)?;
+            let y32: Vec<f32> = train_y.iter().map(|&v| v as f32).collect();
+            with_threads(threads, || {
+                gpcal_evolve::run_resumable(&config, &data32, &y32, resume, &mut observer)
+            })??
+        }
+    };
     progress.finish();
 
     let model = Model {

@@ -1,0 +1,100 @@
+"""gpcal, pyoperon and gplearn on the same problems and budget; prints a table.
+
+argv: path to the gpcal binary, then thread counts, optionally `-- N` for N
+Levenberg-Marquardt iterations (gpcal and pyoperon; gplearn has none).
+Datasets (as issue 3 specifies): Koza-1 x^4+x^3+x^2+x, 10,000 rows, x in
+[-1, 1]; sin(x0)cos(x1) + x2 x3 - 0.5 x4^2, 100,000 rows, x in [-3, 3]; each
+with as many test rows drawn from the same range. Set PEERS_SKIP_GPLEARN=1 to
+leave gplearn out (it is slow on 100,000 rows). gpcal evolves in f32 like pyoperon
+(PEERS_GPCAL_PRECISION=f64 to change).
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+GENERATIONS, POPULATION, MAX_LENGTH, TOURNAMENT = 20, 1000, 50, 5
+
+
+def problems():
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-1, 1, (20000, 1))
+    yield "koza1-10k", x, x[:, 0] ** 4 + x[:, 0] ** 3 + x[:, 0] ** 2 + x[:, 0], 10000
+    x = rng.uniform(-3, 3, (200000, 5))
+    y = np.sin(x[:, 0]) * np.cos(x[:, 1]) + x[:, 2] * x[:, 3] - 0.5 * x[:, 4] ** 2
+    yield "sincos5-100k", x, y, 100000
+
+
+def r2(y, p):
+    return 1.0 - float(np.sum((y - p) ** 2) / np.sum((y - y.mean()) ** 2))
+
+
+def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
+    path = os.path.join(work, "data.csv")
+    names = [f"x{i}" for i in range(x.shape[1])]
+    np.savetxt(path, np.column_stack([x, y]), delimiter=",", header=",".join(names + ["y"]), comments="", fmt="%.17g")
+    report = os.path.join(work, "report.json")
+    args = [binary, "regress", "--data", path, "--target", "y", "--train-rows", f"0:{n_train}",
+            "--test-rows", f"{n_train}:{len(y)}", "--population", str(POPULATION), "--generations", str(GENERATIONS),
+            "--max-length", str(MAX_LENGTH), "--tournament", str(TOURNAMENT), "--functions", "add,sub,mul,div,sin,cos",
+            "--local-search-iterations", str(lm), "--threads", str(threads), "--seed", str(seed), "--quiet",
+            "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"),
+            "--report", report]
+    subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+    with open(report) as f:
+        r = json.load(f)
+    return r["wall_s"], r["r2_test"], r["gpops"]
+
+
+def run_pyoperon(x, y, n_train, threads, lm, seed):
+    from pyoperon.sklearn import SymbolicRegressor
+    model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable", population_size=POPULATION,
+                              generations=GENERATIONS, max_length=MAX_LENGTH, tournament_size=TOURNAMENT,
+                              optimizer_iterations=lm, n_threads=threads, random_state=seed, max_evaluations=10**12)
+    start = time.perf_counter()
+    model.fit(x[:n_train], y[:n_train])
+    wall = time.perf_counter() - start
+    return wall, r2(y[n_train:], model.predict(x[n_train:])), None
+
+
+def run_gplearn(x, y, n_train, threads, seed):
+    from gplearn.genetic import SymbolicRegressor
+    model = SymbolicRegressor(population_size=POPULATION, generations=GENERATIONS, tournament_size=TOURNAMENT,
+                              function_set=("add", "sub", "mul", "div", "sin", "cos"), n_jobs=threads,
+                              random_state=seed, parsimony_coefficient=0.001)
+    start = time.perf_counter()
+    model.fit(x[:n_train], y[:n_train])
+    wall = time.perf_counter() - start
+    return wall, r2(y[n_train:], model.predict(x[n_train:])), None
+
+
+def main():
+    binary = sys.argv[1]
+    rest = sys.argv[2:]
+    lm = 0
+    if "--" in rest:
+        i = rest.index("--")
+        lm = int(rest[i + 1])
+        rest = rest[:i]
+    threads = [int(t) for t in rest] or [1, 2]
+    print(f"| problem | threads | tool | wall s | test R^2 | gpcal GPops/s | speed-up of gpcal |  (LM iterations {lm})")
+    print("|---|---:|---|---:|---:|---:|---:|")
+    with tempfile.TemporaryDirectory() as work:
+        for name, x, y, n_train in problems():
+            for t in threads:
+                ours = run_gpcal(binary, x, y, n_train, t, lm, 1, work)
+                rows = [("gpcal", ours), ("pyoperon 0.6.2", run_pyoperon(x, y, n_train, t, lm, 1))]
+                if lm == 0 and not os.environ.get("PEERS_SKIP_GPLEARN"):
+                    rows.append(("gplearn 0.4.3", run_gplearn(x, y, n_train, t, 1)))
+                for tool, (wall, score, gpops) in rows:
+                    gp = f"{gpops:.2f}" if gpops else ""
+                    print(f"| {name} | {t} | {tool} | {wall:.2f} | {score:.6f} | {gp} | {wall / ours[0]:.1f}x |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Symbolic regression side by side: gpcal, pyoperon and gplearn on the same
+# data with the same budget (population 1000, 20 generations, max length 50,
+# tournament 5, functions + - * protected-div sin cos), one table.
+# Usage: regress_peers.sh [THREADS...] [-- LM_ITERATIONS]; defaults: 1 2, no LM.
+# Installs pyoperon and gplearn into a local venv (benches/peers/.venv);
+# nothing here is needed by the tests.
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+venv="$here/.venv"
+if [ ! -x "$venv/bin/python" ]; then
+  python3 -m venv "$venv"
+fi
+"$venv/bin/pip" install -q pyoperon==0.6.2 gplearn==0.4.3 numpy scikit-learn
+cargo build --release -q -p gpcal-cli --manifest-path "$root/Cargo.toml"
+exec "$venv/bin/python" "$here/regress_peers.py" "$root/target/release/gpcal" "$@"
