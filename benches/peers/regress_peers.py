@@ -1,7 +1,9 @@
 """gpcal, pyoperon and gplearn on the same problems and budget; prints a table.
 
 argv: path to the gpcal binary, then thread counts, optionally `-- N` for N
-Levenberg-Marquardt iterations (gpcal and pyoperon; gplearn has none).
+Levenberg-Marquardt iterations (gpcal and pyoperon; gplearn has none); or
+`--sr-benchmarks FOLDER [SEEDS]` for the median test R^2 of gpcal and pyoperon
+on each benchmark file (train/test rows from the JSON beside it).
 Datasets (as issue 3 specifies): Koza-1 x^4+x^3+x^2+x, 10,000 rows, x in
 [-1, 1]; sin(x0)cos(x1) + x2 x3 - 0.5 x4^2, 100,000 rows, x in [-3, 3]; each
 with as many test rows drawn from the same range. Set PEERS_SKIP_GPLEARN=1 to
@@ -73,9 +75,58 @@ def run_gplearn(x, y, n_train, threads, seed):
     return wall, r2(y[n_train:], model.predict(x[n_train:])), None
 
 
+def sr_benchmarks(binary, folder, seeds):
+    """Median test R^2 over `seeds` on every benchmark file (train/test rows from its JSON)."""
+    import glob
+    print(f"| benchmark | rows train/test | gpcal median test R^2 | pyoperon median test R^2 | gpcal median wall s | pyoperon median wall s |  ({seeds} seeds)")
+    print("|---|---|---:|---:|---:|---:|")
+    for meta_path in sorted(glob.glob(os.path.join(folder, "*.json"))):
+        with open(meta_path) as f:
+            meta = json.load(f)["metadata"]
+        csv = os.path.join(folder, meta["filename"])
+        with open(csv) as f:
+            header = f.readline().strip().split(",")
+        data = np.loadtxt(csv, delimiter=",", skiprows=1)
+        target = header.index(meta["target"])
+        x = np.delete(data, target, axis=1)
+        y = data[:, target]
+        tr, te = meta["training_rows"], meta["test_rows"]
+        train = slice(tr["start"], tr["end"])
+        test = slice(te["start"], te["end"])
+        ours, theirs = [], []
+        with tempfile.TemporaryDirectory() as work:
+            report = os.path.join(work, "r.json")
+            for seed in range(1, seeds + 1):
+                args = [binary, "regress", "--data", csv, "--target", meta["target"],
+                        "--train-rows", f"{tr['start']}:{tr['end']}", "--test-rows", f"{te['start']}:{te['end']}",
+                        "--population", str(POPULATION), "--generations", str(GENERATIONS),
+                        "--max-length", str(MAX_LENGTH), "--tournament", str(TOURNAMENT),
+                        "--functions", "add,sub,mul,div,sin,cos", "--threads", "1", "--seed", str(seed),
+                        "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"), "--quiet", "--report", report]
+                subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+                with open(report) as f:
+                    r = json.load(f)
+                ours.append((r["r2_test"], r["wall_s"]))
+                from pyoperon.sklearn import SymbolicRegressor
+                model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable",
+                                          population_size=POPULATION, generations=GENERATIONS, max_length=MAX_LENGTH,
+                                          tournament_size=TOURNAMENT, optimizer_iterations=0, n_threads=1,
+                                          random_state=seed, max_evaluations=10**12)
+                start = time.perf_counter()
+                model.fit(x[train], y[train])
+                wall = time.perf_counter() - start
+                theirs.append((r2(y[test], model.predict(x[test])), wall))
+        med = lambda v, k: float(np.median([e[k] for e in v]))
+        print(f"| {meta['name']} | {tr['end'] - tr['start']}/{te['end'] - te['start']} | {med(ours, 0):.4f} | "
+              f"{med(theirs, 0):.4f} | {med(ours, 1):.2f} | {med(theirs, 1):.2f} |", flush=True)
+
+
 def main():
     binary = sys.argv[1]
     rest = sys.argv[2:]
+    if rest and rest[0] == "--sr-benchmarks":
+        sr_benchmarks(binary, rest[1], int(rest[2]) if len(rest) > 2 else 10)
+        return
     lm = 0
     if "--" in rest:
         i = rest.index("--")

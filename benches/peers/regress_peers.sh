@@ -3,6 +3,7 @@
 # data with the same budget (population 1000, 20 generations, max length 50,
 # tournament 5, functions + - * protected-div sin cos), one table.
 # Usage: regress_peers.sh [THREADS...] [-- LM_ITERATIONS]; defaults: 1 2, no LM.
+#        regress_peers.sh --sr-benchmarks ../shared/data/sr-benchmarks [SEEDS]
 # Installs pyoperon and gplearn into a local venv (benches/peers/.venv);
 # nothing here is needed by the tests.
 set -euo pipefail
