@@ -3,13 +3,19 @@
 //! Reads measurement sets (commanded joints, measured tool positions and
 //! optionally orientations, extra inputs such as temperature), simulates
 //! imperfect twins of nominal robots to test against, registers the measurement
-//! frame, and calibrates: the parametric baseline here, evolved corrections on
-//! top of it. Every method is scored the same way on held-out poses.
+//! frame, and calibrates: the parametric baseline, and evolved correction
+//! layers (the seed paper's GP inverse, a GP forward residual, and hybrids on
+//! top of parametric calibration). Every method is scored the same way on
+//! held-out poses; models are saved, reloaded, applied and exported.
 //!
 //! ```text
-//! measurements.csv ─▶ MeasurementSet ─▶ registration ─▶ parametric LM ─▶ calibrated Robot
-//!       ▲                                                                     │
-//!   Simulator (truth) ◀── exact compensation check ◀── evaluate ◀─────────────┘
+//! measurements.csv ─▶ MeasurementSet ─▶ registration ─▶ parametric LM ─▶ base Robot
+//!                                                                          │
+//!              GP layer (gpcal-evolve): per-joint IK or per-axis FK corrections
+//!                                                                          │
+//! target pose ─▶ base IK ─▶ + corrections ─▶ joint command  (methods, model_file, export)
+//!       ▲                                                                  │
+//!   Simulator (truth) ◀── exact compensation check ◀── evaluate ◀──────────┘
 //! ```
 //!
 //! ```
