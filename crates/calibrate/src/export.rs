@@ -76,7 +76,7 @@ pub fn export(
     ));
     out += helpers(language);
     out.push('\n');
-    if spec.torque {
+    if spec.torque || spec.deflection {
         out += &torque_code(&features, language);
     }
     out += &features_code(&features, language);
@@ -164,16 +164,28 @@ fn features_code(features: &Features, language: Language) -> String {
     if spec.torque {
         lines.extend((0..n).map(|i| format!("tau[{i}]")));
     }
+    if spec.deflection {
+        for axis in 0..3 {
+            lines.extend((0..n).map(|j| format!("jp[{}] * tau[{j}]", axis * n + j)));
+        }
+    }
     lines.extend((0..features.extra_names.len()).map(|i| format!("extra[{i}]")));
     let width = lines.len();
     let mut s = String::new();
     match language {
         Language::C => {
             s += "void gpcal_features(const double *q, const double *extra, double *x) {\n    (void)q; (void)extra;\n";
-            if spec.torque {
+            if spec.torque || spec.deflection {
                 let _ = writeln!(
                     s,
                     "    double tau[{n}];\n    gpcal_gravity_torques(q, tau);"
+                );
+            }
+            if spec.deflection {
+                let _ = writeln!(
+                    s,
+                    "    double jp[{}];\n    gpcal_tool_jacobian(q, jp);",
+                    3 * n
                 );
             }
             for (k, l) in lines.iter().enumerate() {
@@ -186,15 +198,21 @@ fn features_code(features: &Features, language: Language) -> String {
                 s,
                 "#[allow(unused_variables)]\npub fn gpcal_features(q: &[f64], extra: &[f64]) -> [f64; {width}] {{"
             );
-            if spec.torque {
+            if spec.torque || spec.deflection {
                 s += "    let tau = gpcal_gravity_torques(q);\n";
+            }
+            if spec.deflection {
+                s += "    let jp = gpcal_tool_jacobian(q);\n";
             }
             let _ = writeln!(s, "    [{}]\n}}\n", lines.join(", "));
         }
         _ => {
             s += "def gpcal_features(q, extra):\n";
-            if spec.torque {
+            if spec.torque || spec.deflection {
                 s += "    tau = gpcal_gravity_torques(q)\n";
+            }
+            if spec.deflection {
+                s += "    jp = gpcal_tool_jacobian(q)\n";
             }
             let _ = writeln!(s, "    return [{}]\n", lines.join(", "));
         }
@@ -420,5 +438,41 @@ fn torque_code(features: &Features, language: Language) -> String {
             ),
         ),
     };
-    format!("{head}{body}{tail}")
+    let prismatic_list = |t: &str, f: &str| -> String {
+        robot
+            .joints
+            .iter()
+            .map(|j| if j.kind == JointKind::Prismatic { t } else { f })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let (jacobian_head, jacobian_tail) = match language {
+        Language::C => (
+            "/* Position Jacobian of the tool point (row-major 3 x n), robot base frame. */\nvoid gpcal_tool_jacobian(const double *q, double *jp) {\n".to_string(),
+            format!(
+                "    const int prismatic[{n}] = {{{}}};\n    const double direction[{n}] = {{{}}};\n    for (int j = 0; j < {n}; j++) {{\n        const double *z = axis_z[j];\n        double d[3] = {{com[{n}][0] - axis_p[j][0], com[{n}][1] - axis_p[j][1], com[{n}][2] - axis_p[j][2]}};\n        double c[3] = {{z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2], z[0] * d[1] - z[1] * d[0]}};\n        for (int a = 0; a < 3; a++) jp[a * {n} + j] = (prismatic[j] ? z[a] : c[a]) * direction[j];\n    }}\n}}\n\n",
+                prismatic_list("1", "0"),
+                directions.join(", ")
+            ),
+        ),
+        Language::Rust => (
+            "/// Position Jacobian of the tool point (row-major 3 x n), robot base frame.\n#[allow(unused_assignments, clippy::all)]\npub fn gpcal_tool_jacobian(q: &[f64]) -> Vec<f64> {\n".to_string(),
+            format!(
+                "    let prismatic = [{}];\n    let direction = [{}];\n    let mut jp = vec![0.0; {}];\n    for j in 0..{n} {{\n        let z = axis_z[j];\n        let d = [com[{n}][0] - axis_p[j][0], com[{n}][1] - axis_p[j][1], com[{n}][2] - axis_p[j][2]];\n        let c = [z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2], z[0] * d[1] - z[1] * d[0]];\n        for a in 0..3 {{\n            jp[a * {n} + j] = if prismatic[j] {{ z[a] }} else {{ c[a] }} * direction[j];\n        }}\n    }}\n    jp\n}}\n\n",
+                prismatic_list("true", "false"),
+                directions.join(", "),
+                3 * n
+            ),
+        ),
+        _ => (
+            "def gpcal_tool_jacobian(q):\n    \"\"\"Position Jacobian of the tool point (row-major 3 x n), robot base frame.\"\"\"\n".to_string(),
+            format!(
+                "    prismatic = [{}]\n    direction = [{}]\n    jp = [0.0] * {}\n    for j in range({n}):\n        z = axis_z[j]\n        d = [com[{n}][k] - axis_p[j][k] for k in range(3)]\n        c = [z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2], z[0] * d[1] - z[1] * d[0]]\n        for a in range(3):\n            jp[a * {n} + j] = (z[a] if prismatic[j] else c[a]) * direction[j]\n    return jp\n\n\n",
+                prismatic_list("True", "False"),
+                directions.join(", "),
+                3 * n
+            ),
+        ),
+    };
+    format!("{head}{body}{tail}{jacobian_head}{body}{jacobian_tail}")
 }

@@ -14,6 +14,10 @@ pub struct FeatureSpec {
     pub joints: bool,
     pub trig: bool,
     pub torque: bool,
+    /// Per joint j and axis, the tool displacement `J_p[axis][j] * tau_j` the
+    /// joint's gravity torque causes per unit compliance (robot base frame): a
+    /// forward correction reads compliance as a sum of these over stiffnesses.
+    pub deflection: bool,
     pub extra: bool,
 }
 
@@ -23,6 +27,7 @@ impl Default for FeatureSpec {
             joints: true,
             trig: true,
             torque: true,
+            deflection: true,
             extra: true,
         }
     }
@@ -35,6 +40,7 @@ impl FeatureSpec {
             joints: false,
             trig: false,
             torque: false,
+            deflection: false,
             extra: false,
         };
         for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
@@ -42,22 +48,16 @@ impl FeatureSpec {
                 "joints" => spec.joints = true,
                 "trig" => spec.trig = true,
                 "torque" => spec.torque = true,
+                "deflection" => spec.deflection = true,
                 "extra" => spec.extra = true,
                 other => {
                     return Err(CalibrateError::Options(format!(
-                        "unknown GP input `{other}` (choose from joints, trig, torque, extra)"
+                        "unknown GP input `{other}` (choose from joints, trig, torque, deflection, extra)"
                     )));
                 }
             }
         }
-        if spec
-            == (FeatureSpec {
-                joints: false,
-                trig: false,
-                torque: false,
-                extra: false,
-            })
-        {
+        if !(spec.joints || spec.trig || spec.torque || spec.deflection || spec.extra) {
             return Err(CalibrateError::Options("no GP inputs chosen".into()));
         }
         Ok(spec)
@@ -69,6 +69,7 @@ impl FeatureSpec {
             (self.joints, "joints"),
             (self.trig, "trig"),
             (self.torque, "torque"),
+            (self.deflection, "deflection"),
             (self.extra, "extra"),
         ] {
             if on {
@@ -124,6 +125,11 @@ impl Features {
         if self.spec.torque {
             names.extend((1..=n).map(|i| format!("tau{i}")));
         }
+        if self.spec.deflection {
+            for axis in ["x", "y", "z"] {
+                names.extend((1..=n).map(|i| format!("defl{axis}{i}")));
+            }
+        }
         names.extend(self.extra_names.iter().cloned());
         names
     }
@@ -141,8 +147,21 @@ impl Features {
                 out.push(c);
             }
         }
-        if self.spec.torque {
-            out.extend(self.masses.gravity_torques(&self.robot, q));
+        if self.spec.torque || self.spec.deflection {
+            let torques = self.masses.gravity_torques(&self.robot, q);
+            if self.spec.torque {
+                out.extend(&torques);
+            }
+            if self.spec.deflection {
+                let jacobian = self.robot.jacobian(q).ok();
+                for axis in 0..3 {
+                    out.extend(
+                        torques.iter().enumerate().map(|(j, t)| {
+                            jacobian.as_ref().map_or(0.0, |m| m.columns[j][axis] * t)
+                        }),
+                    );
+                }
+            }
         }
         if self.spec.extra {
             out.extend(extra.iter().take(self.extra_names.len()));

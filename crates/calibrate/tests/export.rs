@@ -30,11 +30,13 @@ fn case(method: Method) -> Case {
     let twin = Simulator::new(&nominal, &options);
     let joints = sample_joints(&nominal, 120, &mut stream(2, 1)).unwrap();
     let set = twin.measure(&joints, &vec![21.0; joints.len()], 2).unwrap();
-    let gp = GpSettings {
+    let mut gp = GpSettings {
         population: 200,
         generations: 10,
         ..Default::default()
     };
+    // Every input kind, so the exported features are all exercised.
+    gp.inputs.deflection = true;
     let fitted = fit(method, &nominal, &set, &ParametricOptions::default(), &gp).unwrap();
     let poses: Vec<(Vec<f64>, Vec<f64>)> = joints[..8]
         .iter()

@@ -95,8 +95,9 @@ pub struct GpArgs {
     #[arg(long, default_value_t = 5)]
     tournament: usize,
     /// Inputs the corrections may read: joints, trig (sin/cos of joints), torque
-    /// (nominal gravity torques), extra (the file's extra columns).
-    #[arg(long, default_value = "joints,trig,torque,extra")]
+    /// (nominal gravity torques), deflection (Jacobian times torque: the tool
+    /// displacement per unit joint compliance), extra (the file's extra columns).
+    #[arg(long, default_value = "joints,trig,torque,deflection,extra")]
     gp_inputs: String,
     /// Seed of the evolution (the same seed gives the same models on any thread count).
     #[arg(long, default_value_t = 1)]
