@@ -68,7 +68,13 @@ impl InverseCorrection {
         set: &MeasurementSet,
         settings: &GpSettings,
     ) -> Result<InverseCorrection, CalibrateError> {
-        let features = Features::new(settings.inputs, nominal, &set.extra_names);
+        // Deflections are Cartesian displacements: inputs for forward layers. In
+        // joint space they only add ways to overfit (measured on the UR10 series).
+        let spec = crate::features::FeatureSpec {
+            deflection: false,
+            ..settings.inputs
+        };
+        let features = Features::new(spec, nominal, &set.extra_names);
         let names = features.names();
         let rows: Vec<Option<PoseInputs>> = set
             .measurements

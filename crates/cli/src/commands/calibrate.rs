@@ -96,7 +96,8 @@ pub struct GpArgs {
     tournament: usize,
     /// Inputs the corrections may read: joints, trig (sin/cos of joints), torque
     /// (nominal gravity torques), deflection (Jacobian times torque: the tool
-    /// displacement per unit joint compliance), extra (the file's extra columns).
+    /// displacement per unit joint compliance; forward layers only), extra (the
+    /// file's extra columns).
     #[arg(long, default_value = "joints,trig,torque,deflection,extra")]
     gp_inputs: String,
     /// Seed of the evolution (the same seed gives the same models on any thread count).
