@@ -8,6 +8,7 @@ pub mod ik;
 pub mod import;
 pub mod plots;
 pub mod pose_io;
+pub mod progress;
 pub mod regress;
 pub mod robot;
 pub mod simulate;

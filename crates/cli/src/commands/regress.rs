@@ -393,7 +393,7 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
         None => None,
     };
     let every = args.checkpoint_every.max(1);
-    let progress = Progress::new(args.quiet, config.generations);
+    let progress = super::progress::Progress::new(args.quiet, config.generations);
     let mut observer = |state: &gpcal_evolve::RunState| -> Result<(), String> {
         progress.show(state);
         if let Some(path) = &args.checkpoint
@@ -600,57 +600,4 @@ fn unhex(text: &str) -> Option<Vec<u8>> {
         .step_by(2)
         .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
         .collect()
-}
-
-/// Per-generation progress on standard error: generation, best fitness, front
-/// size, GPops/s and ETA; one self-rewriting line on a terminal.
-struct Progress {
-    enabled: bool,
-    terminal: bool,
-    generations: usize,
-    started: Instant,
-}
-
-impl Progress {
-    fn new(quiet: bool, generations: usize) -> Progress {
-        use std::io::IsTerminal;
-        Progress {
-            enabled: !quiet,
-            terminal: std::io::stderr().is_terminal(),
-            generations,
-            started: Instant::now(),
-        }
-    }
-
-    fn show(&self, state: &gpcal_evolve::RunState) {
-        if !self.enabled {
-            return;
-        }
-        let elapsed = self.started.elapsed().as_secs_f64().max(1e-9);
-        let best = state
-            .population
-            .iter()
-            .map(|i| i.fitness)
-            .fold(f64::INFINITY, f64::min);
-        let done = state.generation.max(1) as f64;
-        let eta = elapsed / done * (self.generations.saturating_sub(state.generation)) as f64;
-        let line = format!(
-            "generation {}/{}  best {best:.6e}  front {}  {:.2} GPops/s  ETA {eta:.1} s",
-            state.generation,
-            self.generations,
-            state.front.members().len(),
-            state.node_evals as f64 / elapsed / 1e9
-        );
-        if self.terminal {
-            eprint!("\r{line}\x1b[K");
-        } else {
-            eprintln!("{line}");
-        }
-    }
-
-    fn finish(&self) {
-        if self.enabled && self.terminal {
-            eprintln!();
-        }
-    }
 }
