@@ -5,6 +5,8 @@
 
 use gpcal_vm::gradient::{GradientScratch, constant_jacobian_with};
 use gpcal_vm::{Dataset, Program, ValidProgram};
+// Values from the interpreter and from the derivative pass are the same bits
+// (gradient.rs tests it), so mixing them keeps the search deterministic.
 use nalgebra::{DMatrix, DVector};
 
 /// How much local search a run does.
@@ -44,7 +46,8 @@ pub fn optimise_constants(
     let mut current = program.clone();
     let mut scratch = GradientScratch::default();
     let (mut values, mut jacobian) = (vec![0.0; rows], vec![0.0; rows * k]);
-    let (mut trial_values, mut trial_jacobian) = (vec![0.0; rows], vec![0.0; rows * k]);
+    let mut trial_values = vec![0.0; rows];
+    let mut vm_scratch = gpcal_vm::Scratch::new();
     constant_jacobian_with(
         &mut scratch,
         &current,
@@ -62,7 +65,7 @@ pub fn optimise_constants(
     let mut cost = sse(&values, target, line);
     let mut lambda = 1e-3;
     let p = k + if scaling { 2 } else { 0 };
-    for _ in 0..iterations {
+    for iteration in 0..iterations {
         // Residuals r = a f + b - y; columns: a df/dc_k, then f and 1 for the scaling.
         let (a, b) = line;
         let j = DMatrix::from_fn(rows, p, |i, c| {
@@ -108,20 +111,27 @@ pub fn optimise_constants(
             } else {
                 (1.0, 0.0)
             };
-            constant_jacobian_with(
-                &mut scratch,
-                &trial,
-                data,
-                0..rows,
-                &mut trial_values,
-                &mut trial_jacobian,
-            );
+            // Trials need values only: the VM's interpreter is far cheaper than
+            // the derivatives, which are computed once a step is accepted.
+            if trial.evaluate(data, &mut trial_values, &mut vm_scratch).is_err() {
+                break;
+            }
             node_evals += cost_per_pass;
             let trial_cost = sse(&trial_values, target, trial_line);
             if trial_cost.is_finite() && trial_cost < cost {
                 current = trial;
                 std::mem::swap(&mut values, &mut trial_values);
-                std::mem::swap(&mut jacobian, &mut trial_jacobian);
+                if iteration + 1 < iterations {
+                    constant_jacobian_with(
+                        &mut scratch,
+                        &current,
+                        data,
+                        0..rows,
+                        &mut values,
+                        &mut jacobian,
+                    );
+                    node_evals += cost_per_pass;
+                }
                 line = trial_line;
                 cost = trial_cost;
                 lambda = (lambda / 3.0).max(1e-12);
