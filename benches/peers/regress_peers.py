@@ -8,7 +8,7 @@ Datasets (as issue 3 specifies): Koza-1 x^4+x^3+x^2+x, 10,000 rows, x in
 [-1, 1]; sin(x0)cos(x1) + x2 x3 - 0.5 x4^2, 100,000 rows, x in [-3, 3]; each
 with as many test rows drawn from the same range. Set PEERS_SKIP_GPLEARN=1 to
 leave gplearn out (it is slow on 100,000 rows). gpcal evolves in f32 like pyoperon
-(PEERS_GPCAL_PRECISION=f64 to change).
+(PEERS_GPCAL_PRECISION=f64 to change). PEERS_PROBLEMS=koza1-10k runs one problem.
 """
 
 import json
@@ -136,7 +136,10 @@ def main():
     print(f"| problem | threads | tool | wall s | test R^2 | gpcal GPops/s | speed-up of gpcal |  (LM iterations {lm})")
     print("|---|---:|---|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as work:
+        only = os.environ.get("PEERS_PROBLEMS")
         for name, x, y, n_train in problems():
+            if only and name not in only.split(","):
+                continue
             for t in threads:
                 ours = run_gpcal(binary, x, y, n_train, t, lm, 1, work)
                 rows = [("gpcal", ours), ("pyoperon 0.6.2", run_pyoperon(x, y, n_train, t, lm, 1))]

@@ -113,7 +113,10 @@ pub fn optimise_constants(
             };
             // Trials need values only: the VM's interpreter is far cheaper than
             // the derivatives, which are computed once a step is accepted.
-            if trial.evaluate(data, &mut trial_values, &mut vm_scratch).is_err() {
+            if trial
+                .evaluate(data, &mut trial_values, &mut vm_scratch)
+                .is_err()
+            {
                 break;
             }
             node_evals += cost_per_pass;

@@ -65,7 +65,6 @@ pub fn constant_jacobian_with(
     values: &mut [f64],
     jacobian: &mut [f64],
 ) {
-    let n = rows.len();
     let k = program.constants().len();
     let depth = program.stack_depth().max(1);
     let stack = &mut scratch.stack;
@@ -84,27 +83,85 @@ pub fn constant_jacobian_with(
     }
     scratch.partials.resize(2 * BLOCK, 0.0);
     let (da, db) = scratch.partials.split_at_mut(BLOCK);
-    let mut start = rows.start;
-    while start < rows.end {
-        let len = BLOCK.min(rows.end - start);
-        let top = run_block(program, data, start, len, k, stack, da, db);
-        let offset = start - rows.start;
-        let result = &stack[top];
-        values[offset..offset + len].copy_from_slice(&result.value[..len]);
-        for c in 0..k {
-            let out = &mut jacobian[c * n + offset..c * n + offset + len];
-            if result.depends[c] {
-                out.copy_from_slice(&result.tangent[c * BLOCK..c * BLOCK + len]);
-            } else {
-                out.fill(0.0);
+    let blocks = Blocks {
+        program,
+        data,
+        rows,
+        k,
+    };
+    match crate::interpreter::SimdLevel::detect() {
+        // SAFETY: `detect` found AVX2 and FMA on this CPU. The kernels' fused
+        // multiply-adds then compile to instructions instead of libm's software
+        // fma (measured: half the local search's time went there).
+        #[cfg(target_arch = "x86_64")]
+        crate::interpreter::SimdLevel::Avx2 | crate::interpreter::SimdLevel::Avx512 => unsafe {
+            blocks_fma(&blocks, stack, da, db, values, jacobian)
+        },
+        _ => blocks.run(stack, da, db, values, jacobian),
+    }
+}
+
+/// The block loop's inputs.
+struct Blocks<'a> {
+    program: &'a ValidProgram,
+    data: &'a Dataset<f64>,
+    rows: std::ops::Range<usize>,
+    k: usize,
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn blocks_fma(
+    blocks: &Blocks,
+    stack: &mut [Slot],
+    da: &mut [f64],
+    db: &mut [f64],
+    values: &mut [f64],
+    jacobian: &mut [f64],
+) {
+    blocks.run(stack, da, db, values, jacobian)
+}
+
+impl Blocks<'_> {
+    #[inline(always)]
+    fn run(
+        &self,
+        stack: &mut [Slot],
+        da: &mut [f64],
+        db: &mut [f64],
+        values: &mut [f64],
+        jacobian: &mut [f64],
+    ) {
+        let Blocks {
+            program,
+            data,
+            ref rows,
+            k,
+        } = *self;
+        let n = rows.len();
+        let mut start = rows.start;
+        while start < rows.end {
+            let len = BLOCK.min(rows.end - start);
+            let top = run_block(program, data, start, len, k, stack, da, db);
+            let offset = start - rows.start;
+            let result = &stack[top];
+            values[offset..offset + len].copy_from_slice(&result.value[..len]);
+            for c in 0..k {
+                let out = &mut jacobian[c * n + offset..c * n + offset + len];
+                if result.depends[c] {
+                    out.copy_from_slice(&result.tangent[c * BLOCK..c * BLOCK + len]);
+                } else {
+                    out.fill(0.0);
+                }
             }
+            start += len;
         }
-        start += len;
     }
 }
 
 /// Evaluates one block; returns the index of the result slot.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn run_block(
     program: &ValidProgram,
     data: &Dataset<f64>,
@@ -191,6 +248,7 @@ fn run_block(
 }
 
 /// Value and partial derivatives of a binary operation.
+#[inline(always)]
 fn binary(op: Op, a: f64, b: f64) -> (f64, f64, f64) {
     match op {
         Op::Add => (f64::op_add(a, b), 1.0, 1.0),
@@ -212,6 +270,7 @@ fn binary(op: Op, a: f64, b: f64) -> (f64, f64, f64) {
 }
 
 /// Value and derivative of a unary operation.
+#[inline(always)]
 fn unary(op: Op, a: f64) -> (f64, f64) {
     match op {
         Op::Neg => (-a, -1.0),
