@@ -13,12 +13,8 @@ pub enum CalibrateError {
         path: PathBuf,
         reason: std::io::Error,
     },
-    #[error("{path}: missing column `{column}`{hint}")]
-    MissingColumn {
-        path: PathBuf,
-        column: String,
-        hint: String,
-    },
+    #[error("{path}: missing column `{column}`")]
+    MissingColumn { path: PathBuf, column: String },
     #[error("{path}: {message}")]
     BadHeader { path: PathBuf, message: String },
     #[error("{path}: the file has {found} joint columns but robot `{robot}` has {expected} joints")]

@@ -25,32 +25,39 @@ pub trait PoseModel: Sync {
 }
 
 /// A plain kinematic model (nominal or parametric): fk to predict, numeric IK to command.
+impl PoseModel for Robot {
+    fn predict(&self, m: &Measurement) -> Option<DAffine3> {
+        self.fk(&m.q).ok()
+    }
+
+    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
+        solve(self, target, &m.q, &Options::default()).ok()
+    }
+}
+
+/// A borrowed model is a model (so a fitted method lends its layers out).
+impl<M: PoseModel + ?Sized> PoseModel for &M {
+    fn predict(&self, m: &Measurement) -> Option<DAffine3> {
+        (**self).predict(m)
+    }
+
+    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
+        (**self).command(target, m)
+    }
+}
+
+/// A robot lent as a model.
 pub struct RobotModel<'a> {
     pub robot: &'a Robot,
 }
 
 impl PoseModel for RobotModel<'_> {
     fn predict(&self, m: &Measurement) -> Option<DAffine3> {
-        self.robot.fk(&m.q).ok()
+        self.robot.predict(m)
     }
 
     fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
-        solve(self.robot, target, &m.q, &Options::default()).ok()
-    }
-}
-
-/// [`RobotModel`] owning its robot (a model loaded from a file).
-pub struct RobotModelOwned {
-    pub robot: Robot,
-}
-
-impl PoseModel for RobotModelOwned {
-    fn predict(&self, m: &Measurement) -> Option<DAffine3> {
-        RobotModel { robot: &self.robot }.predict(m)
-    }
-
-    fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
-        RobotModel { robot: &self.robot }.command(target, m)
+        self.robot.command(target, m)
     }
 }
 

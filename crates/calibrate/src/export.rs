@@ -42,13 +42,12 @@ pub fn export(
     let dof = nominal.dof();
     let mut programs = Vec::new();
     for p in &record.programs {
-        let bytes = (0..p.bytecode_hex.len() / 2)
-            .map(|i| u8::from_str_radix(&p.bytecode_hex[2 * i..2 * i + 2], 16))
-            .collect::<Result<Vec<u8>, _>>()
-            .map_err(|_| CalibrateError::BadFile {
+        let bytes = gpcal_vm::encoding::from_hex(&p.bytecode_hex).ok_or_else(|| {
+            CalibrateError::BadFile {
                 path: path.into(),
                 message: format!("{}: bytecode_hex is not hex", p.output),
-            })?;
+            }
+        })?;
         let program = gpcal_vm::Program::decode(&bytes).map_err(|e| CalibrateError::BadFile {
             path: path.into(),
             message: format!("{}: {e}", p.output),
@@ -245,12 +244,10 @@ fn torque_code(features: &Features, language: Language) -> String {
         .collect::<Vec<_>>()
         .join(", ")
     };
-    let (decl, mul, motion) = match language {
-        Language::C => ("double", "gp_frame_mul", "gp_motion"),
-        Language::Rust => ("let", "frame_mul", "motion"),
-        _ => ("", "frame_mul", "motion"),
+    let (mul, motion) = match language {
+        Language::C => ("gp_frame_mul", "gp_motion"),
+        _ => ("frame_mul", "motion"),
     };
-    let _ = decl;
     let stmt = |text: String| -> String {
         match language {
             Language::Python => format!("    {text}\n"),

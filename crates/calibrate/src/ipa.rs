@@ -84,7 +84,6 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
             .ok_or_else(|| CalibrateError::MissingColumn {
                 path: path.to_owned(),
                 column: name.to_string(),
-                hint: String::new(),
             })
     };
     let joints = JOINTS.map(column);

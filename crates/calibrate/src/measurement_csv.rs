@@ -106,7 +106,6 @@ fn from_dataset(
         found.ok_or_else(|| CalibrateError::MissingColumn {
             path: path.to_owned(),
             column: format!("{base}_m"),
-            hint: String::new(),
         })
     };
 
@@ -118,7 +117,6 @@ fn from_dataset(
         return Err(CalibrateError::MissingColumn {
             path: path.to_owned(),
             column: "q1_rad".into(),
-            hint: String::new(),
         });
     }
     if let Some((robot, expected)) = robot

@@ -5,7 +5,7 @@ use std::time::Instant;
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
-use crate::evaluate::{PoseModel, RobotModel};
+use crate::evaluate::PoseModel;
 use crate::gp_fit::{EvolvedProgram, GpSettings};
 use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
@@ -132,11 +132,9 @@ impl Fitted {
     /// The whole model, as evaluation sees it.
     pub fn model(&self) -> Box<dyn PoseModel + '_> {
         match &self.correction {
-            Some(Correction::Inverse(c)) => Box::new(c.clone()),
-            Some(Correction::Forward(c)) => Box::new(c.clone()),
-            None => Box::new(RobotModel {
-                robot: &self.calibration.robot,
-            }),
+            Some(Correction::Inverse(c)) => Box::new(c),
+            Some(Correction::Forward(c)) => Box::new(c),
+            None => Box::new(&self.calibration.robot),
         }
     }
 }
@@ -149,30 +147,56 @@ pub fn fit(
     options: &ParametricOptions,
     gp: &GpSettings,
 ) -> Result<Fitted, CalibrateError> {
-    let start = Instant::now();
-    let geometric = matches!(
-        method,
-        Method::Parametric | Method::Hybrid | Method::HybridForward
-    );
-    let options = ParametricOptions {
-        geometry: geometric,
-        ..options.clone()
-    };
-    let calibration = calibrate(nominal, set, &options)?;
-    let correction =
-        match method {
+    let mut fitted = fit_all(&[method], nominal, set, options, gp)?;
+    Ok(fitted.remove(0))
+}
+
+/// Fits each of `methods` to `set`. The kinematic bases (registered nominal,
+/// parametric) are computed once and shared by the methods built on them;
+/// each method's `fit_s` counts its base's time as well as its own.
+pub fn fit_all(
+    methods: &[Method],
+    nominal: &Robot,
+    set: &MeasurementSet,
+    options: &ParametricOptions,
+    gp: &GpSettings,
+) -> Result<Vec<Fitted>, CalibrateError> {
+    // Index 0: registration only; 1: with geometry. Each with its fit time.
+    let mut bases: [Option<(ParametricCalibration, f64)>; 2] = [None, None];
+    let mut out = Vec::with_capacity(methods.len());
+    for &method in methods {
+        let geometric = matches!(
+            method,
+            Method::Parametric | Method::Hybrid | Method::HybridForward
+        );
+        let slot = &mut bases[usize::from(geometric)];
+        if slot.is_none() {
+            let start = Instant::now();
+            let options = ParametricOptions {
+                geometry: geometric,
+                ..options.clone()
+            };
+            let calibration = calibrate(nominal, set, &options)?;
+            *slot = Some((calibration, start.elapsed().as_secs_f64()));
+        }
+        let (calibration, base_s) = slot.as_ref().expect("filled above");
+        let start = Instant::now();
+        let base = &calibration.robot;
+        let correction = match method {
             Method::Nominal | Method::Parametric => None,
             Method::GpInverse | Method::Hybrid => Some(Correction::Inverse(
-                InverseCorrection::fit(&calibration.robot, nominal, set, gp)?,
+                InverseCorrection::fit(base, nominal, set, gp)?,
             )),
             Method::GpForward | Method::HybridForward => Some(Correction::Forward(
-                ForwardCorrection::fit(&calibration.robot, nominal, set, gp)?,
+                ForwardCorrection::fit(base, nominal, set, gp)?,
             )),
         };
-    Ok(Fitted {
-        method,
-        calibration,
-        correction,
-        fit_s: start.elapsed().as_secs_f64(),
-    })
+        out.push(Fitted {
+            method,
+            calibration: calibration.clone(),
+            correction,
+            fit_s: base_s + start.elapsed().as_secs_f64(),
+        });
+    }
+    Ok(out)
 }

@@ -6,7 +6,7 @@ use gpcal_kinematics::Robot;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CalibrateError;
-use crate::evaluate::{Accuracy, PoseModel, RobotModelOwned};
+use crate::evaluate::{Accuracy, PoseModel};
 use crate::features::{FeatureSpec, Features};
 use crate::gp_fit::EvolvedProgram;
 use crate::gp_forward::ForwardCorrection;
@@ -100,20 +100,6 @@ pub struct CalibrationModel {
     pub correction: Option<CorrectionRecord>,
 }
 
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-fn unhex(text: &str) -> Option<Vec<u8>> {
-    if !text.len().is_multiple_of(2) {
-        return None;
-    }
-    (0..text.len())
-        .step_by(2)
-        .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
-        .collect()
-}
-
 impl CalibrationModel {
     pub fn new(
         fitted: &Fitted,
@@ -168,7 +154,7 @@ impl CalibrationModel {
                         .map(|p| ProgramRecord {
                             output: p.output.clone(),
                             infix: p.infix.clone(),
-                            bytecode_hex: hex(&p.model.program.encode()),
+                            bytecode_hex: gpcal_vm::encoding::to_hex(&p.model.program.encode()),
                             slope: p.model.scaling.0,
                             intercept: p.model.scaling.1,
                             length: p.length(),
@@ -225,7 +211,7 @@ impl CalibrationModel {
     pub fn pose_model(&self, path: &str) -> Result<Box<dyn PoseModel>, CalibrateError> {
         let robot = self.calibrated_robot(path)?;
         let Some(record) = &self.correction else {
-            return Ok(Box::new(RobotModelOwned { robot }));
+            return Ok(Box::new(robot));
         };
         let bad = |message: String| CalibrateError::BadFile {
             path: path.into(),
@@ -255,7 +241,7 @@ impl CalibrationModel {
         }
         let mut programs = Vec::new();
         for (k, p) in record.programs.iter().enumerate() {
-            let bytes = unhex(&p.bytecode_hex).ok_or_else(|| {
+            let bytes = gpcal_vm::encoding::from_hex(&p.bytecode_hex).ok_or_else(|| {
                 bad(format!(
                     "program {} ({}): bytecode_hex is not hex",
                     k + 1,

@@ -175,17 +175,6 @@ pub fn run_resumable<T: Real + Into<f64>>(
     }
     let n = config.population_size;
     let started = std::time::Instant::now();
-    let mut programs: Vec<Program> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            creator::ramped(
-                &mut individual_rng(config.seed, 0, i as u64),
-                &config.set,
-                &config.limits,
-                i,
-            )
-        })
-        .collect();
     let mut evaluator = Evaluator {
         scratch: PopulationScratch::new(),
         evaluations: 0,
@@ -213,7 +202,18 @@ pub fn run_resumable<T: Real + Into<f64>>(
             )
         }
         None => {
-            programs = search.improve(config, programs, 0, 0)?;
+            let programs: Vec<Program> = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    creator::ramped(
+                        &mut individual_rng(config.seed, 0, i as u64),
+                        &config.set,
+                        &config.limits,
+                        i,
+                    )
+                })
+                .collect();
+            let programs = search.improve(config, programs, 0, 0)?;
             let population = evaluator.score(config, data, target, programs, 0)?;
             (
                 population,
@@ -293,7 +293,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
             continue;
         }
         let elites = config.elitism.min(n);
-        programs = (0..n)
+        let programs: Vec<Program> = (0..n)
             .into_par_iter()
             .map(|i| {
                 if i < elites {
@@ -302,7 +302,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
                 breed(config, &population, &ranks, generation as u64, i as u64)
             })
             .collect();
-        programs = search.improve(config, programs, generation as u64, elites)?;
+        let programs = search.improve(config, programs, generation as u64, elites)?;
         population = evaluator.score(config, data, target, programs, generation as u64)?;
     }
 }

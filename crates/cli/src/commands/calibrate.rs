@@ -11,7 +11,7 @@ use gpcal_calibrate::evaluate::{Accuracy, Reality, Stats, accuracy};
 use gpcal_calibrate::features::FeatureSpec;
 use gpcal_calibrate::gp_fit::GpSettings;
 use gpcal_calibrate::measurement_csv::read_measurements;
-use gpcal_calibrate::methods::{Correction, Fitted, Method, fit};
+use gpcal_calibrate::methods::{Correction, Fitted, Method, fit_all};
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::parametric::ParametricOptions;
 use gpcal_calibrate::simulate::Simulator;
@@ -248,8 +248,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let scored: Vec<Scored> = with_threads(args.threads, || -> Result<Vec<Scored>> {
         let mut out = Vec::new();
         let mut first_order: Option<Robot> = None;
-        for &method in &methods {
-            let fitted = fit(method, &nominal, &fit_set, &options, &gp)?;
+        for fitted in fit_all(&methods, &nominal, &fit_set, &options, &gp)? {
             // First-order compensation uses the registered nominal robot's Jacobian.
             let jacobian_robot =
                 first_order.get_or_insert_with(|| fitted.calibration.registered.clone());

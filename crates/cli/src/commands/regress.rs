@@ -489,7 +489,7 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
             target: args.target.clone(),
             inputs: inputs.clone(),
             infix: text.clone(),
-            bytecode_hex: hex(&model.program.encode()),
+            bytecode_hex: gpcal_vm::encoding::to_hex(&model.program.encode()),
             slope: model.scaling.0,
             intercept: model.scaling.1,
             settings: serde_json::json!({
@@ -559,7 +559,7 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
             file.version
         );
     }
-    let bytes = unhex(&file.bytecode_hex)
+    let bytes = gpcal_vm::encoding::from_hex(&file.bytecode_hex)
         .with_context(|| format!("{}: bytecode_hex is not hex", args.model.display()))?;
     let program =
         Program::decode(&bytes).with_context(|| format!("{}: bytecode", args.model.display()))?;
@@ -586,18 +586,4 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
         out.push_str(&format!("{p}\n"));
     }
     write_or_print(args.output.as_deref(), out.as_bytes())
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
-}
-
-fn unhex(text: &str) -> Option<Vec<u8>> {
-    if !text.len().is_multiple_of(2) {
-        return None;
-    }
-    (0..text.len())
-        .step_by(2)
-        .map(|i| u8::from_str_radix(text.get(i..i + 2)?, 16).ok())
-        .collect()
 }
