@@ -42,7 +42,7 @@ pub struct InverseCorrection {
 /// model has one, numeric (seeded at `near`) otherwise.
 pub fn base_ik(robot: &Robot, target: &DAffine3, near: &[f64]) -> Option<Vec<f64>> {
     if robot.analytic_class().is_some() {
-        return robot.ik(target, near).ok().map(|s| s.q);
+        return robot.ik(target, near).ok().map(|s| s.q.into_vec());
     }
     solve(robot, target, near, &Options::default()).ok()
 }

@@ -33,6 +33,6 @@ mod urdf_export;
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use description::{DescriptionError, rotation_from_rpy, rpy_from_rotation};
 pub use error::KinematicsError;
-pub use ik::{AnalyticClass, Configuration, IkError, Solution};
+pub use ik::{AnalyticClass, Configuration, IkError, JointValues, Solution};
 pub use link::{Geometry, Joint, JointKind};
 pub use robot::{Jacobian, Robot};

@@ -26,16 +26,20 @@ pub fn round_nearest(x: f64) -> f64 {
     (x + SHIFT) - SHIFT
 }
 
-/// `(sin x, cos x)`.
-#[inline]
-pub fn sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() >= 1e5 || !x.is_finite() {
-        return x.sin_cos();
-    }
-    let n = round_nearest(x * FRAC_2_PI);
-    let r = ((x - n * P0) - n * P1) - n * P2;
+/// The reduced argument and the quadrant bits of `x`: `x = r + n pi/2`, and the
+/// low mantissa bits of `n + SHIFT` are `n mod 4` (Euclidean).
+#[inline(always)]
+fn reduce(x: f64) -> (f64, u64) {
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let shifted = x * FRAC_2_PI + SHIFT;
+    let n = shifted - SHIFT;
+    (((x - n * P0) - n * P1) - n * P2, shifted.to_bits())
+}
+
+/// Cephes' minimax polynomials for sin and cos on `[-pi/4, pi/4]`.
+#[inline(always)]
+fn kernels(r: f64) -> (f64, f64) {
     let z = r * r;
-    // Cephes' minimax coefficients on [-pi/4, pi/4]; sin and cos chains run in parallel.
     let s = r + r
         * z
         * (-1.666_666_666_666_663_072_95e-1
@@ -52,12 +56,39 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
                         + z * (-2.755_731_417_929_673_881_12e-7
                             + z * (2.087_570_084_197_473_167_78e-9
                                 + z * -1.135_853_652_138_768_173_00e-11)))));
-    match (n as i64).rem_euclid(4) {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    (s, c)
+}
+
+/// Map the first-quadrant pair to quadrant `bits mod 4` with bit operations only
+/// (no branch to mispredict when angles fall in varying quadrants): odd quadrants swap sin and
+/// cos; quadrants 2, 3 negate sin and quadrants 1, 2 negate cos.
+#[inline(always)]
+fn place(s: f64, c: f64, bits: u64) -> (f64, f64) {
+    let swap = (bits & 1).wrapping_neg();
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin = (cb & swap) | (sb & !swap);
+    let cos = (sb & swap) | (cb & !swap);
+    (
+        f64::from_bits(sin ^ ((bits & 2) << 62)),
+        f64::from_bits(cos ^ ((bits.wrapping_add(1) & 2) << 62)),
+    )
+}
+
+/// Outside this range (or not finite) the three-part reduction loses accuracy: std.
+#[inline(always)]
+fn in_range(x: f64) -> bool {
+    x.abs() < 1e5
+}
+
+/// `(sin x, cos x)`.
+#[inline]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !in_range(x) {
+        return x.sin_cos();
     }
+    let (r, bits) = reduce(x);
+    let (s, c) = kernels(r);
+    place(s, c, bits)
 }
 
 /// `sin_cos` for a fixed link twist: the right angles every nominal table uses

@@ -97,7 +97,7 @@ pub fn run(args: ApplyArgs) -> Result<()> {
                 // calibrated model and its layer refine from there.
                 let near = nominal
                     .ik(&target, &seed)
-                    .map(|s| s.q)
+                    .map(|s| s.q.into_vec())
                     .unwrap_or_else(|_| seed.clone());
                 let m = Measurement {
                     q: near,

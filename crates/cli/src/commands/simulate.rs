@@ -171,8 +171,8 @@ fn joints_for_targets(
         let solution = robot.ik(&target, &near).with_context(|| {
             format!("{}, line {}: target not reachable", path.display(), row + 2)
         })?;
-        near.clone_from(&solution.q);
-        out.push(solution.q);
+        near = solution.q.into_vec();
+        out.push(near.clone());
     }
     Ok(out)
 }

@@ -17,6 +17,7 @@ pub mod ur;
 use std::f64::consts::TAU;
 
 use glam::DAffine3;
+use smallvec::SmallVec;
 use thiserror::Error;
 
 use crate::link::{Geometry, JointKind};
@@ -60,10 +61,14 @@ impl Configuration {
     }
 }
 
+/// Joint values held inline up to eight joints: a solution set is built without
+/// a heap allocation per solution (allocation was a fifth of `ik_all`).
+pub type JointValues = SmallVec<[f64; 8]>;
+
 /// One inverse-kinematics solution in controller units.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
-    pub q: Vec<f64>,
+    pub q: JointValues,
     pub configuration: Configuration,
     /// Near a singularity (wrist: joint 5 near 0; then joints 4 and 6 share one rotation).
     pub singular: bool,
@@ -135,9 +140,13 @@ pub(crate) fn dh_table(robot: &Robot) -> Option<[(f64, f64, f64); 6]> {
 }
 
 /// Wrap a finite angle into `[-pi, pi]`.
+#[inline]
 pub(crate) fn wrap(angle: f64) -> f64 {
-    angle - TAU * round_nearest(angle / TAU)
+    angle - TAU * round_nearest(angle * INV_TAU)
 }
+
+/// `1 / (2 pi)`: turns counted by a multiply (a division costs as much as the rest).
+const INV_TAU: f64 = 1.0 / TAU;
 
 impl Robot {
     /// The closed-form class this robot's structure fits, if any.
@@ -182,7 +191,7 @@ impl Robot {
             )
             .map(|q| {
                 vec![Solution {
-                    q,
+                    q: q.into(),
                     configuration: Configuration::from_bits(0),
                     singular: false,
                 }]
@@ -230,7 +239,7 @@ impl Robot {
         if self.analytic_class().is_none() {
             let q = numeric::solve(self, target, seed, &numeric::Options::default())?;
             return Ok(Solution {
-                q,
+                q: q.into(),
                 configuration: Configuration::from_bits(0),
                 singular: false,
             });
@@ -278,26 +287,30 @@ impl Robot {
         &self,
         angles: &[f64],
         near: Option<&[f64]>,
-    ) -> Result<Vec<f64>, (usize, f64)> {
-        let mut q = Vec::with_capacity(angles.len());
+    ) -> Result<JointValues, (usize, f64)> {
+        let mut q = JointValues::with_capacity(angles.len());
         for (i, (joint, &theta)) in self.joints.iter().zip(angles).enumerate() {
-            let base = (theta - joint.offset) / joint.direction;
+            // direction is +1 or -1 (validated), so it is its own reciprocal.
+            let base = (theta - joint.offset) * joint.direction;
             let target = near.map_or(0.0, |n| n[i]);
             let (lo, hi) = joint.limits;
             // The turn nearest the target, else the nearest one either side that fits.
-            let nearest = base + TAU * round_nearest((target - base) / TAU);
+            let nearest = base + TAU * round_nearest((target - base) * INV_TAU);
             let inside = |v: f64| v >= lo - 1e-12 && v <= hi + 1e-12;
-            let mut best = None;
-            for v in [nearest, nearest - TAU, nearest + TAU] {
-                if inside(v) && best.is_none_or(|b: f64| (v - target).abs() < (b - target).abs()) {
-                    best = Some(v.clamp(lo, hi));
+            let value = if inside(nearest) {
+                nearest
+            } else {
+                // The neighbour turns lie farther from the target than `nearest`;
+                // take the closer of those that fit.
+                let (below, above) = (nearest - TAU, nearest + TAU);
+                match (inside(below), inside(above)) {
+                    (true, true) if (above - target).abs() < (below - target).abs() => above,
+                    (true, _) => below,
+                    (false, true) => above,
+                    (false, false) => return Err((i, (lo - nearest).max(nearest - hi))),
                 }
-            }
-            let excess = (lo - nearest).max(nearest - hi);
-            match best {
-                Some(v) => q.push(v),
-                None => return Err((i, excess)),
-            }
+            };
+            q.push(value.clamp(lo, hi));
         }
         Ok(q)
     }

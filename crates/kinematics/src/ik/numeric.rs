@@ -237,7 +237,7 @@ pub fn solve_from_nominal(
     options: &Options,
 ) -> Result<Vec<f64>, IkError> {
     let mut seeds: Vec<Vec<f64>> = match nominal.ik_all(target) {
-        Ok(solutions) => solutions.into_iter().map(|s| s.q).collect(),
+        Ok(solutions) => solutions.into_iter().map(|s| s.q.into_vec()).collect(),
         Err(_) => Vec::new(),
     };
     let gap = |q: &[f64]| {

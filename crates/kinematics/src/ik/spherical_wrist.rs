@@ -73,16 +73,15 @@ impl SphericalWrist {
         let (s_alpha1, c_alpha1) = twist_sin_cos(alpha1);
         let (s_alpha3, c_alpha3) = twist_sin_cos(alpha3);
 
-        // Wrist centre: the flange pulled back along the last link (joint 6 rotates about it).
-        let last_link = DAffine3 {
-            matrix3: rotation_x(alpha6),
-            translation: DVec3::new(a6, 0.0, d6),
-        };
-        let wrist = (*flange * last_link.inverse()).translation;
+        // Wrist centre: the flange pulled back along the last link (joint 6 rotates
+        // about it). The last link is rigid, so its inverse is a transpose.
+        let last_rotation = rotation_x(alpha6);
+        let wrist_rotation = flange.matrix3 * last_rotation.transpose();
+        let wrist = flange.translation - wrist_rotation * DVec3::new(a6, 0.0, d6);
 
         // Offset of the wrist centre along axis 2, constant over joints 2 and 3.
         let lateral = d2 + d3 + d4 * c_alpha3;
-        let rho = wrist.x.hypot(wrist.y);
+        let rho = (wrist.x * wrist.x + wrist.y * wrist.y).sqrt();
         let k = (lateral - (wrist.z - d1) * c_alpha1) / s_alpha1;
         if rho < k.abs() {
             return Vec::new();
@@ -91,59 +90,85 @@ impl SphericalWrist {
         let asin = (k / rho).clamp(-1.0, 1.0).asin();
         // Joint 3's contribution in its own plane: u = (a3, -d4 sin(alpha3)).
         let u = (a3, -d4 * s_alpha3);
-        let u_len = u.0.hypot(u.1);
+        let u_len_squared = u.0 * u.0 + u.1 * u.1;
         let phi = atan2(u.1, u.0);
+        let elbow_scale = 1.0 / (2.0 * a2 * u_len_squared.sqrt());
 
-        let mut solutions = Vec::with_capacity(8);
-        for (shoulder, theta1) in [(0u8, psi + asin), (4u8, psi + std::f64::consts::PI - asin)] {
-            let (s1, c1) = sin_cos(theta1);
+        // The four arm branches (shoulder x elbow) are independent chains of
+        // sin_cos / atan2 calls; computed stage by stage over all branches, the
+        // CPU overlaps them instead of waiting on one chain at a time.
+        let theta1 = [psi + asin, psi + PI - asin];
+        let trig1 = theta1.map(sin_cos);
+        let mut reachable = [false; 2];
+        let mut elbow = [0.0; 2];
+        let mut towards_wrist = [0.0; 2];
+        let mut wrist_in_frame1 = [DMat3::IDENTITY; 2];
+        for s in 0..2 {
+            let (s1, c1) = trig1[s];
             // Wrist centre in frame 1.
-            let px = wrist.x * c1 + wrist.y * s1 - a1;
+            let qx = wrist.x * c1 + wrist.y * s1 - a1;
             let py_rot = -wrist.x * s1 + wrist.y * c1;
             let pz = wrist.z - d1;
-            let qx = px;
             let qy = py_rot * c_alpha1 + pz * s_alpha1;
-            let r2 = qx * qx + qy * qy;
-            let cos_elbow = (r2 - a2 * a2 - u_len * u_len) / (2.0 * a2 * u_len);
-            if cos_elbow.abs() > 1.0 + 1e-12 {
-                continue;
+            let cos_elbow = (qx * qx + qy * qy - a2 * a2 - u_len_squared) * elbow_scale;
+            reachable[s] = cos_elbow.abs() <= 1.0 + 1e-12;
+            elbow[s] = cos_elbow.clamp(-1.0, 1.0).acos();
+            towards_wrist[s] = atan2(qy, qx);
+            // The wrist rotation seen from frame 1: Rz(t1) Rx(alpha1) is shared by both elbows.
+            let frame1 = DMat3::from_cols(
+                DVec3::new(c1, s1, 0.0),
+                DVec3::new(-s1 * c_alpha1, c1 * c_alpha1, s_alpha1),
+                DVec3::new(s1 * s_alpha1, -c1 * s_alpha1, c_alpha1),
+            );
+            wrist_in_frame1[s] = frame1.transpose() * wrist_rotation;
+        }
+        // Branch b: shoulder b / 2, elbow b % 2.
+        let theta3: [f64; 4] = std::array::from_fn(|b| {
+            -phi + if b % 2 == 0 {
+                elbow[b / 2]
+            } else {
+                -elbow[b / 2]
             }
-            let elbow = cos_elbow.clamp(-1.0, 1.0).acos();
-            let towards_wrist = atan2(qy, qx);
-            for (elbow_bit, theta3) in [(0u8, -phi + elbow), (2u8, -phi - elbow)] {
-                let (s3, c3) = sin_cos(theta3);
-                let w = (u.0 * c3 - u.1 * s3, u.0 * s3 + u.1 * c3);
-                let theta2 = towards_wrist - atan2(w.1, a2 + w.0);
-                let r03 = self.arm_rotation([theta1, theta2, theta3]);
-                let m = r03.transpose() * flange.matrix3 * rotation_x(alpha6).transpose();
-                // The flipped wrist is (t4 + pi, -t5, t6 + pi): the same rotation, as
-                // Rz(pi) conjugation flips both right-angle twists. It saves three atan2.
-                let (theta4, theta5, theta6, singular) = wrist_angles(&m, alpha4, alpha5);
-                let flipped = (theta4 + PI, -theta5, theta6 + PI);
-                for (wrist_bit, (t4, t5, t6)) in [(0u8, (theta4, theta5, theta6)), (1u8, flipped)] {
-                    solutions.push((
-                        [
-                            wrap(theta1),
-                            wrap(theta2),
-                            wrap(theta3),
-                            wrap(t4),
-                            wrap(t5),
-                            wrap(t6),
-                        ],
-                        Configuration::from_bits(shoulder | elbow_bit | wrist_bit),
-                        singular,
-                    ));
-                }
+        });
+        let trig3 = theta3.map(sin_cos);
+        let theta2: [f64; 4] = std::array::from_fn(|b| {
+            let (s3, c3) = trig3[b];
+            let w = (u.0 * c3 - u.1 * s3, u.0 * s3 + u.1 * c3);
+            towards_wrist[b / 2] - atan2(w.1, a2 + w.0)
+        });
+        // Axes 2 and 3 are parallel (alpha2 = 0): frame 3 in frame 1 is Rz(t2 + t3) Rx(alpha3).
+        let trig23: [(f64, f64); 4] = std::array::from_fn(|b| sin_cos(theta2[b] + theta3[b]));
+        let wrists: [(f64, f64, f64, bool); 4] = std::array::from_fn(|b| {
+            let (s23, c23) = trig23[b];
+            let frame3 = DMat3::from_cols(
+                DVec3::new(c23, s23, 0.0),
+                DVec3::new(-s23 * c_alpha3, c23 * c_alpha3, s_alpha3),
+                DVec3::new(s23 * s_alpha3, -c23 * s_alpha3, c_alpha3),
+            );
+            wrist_angles(
+                &(frame3.transpose() * wrist_in_frame1[b / 2]),
+                alpha4,
+                alpha5,
+            )
+        });
+
+        let mut solutions = Vec::with_capacity(8);
+        for b in (0..4).filter(|b| reachable[b / 2]) {
+            let (theta4, theta5, theta6, singular) = wrists[b];
+            // The flipped wrist is (t4 + pi, -t5, t6 + pi): the same rotation, as
+            // Rz(pi) conjugation flips both right-angle twists. It saves three atan2.
+            let flipped = (theta4 + PI, -theta5, theta6 + PI);
+            let arm = [wrap(theta1[b / 2]), wrap(theta2[b]), wrap(theta3[b])];
+            let branch_bits = ((b / 2) as u8) << 2 | ((b % 2) as u8) << 1;
+            for (wrist_bit, (t4, t5, t6)) in [(0u8, (theta4, theta5, theta6)), (1u8, flipped)] {
+                solutions.push((
+                    [arm[0], arm[1], arm[2], wrap(t4), wrap(t5), wrap(t6)],
+                    Configuration::from_bits(branch_bits | wrist_bit),
+                    singular,
+                ));
             }
         }
         solutions
-    }
-
-    /// Rotation of frame 3 for the first three angles.
-    fn arm_rotation(&self, theta: [f64; 3]) -> DMat3 {
-        (0..3).fold(DMat3::IDENTITY, |r, i| {
-            r * rotation_z(theta[i]) * rotation_x(self.table[i].2)
-        })
     }
 }
 
@@ -161,7 +186,9 @@ fn wrist_angles(m: &DMat3, alpha4: f64, alpha5: f64) -> (f64, f64, f64, bool) {
         let rest = (rotation_x(alpha4) * rotation_z(theta5) * rotation_x(alpha5)).transpose() * *m;
         return (theta4, theta5, atan2(rest.x_axis.y, rest.x_axis.x), true);
     }
-    let theta4 = atan2(m.z_axis.y / (sa5 * s5), m.z_axis.x / (sa5 * s5));
-    let theta6 = atan2(-m.y_axis.z / (sa4 * s5), m.x_axis.z / (sa4 * s5));
+    // atan2 only needs the sign of the common factor (s5 > 0 here).
+    let (k4, k6) = (sa5.signum(), sa4.signum());
+    let theta4 = atan2(m.z_axis.y * k4, m.z_axis.x * k4);
+    let theta6 = atan2(-m.y_axis.z * k6, m.x_axis.z * k6);
     (theta4, theta5, theta6, false)
 }

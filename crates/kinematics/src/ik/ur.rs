@@ -8,10 +8,9 @@
 //! 3. Joint 6: axis 2 seen from the flange.
 //! 4. Joints 2-4: the planar three-link problem in frame 1 (two roots).
 
-use glam::{DAffine3, DVec3};
+use glam::{DAffine3, DMat3, DVec3};
 
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
-use crate::link::Joint;
 use crate::robot::Robot;
 use crate::trig::{atan2, sin_cos, twist_sin_cos};
 
@@ -22,9 +21,26 @@ pub struct UrArm {
 
 const WRIST_SINGULAR: f64 = 1e-9;
 
-/// Standard DH link transform.
-fn dh(theta: f64, (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
-    Joint::revolute_dh("", d, a, alpha, 0.0, (-1.0, 1.0)).transform(theta)
+/// Standard DH link transform for a joint angle given as `(sin, cos)`.
+fn dh((st, ct): (f64, f64), (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
+    let (sa, ca) = twist_sin_cos(alpha);
+    DAffine3 {
+        matrix3: DMat3::from_cols(
+            DVec3::new(ct, st, 0.0),
+            DVec3::new(-st * ca, ct * ca, sa),
+            DVec3::new(st * sa, -ct * sa, ca),
+        ),
+        translation: DVec3::new(a * ct, a * st, d),
+    }
+}
+
+/// Inverse of a rotation-plus-translation: the transpose, no determinant.
+fn rigid_inverse(t: &DAffine3) -> DAffine3 {
+    let r = t.matrix3.transpose();
+    DAffine3 {
+        matrix3: r,
+        translation: -(r * t.translation),
+    }
 }
 
 impl UrArm {
@@ -73,60 +89,83 @@ impl UrArm {
         let psi = atan2(p5.y, p5.x);
         let asin = (k / rho).clamp(-1.0, 1.0).asin();
 
-        let mut solutions = Vec::with_capacity(8);
-        for (shoulder, theta1) in [(0u8, psi + asin), (4u8, psi + std::f64::consts::PI - asin)] {
-            let (s1, c1) = sin_cos(theta1);
-            let axis2 = DVec3::new(sa1 * s1, -sa1 * c1, 0.0);
+        // Stage by stage over the independent branches (shoulder, then wrist,
+        // then elbow), so the CPU overlaps their sin_cos / atan2 chains.
+        let theta1 = [psi + asin, psi + std::f64::consts::PI - asin];
+        let trig1 = theta1.map(sin_cos);
+        let mut c5 = [0.0; 2];
+        let mut reachable = [false; 2];
+        let mut axis2 = [DVec3::ZERO; 2];
+        for s in 0..2 {
+            let (s1, c1) = trig1[s];
+            axis2[s] = DVec3::new(sa1 * s1, -sa1 * c1, 0.0);
             // Along axis 2 the flange sits at d4 + d6 cos(t5): z6 . axis2 = cos(t5)
             // because y4 = sin(alpha4) axis2 and sin(alpha4) sin(alpha5) = -1.
-            let along = (p6 - DVec3::new(0.0, 0.0, d1)).dot(axis2);
-            let c5 = (along - d4) / d6;
-            if c5.abs() > 1.0 + 1e-12 {
+            let along = (p6 - DVec3::new(0.0, 0.0, d1)).dot(axis2[s]);
+            let c = (along - d4) / d6;
+            reachable[s] = c.abs() <= 1.0 + 1e-12;
+            c5[s] = c.clamp(-1.0, 1.0);
+        }
+        let theta5_a = c5.map(f64::acos);
+        // Wrist branch w = 2 s + (0: sin t5 >= 0, 1: sin t5 < 0).
+        let sign = |w: usize| if w.is_multiple_of(2) { 1.0 } else { -1.0 };
+        let s5: [f64; 4] =
+            std::array::from_fn(|w| sign(w) * (1.0 - c5[w / 2] * c5[w / 2]).max(0.0).sqrt());
+        let theta6: [f64; 4] = std::array::from_fn(|w| {
+            // y4 in flange coordinates is (s5 c6, -s5 s6, -sin(alpha5) c5); atan2
+            // needs only the sign of s5.
+            let y4 = flange.matrix3.transpose() * (axis2[w / 2] * sa4);
+            if s5[w].abs() < WRIST_SINGULAR {
+                0.0
+            } else {
+                atan2(-y4.y * sign(w), y4.x * sign(w))
+            }
+        });
+        let trig6 = theta6.map(sin_cos);
+        let mut planar = [(0.0, 0.0, 0.0, 0.0); 4];
+        for (w, slot) in planar.iter_mut().enumerate() {
+            // Frame 4 in frame 1 (every link is rigid: inverses are transposes),
+            // then the planar three-link chain.
+            let t14 = rigid_inverse(&dh(trig1[w / 2], t[0]))
+                * *flange
+                * rigid_inverse(&dh(trig6[w], t[5]))
+                * rigid_inverse(&dh((s5[w], c5[w / 2]), t[4]));
+            let x4 = t14.matrix3.x_axis;
+            let (px, py) = (t14.translation.x, t14.translation.y);
+            *slot = (atan2(x4.y, x4.x), atan2(py, px), px, py);
+        }
+        let mut solutions = Vec::with_capacity(8);
+        for w in 0..4 {
+            let s = w / 2;
+            if !reachable[s] {
                 continue;
             }
-            let c5 = c5.clamp(-1.0, 1.0);
-            for (wrist_bit, sign) in [(0u8, 1.0), (1u8, -1.0)] {
-                let s5 = sign * (1.0 - c5 * c5).max(0.0).sqrt();
-                let theta5 = atan2(s5, c5);
-                // y4 in flange coordinates is (s5 c6, -s5 s6, -sin(alpha5) c5).
-                let y4 = flange.matrix3.transpose() * (axis2 * sa4);
-                let singular = s5.abs() < WRIST_SINGULAR;
-                let theta6 = if singular {
-                    0.0
-                } else {
-                    atan2(-y4.y / s5, y4.x / s5)
-                };
-                // Frame 4 in frame 1, then the planar three-link chain.
-                let t14 = dh(theta1, t[0]).inverse()
-                    * *flange
-                    * dh(theta6, t[5]).inverse()
-                    * dh(theta5, t[4]).inverse();
-                let x4 = t14.matrix3.x_axis;
-                let theta234 = atan2(x4.y, x4.x);
-                // Frame 4's origin in frame 1: the planar two-link chain a2, a3.
-                let (px, py) = (t14.translation.x, t14.translation.y);
-                let cos3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
-                if cos3.abs() > 1.0 + 1e-12 {
-                    continue;
-                }
-                let elbow = cos3.clamp(-1.0, 1.0).acos();
-                for (elbow_bit, theta3) in [(0u8, elbow), (2u8, -elbow)] {
-                    let (s3, c3) = sin_cos(theta3);
-                    let theta2 = atan2(py, px) - atan2(a3 * s3, a2 + a3 * c3);
-                    let theta4 = theta234 - theta2 - theta3;
-                    solutions.push((
-                        [
-                            wrap(theta1),
-                            wrap(theta2),
-                            wrap(theta3),
-                            wrap(theta4),
-                            wrap(theta5),
-                            wrap(theta6),
-                        ],
-                        Configuration::from_bits(shoulder | elbow_bit | wrist_bit),
-                        singular,
-                    ));
-                }
+            let (theta234, towards, px, py) = planar[w];
+            let cos3 = (px * px + py * py - a2 * a2 - a3 * a3) / (2.0 * a2 * a3);
+            if cos3.abs() > 1.0 + 1e-12 {
+                continue;
+            }
+            let cos3 = cos3.clamp(-1.0, 1.0);
+            let elbow = cos3.acos();
+            let sin3 = (1.0 - cos3 * cos3).max(0.0).sqrt();
+            let theta5 = sign(w) * theta5_a[s];
+            let singular = s5[w].abs() < WRIST_SINGULAR;
+            let wrist_bit = (w % 2) as u8;
+            for (elbow_bit, theta3, s3) in [(0u8, elbow, sin3), (2u8, -elbow, -sin3)] {
+                let theta2 = towards - atan2(a3 * s3, a2 + a3 * cos3);
+                let theta4 = theta234 - theta2 - theta3;
+                solutions.push((
+                    [
+                        wrap(theta1[s]),
+                        wrap(theta2),
+                        wrap(theta3),
+                        wrap(theta4),
+                        wrap(theta5),
+                        wrap(theta6[w]),
+                    ],
+                    Configuration::from_bits(((s as u8) << 2) | elbow_bit | wrist_bit),
+                    singular,
+                ));
             }
         }
         solutions
