@@ -359,3 +359,66 @@ fn invalid_cells_are_refused_or_dropped_on_request() {
     );
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// Large data: the columns are read straight into the evolution's precision and
+/// split without copies, so the whole run peaks under twice the column data.
+#[test]
+fn a_large_file_fits_in_less_than_twice_its_column_memory() {
+    use std::io::Write;
+    let d = dir("large");
+    let (data, report) = (d.join("big.csv"), d.join("r.json"));
+    let rows = 2_000_000;
+    let mut out = std::io::BufWriter::new(std::fs::File::create(&data).unwrap());
+    writeln!(out, "x0,x1,x2,x3,x4,x5,x6,x7,x8,y").unwrap();
+    let mut state: u64 = 7;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1);
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
+    };
+    for _ in 0..rows {
+        let x: Vec<f64> = (0..9).map(|_| next()).collect();
+        let y = x[0].sin() * x[1].cos() + x[2] * x[3] - 0.5 * x[4] * x[4];
+        let cells: Vec<String> = x.iter().chain([&y]).map(|v| format!("{v:.6}")).collect();
+        writeln!(out, "{}", cells.join(",")).unwrap();
+    }
+    out.flush().unwrap();
+    drop(out);
+    let run = gpcal(&[
+        "regress",
+        "--data",
+        data.to_str().unwrap(),
+        "--target",
+        "y",
+        "--precision",
+        "f32",
+        "--population",
+        "20",
+        "--generations",
+        "2",
+        "--test-fraction",
+        "0.25",
+        "--quiet",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let columns = report["column_bytes"].as_u64().unwrap();
+    assert_eq!(columns, rows as u64 * 10 * 4);
+    assert!(report["r2_test"].as_f64().unwrap().is_finite());
+    match report["peak_memory_bytes"].as_u64() {
+        Some(peak) => assert!(
+            peak < 2 * columns,
+            "peak {peak} bytes for {columns} bytes of columns"
+        ),
+        None => eprintln!("skipped the memory bound: no /proc/self/status on this system"),
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}

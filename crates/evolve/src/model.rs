@@ -27,6 +27,40 @@ impl Model {
     }
 }
 
+impl Model {
+    /// R^2 and RMSE on `data` against `targets`, evaluated block by block: memory
+    /// stays one block whatever the row count (a fit on ten million rows scores
+    /// without a prediction column).
+    pub fn score<T: Real + Into<f64>>(
+        &self,
+        data: &Dataset<T>,
+        targets: &[T],
+    ) -> Result<Scores, ModelError> {
+        const CHUNK: usize = 1 << 16;
+        let program = ValidProgram::new(self.program.clone(), data.num_vars())?;
+        let n = targets.len().min(data.rows());
+        let mean = targets[..n].iter().map(|&t| t.into()).sum::<f64>() / n.max(1) as f64;
+        let (a, b) = self.scaling;
+        let (mut sse, mut sst) = (0.0, 0.0);
+        let mut out = vec![T::ZERO; CHUNK.min(n)];
+        let mut scratch = Scratch::new();
+        for start in (0..n).step_by(CHUNK) {
+            let end = (start + CHUNK).min(n);
+            let out = &mut out[..end - start];
+            program.evaluate_rows(data, start..end, out, &mut scratch)?;
+            for (&p, &t) in out.iter().zip(&targets[start..end]) {
+                let (p, t) = (a * p.into() + b, t.into());
+                sse += (p - t) * (p - t);
+                sst += (t - mean) * (t - mean);
+            }
+        }
+        Ok(Scores {
+            r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
+            rmse: (sse / n.max(1) as f64).sqrt(),
+        })
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
     #[error("the model's program does not fit the data: {0}")]
@@ -48,5 +82,31 @@ pub fn scores(predictions: &[f64], targets: &[f64]) -> Scores {
     Scores {
         r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
         rmse: (sse / n).sqrt(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn block_scores_equal_scores_of_the_full_prediction() {
+        // More rows than one scoring block, in f32 data with f64 accumulation.
+        let rows = 150_000;
+        let x: Vec<f32> = (0..rows).map(|i| (i as f32 * 0.001).sin()).collect();
+        let y: Vec<f32> = x.iter().map(|v| 2.0 * v * v + 0.1).collect();
+        let data = Dataset::from_unnamed_columns(vec![x]).unwrap();
+        let model = Model {
+            program: gpcal_vm::infix::parse("x0 * x0", &["x0".to_string()]).unwrap(),
+            scaling: (1.9, 0.12),
+        };
+        let streamed = model.score(&data, &y).unwrap();
+        let targets: Vec<f64> = y.iter().map(|&v| v.into()).collect();
+        let whole = scores(&model.predict(&data).unwrap(), &targets);
+        assert!(
+            (streamed.r2 - whole.r2).abs() < 1e-9,
+            "{streamed:?} vs {whole:?}"
+        );
+        assert!((streamed.rmse - whole.rmse).abs() < 1e-9 * whole.rmse.max(1.0));
     }
 }

@@ -114,8 +114,46 @@ impl<T: Real> Dataset<T> {
         }
     }
 
+    /// The names and columns, moved out (no copy).
+    pub fn into_parts(self) -> (Vec<String>, Vec<Vec<T>>) {
+        (self.names, self.columns)
+    }
+
+    /// Keep the rows where `keep` is true, in place (no second copy of the data).
+    ///
+    /// # Panics
+    /// If `keep` does not have one entry per row.
+    pub fn retain_rows(&mut self, keep: &[bool]) {
+        assert_eq!(keep.len(), self.rows, "one keep flag per row");
+        for column in &mut self.columns {
+            let mut flags = keep.iter();
+            column.retain(|_| *flags.next().unwrap_or(&false));
+            column.shrink_to_fit();
+        }
+        self.rows = keep.iter().filter(|&&k| k).count();
+    }
+
     /// Whether every cell is finite (the closure guarantee needs finite data).
     pub fn all_finite(&self) -> bool {
         self.columns.iter().all(|c| c.iter().all(|v| v.is_finite()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn retain_rows_keeps_the_flagged_rows_in_order() {
+        let mut d =
+            Dataset::from_unnamed_columns(vec![vec![1.0, 2.0, 3.0, 4.0], vec![5.0, 6.0, 7.0, 8.0]])
+                .unwrap();
+        d.retain_rows(&[true, false, false, true]);
+        assert_eq!(d.rows(), 2);
+        assert_eq!(d.column(0), [1.0, 4.0]);
+        assert_eq!(d.column(1), [5.0, 8.0]);
+        let (names, columns) = d.into_parts();
+        assert_eq!(names, ["x0", "x1"]);
+        assert_eq!(columns, [vec![1.0, 4.0], vec![5.0, 8.0]]);
     }
 }

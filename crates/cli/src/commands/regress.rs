@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use gpcal_evolve::local_search::LocalSearch;
-use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet, scores};
+use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet};
 use gpcal_vm::csv::read_csv;
 use gpcal_vm::{Op, Program, infix};
 use rand::SeedableRng;
@@ -182,8 +182,21 @@ struct Report {
     model_length: usize,
     threads: usize,
     seed: u64,
+    /// Peak resident memory of the whole run (Linux; absent elsewhere).
+    peak_memory_bytes: Option<u64>,
+    /// Bytes of the columns the fit uses (inputs and target, every row) in the
+    /// evolution's precision: the yardstick for `peak_memory_bytes`.
+    column_bytes: u64,
     /// Accuracy (training MSE after scaling) against length over the run.
     front: Vec<FrontEntry>,
+}
+
+/// The process's peak resident set (`VmHWM` in `/proc/self/status`).
+fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
 }
 
 #[derive(Serialize)]
@@ -193,7 +206,7 @@ struct FrontEntry {
     model: String,
 }
 
-fn parse_range(text: &str, rows: usize, flag: &str) -> Result<Vec<usize>> {
+fn parse_range(text: &str, rows: usize, flag: &str) -> Result<std::ops::Range<usize>> {
     let (a, b) = text
         .split_once(':')
         .with_context(|| format!("{flag} takes A:B, got `{text}`"))?;
@@ -208,7 +221,7 @@ fn parse_range(text: &str, rows: usize, flag: &str) -> Result<Vec<usize>> {
     if a >= b || b > rows {
         bail!("{flag} {a}:{b} is not a non-empty range inside the {rows} data rows");
     }
-    Ok((a..b).collect())
+    Ok(a..b)
 }
 
 pub fn functions(names: &[String]) -> Result<Vec<Op>> {
@@ -229,8 +242,81 @@ pub fn functions(names: &[String]) -> Result<Vec<Op>> {
 }
 
 pub fn run_regress(args: RegressArgs) -> Result<()> {
+    // The data is read in the evolution's precision: f32 halves the memory of a
+    // large file and doubles the SIMD lanes; scores accumulate in f64 either way.
+    match args.precision {
+        Precision::F64 => regress_in::<f64>(args),
+        Precision::F32 => regress_in::<f32>(args),
+    }
+}
+
+/// The rows each part of the fit uses, in order.
+struct Split {
+    train: Vec<usize>,
+    test: Vec<usize>,
+}
+
+impl Split {
+    fn new(args: &RegressArgs, rows: usize) -> Result<Split> {
+        Ok(
+            match (&args.train_rows, &args.test_rows, args.test_fraction) {
+                (_, Some(t), _) => {
+                    let test = parse_range(t, rows, "--test-rows")?;
+                    let train: Vec<usize> = match &args.train_rows {
+                        Some(r) => parse_range(r, rows, "--train-rows")?.collect(),
+                        None => (0..rows).filter(|r| !test.contains(r)).collect(),
+                    };
+                    Split {
+                        train,
+                        test: test.collect(),
+                    }
+                }
+                (train, None, Some(f)) => {
+                    if !(0.0..1.0).contains(&f) {
+                        bail!("--test-fraction must be in [0, 1), got {f}");
+                    }
+                    let mut order: Vec<usize> = match train {
+                        Some(r) => parse_range(r, rows, "--train-rows")?.collect(),
+                        None => (0..rows).collect(),
+                    };
+                    order.shuffle(&mut rand_pcg::Pcg64Mcg::seed_from_u64(args.seed ^ 0x7e57));
+                    let n_test = (order.len() as f64 * f).round() as usize;
+                    let test = order.split_off(order.len() - n_test);
+                    Split { train: order, test }
+                }
+                (Some(r), None, None) => Split {
+                    train: parse_range(r, rows, "--train-rows")?.collect(),
+                    test: Vec::new(),
+                },
+                (None, None, None) => Split {
+                    train: (0..rows).collect(),
+                    test: Vec::new(),
+                },
+            },
+        )
+    }
+
+    /// Whether training uses every row in file order (the data then moves, uncopied).
+    fn is_identity(&self, rows: usize) -> bool {
+        self.test.is_empty()
+            && self.train.len() == rows
+            && self.train.iter().enumerate().all(|(i, &r)| i == r)
+    }
+}
+
+/// A column's train and test parts; the whole column is freed before the next
+/// one is split, so the peak is the data plus one column.
+fn split_column<T: Copy>(column: Vec<T>, split: &Split, identity: bool) -> (Vec<T>, Vec<T>) {
+    if identity {
+        return (column, Vec::new());
+    }
+    let pick = |rows: &[usize]| rows.iter().map(|&r| column[r]).collect::<Vec<T>>();
+    (pick(&split.train), pick(&split.test))
+}
+
+fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     let started = Instant::now();
-    let data = gpcal_vm::csv::read_csv_with::<f64>(&args.data, args.drop_invalid)?;
+    let mut data = gpcal_vm::csv::read_csv_with::<T>(&args.data, args.drop_invalid)?;
     let where_ = args.data.display();
     let target_index = data
         .index_of(&args.target)
@@ -260,19 +346,19 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     if inputs.is_empty() {
         bail!("{where_}: no input columns besides the target");
     }
-    let data = if args.drop_invalid {
+    if args.drop_invalid {
         let used: Vec<usize> = input_indices
             .iter()
             .copied()
             .chain([target_index])
             .collect();
-        let keep: Vec<usize> = (0..data.rows())
-            .filter(|&r| used.iter().all(|&c| data.column(c)[r].is_finite()))
+        let keep: Vec<bool> = (0..data.rows())
+            .map(|r| used.iter().all(|&c| data.column(c)[r].is_finite()))
             .collect();
-        let dropped = data.rows() - keep.len();
+        let dropped = keep.iter().filter(|&&k| !k).count();
         if dropped > 0 {
             let lines: Vec<String> = (0..data.rows())
-                .filter(|r| keep.binary_search(r).is_err())
+                .filter(|&r| !keep[r])
                 .take(5)
                 .map(|r| (r + 2).to_string())
                 .collect();
@@ -282,13 +368,13 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
                 if dropped > 5 { ", ..." } else { "" }
             );
         }
-        if keep.is_empty() {
+        if dropped == data.rows() {
             bail!("{where_}: every row has a NaN or infinite cell");
         }
-        data.select_rows(&keep)
-    } else {
-        data
-    };
+        if dropped > 0 {
+            data.retain_rows(&keep);
+        }
+    }
     let set = PrimitiveSet::new(&functions(&args.functions)?, inputs.len());
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
         bail!(
@@ -298,39 +384,31 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     }
 
     let rows = data.rows();
-    let (train, test): (Vec<usize>, Vec<usize>) =
-        match (&args.train_rows, &args.test_rows, args.test_fraction) {
-            (_, Some(t), _) => {
-                let test = parse_range(t, rows, "--test-rows")?;
-                let train = match &args.train_rows {
-                    Some(r) => parse_range(r, rows, "--train-rows")?,
-                    None => (0..rows).filter(|r| !test.contains(r)).collect(),
-                };
-                (train, test)
-            }
-            (train, None, Some(f)) => {
-                if !(0.0..1.0).contains(&f) {
-                    bail!("--test-fraction must be in [0, 1), got {f}");
-                }
-                let mut order: Vec<usize> = match train {
-                    Some(r) => parse_range(r, rows, "--train-rows")?,
-                    None => (0..rows).collect(),
-                };
-                order.shuffle(&mut rand_pcg::Pcg64Mcg::seed_from_u64(args.seed ^ 0x7e57));
-                let n_test = (order.len() as f64 * f).round() as usize;
-                let test = order.split_off(order.len() - n_test);
-                (order, test)
-            }
-            (Some(r), None, None) => (parse_range(r, rows, "--train-rows")?, Vec::new()),
-            (None, None, None) => ((0..rows).collect(), Vec::new()),
-        };
-    if train.is_empty() {
+    let column_bytes = (rows * (inputs.len() + 1) * std::mem::size_of::<T>()) as u64;
+    let split = Split::new(&args, rows)?;
+    if split.train.is_empty() {
         bail!("no training rows");
     }
-    let inputs_data = data.select_columns(&input_indices);
-    let train_data = inputs_data.select_rows(&train);
-    let target_column = data.column(target_index);
-    let train_y: Vec<f64> = train.iter().map(|&r| target_column[r]).collect();
+    // Move the used columns out of the file's dataset and split each in turn.
+    let identity = split.is_identity(rows);
+    let (names, columns) = data.into_parts();
+    let mut columns: Vec<Option<Vec<T>>> = columns.into_iter().map(Some).collect();
+    let mut take = |k: usize| {
+        let column = columns[k]
+            .take()
+            .expect("input and target columns are distinct");
+        split_column(column, &split, identity)
+    };
+    let (train_y, test_y) = take(target_index);
+    let (train_columns, test_columns): (Vec<Vec<T>>, Vec<Vec<T>>) =
+        input_indices.iter().map(|&k| take(k)).unzip();
+    drop(columns);
+    let input_names: Vec<String> = input_indices.iter().map(|&k| names[k].clone()).collect();
+    let train_data = gpcal_vm::Dataset::from_columns(input_names.clone(), train_columns)?;
+    let test_data = (!split.test.is_empty())
+        .then(|| gpcal_vm::Dataset::from_columns(input_names, test_columns))
+        .transpose()?;
+    drop(split);
     if train_y.iter().all(|v| *v == train_y[0]) {
         bail!(
             "{where_}: the target `{}` is constant on the training rows; there is nothing to fit",
@@ -404,38 +482,20 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
         }
         Ok(())
     };
-    let summary = match args.precision {
-        Precision::F64 => with_threads(threads, || {
-            gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
-        })??,
-        Precision::F32 => {
-            // Evolution in f32 (twice the SIMD lanes); scores below are in f64.
-            let columns: Vec<Vec<f32>> = train_data
-                .columns()
-                .iter()
-                .map(|c| c.iter().map(|&v| v as f32).collect())
-                .collect();
-            let data32 = gpcal_vm::Dataset::from_columns(train_data.names().to_vec(), columns)?;
-            let y32: Vec<f32> = train_y.iter().map(|&v| v as f32).collect();
-            with_threads(threads, || {
-                gpcal_evolve::run_resumable(&config, &data32, &y32, resume, &mut observer)
-            })??
-        }
-    };
+    let summary = with_threads(threads, || {
+        gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
+    })??;
     progress.finish();
 
     let model = Model {
         program: summary.best.program.clone(),
         scaling: summary.best.scaling,
     };
-    let train_scores = scores(&model.predict(&train_data)?, &train_y);
-    let test_scores = if test.is_empty() {
-        None
-    } else {
-        let test_data = inputs_data.select_rows(&test);
-        let test_y: Vec<f64> = test.iter().map(|&r| target_column[r]).collect();
-        Some(scores(&model.predict(&test_data)?, &test_y))
-    };
+    let train_scores = model.score(&train_data, &train_y)?;
+    let test_scores = test_data
+        .as_ref()
+        .map(|d| model.score(d, &test_y))
+        .transpose()?;
     let text = infix::print(&model.program, &inputs);
     let wall = started.elapsed().as_secs_f64();
     println!(
@@ -523,6 +583,8 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
             model_length: model.program.len(),
             threads,
             seed: args.seed,
+            peak_memory_bytes: peak_memory_bytes(),
+            column_bytes,
             front,
         };
         write_atomic(
