@@ -66,21 +66,8 @@ pub fn optimise_constants(
     let mut lambda = 1e-3;
     let p = k + if scaling { 2 } else { 0 };
     for iteration in 0..iterations {
-        // Residuals r = a f + b - y; columns: a df/dc_k, then f and 1 for the scaling.
         let (a, b) = line;
-        let j = DMatrix::from_fn(rows, p, |i, c| {
-            if c < k {
-                a * jacobian[c * rows + i]
-            } else if c == k {
-                values[i]
-            } else {
-                1.0
-            }
-        });
-        let r = DVector::from_iterator(rows, (0..rows).map(|i| a * values[i] + b - target[i]));
-        let jt = j.transpose();
-        let normal = &jt * &j;
-        let gradient = &jt * &r;
+        let (normal, gradient) = normal_equations(&jacobian, &values, target, k, scaling, line);
         let mut improved = false;
         for _ in 0..8 {
             let mut damped = normal.clone();
@@ -153,15 +140,123 @@ pub fn optimise_constants(
     }
 }
 
-fn sse(values: &[f64], target: &[f64], (a, b): (f64, f64)) -> f64 {
-    values
+/// `J^T J` and `J^T r` for the residuals `r = a f + b - y`, whose Jacobian
+/// columns are `a df/dc_k`, then `f` and `1` when fitting the scaling too.
+///
+/// Built from dot products of the Jacobian's contiguous per-constant columns,
+/// never materialising `J` (the copy, its transpose and a general matrix
+/// product took a fifth of the local search's time).
+fn normal_equations(
+    jacobian: &[f64],
+    values: &[f64],
+    target: &[f64],
+    k: usize,
+    scaling: bool,
+    line: (f64, f64),
+) -> (DMatrix<f64>, DVector<f64>) {
+    #[cfg(target_arch = "x86_64")]
+    if gpcal_vm::SimdLevel::detect() != gpcal_vm::SimdLevel::Baseline {
+        // SAFETY: the CPU has AVX2 (detect checks it). The sums run in the same
+        // order at any width, so the result is the same bits as the baseline's.
+        return unsafe { normal_equations_avx2(jacobian, values, target, k, scaling, line) };
+    }
+    normal_equations_body(jacobian, values, target, k, scaling, line)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn normal_equations_avx2(
+    jacobian: &[f64],
+    values: &[f64],
+    target: &[f64],
+    k: usize,
+    scaling: bool,
+    line: (f64, f64),
+) -> (DMatrix<f64>, DVector<f64>) {
+    normal_equations_body(jacobian, values, target, k, scaling, line)
+}
+
+#[inline(always)]
+fn normal_equations_body(
+    jacobian: &[f64],
+    values: &[f64],
+    target: &[f64],
+    k: usize,
+    scaling: bool,
+    (a, b): (f64, f64),
+) -> (DMatrix<f64>, DVector<f64>) {
+    let rows = values.len();
+    let p = k + if scaling { 2 } else { 0 };
+    let residual: Vec<f64> = values
         .iter()
         .zip(target)
-        .map(|(v, t)| {
-            let e = a * v + b - t;
-            e * e
-        })
-        .sum()
+        .map(|(v, t)| a * v + b - t)
+        .collect();
+    let ones = vec![1.0; if scaling { rows } else { 0 }];
+    // Column c of J, before its factor (a for the constants, 1 for f and 1).
+    let column = |c: usize| -> &[f64] {
+        if c < k {
+            &jacobian[c * rows..(c + 1) * rows]
+        } else if c == k {
+            values
+        } else {
+            &ones
+        }
+    };
+    let factor = |c: usize| if c < k { a } else { 1.0 };
+    let mut normal = DMatrix::zeros(p, p);
+    let mut gradient = DVector::zeros(p);
+    for c1 in 0..p {
+        for c2 in c1..p {
+            let v = factor(c1) * factor(c2) * dot(column(c1), column(c2));
+            normal[(c1, c2)] = v;
+            normal[(c2, c1)] = v;
+        }
+        gradient[c1] = factor(c1) * dot(column(c1), &residual);
+    }
+    (normal, gradient)
+}
+
+/// A dot product with eight independent partial sums (so it vectorises; a
+/// single running sum is a chain of dependent adds).
+#[inline(always)]
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut partial = [0.0; 8];
+    let (xs, ys) = (x.chunks_exact(8), y.chunks_exact(8));
+    let tail: f64 = xs
+        .remainder()
+        .iter()
+        .zip(ys.remainder())
+        .map(|(p, q)| p * q)
+        .sum();
+    for (xc, yc) in xs.zip(ys) {
+        for i in 0..8 {
+            partial[i] += xc[i] * yc[i];
+        }
+    }
+    partial.iter().sum::<f64>() + tail
+}
+
+/// Sum of squared residuals `a v + b - t`, in eight partial sums like [`dot`].
+fn sse(values: &[f64], target: &[f64], (a, b): (f64, f64)) -> f64 {
+    let mut partial = [0.0; 8];
+    let (vs, ts) = (values.chunks_exact(8), target.chunks_exact(8));
+    let squared = |v: f64, t: f64| {
+        let e = a * v + b - t;
+        e * e
+    };
+    let tail: f64 = vs
+        .remainder()
+        .iter()
+        .zip(ts.remainder())
+        .map(|(&v, &t)| squared(v, t))
+        .sum();
+    for (vc, tc) in vs.zip(ts) {
+        for i in 0..8 {
+            partial[i] += squared(vc[i], tc[i]);
+        }
+    }
+    partial.iter().sum::<f64>() + tail
 }
 
 /// The least-squares `(slope, intercept)` of `target` on `values`.

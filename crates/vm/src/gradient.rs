@@ -94,8 +94,14 @@ pub fn constant_jacobian_with(
         // multiply-adds then compile to instructions instead of libm's software
         // fma (measured: half the local search's time went there).
         #[cfg(target_arch = "x86_64")]
-        crate::interpreter::SimdLevel::Avx2 | crate::interpreter::SimdLevel::Avx512 => unsafe {
+        crate::interpreter::SimdLevel::Avx2 => unsafe {
             blocks_fma(&blocks, stack, da, db, values, jacobian)
+        },
+        // SAFETY: `detect` found AVX-512 (and AVX2, FMA) on this CPU. Twice the
+        // f64 lanes; the kernels give the same bits at any width.
+        #[cfg(target_arch = "x86_64")]
+        crate::interpreter::SimdLevel::Avx512 => unsafe {
+            blocks_avx512(&blocks, stack, da, db, values, jacobian)
         },
         _ => blocks.run(stack, da, db, values, jacobian),
     }
@@ -112,6 +118,19 @@ struct Blocks<'a> {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn blocks_fma(
+    blocks: &Blocks,
+    stack: &mut [Slot],
+    da: &mut [f64],
+    db: &mut [f64],
+    values: &mut [f64],
+    jacobian: &mut [f64],
+) {
+    blocks.run(stack, da, db, values, jacobian)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+unsafe fn blocks_avx512(
     blocks: &Blocks,
     stack: &mut [Slot],
     da: &mut [f64],
@@ -195,11 +214,13 @@ fn run_block(
                 let (lower, upper) = stack.split_at_mut(sp - 1);
                 let a = &mut lower[sp - 2];
                 let b = &upper[0];
-                for i in 0..len {
-                    let (v, x, y) = binary(op, a.value[i], b.value[i]);
-                    a.value[i] = v;
-                    (da[i], db[i]) = (x, y);
-                }
+                binary_block(
+                    op,
+                    &mut a.value[..len],
+                    &b.value[..len],
+                    &mut da[..len],
+                    &mut db[..len],
+                );
                 for c in 0..k {
                     let block = c * BLOCK..c * BLOCK + len;
                     match (a.depends[c], b.depends[c]) {
@@ -228,11 +249,7 @@ fn run_block(
             }
             op => {
                 let a = &mut stack[sp - 1];
-                for (value, d) in a.value[..len].iter_mut().zip(da.iter_mut()) {
-                    let (v, derivative) = unary(op, *value);
-                    *value = v;
-                    *d = derivative;
-                }
+                unary_block(op, &mut a.value[..len], &mut da[..len]);
                 for c in (0..k).filter(|&c| a.depends[c]) {
                     for (t, d) in a.tangent[c * BLOCK..c * BLOCK + len]
                         .iter_mut()
@@ -247,6 +264,54 @@ fn run_block(
     sp - 1
 }
 
+/// `binary` over a block, with the operation chosen once outside the loop: each
+/// arm is its own loop over a known operation, so it vectorises (a match per
+/// element kept the loop scalar and took half the local search's time).
+#[inline(always)]
+fn binary_block(op: Op, a: &mut [f64], b: &[f64], da: &mut [f64], db: &mut [f64]) {
+    #[inline(always)]
+    fn each(
+        a: &mut [f64],
+        b: &[f64],
+        da: &mut [f64],
+        db: &mut [f64],
+        f: impl Fn(f64, f64) -> (f64, f64, f64),
+    ) {
+        for (((x, &y), dx), dy) in a.iter_mut().zip(b).zip(da.iter_mut()).zip(db.iter_mut()) {
+            (*x, *dx, *dy) = f(*x, y);
+        }
+    }
+    match op {
+        Op::Add => each(a, b, da, db, |x, y| binary(Op::Add, x, y)),
+        Op::Sub => each(a, b, da, db, |x, y| binary(Op::Sub, x, y)),
+        Op::Mul => each(a, b, da, db, |x, y| binary(Op::Mul, x, y)),
+        Op::Div => each(a, b, da, db, |x, y| binary(Op::Div, x, y)),
+        _ => each(a, b, da, db, |x, y| binary(Op::Aq, x, y)),
+    }
+}
+
+/// `unary` over a block, the operation chosen outside the loop (as `binary_block`).
+#[inline(always)]
+fn unary_block(op: Op, a: &mut [f64], da: &mut [f64]) {
+    #[inline(always)]
+    fn each(a: &mut [f64], da: &mut [f64], f: impl Fn(f64) -> (f64, f64)) {
+        for (x, d) in a.iter_mut().zip(da.iter_mut()) {
+            (*x, *d) = f(*x);
+        }
+    }
+    match op {
+        Op::Neg => each(a, da, |x| unary(Op::Neg, x)),
+        Op::Square => each(a, da, |x| unary(Op::Square, x)),
+        Op::Abs => each(a, da, |x| unary(Op::Abs, x)),
+        Op::Sin => each(a, da, |x| unary(Op::Sin, x)),
+        Op::Cos => each(a, da, |x| unary(Op::Cos, x)),
+        Op::Tanh => each(a, da, |x| unary(Op::Tanh, x)),
+        Op::Exp => each(a, da, |x| unary(Op::Exp, x)),
+        Op::Log => each(a, da, |x| unary(Op::Log, x)),
+        _ => each(a, da, |x| unary(Op::Sqrt, x)),
+    }
+}
+
 /// Value and partial derivatives of a binary operation.
 #[inline(always)]
 fn binary(op: Op, a: f64, b: f64) -> (f64, f64, f64) {
@@ -255,10 +320,15 @@ fn binary(op: Op, a: f64, b: f64) -> (f64, f64, f64) {
         Op::Sub => (f64::op_sub(a, b), 1.0, -1.0),
         Op::Mul => (f64::op_mul(a, b), b, a),
         Op::Div => {
-            if b.abs() > f64::PROTECT {
-                (f64::op_div(a, b), 1.0 / b, -a / (b * b))
+            // Branch-free, so the block loop if-converts: both sides are computed
+            // on a safe denominator and the protected lanes take zeros.
+            let safe = b.abs() > f64::PROTECT;
+            let inverse = 1.0 / if safe { b } else { 1.0 };
+            let value = f64::op_div(a, b);
+            if safe {
+                (value, inverse, -(a * inverse) * inverse)
             } else {
-                (1.0, 0.0, 0.0)
+                (value, 0.0, 0.0)
             }
         }
         _ => {
@@ -298,14 +368,11 @@ fn unary(op: Op, a: f64) -> (f64, f64) {
     }
 }
 
+#[inline(always)]
 fn sign(a: f64) -> f64 {
-    if a > 0.0 {
-        1.0
-    } else if a < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+    let positive = if a > 0.0 { 1.0 } else { 0.0 };
+    let negative = if a < 0.0 { 1.0 } else { 0.0 };
+    positive - negative
 }
 
 #[cfg(test)]
