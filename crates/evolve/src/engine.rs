@@ -329,7 +329,7 @@ fn steady_state_step<T: Real + Into<f64>>(
     ranks: &[Rank],
     generation: u64,
     evaluator: &mut Evaluator<T>,
-    search: &mut Search,
+    search: &mut Search<T>,
 ) -> Result<Vec<Individual>, EngineError> {
     let n = population.len();
     let children: Vec<Program> = (0..n)
@@ -379,29 +379,18 @@ fn worse(a: &Individual, b: &Individual) -> bool {
     }
 }
 
-/// Local search state: the data in f64 (the search's Jacobians are f64) and its counter.
-struct Search {
-    data: Option<(Dataset<f64>, Vec<f64>)>,
+/// Local search over the run's own data (in its precision: no copy).
+struct Search<'a, T> {
+    data: Option<(&'a Dataset<T>, &'a [T])>,
     node_evals: u64,
 }
 
-impl Search {
-    fn new<T: Real + Into<f64>>(config: &Config, data: &Dataset<T>, target: &[T]) -> Search {
+impl<'a, T: Real + Into<f64>> Search<'a, T> {
+    fn new(config: &Config, data: &'a Dataset<T>, target: &'a [T]) -> Self {
         let data = config
             .local_search
             .filter(|s| s.iterations > 0 && s.probability > 0.0)
-            .map(|_| {
-                let columns: Vec<Vec<f64>> = data
-                    .columns()
-                    .iter()
-                    .map(|c| c.iter().map(|&v| v.into()).collect())
-                    .collect();
-                let names = data.names().to_vec();
-                (
-                    Dataset::from_columns(names, columns).expect("same shape as the run's dataset"),
-                    target.iter().map(|&v| v.into()).collect(),
-                )
-            });
+            .map(|_| (data, target));
         Search {
             data,
             node_evals: 0,
@@ -417,7 +406,7 @@ impl Search {
         generation: u64,
         skip: usize,
     ) -> Result<Vec<Program>, EngineError> {
-        let (Some((data, target)), Some(search)) = (&self.data, config.local_search) else {
+        let (Some((data, target)), Some(search)) = (self.data, config.local_search) else {
             return Ok(programs);
         };
         // A stream apart from breeding's, so turning the search on leaves breeding's draws alone.

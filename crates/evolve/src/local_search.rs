@@ -4,7 +4,7 @@
 //! (Lamarckian learning): children inherit them.
 
 use gpcal_vm::gradient::{GradientScratch, constant_jacobian_with};
-use gpcal_vm::{Dataset, Program, ValidProgram};
+use gpcal_vm::{Dataset, Program, Real, ValidProgram};
 // Values from the interpreter and from the derivative pass are the same bits
 // (gradient.rs tests it), so mixing them keeps the search deterministic.
 use nalgebra::{DMatrix, DVector};
@@ -27,10 +27,13 @@ pub struct Optimised {
 
 /// Minimises the squared error of `slope * program + intercept` (or of the
 /// program itself without `scaling`) against `target` over the constants.
-pub fn optimise_constants(
+///
+/// Values and derivatives are computed in the run's precision `T` (f32 doubles
+/// the SIMD lanes); the normal equations and costs accumulate in f64.
+pub fn optimise_constants<T: Real + Into<f64>>(
     program: &ValidProgram,
-    data: &Dataset<f64>,
-    target: &[f64],
+    data: &Dataset<T>,
+    target: &[T],
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
@@ -45,8 +48,12 @@ pub fn optimise_constants(
     }
     let mut current = program.clone();
     let mut scratch = GradientScratch::default();
-    let (mut values, mut jacobian) = (vec![0.0; rows], vec![0.0; rows * k]);
-    let mut trial_values = vec![0.0; rows];
+    let (mut values, mut jacobian) = (vec![T::ZERO; rows], vec![T::ZERO; rows * k]);
+    let mut trial_values = vec![T::ZERO; rows];
+    // The Jacobian's columns and the values in f64, for the normal equations.
+    let mut columns = vec![0.0; rows * (k + 1)];
+    let target: Vec<f64> = target.iter().map(|&t| t.into()).collect();
+    let target = &target[..];
     let mut vm_scratch = gpcal_vm::Scratch::new();
     constant_jacobian_with(
         &mut scratch,
@@ -67,7 +74,9 @@ pub fn optimise_constants(
     let p = k + if scaling { 2 } else { 0 };
     for iteration in 0..iterations {
         let (a, b) = line;
-        let (normal, gradient) = normal_equations(&jacobian, &values, target, k, scaling, line);
+        widen(&jacobian, &values, &mut columns);
+        let (jacobian64, values64) = columns.split_at(rows * k);
+        let (normal, gradient) = normal_equations(jacobian64, values64, target, k, scaling, line);
         let mut improved = false;
         for _ in 0..8 {
             let mut damped = normal.clone();
@@ -237,12 +246,19 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
     partial.iter().sum::<f64>() + tail
 }
 
+/// Copy the Jacobian, then the values, into `out` as f64.
+fn widen<T: Real + Into<f64>>(jacobian: &[T], values: &[T], out: &mut [f64]) {
+    for (o, &v) in out.iter_mut().zip(jacobian.iter().chain(values)) {
+        *o = v.into();
+    }
+}
+
 /// Sum of squared residuals `a v + b - t`, in eight partial sums like [`dot`].
-fn sse(values: &[f64], target: &[f64], (a, b): (f64, f64)) -> f64 {
+fn sse<T: Real + Into<f64>>(values: &[T], target: &[f64], (a, b): (f64, f64)) -> f64 {
     let mut partial = [0.0; 8];
     let (vs, ts) = (values.chunks_exact(8), target.chunks_exact(8));
-    let squared = |v: f64, t: f64| {
-        let e = a * v + b - t;
+    let squared = |v: T, t: f64| {
+        let e = a * v.into() + b - t;
         e * e
     };
     let tail: f64 = vs
@@ -260,12 +276,12 @@ fn sse(values: &[f64], target: &[f64], (a, b): (f64, f64)) -> f64 {
 }
 
 /// The least-squares `(slope, intercept)` of `target` on `values`.
-pub fn least_squares_line(values: &[f64], target: &[f64]) -> (f64, f64) {
+pub fn least_squares_line<T: Copy + Into<f64>>(values: &[T], target: &[f64]) -> (f64, f64) {
     let n = values.len().max(1) as f64;
-    let mean_v = values.iter().sum::<f64>() / n;
+    let mean_v = values.iter().map(|&v| v.into()).sum::<f64>() / n;
     let mean_t = target.iter().sum::<f64>() / n;
     let (mut cov, mut var) = (0.0, 0.0);
-    for (v, t) in values.iter().zip(target) {
+    for (v, t) in values.iter().map(|&v| v.into()).zip(target) {
         cov += (v - mean_v) * (t - mean_t);
         var += (v - mean_v) * (v - mean_v);
     }
@@ -277,6 +293,23 @@ pub fn least_squares_line(values: &[f64], target: &[f64]) -> (f64, f64) {
 mod tests {
     use super::*;
     use gpcal_vm::infix::parse;
+
+    /// In f32 data the search still finds the constants to f32 precision.
+    #[test]
+    fn recovers_constants_in_f32() {
+        let names = vec!["x".to_string()];
+        let x: Vec<f32> = (0..300).map(|i| i as f32 / 50.0 - 3.0).collect();
+        let y: Vec<f32> = x.iter().map(|v| (1.7 * v).sin() + 0.4 * v * v).collect();
+        let data = Dataset::from_columns(names.clone(), vec![x]).unwrap();
+        let start = parse("sin(1.2 * x) + 0.1 * square(x)", &names)
+            .unwrap()
+            .validate(1)
+            .unwrap();
+        let found = optimise_constants(&start, &data, &y, 50, false);
+        let constants = &found.program.constants;
+        assert!((constants[0] - 1.7).abs() < 1e-4, "{constants:?}");
+        assert!((constants[1] - 0.4).abs() < 1e-4, "{constants:?}");
+    }
 
     /// The right structure with wrong constants converges to the true ones.
     #[test]

@@ -19,31 +19,39 @@ use crate::validate::ValidProgram;
 /// One stack slot: values and `constants` tangent blocks. `depends` marks the
 /// constants the slot's subtree contains: every other tangent is zero and is
 /// neither stored nor computed (most subtrees hold a few of a program's constants).
-struct Slot {
-    value: Vec<f64>,
-    tangent: Vec<f64>,
+struct Slot<T> {
+    value: Vec<T>,
+    tangent: Vec<T>,
     depends: Vec<bool>,
 }
 
 /// Working memory for [`constant_jacobian_with`], reused between calls (local
 /// search evaluates the same program many times).
-#[derive(Default)]
-pub struct GradientScratch {
-    stack: Vec<Slot>,
-    partials: Vec<f64>,
+pub struct GradientScratch<T> {
+    stack: Vec<Slot<T>>,
+    partials: Vec<T>,
+}
+
+impl<T> Default for GradientScratch<T> {
+    fn default() -> Self {
+        GradientScratch {
+            stack: Vec::new(),
+            partials: Vec::new(),
+        }
+    }
 }
 
 /// Values of `program` on `rows` of `data`, and the derivative of each value
 /// with respect to each constant: `jacobian[k * rows.len() + i]` is
 /// d value_i / d constant_k.
-pub fn constant_jacobian(
+pub fn constant_jacobian<T: Real>(
     program: &ValidProgram,
-    data: &Dataset<f64>,
+    data: &Dataset<T>,
     rows: std::ops::Range<usize>,
-) -> (Vec<f64>, Vec<f64>) {
+) -> (Vec<T>, Vec<T>) {
     let n = rows.len();
-    let mut values = vec![0.0; n];
-    let mut jacobian = vec![0.0; n * program.constants().len()];
+    let mut values = vec![T::ZERO; n];
+    let mut jacobian = vec![T::ZERO; n * program.constants().len()];
     constant_jacobian_with(
         &mut GradientScratch::default(),
         program,
@@ -57,31 +65,31 @@ pub fn constant_jacobian(
 
 /// [`constant_jacobian`] into caller-owned buffers (`values`: rows; `jacobian`:
 /// rows x constants, zero where a value does not depend on a constant).
-pub fn constant_jacobian_with(
-    scratch: &mut GradientScratch,
+pub fn constant_jacobian_with<T: Real>(
+    scratch: &mut GradientScratch<T>,
     program: &ValidProgram,
-    data: &Dataset<f64>,
+    data: &Dataset<T>,
     rows: std::ops::Range<usize>,
-    values: &mut [f64],
-    jacobian: &mut [f64],
+    values: &mut [T],
+    jacobian: &mut [T],
 ) {
     let k = program.constants().len();
     let depth = program.stack_depth().max(1);
     let stack = &mut scratch.stack;
     if stack.len() < depth {
         stack.resize_with(depth, || Slot {
-            value: vec![0.0; BLOCK],
+            value: vec![T::ZERO; BLOCK],
             tangent: Vec::new(),
             depends: Vec::new(),
         });
     }
     for slot in stack.iter_mut() {
         if slot.tangent.len() < BLOCK * k {
-            slot.tangent.resize(BLOCK * k, 0.0);
+            slot.tangent.resize(BLOCK * k, T::ZERO);
         }
         slot.depends.resize(k, false);
     }
-    scratch.partials.resize(2 * BLOCK, 0.0);
+    scratch.partials.resize(2 * BLOCK, T::ZERO);
     let (da, db) = scratch.partials.split_at_mut(BLOCK);
     let blocks = Blocks {
         program,
@@ -108,48 +116,48 @@ pub fn constant_jacobian_with(
 }
 
 /// The block loop's inputs.
-struct Blocks<'a> {
+struct Blocks<'a, T> {
     program: &'a ValidProgram,
-    data: &'a Dataset<f64>,
+    data: &'a Dataset<T>,
     rows: std::ops::Range<usize>,
     k: usize,
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn blocks_fma(
-    blocks: &Blocks,
-    stack: &mut [Slot],
-    da: &mut [f64],
-    db: &mut [f64],
-    values: &mut [f64],
-    jacobian: &mut [f64],
+unsafe fn blocks_fma<T: Real>(
+    blocks: &Blocks<T>,
+    stack: &mut [Slot<T>],
+    da: &mut [T],
+    db: &mut [T],
+    values: &mut [T],
+    jacobian: &mut [T],
 ) {
     blocks.run(stack, da, db, values, jacobian)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
-unsafe fn blocks_avx512(
-    blocks: &Blocks,
-    stack: &mut [Slot],
-    da: &mut [f64],
-    db: &mut [f64],
-    values: &mut [f64],
-    jacobian: &mut [f64],
+unsafe fn blocks_avx512<T: Real>(
+    blocks: &Blocks<T>,
+    stack: &mut [Slot<T>],
+    da: &mut [T],
+    db: &mut [T],
+    values: &mut [T],
+    jacobian: &mut [T],
 ) {
     blocks.run(stack, da, db, values, jacobian)
 }
 
-impl Blocks<'_> {
+impl<T: Real> Blocks<'_, T> {
     #[inline(always)]
     fn run(
         &self,
-        stack: &mut [Slot],
-        da: &mut [f64],
-        db: &mut [f64],
-        values: &mut [f64],
-        jacobian: &mut [f64],
+        stack: &mut [Slot<T>],
+        da: &mut [T],
+        db: &mut [T],
+        values: &mut [T],
+        jacobian: &mut [T],
     ) {
         let Blocks {
             program,
@@ -170,7 +178,7 @@ impl Blocks<'_> {
                 if result.depends[c] {
                     out.copy_from_slice(&result.tangent[c * BLOCK..c * BLOCK + len]);
                 } else {
-                    out.fill(0.0);
+                    out.fill(T::ZERO);
                 }
             }
             start += len;
@@ -181,15 +189,15 @@ impl Blocks<'_> {
 /// Evaluates one block; returns the index of the result slot.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn run_block(
+fn run_block<T: Real>(
     program: &ValidProgram,
-    data: &Dataset<f64>,
+    data: &Dataset<T>,
     start: usize,
     len: usize,
     k: usize,
-    stack: &mut [Slot],
-    da: &mut [f64],
-    db: &mut [f64],
+    stack: &mut [Slot<T>],
+    da: &mut [T],
+    db: &mut [T],
 ) -> usize {
     let mut sp = 0usize;
     for instr in program.code() {
@@ -204,10 +212,11 @@ fn run_block(
             Op::Const => {
                 let index = instr.arg as usize;
                 let slot = &mut stack[sp];
-                slot.value[..len].fill(program.constants()[index]);
+                // The interpreter's conversion of the pool, so values match it.
+                slot.value[..len].fill(T::from_f64(program.constants()[index]));
                 slot.depends.fill(false);
                 slot.depends[index] = true;
-                slot.tangent[index * BLOCK..index * BLOCK + len].fill(1.0);
+                slot.tangent[index * BLOCK..index * BLOCK + len].fill(T::ONE);
                 sp += 1;
             }
             op if op.arity() == 2 => {
@@ -232,7 +241,7 @@ fn run_block(
                         }
                         (true, false) => {
                             for (t, d) in a.tangent[block].iter_mut().zip(&da[..len]) {
-                                *t *= d;
+                                *t = *t * *d;
                             }
                         }
                         (false, true) => {
@@ -255,7 +264,7 @@ fn run_block(
                         .iter_mut()
                         .zip(&da[..len])
                     {
-                        *t *= d;
+                        *t = *t * *d;
                     }
                 }
             }
@@ -268,14 +277,14 @@ fn run_block(
 /// arm is its own loop over a known operation, so it vectorises (a match per
 /// element kept the loop scalar and took half the local search's time).
 #[inline(always)]
-fn binary_block(op: Op, a: &mut [f64], b: &[f64], da: &mut [f64], db: &mut [f64]) {
+fn binary_block<T: Real>(op: Op, a: &mut [T], b: &[T], da: &mut [T], db: &mut [T]) {
     #[inline(always)]
-    fn each(
-        a: &mut [f64],
-        b: &[f64],
-        da: &mut [f64],
-        db: &mut [f64],
-        f: impl Fn(f64, f64) -> (f64, f64, f64),
+    fn each<T: Real>(
+        a: &mut [T],
+        b: &[T],
+        da: &mut [T],
+        db: &mut [T],
+        f: impl Fn(T, T) -> (T, T, T),
     ) {
         for (((x, &y), dx), dy) in a.iter_mut().zip(b).zip(da.iter_mut()).zip(db.iter_mut()) {
             (*x, *dx, *dy) = f(*x, y);
@@ -292,9 +301,9 @@ fn binary_block(op: Op, a: &mut [f64], b: &[f64], da: &mut [f64], db: &mut [f64]
 
 /// `unary` over a block, the operation chosen outside the loop (as `binary_block`).
 #[inline(always)]
-fn unary_block(op: Op, a: &mut [f64], da: &mut [f64]) {
+fn unary_block<T: Real>(op: Op, a: &mut [T], da: &mut [T]) {
     #[inline(always)]
-    fn each(a: &mut [f64], da: &mut [f64], f: impl Fn(f64) -> (f64, f64)) {
+    fn each<T: Real>(a: &mut [T], da: &mut [T], f: impl Fn(T) -> (T, T)) {
         for (x, d) in a.iter_mut().zip(da.iter_mut()) {
             (*x, *d) = f(*x);
         }
@@ -314,64 +323,78 @@ fn unary_block(op: Op, a: &mut [f64], da: &mut [f64]) {
 
 /// Value and partial derivatives of a binary operation.
 #[inline(always)]
-fn binary(op: Op, a: f64, b: f64) -> (f64, f64, f64) {
+fn binary<T: Real>(op: Op, a: T, b: T) -> (T, T, T) {
     match op {
-        Op::Add => (f64::op_add(a, b), 1.0, 1.0),
-        Op::Sub => (f64::op_sub(a, b), 1.0, -1.0),
-        Op::Mul => (f64::op_mul(a, b), b, a),
+        Op::Add => (T::op_add(a, b), T::ONE, T::ONE),
+        Op::Sub => (T::op_sub(a, b), T::ONE, -T::ONE),
+        Op::Mul => (T::op_mul(a, b), b, a),
         Op::Div => {
             // Branch-free, so the block loop if-converts: both sides are computed
             // on a safe denominator and the protected lanes take zeros.
-            let safe = b.abs() > f64::PROTECT;
-            let inverse = 1.0 / if safe { b } else { 1.0 };
-            let value = f64::op_div(a, b);
+            let safe = b.abs() > T::PROTECT;
+            let inverse = T::ONE / if safe { b } else { T::ONE };
+            let value = T::op_div(a, b);
             if safe {
                 (value, inverse, -(a * inverse) * inverse)
             } else {
-                (value, 0.0, 0.0)
+                (value, T::ZERO, T::ZERO)
             }
         }
         _ => {
-            let q = 1.0 + b * b;
+            let q = T::ONE + b * b;
             let root = q.sqrt();
-            (f64::op_aq(a, b), 1.0 / root, -a * b / (q * root))
+            (T::op_aq(a, b), T::ONE / root, -a * b / (q * root))
         }
     }
 }
 
 /// Value and derivative of a unary operation.
 #[inline(always)]
-fn unary(op: Op, a: f64) -> (f64, f64) {
+fn unary<T: Real>(op: Op, a: T) -> (T, T) {
     match op {
-        Op::Neg => (-a, -1.0),
-        Op::Square => (f64::op_square(a), 2.0 * a),
+        Op::Neg => (-a, -T::ONE),
+        Op::Square => (T::op_square(a), T::TWO * a),
         Op::Abs => (a.abs(), sign(a)),
-        Op::Sin => (f64::op_sin(a), f64::op_cos(a)),
-        Op::Cos => (f64::op_cos(a), -f64::op_sin(a)),
+        Op::Sin => (T::op_sin(a), T::op_cos(a)),
+        Op::Cos => (T::op_cos(a), -T::op_sin(a)),
         Op::Tanh => {
-            let t = f64::op_tanh(a);
-            (t, 1.0 - t * t)
+            let t = T::op_tanh(a);
+            (t, T::ONE - t * t)
         }
         Op::Exp => {
-            let v = f64::op_exp(a);
-            let inside = a > f64::EXP_LO && a < f64::EXP_HI;
-            (v, if inside { v } else { 0.0 })
+            let v = T::op_exp(a);
+            let inside = a > T::EXP_LO && a < T::EXP_HI;
+            (v, if inside { v } else { T::ZERO })
         }
         Op::Log => {
-            let v = f64::op_log(a);
-            (v, if a.abs() > f64::PROTECT { 1.0 / a } else { 0.0 })
+            let v = T::op_log(a);
+            (
+                v,
+                if a.abs() > T::PROTECT {
+                    T::ONE / a
+                } else {
+                    T::ZERO
+                },
+            )
         }
         _ => {
-            let v = f64::op_sqrt(a);
-            (v, if v > 0.0 { sign(a) / (2.0 * v) } else { 0.0 })
+            let v = T::op_sqrt(a);
+            (
+                v,
+                if v > T::ZERO {
+                    sign(a) / (T::TWO * v)
+                } else {
+                    T::ZERO
+                },
+            )
         }
     }
 }
 
 #[inline(always)]
-fn sign(a: f64) -> f64 {
-    let positive = if a > 0.0 { 1.0 } else { 0.0 };
-    let negative = if a < 0.0 { 1.0 } else { 0.0 };
+fn sign<T: Real>(a: T) -> T {
+    let positive = if a > T::ZERO { T::ONE } else { T::ZERO };
+    let negative = if a < T::ZERO { T::ONE } else { T::ZERO };
     positive - negative
 }
 
@@ -426,6 +449,33 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// In f32 the values are the interpreter's bits too, and the derivatives
+    /// agree with the f64 pass to f32 precision.
+    #[test]
+    fn f32_values_match_the_interpreter_and_derivatives_match_f64() {
+        let names: Vec<String> = vec!["x".into()];
+        let x: Vec<f64> = (0..600).map(|i| (i as f64) * 0.011 - 3.0).collect();
+        let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+        let data = Dataset::from_columns(names.clone(), vec![x]).unwrap();
+        let data32 = Dataset::from_columns(names.clone(), vec![x32]).unwrap();
+        let text = "0.7 * x + sin(1.3 * x) / (x * 0.4 + 2.1) + exp(0.2 * x) * tanh(x - 0.5)";
+        let program = parse(text, &names).unwrap().validate(1).unwrap();
+        let n = data.rows();
+        let (values, jacobian) = constant_jacobian(&program, &data32, 0..n);
+        let mut vm = vec![0.0f32; n];
+        program
+            .evaluate(&data32, &mut vm, &mut Scratch::new())
+            .unwrap();
+        assert_eq!(values, vm);
+        let (_, wide) = constant_jacobian(&program, &data, 0..n);
+        for (narrow, wide) in jacobian.iter().zip(&wide) {
+            assert!(
+                (f64::from(*narrow) - wide).abs() < 1e-4 * (1.0 + wide.abs()),
+                "{narrow} vs {wide}"
+            );
         }
     }
 }
