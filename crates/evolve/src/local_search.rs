@@ -213,50 +213,74 @@ fn normal_equations_body(
         }
     };
     let factor = |c: usize| if c < k { a } else { 1.0 };
+    // Every pair of columns, a band of rows at a time: the band stays in L1
+    // across the pairs (a whole-column dot product per pair streamed the
+    // Jacobian from L2 once per pair, which bounded this). Lane i still sums
+    // rows i mod LANES in order, so the bits are those of one dot product per pair.
+    const BAND: usize = 128;
+    let full = rows - rows % LANES;
+    let mut pairs = vec![[0.0; LANES]; p * p];
+    let mut along = vec![[0.0; LANES]; p];
+    for start in (0..full).step_by(BAND) {
+        let end = (start + BAND).min(full);
+        for c1 in 0..p {
+            let x = &column(c1)[start..end];
+            for c2 in c1..p {
+                dot_into(x, &column(c2)[start..end], &mut pairs[c1 * p + c2]);
+            }
+            dot_into(x, &residual[start..end], &mut along[c1]);
+        }
+    }
+    let tail = |x: &[f64], y: &[f64]| -> f64 {
+        x[full..].iter().zip(&y[full..]).map(|(p, q)| p * q).sum()
+    };
     let mut normal = DMatrix::zeros(p, p);
     let mut gradient = DVector::zeros(p);
     for c1 in 0..p {
         for c2 in c1..p {
-            let v = factor(c1) * factor(c2) * dot(column(c1), column(c2));
+            let sum = pairs[c1 * p + c2].iter().sum::<f64>() + tail(column(c1), column(c2));
+            let v = factor(c1) * factor(c2) * sum;
             normal[(c1, c2)] = v;
             normal[(c2, c1)] = v;
         }
-        gradient[c1] = factor(c1) * dot(column(c1), &residual);
+        let sum = along[c1].iter().sum::<f64>() + tail(column(c1), &residual);
+        gradient[c1] = factor(c1) * sum;
     }
     (normal, gradient)
 }
 
-/// A dot product with eight independent partial sums (so it vectorises; a
-/// single running sum is a chain of dependent adds).
+/// Partial sums per dot product: lane i takes rows i mod LANES. Enough
+/// independent chains to hide the add latency (with eight, the loop waited on
+/// its two AVX2 accumulators); a fixed count keeps the bits the same at any
+/// SIMD width.
+const LANES: usize = 32;
+
+/// Add `x . y` into the partial sums (`x.len()` is a multiple of [`LANES`]).
 #[inline(always)]
-fn dot(x: &[f64], y: &[f64]) -> f64 {
-    let mut partial = [0.0; 8];
-    let (xs, ys) = (x.chunks_exact(8), y.chunks_exact(8));
-    let tail: f64 = xs
-        .remainder()
-        .iter()
-        .zip(ys.remainder())
-        .map(|(p, q)| p * q)
-        .sum();
-    for (xc, yc) in xs.zip(ys) {
-        for i in 0..8 {
+fn dot_into(x: &[f64], y: &[f64], partial: &mut [f64; LANES]) {
+    for (xc, yc) in x.chunks_exact(LANES).zip(y.chunks_exact(LANES)) {
+        for i in 0..LANES {
             partial[i] += xc[i] * yc[i];
         }
     }
-    partial.iter().sum::<f64>() + tail
 }
 
 /// Copy the Jacobian, then the values, into `out` as f64.
 fn widen<T: Real + Into<f64>>(jacobian: &[T], values: &[T], out: &mut [f64]) {
-    for (o, &v) in out.iter_mut().zip(jacobian.iter().chain(values)) {
+    // Two plain loops rather than one over a chained iterator: they vectorise.
+    let (head, tail) = out.split_at_mut(jacobian.len());
+    for (o, &v) in head.iter_mut().zip(jacobian) {
+        *o = v.into();
+    }
+    for (o, &v) in tail.iter_mut().zip(values) {
         *o = v.into();
     }
 }
 
-/// Sum of squared residuals `a v + b - t`, in eight partial sums like [`dot`].
+/// Sum of squared residuals `a v + b - t`, in [`LANES`] partial sums like [`dot_into`].
 fn sse<T: Real + Into<f64>>(values: &[T], target: &[f64], (a, b): (f64, f64)) -> f64 {
-    let mut partial = [0.0; 8];
-    let (vs, ts) = (values.chunks_exact(8), target.chunks_exact(8));
+    let mut partial = [0.0; LANES];
+    let (vs, ts) = (values.chunks_exact(LANES), target.chunks_exact(LANES));
     let squared = |v: T, t: f64| {
         let e = a * v.into() + b - t;
         e * e
@@ -268,7 +292,7 @@ fn sse<T: Real + Into<f64>>(values: &[T], target: &[f64], (a, b): (f64, f64)) ->
         .map(|(&v, &t)| squared(v, t))
         .sum();
     for (vc, tc) in vs.zip(ts) {
-        for i in 0..8 {
+        for i in 0..LANES {
             partial[i] += squared(vc[i], tc[i]);
         }
     }
