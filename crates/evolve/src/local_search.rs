@@ -163,17 +163,40 @@ fn normal_equations(
     scaling: bool,
     line: (f64, f64),
 ) -> (DMatrix<f64>, DVector<f64>) {
+    // The sums run in the same order at every width; with FMA each product is
+    // fused into its sum (one rounding fewer), so CPUs with FMA (AVX2 and
+    // AVX-512 alike) agree bit for bit and a CPU without it may differ in the
+    // last bits of the local search.
     #[cfg(target_arch = "x86_64")]
-    if gpcal_vm::SimdLevel::detect() != gpcal_vm::SimdLevel::Baseline {
-        // SAFETY: the CPU has AVX2 (detect checks it). The sums run in the same
-        // order at any width, so the result is the same bits as the baseline's.
-        return unsafe { normal_equations_avx2(jacobian, values, target, k, scaling, line) };
+    match gpcal_vm::SimdLevel::detect() {
+        // SAFETY: `detect` found these features on this CPU.
+        gpcal_vm::SimdLevel::Avx512 => {
+            return unsafe { normal_equations_avx512(jacobian, values, target, k, scaling, line) };
+        }
+        // SAFETY: as above.
+        gpcal_vm::SimdLevel::Avx2 => {
+            return unsafe { normal_equations_avx2(jacobian, values, target, k, scaling, line) };
+        }
+        gpcal_vm::SimdLevel::Baseline => {}
     }
-    normal_equations_body(jacobian, values, target, k, scaling, line)
+    normal_equations_body::<false>(jacobian, values, target, k, scaling, line)
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+unsafe fn normal_equations_avx512(
+    jacobian: &[f64],
+    values: &[f64],
+    target: &[f64],
+    k: usize,
+    scaling: bool,
+    line: (f64, f64),
+) -> (DMatrix<f64>, DVector<f64>) {
+    normal_equations_body::<true>(jacobian, values, target, k, scaling, line)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn normal_equations_avx2(
     jacobian: &[f64],
     values: &[f64],
@@ -182,11 +205,12 @@ unsafe fn normal_equations_avx2(
     scaling: bool,
     line: (f64, f64),
 ) -> (DMatrix<f64>, DVector<f64>) {
-    normal_equations_body(jacobian, values, target, k, scaling, line)
+    normal_equations_body::<true>(jacobian, values, target, k, scaling, line)
 }
 
+/// `FUSED`: the caller enabled FMA, so products fuse into their sums.
 #[inline(always)]
-fn normal_equations_body(
+fn normal_equations_body<const FUSED: bool>(
     jacobian: &[f64],
     values: &[f64],
     target: &[f64],
@@ -226,9 +250,9 @@ fn normal_equations_body(
         for c1 in 0..p {
             let x = &column(c1)[start..end];
             for c2 in c1..p {
-                dot_into(x, &column(c2)[start..end], &mut pairs[c1 * p + c2]);
+                dot_into::<FUSED>(x, &column(c2)[start..end], &mut pairs[c1 * p + c2]);
             }
-            dot_into(x, &residual[start..end], &mut along[c1]);
+            dot_into::<FUSED>(x, &residual[start..end], &mut along[c1]);
         }
     }
     let tail = |x: &[f64], y: &[f64]| -> f64 {
@@ -257,10 +281,14 @@ const LANES: usize = 32;
 
 /// Add `x . y` into the partial sums (`x.len()` is a multiple of [`LANES`]).
 #[inline(always)]
-fn dot_into(x: &[f64], y: &[f64], partial: &mut [f64; LANES]) {
+fn dot_into<const FUSED: bool>(x: &[f64], y: &[f64], partial: &mut [f64; LANES]) {
     for (xc, yc) in x.chunks_exact(LANES).zip(y.chunks_exact(LANES)) {
         for i in 0..LANES {
-            partial[i] += xc[i] * yc[i];
+            partial[i] = if FUSED {
+                xc[i].mul_add(yc[i], partial[i])
+            } else {
+                partial[i] + xc[i] * yc[i]
+            };
         }
     }
 }
