@@ -169,7 +169,12 @@ impl Joint {
 /// `Rz(theta) Tz(d) Tx(a) Rx(alpha)` in closed form.
 #[inline]
 fn dh(theta: f64, d: f64, a: f64, alpha: f64) -> DAffine3 {
-    let (st, ct) = sin_cos(theta);
+    dh_with(sin_cos(theta), d, a, alpha)
+}
+
+/// [`dh`] given `(sin, cos)` of the joint angle (closed-form IK has them already).
+#[inline]
+pub(crate) fn dh_with((st, ct): (f64, f64), d: f64, a: f64, alpha: f64) -> DAffine3 {
     let (sa, ca) = twist_sin_cos(alpha);
     DAffine3 {
         matrix3: DMat3::from_cols(

@@ -8,9 +8,10 @@
 //! 3. Joint 6: axis 2 seen from the flange.
 //! 4. Joints 2-4: the planar three-link problem in frame 1 (two roots).
 
-use glam::{DAffine3, DMat3, DVec3};
+use glam::{DAffine3, DVec3};
 
 use super::{Configuration, STRUCTURE_TOLERANCE, dh_table, wrap};
+use crate::link::dh_with;
 use crate::robot::Robot;
 use crate::trig::{atan2, sin_cos, twist_sin_cos};
 
@@ -22,16 +23,8 @@ pub struct UrArm {
 const WRIST_SINGULAR: f64 = 1e-9;
 
 /// Standard DH link transform for a joint angle given as `(sin, cos)`.
-fn dh((st, ct): (f64, f64), (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
-    let (sa, ca) = twist_sin_cos(alpha);
-    DAffine3 {
-        matrix3: DMat3::from_cols(
-            DVec3::new(ct, st, 0.0),
-            DVec3::new(-st * ca, ct * ca, sa),
-            DVec3::new(st * sa, -ct * sa, ca),
-        ),
-        translation: DVec3::new(a * ct, a * st, d),
-    }
+fn dh(trig: (f64, f64), (d, a, alpha): (f64, f64, f64)) -> DAffine3 {
+    dh_with(trig, d, a, alpha)
 }
 
 /// Inverse of a rotation-plus-translation: the transpose, no determinant.
