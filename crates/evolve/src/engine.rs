@@ -379,18 +379,19 @@ fn worse(a: &Individual, b: &Individual) -> bool {
     }
 }
 
-/// Local search over the run's own data (in its precision: no copy).
+/// Local search over the run's own data (in its precision: no copy), with the
+/// target widened to f64 once for the whole run.
 struct Search<'a, T> {
-    data: Option<(&'a Dataset<T>, &'a [T])>,
+    data: Option<(&'a Dataset<T>, Vec<f64>)>,
     node_evals: u64,
 }
 
 impl<'a, T: Real + Into<f64>> Search<'a, T> {
-    fn new(config: &Config, data: &'a Dataset<T>, target: &'a [T]) -> Self {
+    fn new(config: &Config, data: &'a Dataset<T>, target: &[T]) -> Self {
         let data = config
             .local_search
             .filter(|s| s.iterations > 0 && s.probability > 0.0)
-            .map(|_| (data, target));
+            .map(|_| (data, target.iter().map(|&t| t.into()).collect()));
         Search {
             data,
             node_evals: 0,
@@ -406,7 +407,7 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
         generation: u64,
         skip: usize,
     ) -> Result<Vec<Program>, EngineError> {
-        let (Some((data, target)), Some(search)) = (self.data, config.local_search) else {
+        let (Some((data, target)), Some(search)) = (&self.data, config.local_search) else {
             return Ok(programs);
         };
         // A stream apart from breeding's, so turning the search on leaves breeding's draws alone.

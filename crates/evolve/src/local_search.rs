@@ -29,11 +29,11 @@ pub struct Optimised {
 /// program itself without `scaling`) against `target` over the constants.
 ///
 /// Values and derivatives are computed in the run's precision `T` (f32 doubles
-/// the SIMD lanes); the normal equations and costs accumulate in f64.
+/// the SIMD lanes); the target, the normal equations and the costs are f64.
 pub fn optimise_constants<T: Real + Into<f64>>(
     program: &ValidProgram,
     data: &Dataset<T>,
-    target: &[T],
+    target: &[f64],
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
@@ -52,8 +52,6 @@ pub fn optimise_constants<T: Real + Into<f64>>(
     let mut trial_values = vec![T::ZERO; rows];
     // The Jacobian's columns and the values in f64, for the normal equations.
     let mut columns = vec![0.0; rows * (k + 1)];
-    let target: Vec<f64> = target.iter().map(|&t| t.into()).collect();
-    let target = &target[..];
     let mut vm_scratch = gpcal_vm::Scratch::new();
     constant_jacobian_with(
         &mut scratch,
@@ -357,6 +355,7 @@ mod tests {
             .unwrap()
             .validate(1)
             .unwrap();
+        let y: Vec<f64> = y.iter().map(|&v| v.into()).collect();
         let found = optimise_constants(&start, &data, &y, 50, false);
         let constants = &found.program.constants;
         assert!((constants[0] - 1.7).abs() < 1e-4, "{constants:?}");

@@ -16,6 +16,16 @@ pub struct Scores {
     pub rmse: f64,
 }
 
+impl Scores {
+    /// From the sums of squared errors and of squared deviations over `n` rows.
+    fn from_sums(sse: f64, sst: f64, n: usize) -> Scores {
+        Scores {
+            r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
+            rmse: (sse / n.max(1) as f64).sqrt(),
+        }
+    }
+}
+
 impl Model {
     /// Predictions for every row of `data` (whose columns are the model's inputs, in order).
     pub fn predict<T: Real + Into<f64>>(&self, data: &Dataset<T>) -> Result<Vec<f64>, ModelError> {
@@ -54,10 +64,7 @@ impl Model {
                 sst += (t - mean) * (t - mean);
             }
         }
-        Ok(Scores {
-            r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
-            rmse: (sse / n.max(1) as f64).sqrt(),
-        })
+        Ok(Scores::from_sums(sse, sst, n))
     }
 }
 
@@ -79,10 +86,7 @@ pub fn scores(predictions: &[f64], targets: &[f64]) -> Scores {
         .map(|(p, t)| (p - t) * (p - t))
         .sum();
     let sst: f64 = targets.iter().map(|t| (t - mean) * (t - mean)).sum();
-    Scores {
-        r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
-        rmse: (sse / n).sqrt(),
-    }
+    Scores::from_sums(sse, sst, targets.len())
 }
 
 #[cfg(test)]
