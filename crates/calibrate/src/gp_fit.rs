@@ -33,6 +33,10 @@ pub struct GpSettings {
     /// Fraction of the fitting poses kept aside to choose, among the run's
     /// Pareto front, the program that generalises best (or no correction at all).
     pub selection_fraction: f64,
+    /// Inverse layers: rounds of fitting in which each pose's joint targets
+    /// move to the correction nearest the programs that still explains what
+    /// was measured (1: the paper's fixed targets).
+    pub coupling_rounds: usize,
 }
 
 impl Default for GpSettings {
@@ -49,6 +53,7 @@ impl Default for GpSettings {
             inputs: FeatureSpec::default(),
             local_search_iterations: 0,
             selection_fraction: 0.25,
+            coupling_rounds: 3,
         }
     }
 }
@@ -227,6 +232,28 @@ pub fn predict_row(programs: &[EvolvedProgram], names: &[String], row: &[f64]) -
         .map(|p| {
             let v = p.model.predict(&data).map_or(0.0, |v| v[0]);
             v.clamp(p.bounds.0, p.bounds.1)
+        })
+        .collect()
+}
+
+/// Every program's clamped predictions over feature `columns` (outer: program).
+pub fn predict_columns(
+    programs: &[EvolvedProgram],
+    names: &[String],
+    columns: &[Vec<f64>],
+) -> Vec<Vec<f64>> {
+    let rows = columns.first().map_or(0, Vec::len);
+    let Ok(data) = Dataset::from_columns(names.to_vec(), columns.to_vec()) else {
+        return vec![vec![0.0; rows]; programs.len()];
+    };
+    programs
+        .iter()
+        .map(|p| {
+            p.model.predict(&data).map_or(vec![0.0; rows], |v| {
+                v.into_iter()
+                    .map(|x| x.clamp(p.bounds.0, p.bounds.1))
+                    .collect()
+            })
         })
         .collect()
 }

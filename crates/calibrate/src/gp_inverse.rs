@@ -15,7 +15,8 @@ use rayon::prelude::*;
 use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
 use crate::features::{Features, PoseInputs};
-use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_row};
+use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_columns, predict_row};
+use crate::joint_targets::JointTargets;
 use crate::measurement::{Measurement, MeasurementSet};
 use crate::simulate::MIN_CONDITIONING;
 use crate::singularity::conditioning;
@@ -104,18 +105,36 @@ impl InverseCorrection {
             )));
         }
         let dof = base.dof();
-        let targets: Vec<Vec<f64>> = (0..dof)
-            .map(|j| {
-                kept.iter()
-                    .map(|(i, (q, _))| set.measurements[*i].q[j] - q[j])
-                    .collect()
-            })
-            .collect();
+        let mut observed = Vec::with_capacity(kept.len());
+        let mut constraints = Vec::with_capacity(kept.len());
+        for (i, (q, _)) in &kept {
+            let m = &set.measurements[*i];
+            observed.push(m.q.iter().zip(q).map(|(c, b)| c - b).collect::<Vec<f64>>());
+            let jacobian = base.jacobian(q)?;
+            let measured = if m.orientation.is_some() { 6 } else { 3 };
+            constraints.push(
+                (0..measured)
+                    .map(|r| (0..dof).map(|j| jacobian.get(r, j)).collect())
+                    .collect::<Vec<Vec<f64>>>(),
+            );
+        }
+        let joint_targets = JointTargets::new(&constraints, &observed, dof);
         let rows: Vec<PoseInputs> = kept.into_iter().map(|(_, r)| r).collect();
         let columns = features.columns(&rows);
         let outputs: Vec<String> = (1..=dof).map(|j| format!("q{j}")).collect();
         let outputs: Vec<&str> = outputs.iter().map(String::as_str).collect();
-        let programs = fit_outputs(settings, &names, columns, &outputs, &targets)?;
+        // Targets and programs settle together: fit, move each pose's target
+        // to the correction nearest the fit that still explains the
+        // measurement, fit again.
+        let mut targets = joint_targets.least();
+        let mut programs = Vec::new();
+        for round in 0..settings.coupling_rounds.max(1) {
+            if round > 0 {
+                let fit = predict_columns(&programs, &names, &columns);
+                targets = joint_targets.nearest(&fit);
+            }
+            programs = fit_outputs(settings, &names, columns.clone(), &outputs, &targets)?;
+        }
         Ok(InverseCorrection {
             base: base.clone(),
             features,

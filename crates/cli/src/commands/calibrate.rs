@@ -114,6 +114,11 @@ pub struct GpArgs {
     /// Pareto front (and to drop corrections that do not generalise).
     #[arg(long, default_value_t = 0.25)]
     selection_fraction: f64,
+    /// Inverse layers: fitting rounds in which each pose's joint targets move
+    /// to the correction nearest the evolved programs that still reaches the
+    /// measured position (1: the seed paper's fixed targets).
+    #[arg(long, default_value_t = 3)]
+    coupling_rounds: usize,
 }
 
 impl GpArgs {
@@ -149,6 +154,10 @@ impl GpArgs {
                     "--selection-fraction must be in [0, 0.9), got {}",
                     self.selection_fraction
                 )
+            },
+            coupling_rounds: match self.coupling_rounds {
+                0 => bail!("--coupling-rounds must be at least 1"),
+                n => n,
             },
         })
     }

@@ -1,0 +1,116 @@
+//! Joint-space targets for an inverse correction that only constrain what was
+//! measured.
+//!
+//! A position-only measurement fixes three of a pose's joint-correction
+//! components (to first order, `J_p dq = b`); the other `dof - 3` are free.
+//! The seed paper's target, `q_command - IK(measured position, nominal
+//! orientation)`, picks one point of that set: the one that keeps the model's
+//! orientation, which routes every error through the inverse wrist Jacobian
+//! (a `1 / sin q5` term, and q4/q6 pairs that cancel). Per-joint programs fit
+//! that badly. Here the target is instead the point of each pose's solution
+//! set nearest the current fit, so the programs and the targets settle
+//! together on simple per-joint functions that reach the measured positions.
+//! With orientation measured the set is a single point and nothing is free.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Relative singular-value cut-off of the constraint pseudo-inverse.
+const RANK_TOLERANCE: f64 = 1e-9;
+
+/// One pose's constraint `A dq = b`, stored as its projector.
+#[derive(Clone, Debug)]
+struct PoseConstraint {
+    /// `A^+ A`: the part of a joint correction the measurement sees.
+    seen: DMatrix<f64>,
+    /// `A^+ b`: the smallest correction that explains the measurement.
+    least: DVector<f64>,
+}
+
+/// The solution sets of every fitting pose.
+#[derive(Clone, Debug)]
+pub struct JointTargets {
+    poses: Vec<PoseConstraint>,
+    dof: usize,
+}
+
+impl JointTargets {
+    /// `rows[i]` are pose i's measured Jacobian rows (each `dof` long: the
+    /// position rows, plus the orientation rows when orientation was
+    /// measured) and `observed[i]` the joint correction it was measured to
+    /// need; that correction is where the pose's set passes through.
+    pub fn new(rows: &[Vec<Vec<f64>>], observed: &[Vec<f64>], dof: usize) -> JointTargets {
+        let poses = rows
+            .iter()
+            .zip(observed)
+            .map(|(rows, dq)| {
+                let a = DMatrix::from_fn(rows.len(), dof, |r, c| rows[r][c]);
+                let b = &a * DVector::from_column_slice(dq);
+                let svd = a.clone().svd(true, true);
+                let largest = svd.singular_values.max();
+                let pinv = svd
+                    .pseudo_inverse(largest * RANK_TOLERANCE)
+                    .unwrap_or_else(|_| DMatrix::zeros(dof, rows.len()));
+                PoseConstraint {
+                    seen: &pinv * &a,
+                    least: pinv * b,
+                }
+            })
+            .collect();
+        JointTargets { poses, dof }
+    }
+
+    /// Per joint (outer) and pose (inner): the point of each pose's set
+    /// nearest `fit` (same layout), `fit + A^+ (b - A fit)`.
+    pub fn nearest(&self, fit: &[Vec<f64>]) -> Vec<Vec<f64>> {
+        let mut out = vec![Vec::with_capacity(self.poses.len()); self.dof];
+        for (i, pose) in self.poses.iter().enumerate() {
+            let f = DVector::from_fn(self.dof, |j, _| fit[j][i]);
+            let target = &pose.least + &f - &pose.seen * &f;
+            for (column, v) in out.iter_mut().zip(target.iter()) {
+                column.push(*v);
+            }
+        }
+        out
+    }
+
+    /// The smallest correction explaining each pose (the start, `fit = 0`).
+    pub fn least(&self) -> Vec<Vec<f64>> {
+        (0..self.dof)
+            .map(|j| self.poses.iter().map(|p| p.least[j]).collect())
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(values: &[f64]) -> Vec<f64> {
+        values.to_vec()
+    }
+
+    #[test]
+    fn nearest_point_satisfies_the_constraint_and_moves_least() {
+        // One pose, 3 joints, one measured row: dq1 + 2 dq2 = 3 (observed 3,0,0).
+        let targets = JointTargets::new(&[vec![row(&[1.0, 2.0, 0.0])]], &[vec![3.0, 0.0, 0.0]], 3);
+        let least = targets.least();
+        // Minimum-norm solution: (3/5, 6/5, 0).
+        assert!((least[0][0] - 0.6).abs() < 1e-12 && (least[1][0] - 1.2).abs() < 1e-12);
+        assert!(least[2][0].abs() < 1e-12);
+        let fit = vec![vec![1.0], vec![0.0], vec![5.0]];
+        let near = targets.nearest(&fit);
+        let (a, b, c) = (near[0][0], near[1][0], near[2][0]);
+        assert!((a + 2.0 * b - 3.0).abs() < 1e-12);
+        // The unmeasured joint keeps the fit's value; the step is along (1, 2).
+        assert!((c - 5.0).abs() < 1e-12);
+        assert!(((a - 1.0) * 2.0 - b).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_fully_measured_pose_has_one_target() {
+        let rows = vec![row(&[1.0, 0.0]), row(&[1.0, 1.0])];
+        let targets = JointTargets::new(&[rows], &[vec![0.5, -0.25]], 2);
+        let near = targets.nearest(&[vec![9.0], vec![-4.0]]);
+        assert!((near[0][0] - 0.5).abs() < 1e-12 && (near[1][0] + 0.25).abs() < 1e-12);
+    }
+}
