@@ -30,6 +30,8 @@ pub struct GpSettings {
     pub inputs: FeatureSpec,
     /// Levenberg-Marquardt iterations on each new program's constants (0: off).
     pub local_search_iterations: usize,
+    /// Chance that a new program gets the local search.
+    pub local_search_probability: f64,
     /// Fraction of the fitting poses kept aside to choose, among the run's
     /// Pareto front, the program that generalises best (or no correction at all).
     pub selection_fraction: f64,
@@ -52,6 +54,7 @@ impl Default for GpSettings {
             time_limit: None,
             inputs: FeatureSpec::default(),
             local_search_iterations: 0,
+            local_search_probability: 1.0,
             selection_fraction: 0.25,
             coupling_rounds: 3,
         }
@@ -137,7 +140,7 @@ pub fn fit_outputs(
     config.time_limit = settings.time_limit;
     config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
         iterations: settings.local_search_iterations,
-        probability: 1.0,
+        probability: settings.local_search_probability,
     });
     let runs = run_targets(&config, &train, &train_targets).map_err(engine)?;
     let mut out = Vec::with_capacity(runs.len());

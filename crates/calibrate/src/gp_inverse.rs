@@ -16,6 +16,7 @@ use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
 use crate::features::{Features, PoseInputs};
 use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_columns, predict_row};
+use crate::joint_errors::{JointErrorBasis, TERMS};
 use crate::joint_targets::JointTargets;
 use crate::measurement::{Measurement, MeasurementSet};
 use crate::simulate::MIN_CONDITIONING;
@@ -59,6 +60,21 @@ pub fn target_of(robot: &Robot, m: &Measurement) -> Option<DAffine3> {
         matrix3: orientation,
         translation: m.position,
     })
+}
+
+/// Per joint, the functions its own error is made of at each pose: a
+/// constant (offset) and the joint error model's terms.
+fn joint_basis(basis: &JointErrorBasis, rows: &[PoseInputs]) -> Vec<Vec<Vec<f64>>> {
+    let mut out = vec![vec![Vec::with_capacity(rows.len()); TERMS + 1]; basis.dof()];
+    for (q, _) in rows {
+        for (joint, values) in out.iter_mut().zip(basis.values(q)) {
+            joint[0].push(1.0);
+            for (column, v) in joint[1..].iter_mut().zip(values) {
+                column.push(v);
+            }
+        }
+    }
+    out
 }
 
 impl InverseCorrection {
@@ -126,7 +142,11 @@ impl InverseCorrection {
         // Targets and programs settle together: fit, move each pose's target
         // to the correction nearest the fit that still explains the
         // measurement, fit again.
-        let mut targets = joint_targets.least();
+        // Position-only poses leave dof - 3 components of each target free:
+        // start from the joint-space error model that best explains every
+        // pose, the way a robot's own joint errors would.
+        let basis = JointErrorBasis::new(nominal, rows.iter().map(|(q, _)| &q[..]));
+        let mut targets = joint_targets.additive(&joint_basis(&basis, &rows));
         let mut programs = Vec::new();
         for round in 0..settings.coupling_rounds.max(1) {
             if round > 0 {

@@ -17,9 +17,16 @@ use nalgebra::{DMatrix, DVector};
 /// Relative singular-value cut-off of the constraint pseudo-inverse.
 const RANK_TOLERANCE: f64 = 1e-9;
 
+/// Ridge weight of the additive error model, on unit-length columns: keeps
+/// directions the measurements barely see (a joint offset the registration
+/// also explains) at zero instead of at large cancelling values.
+const RIDGE: f64 = 1e-6;
+
 /// One pose's constraint `A dq = b`, stored as its projector.
 #[derive(Clone, Debug)]
 struct PoseConstraint {
+    a: DMatrix<f64>,
+    b: DVector<f64>,
     /// `A^+ A`: the part of a joint correction the measurement sees.
     seen: DMatrix<f64>,
     /// `A^+ b`: the smallest correction that explains the measurement.
@@ -52,7 +59,9 @@ impl JointTargets {
                     .unwrap_or_else(|_| DMatrix::zeros(dof, rows.len()));
                 PoseConstraint {
                     seen: &pinv * &a,
-                    least: pinv * b,
+                    least: &pinv * &b,
+                    a,
+                    b,
                 }
             })
             .collect();
@@ -71,6 +80,71 @@ impl JointTargets {
             }
         }
         out
+    }
+
+    /// Per joint and pose, the correction of the joint-space error model that
+    /// best explains every pose at once: joint j's correction a linear
+    /// combination of its own basis functions (`basis[j][k][pose]`), fitted
+    /// by least squares on the measured rows with a small ridge. Physical joint
+    /// errors (offsets, gear harmonics, compliance) are functions of that
+    /// kind, so this picks the free components the way the robot does.
+    pub fn additive(&self, basis: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
+        let offsets: Vec<usize> = basis
+            .iter()
+            .scan(0, |at, b| {
+                let here = *at;
+                *at += b.len();
+                Some(here)
+            })
+            .collect();
+        let unknowns: usize = basis.iter().map(Vec::len).sum();
+        let rows: usize = self.poses.iter().map(|p| p.a.nrows()).sum();
+        let mut design = DMatrix::zeros(rows, unknowns);
+        let mut rhs = DVector::zeros(rows);
+        let mut row = 0;
+        for (i, pose) in self.poses.iter().enumerate() {
+            for r in 0..pose.a.nrows() {
+                for (j, functions) in basis.iter().enumerate() {
+                    for (k, f) in functions.iter().enumerate() {
+                        design[(row, offsets[j] + k)] = pose.a[(r, j)] * f[i];
+                    }
+                }
+                rhs[row] = pose.b[r];
+                row += 1;
+            }
+        }
+        // Columns to unit length so one ridge weight suits every unit.
+        let norms: Vec<f64> = (0..unknowns)
+            .map(|c| design.column(c).norm().max(f64::MIN_POSITIVE))
+            .collect();
+        for (c, n) in norms.iter().enumerate() {
+            design.column_mut(c).unscale_mut(*n);
+        }
+        let mut normal = design.transpose() * &design;
+        for c in 0..unknowns {
+            normal[(c, c)] += RIDGE;
+        }
+        let coefficients = match normal.cholesky() {
+            Some(cholesky) => cholesky.solve(&(design.transpose() * rhs)),
+            None => return self.least(),
+        };
+        (0..self.dof)
+            .map(|j| {
+                (0..self.poses.len())
+                    .map(|i| {
+                        basis.get(j).map_or(0.0, |functions| {
+                            functions
+                                .iter()
+                                .enumerate()
+                                .map(|(k, f)| {
+                                    coefficients[offsets[j] + k] / norms[offsets[j] + k] * f[i]
+                                })
+                                .sum()
+                        })
+                    })
+                    .collect()
+            })
+            .collect()
     }
 
     /// The smallest correction explaining each pose (the start, `fit = 0`).

@@ -40,6 +40,7 @@ pub mod gp_inverse;
 pub mod gravity;
 pub mod identifiability;
 pub mod ipa;
+pub mod joint_errors;
 pub mod joint_targets;
 pub mod lm;
 pub mod measurement;

@@ -161,19 +161,26 @@ pub fn fit_all(
     options: &ParametricOptions,
     gp: &GpSettings,
 ) -> Result<Vec<Fitted>, CalibrateError> {
-    // Index 0: registration only; 1: with geometry. Each with its fit time.
-    let mut bases: [Option<(ParametricCalibration, f64)>; 2] = [None, None];
+    // Index 0: registration only; 1: with geometry; 2: geometry identified
+    // with the joint error model (the hybrids' base). Each with its fit time.
+    let mut bases: [Option<(ParametricCalibration, f64)>; 3] = [None, None, None];
     let mut out = Vec::with_capacity(methods.len());
     for &method in methods {
         let geometric = matches!(
             method,
             Method::Parametric | Method::Hybrid | Method::HybridForward
         );
-        let slot = &mut bases[usize::from(geometric)];
+        // The inverse hybrid's layer models joint errors, so its geometry is
+        // identified alongside a joint error model (and not bent to absorb
+        // them); a forward layer would have to rebuild those in Cartesian
+        // space, so the forward hybrid keeps the plain geometric fit.
+        let joint_errors = method == Method::Hybrid;
+        let slot = &mut bases[usize::from(geometric) + usize::from(joint_errors)];
         if slot.is_none() {
             let start = Instant::now();
             let options = ParametricOptions {
                 geometry: geometric,
+                joint_errors,
                 ..options.clone()
             };
             let calibration = calibrate(nominal, set, &options)?;

@@ -10,6 +10,7 @@ use nalgebra::DMatrix;
 
 use crate::error::CalibrateError;
 use crate::identifiability::{Identifiability, analyse};
+use crate::joint_errors::{JointErrorBasis, TERMS};
 use crate::lm::{LmOptions, central_difference_jacobian, levenberg_marquardt};
 use crate::measurement::MeasurementSet;
 use crate::params::{self, Parameter, Part};
@@ -41,6 +42,16 @@ pub struct ParametricOptions {
     /// the errors of any real arm, so identified parameters are not pulled.
     pub prior_length_m: f64,
     pub prior_angle_rad: f64,
+    /// Identify a joint-space error model (gear harmonics, compliance) with
+    /// the geometry, so the geometry does not bend to absorb those errors.
+    /// The model's coefficients are reported; the calibrated robot is the
+    /// geometry alone (a layer above it models the joint errors).
+    pub joint_errors: bool,
+    /// Standard deviation of the prior on each joint error coefficient (rad):
+    /// gear and compliance errors of industrial arms are arcseconds to about
+    /// an arcminute, and on real data the model otherwise trades its terms
+    /// against the geometry along flat valleys.
+    pub prior_joint_error_rad: f64,
     pub lm: LmOptions,
 }
 
@@ -54,6 +65,8 @@ impl Default for ParametricOptions {
             orientation_lever_m: 0.5,
             prior_length_m: 0.01,
             prior_angle_rad: 1f64.to_radians(),
+            joint_errors: false,
+            prior_joint_error_rad: 1e-4,
             lm: LmOptions::default(),
         }
     }
@@ -87,6 +100,10 @@ pub struct ParametricCalibration {
     pub converged: bool,
     /// RMS of the position residuals on the fitting poses (m).
     pub rms_position_m: f64,
+    /// With `joint_errors`: the identified coefficients (rad; joint-major,
+    /// [`joint_errors::TERMS`] per joint, 0 where fixed) of the joint-space
+    /// error model.
+    pub joint_error_coefficients: Option<Vec<f64>>,
 }
 
 impl ParametricCalibration {
@@ -153,11 +170,48 @@ pub fn calibrate(
             options.prior_angle_rad
         }
     };
-    let residuals_for = |active: &[Parameter], x: &[f64], prior_scale: f64| -> Vec<f64> {
-        let robot = params::apply(&registered, active, x);
+    // Columns: geometric parameters, then the joint error model's terms.
+    let geometric = parameters.len();
+    let joint_basis = (options.joint_errors && options.geometry)
+        .then(|| JointErrorBasis::new(nominal, set.measurements.iter().map(|m| &m.q[..])));
+    let basis_values: Vec<Vec<[f64; TERMS]>> = joint_basis.as_ref().map_or(Vec::new(), |b| {
+        set.measurements.iter().map(|m| b.values(&m.q)).collect()
+    });
+    let columns = geometric + joint_basis.as_ref().map_or(0, |b| b.dof() * TERMS);
+    let prior_of = |k: usize| {
+        if k < geometric {
+            prior(&parameters[k])
+        } else {
+            options.prior_joint_error_rad
+        }
+    };
+    let split = |active: &[usize], x: &[f64]| -> (Vec<Parameter>, Vec<f64>, Vec<f64>) {
+        let mut chosen = Vec::new();
+        let mut deltas = Vec::new();
+        let mut coefficients = vec![0.0; columns - geometric];
+        for (&k, &v) in active.iter().zip(x) {
+            if k < geometric {
+                chosen.push(parameters[k]);
+                deltas.push(v);
+            } else {
+                coefficients[k - geometric] = v;
+            }
+        }
+        (chosen, deltas, coefficients)
+    };
+    let residuals_for = |active: &[usize], x: &[f64], prior_scale: f64| -> Vec<f64> {
+        let (chosen, deltas, coefficients) = split(active, x);
+        let robot = params::apply(&registered, &chosen, &deltas);
         let mut out = Vec::with_capacity(measurement_rows + x.len());
-        for (m, w) in set.measurements.iter().zip(&weights) {
-            let Ok(pose) = robot.fk(&m.q) else {
+        for (i, (m, w)) in set.measurements.iter().zip(&weights).enumerate() {
+            let pose = if basis_values.is_empty() {
+                robot.fk(&m.q)
+            } else {
+                let deviation = JointErrorBasis::deviation(&basis_values[i], &coefficients);
+                let q: Vec<f64> = m.q.iter().zip(deviation).map(|(a, b)| a + b).collect();
+                robot.fk(&q)
+            };
+            let Ok(pose) = pose else {
                 out.extend(std::iter::repeat_n(f64::INFINITY, rows_per_pose));
                 continue;
             };
@@ -173,26 +227,23 @@ pub fn calibrate(
             active
                 .iter()
                 .zip(x)
-                .map(|(p, v)| prior_scale * v / prior(p)),
+                .map(|(&k, v)| prior_scale * v / prior_of(k)),
         );
         out
     };
-    let steps = vec![1e-6; parameters.len()];
-    let jacobian_for = |active: &[Parameter], x: &[f64], prior_scale: f64| -> DMatrix<f64> {
+    let steps = vec![1e-6; columns];
+    let jacobian_for = |active: &[usize], x: &[f64], prior_scale: f64| -> DMatrix<f64> {
         let f = |x: &[f64]| residuals_for(active, x, prior_scale);
         central_difference_jacobian(&f, x, &steps[..x.len()], measurement_rows + x.len())
     };
 
     // Identifiability is a property of the poses alone: leave the prior rows out.
-    let start = jacobian_for(&parameters, &vec![0.0; parameters.len()], 1.0)
+    let all: Vec<usize> = (0..columns).collect();
+    let start = jacobian_for(&all, &vec![0.0; columns], 1.0)
         .rows(0, measurement_rows)
         .into_owned();
     let identifiability = analyse(&start, set.len());
-    let active: Vec<Parameter> = identifiability
-        .active
-        .iter()
-        .map(|&k| parameters[k])
-        .collect();
+    let active = identifiability.active.clone();
     // Measurement standard deviations describe the device, not what the model
     // cannot explain. A short first fit measures the actual residual level; the
     // prior is then weighed against that level, so on real data (misfit well above
@@ -220,8 +271,9 @@ pub fn calibrate(
     );
     result.iterations += first.iterations;
     let sigmas = standard_errors(&result.jacobian, result.cost, measurement_rows);
+    let (chosen, deltas, coefficients) = split(&active, &result.x);
     let robot = {
-        let mut robot = params::apply(&registered, &active, &result.x);
+        let mut robot = params::apply(&registered, &chosen, &deltas);
         robot.source = format!(
             "gpcal parametric calibration of {} on {} poses; base is the robot in the measurement frame",
             nominal.name,
@@ -231,8 +283,9 @@ pub fn calibrate(
     };
     let estimates = parameters
         .iter()
-        .map(|&parameter| {
-            let found = active.iter().position(|p| *p == parameter);
+        .enumerate()
+        .map(|(k, &parameter)| {
+            let found = active.iter().position(|&a| a == k);
             Estimate {
                 parameter,
                 nominal: params::current_value(&registered, parameter),
@@ -252,6 +305,7 @@ pub fn calibrate(
         iterations: result.iterations,
         converged: result.converged,
         rms_position_m,
+        joint_error_coefficients: joint_basis.is_some().then_some(coefficients),
     })
 }
 

@@ -12,18 +12,30 @@ use gpcal_calibrate::simulate::{
 use gpcal_kinematics::builtin;
 
 fn twin(errors: &str, seed: u64) -> (Simulator, MeasurementSet, MeasurementSet) {
-    let nominal = builtin("puma560").unwrap();
+    twin_of("puma560", errors, seed, 200, 400)
+}
+
+/// A simulated twin of `robot` and `fit + validate` of its measured poses.
+fn twin_of(
+    robot: &str,
+    errors: &str,
+    seed: u64,
+    fit: usize,
+    validate: usize,
+) -> (Simulator, MeasurementSet, MeasurementSet) {
+    let nominal = builtin(robot).unwrap();
     let options = SimulationOptions {
         errors: ErrorKinds::parse(errors).unwrap(),
         seed,
         ..SimulationOptions::default()
     };
     let twin = Simulator::new(&nominal, &options);
-    let joints = sample_joints(&nominal, 600, &mut stream(seed, 100)).unwrap();
-    let temperatures = temperature_profile(600, options.errors.thermal, 20.0, seed);
+    let total = fit + validate;
+    let joints = sample_joints(&nominal, total, &mut stream(seed, 100)).unwrap();
+    let temperatures = temperature_profile(total, options.errors.thermal, 20.0, seed);
     let set = twin.measure(&joints, &temperatures, seed).unwrap();
-    let fit_set = set.select(&(0..200).collect::<Vec<_>>());
-    let validation = set.select(&(200..600).collect::<Vec<_>>());
+    let fit_set = set.select(&(0..fit).collect::<Vec<_>>());
+    let validation = set.select(&(fit..total).collect::<Vec<_>>());
     (twin, fit_set, validation)
 }
 
@@ -91,6 +103,38 @@ fn hybrid_beats_parametric_on_every_error_kind() {
         hybrid < 0.9 * parametric,
         "parametric {parametric} mm, hybrid {hybrid} mm"
     );
+}
+
+/// The target: simulated Puma 560 and IRB 120 with geometric,
+/// compliance and gear errors and 0.01 mm noise, 200 calibration and 1,000
+/// validation poses, default settings: the hybrid's compensation RMS is at
+/// most 0.05 mm and at most half of what parametric calibration leaves.
+#[test]
+fn hybrid_reaches_three_times_the_noise_on_simulated_arms() {
+    for robot in ["puma560", "irb120"] {
+        let (twin, fit_set, validation) =
+            twin_of(robot, "geometric,compliance,gear", 11, 200, 1000);
+        let nominal = builtin(robot).unwrap();
+        let reality = Reality::Simulated(&twin);
+        let score = |m: Method| {
+            let fitted = fit(
+                m,
+                &nominal,
+                &fit_set,
+                &ParametricOptions::default(),
+                &GpSettings::default(),
+            )
+            .unwrap();
+            accuracy(fitted.model().as_ref(), &validation, &reality)
+                .compensation
+                .rms
+        };
+        let (parametric, hybrid) = (score(Method::Parametric), score(Method::Hybrid));
+        assert!(
+            hybrid <= 0.05 && hybrid <= 0.5 * parametric,
+            "{robot}: parametric {parametric} mm, hybrid {hybrid} mm"
+        );
+    }
 }
 
 /// A saved model predicts and commands exactly what the fitted one does, and

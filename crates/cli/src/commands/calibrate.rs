@@ -110,6 +110,9 @@ pub struct GpArgs {
     /// about 25x the evolution's time at 5, for a small gain here).
     #[arg(long, default_value_t = 0)]
     local_search_iterations: usize,
+    /// Chance that a new program gets the local search.
+    #[arg(long, default_value_t = 1.0)]
+    local_search_probability: f64,
     /// Share of the fitting poses kept aside to choose each correction from the
     /// Pareto front (and to drop corrections that do not generalise).
     #[arg(long, default_value_t = 0.25)]
@@ -147,6 +150,14 @@ impl GpArgs {
             time_limit,
             inputs: FeatureSpec::parse(&self.gp_inputs)?,
             local_search_iterations: self.local_search_iterations,
+            local_search_probability: if (0.0..=1.0).contains(&self.local_search_probability) {
+                self.local_search_probability
+            } else {
+                bail!(
+                    "--local-search-probability must be in [0, 1], got {}",
+                    self.local_search_probability
+                )
+            },
             selection_fraction: if (0.0..0.9).contains(&self.selection_fraction) {
                 self.selection_fraction
             } else {
