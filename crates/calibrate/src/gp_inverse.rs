@@ -65,7 +65,7 @@ pub fn target_of(robot: &Robot, m: &Measurement) -> Option<DAffine3> {
 /// Per joint, the functions its own error is made of at each pose: a
 /// constant (offset) and the joint error model's terms.
 fn joint_basis(basis: &JointErrorBasis, rows: &[PoseInputs]) -> Vec<Vec<Vec<f64>>> {
-    let mut out = vec![vec![Vec::with_capacity(rows.len()); TERMS + 1]; basis.dof()];
+    let mut out = vec![vec![Vec::new(); TERMS + 1]; basis.dof()];
     for (q, _) in rows {
         for (joint, values) in out.iter_mut().zip(basis.values(q)) {
             joint[0].push(1.0);
