@@ -150,7 +150,6 @@ pub fn fit_outputs(
         if check_rows.is_empty() {
             best = Some((0.0, run.best.program.clone()));
         } else {
-            let zero = check_target.iter().map(|t| t * t).sum::<f64>() / check_target.len() as f64;
             for member in run.front.members() {
                 let model = Model {
                     program: member.program.clone(),
@@ -159,13 +158,10 @@ pub fn fit_outputs(
                 let Ok(predicted) = model.predict(&check) else {
                     continue;
                 };
-                let mse = predicted
-                    .iter()
-                    .zip(&check_target)
-                    .map(|(p, t)| (p - t) * (p - t))
-                    .sum::<f64>()
-                    / check_target.len() as f64;
-                if mse < zero && best.as_ref().is_none_or(|(b, _)| mse < *b) {
+                let Some(mse) = significant_mse(&predicted, &check_target) else {
+                    continue;
+                };
+                if best.as_ref().is_none_or(|(b, _)| mse < *b) {
                     best = Some((mse, member.program.clone()));
                 }
             }
@@ -197,6 +193,26 @@ pub fn fit_outputs(
         });
     }
     Ok(out)
+}
+
+/// Held-out poses per standard error a correction must beat no correction by.
+const SIGNIFICANCE: f64 = 2.0;
+
+/// The held-out MSE of `predicted`, when it beats predicting zero by more
+/// than [`SIGNIFICANCE`] standard errors of the paired per-pose difference:
+/// on a few dozen poses a correction that only fits noise beats zero about
+/// half the time, and would add its noise to every command.
+fn significant_mse(predicted: &[f64], target: &[f64]) -> Option<f64> {
+    let n = target.len() as f64;
+    let gains: Vec<f64> = predicted
+        .iter()
+        .zip(target)
+        .map(|(p, t)| t * t - (p - t) * (p - t))
+        .collect();
+    let mean = gains.iter().sum::<f64>() / n;
+    let variance = gains.iter().map(|g| (g - mean) * (g - mean)).sum::<f64>() / (n - 1.0).max(1.0);
+    let zero = target.iter().map(|t| t * t).sum::<f64>() / n;
+    (mean.is_finite() && mean > SIGNIFICANCE * (variance / n).sqrt()).then_some(zero - mean)
 }
 
 /// The chosen structure's constants and linear scaling, fitted on every row.

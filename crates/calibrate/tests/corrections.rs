@@ -105,6 +105,18 @@ fn hybrid_beats_parametric_on_every_error_kind() {
     );
 }
 
+/// With geometric errors alone there is nothing for the layer to model: the
+/// significance test keeps noise out, so the hybrid stays within a third of
+/// the measurement noise (0.017 mm RMS per pose) of parametric calibration.
+#[test]
+fn hybrid_adds_no_noise_when_geometry_explains_everything() {
+    let (parametric, hybrid) = compensation_rms(Method::Hybrid, "geometric");
+    assert!(
+        hybrid <= parametric + 0.006,
+        "parametric {parametric} mm, hybrid {hybrid} mm"
+    );
+}
+
 /// The target: simulated Puma 560 and IRB 120 with geometric,
 /// compliance and gear errors and 0.01 mm noise, 200 calibration and 1,000
 /// validation poses, default settings: the hybrid's compensation RMS is at
