@@ -81,6 +81,18 @@ impl JointErrorBasis {
     }
 }
 
+/// `(joint number from 1, term name, coefficient in rad)` for every term,
+/// largest first.
+pub fn terms(coefficients: &[f64]) -> Vec<(usize, &'static str, f64)> {
+    let mut out: Vec<(usize, &'static str, f64)> = coefficients
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| (k / TERMS + 1, TERM_NAMES[k % TERMS], v))
+        .collect();
+    out.sort_by(|a, b| b.2.abs().total_cmp(&a.2.abs()));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,6 +10,7 @@ use gpcal_calibrate::MeasurementSet;
 use gpcal_calibrate::evaluate::{Accuracy, Reality, Stats, accuracy};
 use gpcal_calibrate::features::FeatureSpec;
 use gpcal_calibrate::gp_fit::GpSettings;
+use gpcal_calibrate::joint_errors;
 use gpcal_calibrate::measurement_csv::read_measurements;
 use gpcal_calibrate::methods::{Correction, Fitted, Method, fit_all};
 use gpcal_calibrate::model_file::CalibrationModel;
@@ -342,6 +343,20 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         );
     }
     for s in &scored {
+        if let Some(coefficients) = &s.fitted.calibration.joint_error_coefficients {
+            let largest: Vec<String> = joint_errors::terms(coefficients)
+                .into_iter()
+                .take(4)
+                .map(|(joint, term, v)| format!("j{joint} {term} {:.3} mrad", v * 1e3))
+                .collect();
+            println!(
+                "{}: geometry identified with a joint error model (largest terms: {})",
+                s.fitted.method.name(),
+                largest.join(", ")
+            );
+        }
+    }
+    for s in &scored {
         if let Some(correction) = &s.fitted.correction {
             for p in correction.programs() {
                 println!(
@@ -467,6 +482,11 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                             "convergence": p.convergence,
                         })).collect::<Vec<_>>(),
                     })),
+                    "joint_errors_rad": c.joint_error_coefficients.as_ref().map(|k| {
+                        joint_errors::terms(k).into_iter().map(|(joint, term, v)| json!({
+                            "joint": joint, "term": term, "value": v,
+                        })).collect::<Vec<_>>()
+                    }),
                     "parameters": c.estimates.iter().map(|e| json!({
                         "name": e.parameter.to_string(), "nominal": e.nominal,
                         "delta": e.delta, "sigma": e.sigma, "fixed": e.fixed,
