@@ -44,7 +44,7 @@ pub struct GpSettings {
 impl Default for GpSettings {
     fn default() -> Self {
         GpSettings {
-            population: 500,
+            population: 1000,
             generations: 30,
             functions: vec![Op::Add, Op::Sub, Op::Mul, Op::Sin, Op::Cos],
             max_length: 40,
@@ -53,10 +53,10 @@ impl Default for GpSettings {
             seed: 1,
             time_limit: None,
             inputs: FeatureSpec::default(),
-            local_search_iterations: 0,
+            local_search_iterations: 5,
             local_search_probability: 1.0,
             selection_fraction: 0.25,
-            coupling_rounds: 3,
+            coupling_rounds: 1,
         }
     }
 }

@@ -16,7 +16,7 @@ use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
 use crate::features::{Features, PoseInputs};
 use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_columns, predict_row};
-use crate::joint_errors::{JointErrorBasis, TERMS};
+use crate::joint_errors::{JointErrorBasis, OFFSET_PRIOR_RAD, PRIOR_RAD, TERMS};
 use crate::joint_targets::JointTargets;
 use crate::measurement::{Measurement, MeasurementSet};
 use crate::simulate::MIN_CONDITIONING;
@@ -146,7 +146,9 @@ impl InverseCorrection {
         // start from the joint-space error model that best explains every
         // pose, the way a robot's own joint errors would.
         let basis = JointErrorBasis::new(nominal, rows.iter().map(|(q, _)| &q[..]));
-        let mut targets = joint_targets.additive(&joint_basis(&basis, &rows));
+        let prior = |k: usize| if k == 0 { OFFSET_PRIOR_RAD } else { PRIOR_RAD };
+        let mut targets =
+            joint_targets.nearest(&joint_targets.additive(&joint_basis(&basis, &rows), prior));
         let mut programs = Vec::new();
         for round in 0..settings.coupling_rounds.max(1) {
             if round > 0 {

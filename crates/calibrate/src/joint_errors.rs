@@ -16,6 +16,14 @@ use crate::gravity::MassModel;
 /// Basis functions per joint.
 pub const TERMS: usize = 5;
 
+/// Prior standard deviation of a term's coefficient (rad): gear and
+/// compliance errors of industrial arms are arcseconds to about an arcminute.
+pub const PRIOR_RAD: f64 = 1e-4;
+
+/// Prior standard deviation of a joint's constant offset (rad), where one is
+/// fitted with the terms (no geometric calibration below it).
+pub const OFFSET_PRIOR_RAD: f64 = 1e-3;
+
 /// Term names, in basis order.
 pub const TERM_NAMES: [&str; TERMS] = ["sin", "cos", "sin2", "cos2", "torque"];
 

@@ -17,10 +17,9 @@ use nalgebra::{DMatrix, DVector};
 /// Relative singular-value cut-off of the constraint pseudo-inverse.
 const RANK_TOLERANCE: f64 = 1e-9;
 
-/// Ridge weight of the additive error model, on unit-length columns: keeps
-/// directions the measurements barely see (a joint offset the registration
-/// also explains) at zero instead of at large cancelling values.
-const RIDGE: f64 = 1e-6;
+/// Position noise (m) against which the additive model's prior is weighed:
+/// a tracker's order of magnitude.
+const NOISE_M: f64 = 1e-5;
 
 /// One pose's constraint `A dq = b`, stored as its projector.
 #[derive(Clone, Debug)]
@@ -84,11 +83,17 @@ impl JointTargets {
 
     /// Per joint and pose, the correction of the joint-space error model that
     /// best explains every pose at once: joint j's correction a linear
-    /// combination of its own basis functions (`basis[j][k][pose]`), fitted
-    /// by least squares on the measured rows with a small ridge. Physical joint
-    /// errors (offsets, gear harmonics, compliance) are functions of that
-    /// kind, so this picks the free components the way the robot does.
-    pub fn additive(&self, basis: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
+    /// combination of its own basis functions (`basis[j][k][pose]`, each of
+    /// magnitude about 1; `prior_rad(k)` is the prior standard deviation of
+    /// term k's coefficient), fitted by regularised least squares on the
+    /// measured rows. Physical joint errors (offsets, gear harmonics,
+    /// compliance) are functions of that kind, so this picks the free
+    /// components the way the robot does.
+    pub fn additive(
+        &self,
+        basis: &[Vec<Vec<f64>>],
+        prior_rad: impl Fn(usize) -> f64,
+    ) -> Vec<Vec<f64>> {
         let offsets: Vec<usize> = basis
             .iter()
             .scan(0, |at, b| {
@@ -113,16 +118,16 @@ impl JointTargets {
                 row += 1;
             }
         }
-        // Columns to unit length so one ridge weight suits every unit.
-        let norms: Vec<f64> = (0..unknowns)
-            .map(|c| design.column(c).norm().max(f64::MIN_POSITIVE))
-            .collect();
-        for (c, n) in norms.iter().enumerate() {
-            design.column_mut(c).unscale_mut(*n);
-        }
+        // A Gaussian prior on each coefficient (rad): directions the poses
+        // barely see (a basis function that hardly varies over them, such as
+        // cos q6 when q6 is held fixed) stay near zero instead of taking large
+        // values that cancel on these poses and explode on others.
         let mut normal = design.transpose() * &design;
-        for c in 0..unknowns {
-            normal[(c, c)] += RIDGE;
+        for (j, functions) in basis.iter().enumerate() {
+            for k in 0..functions.len() {
+                let ratio = NOISE_M / prior_rad(k);
+                normal[(offsets[j] + k, offsets[j] + k)] += ratio * ratio;
+            }
         }
         let coefficients = match normal.cholesky() {
             Some(cholesky) => cholesky.solve(&(design.transpose() * rhs)),
@@ -136,9 +141,7 @@ impl JointTargets {
                             functions
                                 .iter()
                                 .enumerate()
-                                .map(|(k, f)| {
-                                    coefficients[offsets[j] + k] / norms[offsets[j] + k] * f[i]
-                                })
+                                .map(|(k, f)| coefficients[offsets[j] + k] * f[i])
                                 .sum()
                         })
                     })
@@ -178,6 +181,30 @@ mod tests {
         // The unmeasured joint keeps the fit's value; the step is along (1, 2).
         assert!((c - 5.0).abs() < 1e-12);
         assert!(((a - 1.0) * 2.0 - b).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_additive_model_recovers_a_joint_error_and_ignores_what_barely_varies() {
+        // Two joints, one measured row per pose: dq1 + dq2 = b. The truth is a
+        // joint-1 error of 2e-4 sin(q1); joint 2's basis function hardly varies
+        // (1e-6 times noise), as cos q6 does when q6 is held fixed.
+        let poses = 60;
+        let q1: Vec<f64> = (0..poses).map(|i| i as f64 * 0.1).collect();
+        let tiny: Vec<f64> = (0..poses)
+            .map(|i| 1e-6 * ((i * 7919) % 13) as f64)
+            .collect();
+        let rows: Vec<Vec<Vec<f64>>> = (0..poses).map(|_| vec![vec![1.0, 1.0]]).collect();
+        let observed: Vec<Vec<f64>> = q1.iter().map(|q| vec![2e-4 * q.sin(), 0.0]).collect();
+        let targets = JointTargets::new(&rows, &observed, 2);
+        let basis = vec![
+            vec![q1.iter().map(|q| q.sin()).collect()],
+            vec![tiny.clone()],
+        ];
+        let fit = targets.additive(&basis, |_| 1e-4);
+        for i in 0..poses {
+            assert!((fit[0][i] - 2e-4 * q1[i].sin()).abs() < 1e-6, "pose {i}");
+            assert!(fit[1][i].abs() < 1e-9, "pose {i}: {}", fit[1][i]);
+        }
     }
 
     #[test]

@@ -10,7 +10,7 @@ use nalgebra::DMatrix;
 
 use crate::error::CalibrateError;
 use crate::identifiability::{Identifiability, analyse};
-use crate::joint_errors::{JointErrorBasis, TERMS};
+use crate::joint_errors::{self, JointErrorBasis, TERMS};
 use crate::lm::{LmOptions, central_difference_jacobian, levenberg_marquardt};
 use crate::measurement::MeasurementSet;
 use crate::params::{self, Parameter, Part};
@@ -66,7 +66,7 @@ impl Default for ParametricOptions {
             prior_length_m: 0.01,
             prior_angle_rad: 1f64.to_radians(),
             joint_errors: false,
-            prior_joint_error_rad: 1e-4,
+            prior_joint_error_rad: joint_errors::PRIOR_RAD,
             lm: LmOptions::default(),
         }
     }

@@ -82,7 +82,7 @@ pub struct CalibrateArgs {
 #[derive(Args)]
 pub struct GpArgs {
     /// GP population per output (joint or axis).
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, default_value_t = 1000)]
     population: usize,
     #[arg(long, default_value_t = 30)]
     generations: usize,
@@ -107,9 +107,9 @@ pub struct GpArgs {
     /// Wall-clock budget per evolved output, seconds (results then depend on machine speed).
     #[arg(long)]
     time_limit: Option<f64>,
-    /// Levenberg-Marquardt iterations on each new program's constants (0: off;
-    /// about 25x the evolution's time at 5, for a small gain here).
-    #[arg(long, default_value_t = 0)]
+    /// Levenberg-Marquardt iterations on each new program's constants (0: off,
+    /// about 10x faster and clearly less accurate on real data).
+    #[arg(long, default_value_t = 5)]
     local_search_iterations: usize,
     /// Chance that a new program gets the local search.
     #[arg(long, default_value_t = 1.0)]
@@ -121,7 +121,7 @@ pub struct GpArgs {
     /// Inverse layers: fitting rounds in which each pose's joint targets move
     /// to the correction nearest the evolved programs that still reaches the
     /// measured position (1: the seed paper's fixed targets).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 1)]
     coupling_rounds: usize,
 }
 
