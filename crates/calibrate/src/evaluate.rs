@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use crate::measurement::{Measurement, MeasurementSet};
 use crate::simulate::Simulator;
+use crate::singularity::conditioning;
 
 /// The extra input the simulator reads as the robot's temperature (deg C).
 pub const TEMPERATURE_COLUMN: &str = "temperature_c";
@@ -116,6 +117,14 @@ pub enum Reality<'a> {
 }
 
 impl Reality<'_> {
+    /// The chain the commanded joints are judged on for singularities.
+    fn robot(&self) -> &Robot {
+        match self {
+            Reality::Simulated(simulator) => simulator.true_geometry(),
+            Reality::FirstOrder(robot) => robot,
+        }
+    }
+
     pub fn describe(&self) -> &'static str {
         match self {
             Reality::Simulated(_) => "exact (simulated robot run at the commanded joints)",
@@ -135,6 +144,11 @@ pub struct Accuracy {
     pub orientation_deg: Option<Stats>,
     /// Poses where the model found no joints for the target.
     pub unreachable: usize,
+    /// Poses at a singularity (conditioning below [`SINGULAR_CONDITIONING`]
+    /// at the commanded joints), left out of every score: there an inverse
+    /// model's prediction and command depend on how IK resolves the
+    /// singularity, not on the model.
+    pub singular: usize,
     /// Poses where the model gave no forward prediction (an inverse model whose
     /// inversion left the joint limits); left out of `forward`.
     pub unpredicted: usize,
@@ -153,9 +167,20 @@ pub fn forward_errors(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<f64> {
         .collect()
 }
 
+/// Conditioning (see [`conditioning`]) below which a pose counts as singular.
+/// Far below the margin poses are sampled with: only poses at a singularity
+/// (a stretched arm's zero pose) fall under it.
+pub const SINGULAR_CONDITIONING: f64 = 0.01;
+
 /// Scores `model` on `set`.
 pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) -> Accuracy {
     use rayon::prelude::*;
+    let regular: Vec<usize> = (0..set.len())
+        .filter(|&i| conditioning(reality.robot(), &set.measurements[i].q) >= SINGULAR_CONDITIONING)
+        .collect();
+    let singular = set.len() - regular.len();
+    let scored = set.select(&regular);
+    let set = &scored;
     let forward = forward_errors(model, set);
     let unpredicted = forward.iter().filter(|e| !e.is_finite()).count();
     let forward: Vec<f64> = forward.into_iter().filter(|e| e.is_finite()).collect();
@@ -181,6 +206,7 @@ pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) 
         compensation: Stats::of(&reached),
         orientation_deg: (!orientation.is_empty()).then(|| Stats::of_values(&orientation)),
         unreachable,
+        singular,
         unpredicted,
     }
 }
@@ -237,5 +263,33 @@ mod tests {
         assert!((s.p95 - 95.0).abs() < 1e-9);
         assert!((s.max - 100.0).abs() < 1e-9);
         assert!((s.rms - (338350.0f64 / 100.0).sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn singular_poses_are_counted_and_left_out() {
+        let robot = gpcal_kinematics::builtin::builtin("ur10").unwrap();
+        let pose = |q: Vec<f64>| Measurement {
+            position: robot.fk(&q).unwrap().translation + DVec3::new(1e-3, 0.0, 0.0),
+            q,
+            orientation: None,
+            position_std: None,
+            extra: Vec::new(),
+        };
+        let set = MeasurementSet {
+            extra_names: Vec::new(),
+            measurements: vec![
+                // The stretched zero pose: elbow and wrist singular at once.
+                pose(vec![0.0, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0]),
+                pose(vec![0.3, -1.2, 1.4, -0.9, 1.1, 0.4]),
+            ],
+        };
+        let scores = accuracy(&robot, &set, &Reality::FirstOrder(&robot));
+        assert_eq!(scores.singular, 1);
+        assert_eq!(scores.forward.count, 1);
+        assert!(
+            (scores.forward.mean - 1.0).abs() < 1e-9,
+            "{}",
+            scores.forward.mean
+        );
     }
 }

@@ -371,6 +371,14 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             }
         }
     }
+    if let Some(s) = scored.first()
+        && s.validation.singular > 0
+    {
+        eprintln!(
+            "note: {} validation pose(s) at a singularity left out of every score (every method)",
+            s.validation.singular
+        );
+    }
     for s in &scored {
         if let Some(Correction::Inverse(layer)) = &s.fitted.correction
             && layer.skipped > 0
@@ -467,6 +475,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                     "fit_s": s.fitted.fit_s,
                     "compensation_mm": stats_json(&s.validation.compensation),
                     "unreachable": s.validation.unreachable,
+                    "singular": s.validation.singular,
                     "unpredicted": s.validation.unpredicted,
                     "orientation_deg": s.validation.orientation_deg.as_ref().map(stats_json),
                     "fixed": c.fixed_names(),
@@ -543,6 +552,12 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         "compensation mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
         c.mean, c.rms, c.p95, c.max
     );
+    if scores.singular > 0 || scores.unreachable > 0 {
+        eprintln!(
+            "note: left out: {} pose(s) at a singularity, {} unreachable (of compensation)",
+            scores.singular, scores.unreachable
+        );
+    }
     if let Some(path) = &args.report {
         let report = json!({
             "model": label,
@@ -553,6 +568,7 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
             "val_mean_mm": f.mean, "val_rms_mm": f.rms, "val_p95_mm": f.p95, "val_max_mm": f.max,
             "compensation_mm": stats_json(c),
             "unreachable": scores.unreachable,
+            "singular": scores.singular,
         });
         let mut text = serde_json::to_string_pretty(&report)?;
         text.push('\n');
