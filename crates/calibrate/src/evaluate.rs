@@ -23,6 +23,12 @@ pub trait PoseModel: Sync {
     fn predict(&self, m: &Measurement) -> Option<DAffine3>;
     /// The joints this model commands to reach `target`, starting from `m.q`.
     fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>>;
+    /// [`command`](Self::command) for many targets, in parallel. Evolved
+    /// layers override it to run each program once over the whole batch.
+    fn commands(&self, jobs: &[(DAffine3, Measurement)]) -> Vec<Option<Vec<f64>>> {
+        use rayon::prelude::*;
+        jobs.par_iter().map(|(t, m)| self.command(t, m)).collect()
+    }
 }
 
 /// A plain kinematic model (nominal or parametric): fk to predict, numeric IK to command.
@@ -44,6 +50,10 @@ impl<M: PoseModel + ?Sized> PoseModel for &M {
 
     fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
         (**self).command(target, m)
+    }
+
+    fn commands(&self, jobs: &[(DAffine3, Measurement)]) -> Vec<Option<Vec<f64>>> {
+        (**self).commands(jobs)
     }
 }
 

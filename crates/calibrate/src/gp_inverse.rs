@@ -173,6 +173,43 @@ impl InverseCorrection {
         predict_row(&self.programs, &self.names, &row)
     }
 
+    /// Corrected commands for many `(target, near, extra)` jobs: base IK for
+    /// each in parallel, then every program once over a block of targets (one
+    /// VM pass each, instead of a one-row dataset per target).
+    pub fn commands_for(&self, jobs: &[(DAffine3, &[f64], &[f64])]) -> Vec<Option<Vec<f64>>> {
+        const BLOCK: usize = 4096;
+        jobs.par_chunks(BLOCK)
+            .flat_map_iter(|block| {
+                let base: Vec<Option<PoseInputs>> = block
+                    .iter()
+                    .map(|(target, near, extra)| {
+                        Some((base_ik(&self.base, target, near)?, extra.to_vec()))
+                    })
+                    .collect();
+                let solved: Vec<PoseInputs> = base.iter().flatten().cloned().collect();
+                let corrections = if solved.is_empty() {
+                    Vec::new()
+                } else {
+                    predict_columns(&self.programs, &self.names, &self.features.columns(&solved))
+                };
+                let mut next = 0;
+                base.into_iter()
+                    .map(|inputs| {
+                        let (q, _) = inputs?;
+                        let k = next;
+                        next += 1;
+                        Some(
+                            q.iter()
+                                .enumerate()
+                                .map(|(j, v)| v + corrections[j][k])
+                                .collect(),
+                        )
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
     /// The corrected command for `target`, nearest `near`.
     pub fn command_for(&self, target: &DAffine3, near: &[f64], extra: &[f64]) -> Option<Vec<f64>> {
         let q = base_ik(&self.base, target, near)?;
@@ -205,5 +242,13 @@ impl PoseModel for InverseCorrection {
 
     fn command(&self, target: &DAffine3, m: &Measurement) -> Option<Vec<f64>> {
         self.command_for(target, &m.q, &m.extra)
+    }
+
+    fn commands(&self, jobs: &[(DAffine3, Measurement)]) -> Vec<Option<Vec<f64>>> {
+        let jobs: Vec<(DAffine3, &[f64], &[f64])> = jobs
+            .iter()
+            .map(|(t, m)| (*t, &m.q[..], &m.extra[..]))
+            .collect();
+        self.commands_for(&jobs)
     }
 }

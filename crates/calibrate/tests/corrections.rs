@@ -196,6 +196,18 @@ fn model_files_round_trip_and_runs_are_reproducible() {
         for (x, y) in a.iter().zip(&b) {
             assert!((x - y).abs() < 1e-12, "{}: {x} vs {y}", method.name());
         }
+        // The batched commands (one VM pass per program, as `gpcal apply`
+        // runs them) are exactly the one-target-at-a-time ones.
+        let jobs: Vec<_> = validation
+            .measurements
+            .iter()
+            .filter_map(|m| Some((loaded.predict(m)?, m.clone())))
+            .collect();
+        let batched = loaded.commands(&jobs);
+        assert_eq!(batched.len(), jobs.len());
+        for ((target, m), q) in jobs.iter().zip(&batched) {
+            assert_eq!(q, &loaded.command(target, m), "{}", method.name());
+        }
     }
 }
 

@@ -88,17 +88,18 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         TargetFrame::Measurement => DAffine3::IDENTITY,
     };
     let rows: Vec<Result<Vec<f64>, String>> = with_threads(args.threads, || {
-        (0..data.rows())
+        // The nominal model's closed form picks the configuration (and, where
+        // it finds none, says why); the calibrated model and its layer refine
+        // from there.
+        let prepared: Vec<((DAffine3, Measurement), Option<String>)> = (0..data.rows())
             .into_par_iter()
             .map(|row| {
                 let values: Vec<f64> = (0..6).map(|k| data.column(k)[row]).collect();
                 let target = to_measurement * units.pose(&values);
-                // The nominal model's closed form picks the configuration; the
-                // calibrated model and its layer refine from there.
-                let near = nominal
-                    .ik(&target, &seed)
-                    .map(|s| s.q.into_vec())
-                    .unwrap_or_else(|_| seed.clone());
+                let (near, why) = match nominal.ik(&target, &seed) {
+                    Ok(s) => (s.q.into_vec(), None),
+                    Err(e) => (seed.clone(), Some(format!("nominal model: {e}"))),
+                };
                 let m = Measurement {
                     q: near,
                     position: target.translation,
@@ -106,10 +107,18 @@ pub fn run(args: ApplyArgs) -> Result<()> {
                     position_std: None,
                     extra: extra_columns.iter().map(|&k| data.column(k)[row]).collect(),
                 };
-                pose_model
-                    .command(&target, &m)
-                    .filter(|q| robot.within_limits(q))
-                    .ok_or_else(|| "no joints within limits reach this target".to_string())
+                ((target, m), why)
+            })
+            .collect();
+        let (jobs, why): (Vec<_>, Vec<_>) = prepared.into_iter().unzip();
+        pose_model
+            .commands(&jobs)
+            .into_iter()
+            .zip(why)
+            .map(|(q, why)| {
+                q.filter(|q| robot.within_limits(q)).ok_or_else(|| {
+                    why.unwrap_or_else(|| "no joints within limits reach this target".to_string())
+                })
             })
             .collect()
     })?;

@@ -77,7 +77,10 @@ pub struct Solution {
 /// Why no (acceptable) solution was returned.
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum IkError {
-    #[error("target is out of reach: the nearest reachable pose is {distance_m:.6} m away")]
+    #[error(
+        "target is out of reach: the nearest reachable position is {distance_m:.6} m away \
+         (0 when only the orientation cannot be reached there)"
+    )]
     Unreachable { distance_m: f64 },
     #[error(
         "every solution violates a joint limit (closest: joint {joint} is {excess:.6} beyond its limit; \
