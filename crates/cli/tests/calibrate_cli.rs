@@ -447,9 +447,10 @@ fn apply_turns_targets_into_joints_the_model_reaches() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 4, "{text}");
     assert!(
-        lines[3].ends_with("no joints within limits reach this target"),
+        lines[3].contains("nominal model: target is out of reach"),
         "{text}"
     );
+    assert_eq!(lines[3].split(',').count(), 14, "one error cell: {text}");
     let mut reached = String::from("q1,q2,q3,q4,q5,q6\n");
     for line in &lines[1..3] {
         let cells: Vec<&str> = line.split(',').collect();
