@@ -47,15 +47,15 @@ impl Default for GpSettings {
             population: 1000,
             generations: 30,
             functions: vec![Op::Add, Op::Sub, Op::Mul, Op::Sin, Op::Cos],
-            max_length: 40,
-            max_depth: 10,
+            max_length: 60,
+            max_depth: 12,
             tournament: 5,
             seed: 1,
             time_limit: None,
             inputs: FeatureSpec::default(),
             local_search_iterations: 5,
             local_search_probability: 1.0,
-            selection_fraction: 0.25,
+            selection_fraction: 0.15,
             coupling_rounds: 1,
         }
     }

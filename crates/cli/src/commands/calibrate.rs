@@ -89,9 +89,9 @@ pub struct GpArgs {
     /// Functions, comma-separated: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
     #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,sin,cos")]
     functions: Vec<String>,
-    #[arg(long, default_value_t = 40)]
+    #[arg(long, default_value_t = 60)]
     max_length: usize,
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 12)]
     max_depth: usize,
     #[arg(long, default_value_t = 5)]
     tournament: usize,
@@ -116,7 +116,7 @@ pub struct GpArgs {
     local_search_probability: f64,
     /// Share of the fitting poses kept aside to choose each correction from the
     /// Pareto front (and to drop corrections that do not generalise).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = 0.15)]
     selection_fraction: f64,
     /// Inverse layers: fitting rounds in which each pose's joint targets move
     /// to the correction nearest the evolved programs that still reaches the
