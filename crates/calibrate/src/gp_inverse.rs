@@ -1,7 +1,9 @@
 //! The seed paper's inverse static calibration: for each measured pose, the
 //! joints commanded minus the joints the base model's inverse kinematics gives
 //! for the pose reached; GP evolves one correction per joint. At run time:
-//! target pose -> base IK -> + evolved corrections -> joint command.
+//! target pose -> base IK -> + evolved corrections -> joint command. Where only
+//! position was measured that difference is known in three directions only;
+//! [`crate::joint_targets`] chooses the rest.
 //!
 //! The base model is the registered nominal robot (the paper's method) or a
 //! parametrically calibrated one (the hybrid): the corrections are a separate
@@ -139,9 +141,6 @@ impl InverseCorrection {
         let columns = features.columns(&rows);
         let outputs: Vec<String> = (1..=dof).map(|j| format!("q{j}")).collect();
         let outputs: Vec<&str> = outputs.iter().map(String::as_str).collect();
-        // Targets and programs settle together: fit, move each pose's target
-        // to the correction nearest the fit that still explains the
-        // measurement, fit again.
         // Position-only poses leave dof - 3 components of each target free:
         // start from the joint-space error model that best explains every
         // pose, the way a robot's own joint errors would.
@@ -149,6 +148,9 @@ impl InverseCorrection {
         let prior = |k: usize| if k == 0 { OFFSET_PRIOR_RAD } else { PRIOR_RAD };
         let mut targets =
             joint_targets.nearest(&joint_targets.additive(&joint_basis(&basis, &rows), prior));
+        // Further rounds let targets and programs settle together: move each
+        // pose's target to the correction nearest the fit that still explains
+        // the measurement, and fit again.
         let mut programs = Vec::new();
         for round in 0..settings.coupling_rounds.max(1) {
             if round > 0 {
