@@ -5,11 +5,15 @@
 //! imperfect twins of nominal robots to test against, registers the measurement
 //! frame, and calibrates: the parametric baseline, and evolved correction
 //! layers (the seed paper's GP inverse, a GP forward residual, and hybrids on
-//! top of parametric calibration). Every method is scored the same way on
-//! held-out poses; models are saved, reloaded, applied and exported.
+//! top of parametric calibration; the inverse hybrid's geometry is identified
+//! beside a joint error model, `joint_errors`, and an inverse layer's targets
+//! where only position was measured come from `joint_targets`). Every method
+//! is scored the same way on held-out poses; models are saved, reloaded,
+//! applied and exported.
 //!
 //! ```text
 //! measurements.csv ─▶ MeasurementSet ─▶ registration ─▶ parametric LM ─▶ base Robot
+//!                                          (+ joint error model for the hybrid)
 //!                                                                          │
 //!              GP layer (gpcal-evolve): per-joint IK or per-axis FK corrections
 //!                                                                          │
