@@ -124,8 +124,12 @@ pub struct Fitted {
     pub method: Method,
     pub calibration: ParametricCalibration,
     pub correction: Option<Correction>,
-    /// Wall time of the fit (s).
+    /// Wall time of the fit (s): `base_s + layer_s`.
     pub fit_s: f64,
+    /// Of which the kinematic base (registration, parametric identification).
+    pub base_s: f64,
+    /// Of which the evolved layer (targets, evolution, selection, refit).
+    pub layer_s: f64,
 }
 
 impl Fitted {
@@ -198,11 +202,14 @@ pub fn fit_all(
                 ForwardCorrection::fit(base, nominal, set, gp)?,
             )),
         };
+        let layer_s = start.elapsed().as_secs_f64();
         out.push(Fitted {
             method,
             calibration: calibration.clone(),
             correction,
-            fit_s: base_s + start.elapsed().as_secs_f64(),
+            fit_s: base_s + layer_s,
+            base_s: *base_s,
+            layer_s,
         });
     }
     Ok(out)

@@ -123,6 +123,12 @@ fn simulate_calibrate_evaluate_round_trip() {
     ] {
         assert!(methods.iter().all(|m| m[key].as_f64().is_some()), "{key}");
     }
+    // Where the time goes: base, layer and scoring add up to what was spent.
+    for m in methods {
+        let part = |k: &str| m["time_s"][k].as_f64().unwrap();
+        assert!((part("base") + part("layer") - m["fit_s"].as_f64().unwrap()).abs() < 1e-9);
+        assert!(part("scoring") >= 0.0);
+    }
     let rms = |k: usize| rms_of(&methods[k]);
     let (nominal_rms, parametric_rms) = (rms(0), rms(1));
     assert!(

@@ -225,6 +225,8 @@ struct Scored {
     train: Accuracy,
     validation: Accuracy,
     validation_errors_m: Vec<f64>,
+    /// Wall time of scoring the fit and validation poses (s).
+    scoring_s: f64,
 }
 
 pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
@@ -277,6 +279,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 Some(t) => Reality::Simulated(t),
                 None => Reality::FirstOrder(jacobian_robot),
             };
+            let scoring = std::time::Instant::now();
             let model = fitted.model();
             let train = accuracy(model.as_ref(), &fit_set, &reality);
             let validation = accuracy(model.as_ref(), &validation_set, &reality);
@@ -288,6 +291,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 train,
                 validation,
                 validation_errors_m,
+                scoring_s: scoring.elapsed().as_secs_f64(),
             });
         }
         Ok(out)
@@ -473,6 +477,11 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                     "train_mean_mm": s.train.forward.mean,
                     "train_rms_mm": s.train.forward.rms,
                     "fit_s": s.fitted.fit_s,
+                    "time_s": {
+                        "base": s.fitted.base_s,
+                        "layer": s.fitted.layer_s,
+                        "scoring": s.scoring_s,
+                    },
                     "compensation_mm": stats_json(&s.validation.compensation),
                     "unreachable": s.validation.unreachable,
                     "singular": s.validation.singular,
