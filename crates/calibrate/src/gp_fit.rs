@@ -243,15 +243,9 @@ fn refit(program: Program, data: &Dataset<f64>, target: &[f64], iterations: usiz
 /// Evaluates the programs on one feature row (a tiny dataset of one row).
 pub fn predict_row(programs: &[EvolvedProgram], names: &[String], row: &[f64]) -> Vec<f64> {
     let columns: Vec<Vec<f64>> = row.iter().map(|v| vec![*v]).collect();
-    let Ok(data) = Dataset::from_columns(names.to_vec(), columns) else {
-        return vec![0.0; programs.len()];
-    };
-    programs
-        .iter()
-        .map(|p| {
-            let v = p.model.predict(&data).map_or(0.0, |v| v[0]);
-            v.clamp(p.bounds.0, p.bounds.1)
-        })
+    predict_columns(programs, names, &columns)
+        .into_iter()
+        .map(|v| v[0])
         .collect()
 }
 
@@ -268,11 +262,12 @@ pub fn predict_columns(
     programs
         .iter()
         .map(|p| {
-            p.model.predict(&data).map_or(vec![0.0; rows], |v| {
-                v.into_iter()
-                    .map(|x| x.clamp(p.bounds.0, p.bounds.1))
-                    .collect()
-            })
+            p.model
+                .predict(&data)
+                .unwrap_or_else(|_| vec![0.0; rows])
+                .into_iter()
+                .map(|x| x.clamp(p.bounds.0, p.bounds.1))
+                .collect()
         })
         .collect()
 }

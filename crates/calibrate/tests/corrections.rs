@@ -9,7 +9,7 @@ use gpcal_calibrate::parametric::ParametricOptions;
 use gpcal_calibrate::simulate::{
     ErrorKinds, SimulationOptions, Simulator, sample_joints, stream, temperature_profile,
 };
-use gpcal_kinematics::builtin;
+use gpcal_kinematics::{Robot, builtin};
 
 fn twin(errors: &str, seed: u64) -> (Simulator, MeasurementSet, MeasurementSet) {
     twin_of("puma560", errors, seed, 200, 400)
@@ -47,28 +47,32 @@ fn settings() -> GpSettings {
     }
 }
 
+/// Compensation RMS (mm) of `method` fitted to `fit_set`, on `validation`.
+fn compensation_of(
+    method: Method,
+    nominal: &Robot,
+    (twin, fit_set, validation): &(Simulator, MeasurementSet, MeasurementSet),
+    gp: &GpSettings,
+) -> f64 {
+    let fitted = fit(method, nominal, fit_set, &ParametricOptions::default(), gp).unwrap();
+    accuracy(
+        fitted.model().as_ref(),
+        validation,
+        &Reality::Simulated(twin),
+    )
+    .compensation
+    .rms
+}
+
 fn compensation_rms(method: Method, errors: &str) -> (f64, f64) {
-    let (twin, fit_set, validation) = twin(errors, 3);
+    let data = twin(errors, 3);
     let nominal = builtin("puma560").unwrap();
-    let reality = Reality::Simulated(&twin);
-    let score = |m: Method| {
-        let fitted = fit(
-            m,
-            &nominal,
-            &fit_set,
-            &ParametricOptions::default(),
-            &settings(),
-        )
-        .unwrap();
-        accuracy(fitted.model().as_ref(), &validation, &reality)
-            .compensation
-            .rms
-    };
     let baseline = if method == Method::GpInverse {
         Method::Nominal
     } else {
         Method::Parametric
     };
+    let score = |m: Method| compensation_of(m, &nominal, &data, &settings());
     (score(baseline), score(method))
 }
 
@@ -124,23 +128,9 @@ fn hybrid_adds_no_noise_when_geometry_explains_everything() {
 #[test]
 fn hybrid_reaches_three_times_the_noise_on_simulated_arms() {
     for robot in ["puma560", "irb120"] {
-        let (twin, fit_set, validation) =
-            twin_of(robot, "geometric,compliance,gear", 11, 200, 1000);
+        let data = twin_of(robot, "geometric,compliance,gear", 11, 200, 1000);
         let nominal = builtin(robot).unwrap();
-        let reality = Reality::Simulated(&twin);
-        let score = |m: Method| {
-            let fitted = fit(
-                m,
-                &nominal,
-                &fit_set,
-                &ParametricOptions::default(),
-                &GpSettings::default(),
-            )
-            .unwrap();
-            accuracy(fitted.model().as_ref(), &validation, &reality)
-                .compensation
-                .rms
-        };
+        let score = |m: Method| compensation_of(m, &nominal, &data, &GpSettings::default());
         let (parametric, hybrid) = (score(Method::Parametric), score(Method::Hybrid));
         assert!(
             hybrid <= 0.05 && hybrid <= 0.5 * parametric,
