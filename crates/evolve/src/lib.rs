@@ -43,6 +43,7 @@ pub mod local_search;
 pub mod model;
 pub mod multi;
 pub mod mutation;
+mod normal_equations;
 pub mod primitives;
 pub mod selection;
 mod splice;

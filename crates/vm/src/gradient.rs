@@ -73,6 +73,77 @@ pub fn constant_jacobian_with<T: Real>(
     values: &mut [T],
     jacobian: &mut [T],
 ) {
+    let n = rows.len();
+    let k = program.constants().len();
+    let mut into = IntoBuffers {
+        values,
+        jacobian,
+        n,
+        k,
+    };
+    constant_jacobian_blocks(scratch, program, data, rows, &mut into);
+}
+
+/// Receives a Jacobian pass block by block, while the block is still in L1:
+/// a consumer that reduces it at once (local search's normal equations) never
+/// stores the rows x constants Jacobian.
+pub trait JacobianSink<T> {
+    /// Called once per block, in row order. Implementations should be
+    /// `#[inline(always)]`: they are then compiled inside the pass's
+    /// CPU-specific loop (fused multiply-adds, wide vectors).
+    fn block(&mut self, block: JacobianBlock<'_, T>);
+}
+
+/// Rows `offset..offset + values.len()` of the requested range: their values
+/// and, per constant, their derivatives.
+pub struct JacobianBlock<'a, T> {
+    pub offset: usize,
+    pub values: &'a [T],
+    tangents: &'a [T],
+    depends: &'a [bool],
+}
+
+impl<'a, T> JacobianBlock<'a, T> {
+    /// d value / d constant `c` for this block's rows; `None` where the
+    /// program's value does not depend on that constant (all zeros).
+    #[inline(always)]
+    pub fn column(&self, c: usize) -> Option<&'a [T]> {
+        let len = self.values.len();
+        self.depends[c].then(|| &self.tangents[c * BLOCK..c * BLOCK + len])
+    }
+}
+
+/// The sink behind [`constant_jacobian_with`]: copies every block out.
+struct IntoBuffers<'a, T> {
+    values: &'a mut [T],
+    jacobian: &'a mut [T],
+    n: usize,
+    k: usize,
+}
+
+impl<T: Real> JacobianSink<T> for IntoBuffers<'_, T> {
+    #[inline(always)]
+    fn block(&mut self, block: JacobianBlock<'_, T>) {
+        let (offset, len) = (block.offset, block.values.len());
+        self.values[offset..offset + len].copy_from_slice(block.values);
+        for c in 0..self.k {
+            let out = &mut self.jacobian[c * self.n + offset..c * self.n + offset + len];
+            match block.column(c) {
+                Some(column) => out.copy_from_slice(column),
+                None => out.fill(T::ZERO),
+            }
+        }
+    }
+}
+
+/// The Jacobian pass over `rows`, handed to `sink` one block at a time.
+pub fn constant_jacobian_blocks<T: Real, S: JacobianSink<T>>(
+    scratch: &mut GradientScratch<T>,
+    program: &ValidProgram,
+    data: &Dataset<T>,
+    rows: std::ops::Range<usize>,
+    sink: &mut S,
+) {
     let k = program.constants().len();
     let depth = program.stack_depth().max(1);
     let stack = &mut scratch.stack;
@@ -102,16 +173,14 @@ pub fn constant_jacobian_with<T: Real>(
         // multiply-adds then compile to instructions instead of libm's software
         // fma (measured: half the local search's time went there).
         #[cfg(target_arch = "x86_64")]
-        crate::interpreter::SimdLevel::Avx2 => unsafe {
-            blocks_fma(&blocks, stack, da, db, values, jacobian)
-        },
+        crate::interpreter::SimdLevel::Avx2 => unsafe { blocks_fma(&blocks, stack, da, db, sink) },
         // SAFETY: `detect` found AVX-512 (and AVX2, FMA) on this CPU. Twice the
         // f64 lanes; the kernels give the same bits at any width.
         #[cfg(target_arch = "x86_64")]
         crate::interpreter::SimdLevel::Avx512 => unsafe {
-            blocks_avx512(&blocks, stack, da, db, values, jacobian)
+            blocks_avx512(&blocks, stack, da, db, sink)
         },
-        _ => blocks.run(stack, da, db, values, jacobian),
+        _ => blocks.run(stack, da, db, sink),
     }
 }
 
@@ -125,39 +194,36 @@ struct Blocks<'a, T> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn blocks_fma<T: Real>(
+unsafe fn blocks_fma<T: Real, S: JacobianSink<T>>(
     blocks: &Blocks<T>,
     stack: &mut [Slot<T>],
     da: &mut [T],
     db: &mut [T],
-    values: &mut [T],
-    jacobian: &mut [T],
+    sink: &mut S,
 ) {
-    blocks.run(stack, da, db, values, jacobian)
+    blocks.run(stack, da, db, sink)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
-unsafe fn blocks_avx512<T: Real>(
+unsafe fn blocks_avx512<T: Real, S: JacobianSink<T>>(
     blocks: &Blocks<T>,
     stack: &mut [Slot<T>],
     da: &mut [T],
     db: &mut [T],
-    values: &mut [T],
-    jacobian: &mut [T],
+    sink: &mut S,
 ) {
-    blocks.run(stack, da, db, values, jacobian)
+    blocks.run(stack, da, db, sink)
 }
 
 impl<T: Real> Blocks<'_, T> {
     #[inline(always)]
-    fn run(
+    fn run<S: JacobianSink<T>>(
         &self,
         stack: &mut [Slot<T>],
         da: &mut [T],
         db: &mut [T],
-        values: &mut [T],
-        jacobian: &mut [T],
+        sink: &mut S,
     ) {
         let Blocks {
             program,
@@ -165,22 +231,17 @@ impl<T: Real> Blocks<'_, T> {
             ref rows,
             k,
         } = *self;
-        let n = rows.len();
         let mut start = rows.start;
         while start < rows.end {
             let len = BLOCK.min(rows.end - start);
             let top = run_block(program, data, start, len, k, stack, da, db);
-            let offset = start - rows.start;
             let result = &stack[top];
-            values[offset..offset + len].copy_from_slice(&result.value[..len]);
-            for c in 0..k {
-                let out = &mut jacobian[c * n + offset..c * n + offset + len];
-                if result.depends[c] {
-                    out.copy_from_slice(&result.tangent[c * BLOCK..c * BLOCK + len]);
-                } else {
-                    out.fill(T::ZERO);
-                }
-            }
+            sink.block(JacobianBlock {
+                offset: start - rows.start,
+                values: &result.value[..len],
+                tangents: &result.tangent,
+                depends: &result.depends,
+            });
             start += len;
         }
     }

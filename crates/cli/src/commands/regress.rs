@@ -97,7 +97,8 @@ pub struct RegressArgs {
     #[arg(long)]
     max_evaluations: Option<u64>,
     /// Levenberg-Marquardt iterations on the constants of each new individual
-    /// (exact Jacobians from the VM; 0 turns local search off).
+    /// (one trial step each, accepted or not, as in Ceres' TinySolver; exact
+    /// Jacobians from the VM; 0 turns local search off).
     #[arg(long, default_value_t = 0)]
     local_search_iterations: usize,
     /// Probability that a new individual gets local search.

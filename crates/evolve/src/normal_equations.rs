@@ -1,0 +1,283 @@
+//! The normal equations of local search's least-squares step, reduced from
+//! the VM's Jacobian pass block by block while each block is in L1.
+//!
+//! Per block, the columns `[df/dc_0 .. df/dc_k-1, (f, 1 when scaling), r]`
+//! (residual `r = a f + b - y`) are widened to f64, and the Gram matrix of
+//! those columns accumulates tile by tile: a 4 x 4 tile loads eight column
+//! vectors for sixteen fused multiply-adds, where one dot product per pair
+//! loaded two per multiply-add. The rows x constants Jacobian is never stored.
+//!
+//! Lane `l` of every sum takes rows `l mod LANES` in row order, whatever the
+//! SIMD width, so AVX2 and AVX-512 give the same bits; with FMA each product
+//! fuses into its sum, so a CPU without it may differ in the last bits.
+
+use gpcal_vm::gradient::{GradientScratch, JacobianBlock, JacobianSink, constant_jacobian_blocks};
+use gpcal_vm::{BLOCK, Dataset, Real, SimdLevel, ValidProgram};
+use nalgebra::{DMatrix, DVector};
+
+/// Partial sums per entry of the Gram matrix (one f64 vector on AVX-512).
+const LANES: usize = 8;
+/// Columns per side of a tile: sixteen accumulators stay in registers.
+const TILE: usize = 4;
+
+/// Working memory for [`jacobian_normal_equations`], reused between calls.
+#[derive(Default)]
+pub(crate) struct NormalScratch<T> {
+    gradient: GradientScratch<T>,
+    /// The block's columns in f64, `BLOCK` rows each (padding rows are zero).
+    columns: Vec<f64>,
+    tiles: Vec<[[[f64; LANES]; TILE]; TILE]>,
+}
+
+/// `J^T J` and `J^T r` at the program's constants for the residuals
+/// `r = a f + b - y` with `line = (a, b)`. Their Jacobian columns are
+/// `a df/dc_k`, then `f` and `1` when the scaling is fitted too.
+pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
+    scratch: &mut NormalScratch<T>,
+    program: &ValidProgram,
+    data: &Dataset<T>,
+    target: &[f64],
+    scaling: bool,
+    line: (f64, f64),
+) -> (DMatrix<f64>, DVector<f64>) {
+    let k = program.constants().len();
+    let p = k + if scaling { 2 } else { 0 };
+    // The residual is column p; pad to whole tiles with zero columns.
+    let padded = (p + 1).div_ceil(TILE) * TILE;
+    let tiles_per_side = padded / TILE;
+    scratch.columns.clear();
+    scratch.columns.resize(padded * BLOCK, 0.0);
+    scratch.tiles.clear();
+    scratch.tiles.resize(
+        tiles_per_side * tiles_per_side,
+        [[[0.0; LANES]; TILE]; TILE],
+    );
+    let fused = !matches!(SimdLevel::detect(), SimdLevel::Baseline);
+    let rows = 0..data.rows();
+    let (gradient, columns, tiles) = (
+        &mut scratch.gradient,
+        &mut scratch.columns[..],
+        &mut scratch.tiles[..],
+    );
+    let mut gram = Gram {
+        target,
+        k,
+        scaling,
+        line,
+        tiles_per_side,
+        columns,
+        tiles,
+    };
+    if fused {
+        constant_jacobian_blocks(gradient, program, data, rows, &mut Fused(&mut gram));
+    } else {
+        constant_jacobian_blocks(gradient, program, data, rows, &mut Plain(&mut gram));
+    }
+    let entry = |c1: usize, c2: usize| -> f64 {
+        let (t1, t2) = (c1 / TILE, c2 / TILE);
+        gram.tiles[t1 * tiles_per_side + t2][c1 % TILE][c2 % TILE]
+            .iter()
+            .sum()
+    };
+    let factor = |c: usize| if c < k { line.0 } else { 1.0 };
+    let mut normal = DMatrix::zeros(p, p);
+    let mut along = DVector::zeros(p);
+    for c1 in 0..p {
+        for c2 in c1..p {
+            let v = factor(c1) * factor(c2) * entry(c1, c2);
+            normal[(c1, c2)] = v;
+            normal[(c2, c1)] = v;
+        }
+        along[c1] = factor(c1) * entry(c1, p);
+    }
+    (normal, along)
+}
+
+/// The accumulation state shared by both sinks.
+struct Gram<'a> {
+    target: &'a [f64],
+    k: usize,
+    scaling: bool,
+    line: (f64, f64),
+    tiles_per_side: usize,
+    columns: &'a mut [f64],
+    /// Upper-triangle tiles `(t1, t2)`, `t1 <= t2`, at `t1 * tiles_per_side + t2`.
+    tiles: &'a mut [[[[f64; LANES]; TILE]; TILE]],
+}
+
+/// Sink for CPUs with FMA: every product fuses into its sum.
+struct Fused<'g, 'a>(&'g mut Gram<'a>);
+/// Sink for CPUs without it (separate multiply and add).
+struct Plain<'g, 'a>(&'g mut Gram<'a>);
+
+impl<T: Real + Into<f64>> JacobianSink<T> for Fused<'_, '_> {
+    #[inline(always)]
+    fn block(&mut self, block: JacobianBlock<'_, T>) {
+        self.0.add_block::<T, true>(block);
+    }
+}
+
+impl<T: Real + Into<f64>> JacobianSink<T> for Plain<'_, '_> {
+    #[inline(always)]
+    fn block(&mut self, block: JacobianBlock<'_, T>) {
+        self.0.add_block::<T, false>(block);
+    }
+}
+
+impl Gram<'_> {
+    #[inline(always)]
+    fn add_block<T: Real + Into<f64>, const FUSED: bool>(&mut self, block: JacobianBlock<'_, T>) {
+        let len = block.values.len();
+        let padded_len = len.div_ceil(LANES) * LANES;
+        let (a, b) = self.line;
+        let range = |c: usize| c * BLOCK..c * BLOCK + padded_len;
+        for c in 0..self.k {
+            let out = &mut self.columns[range(c)];
+            match block.column(c) {
+                Some(derivatives) => widen(derivatives, &mut out[..len]),
+                None => out[..len].fill(0.0),
+            }
+            out[len..].fill(0.0);
+        }
+        let mut next = self.k;
+        if self.scaling {
+            let out = &mut self.columns[range(next)];
+            widen(block.values, &mut out[..len]);
+            out[len..].fill(0.0);
+            let out = &mut self.columns[range(next + 1)];
+            out[..len].fill(1.0);
+            out[len..].fill(0.0);
+            next += 2;
+        }
+        let target = &self.target[block.offset..block.offset + len];
+        let out = &mut self.columns[range(next)];
+        for ((r, &v), &t) in out.iter_mut().zip(block.values).zip(target) {
+            *r = a * v.into() + b - t;
+        }
+        out[len..].fill(0.0);
+        let side = self.tiles_per_side;
+        for t1 in 0..side {
+            for t2 in t1..side {
+                accumulate_tile::<FUSED>(
+                    self.columns,
+                    t1 * TILE,
+                    t2 * TILE,
+                    padded_len,
+                    &mut self.tiles[t1 * side + t2],
+                );
+            }
+        }
+    }
+}
+
+/// Adds the products of columns `first1..first1+TILE` with `first2..first2+TILE`
+/// over `len` rows (a multiple of [`LANES`]) into `tile`.
+#[inline(always)]
+fn accumulate_tile<const FUSED: bool>(
+    columns: &[f64],
+    first1: usize,
+    first2: usize,
+    len: usize,
+    tile: &mut [[[f64; LANES]; TILE]; TILE],
+) {
+    let mut sums = *tile;
+    let column = |c: usize| &columns[c * BLOCK..c * BLOCK + len];
+    let xs: [&[f64]; TILE] = std::array::from_fn(|i| column(first1 + i));
+    let ys: [&[f64]; TILE] = std::array::from_fn(|j| column(first2 + j));
+    for start in (0..len).step_by(LANES) {
+        let x: [[f64; LANES]; TILE] =
+            std::array::from_fn(|i| xs[i][start..start + LANES].try_into().unwrap());
+        let y: [[f64; LANES]; TILE] =
+            std::array::from_fn(|j| ys[j][start..start + LANES].try_into().unwrap());
+        for i in 0..TILE {
+            for j in 0..TILE {
+                for l in 0..LANES {
+                    sums[i][j][l] = if FUSED {
+                        x[i][l].mul_add(y[j][l], sums[i][j][l])
+                    } else {
+                        sums[i][j][l] + x[i][l] * y[j][l]
+                    };
+                }
+            }
+        }
+    }
+    *tile = sums;
+}
+
+#[inline(always)]
+fn widen<T: Real + Into<f64>>(from: &[T], to: &mut [f64]) {
+    for (o, &v) in to.iter_mut().zip(from) {
+        *o = v.into();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gpcal_vm::gradient::constant_jacobian;
+    use gpcal_vm::infix::parse;
+
+    /// The tiled, block-by-block sums equal `J^T J` and `J^T r` formed
+    /// directly from the whole Jacobian (to rounding), with and without scaling,
+    /// over a row count that leaves a partial block and a partial lane group.
+    #[test]
+    fn matches_the_normal_equations_of_the_whole_jacobian() {
+        let names = vec!["x".to_string(), "y".to_string()];
+        let n = 1037;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 / 200.0 - 2.5).collect();
+        let y: Vec<f64> = (0..n).map(|i| ((i * 7) % 11) as f64 * 0.3 - 1.0).collect();
+        let target: Vec<f64> = x.iter().zip(&y).map(|(a, b)| a.sin() * b + 0.3).collect();
+        let data = Dataset::from_columns(names.clone(), vec![x, y]).unwrap();
+        let program = parse(
+            "sin(1.1 * x) * (0.9 * y + 0.2) + cos(0.4 * y) * 0.7 + 1.3",
+            &names,
+        )
+        .unwrap()
+        .validate(2)
+        .unwrap();
+        let k = program.constants().len();
+        let (values, jacobian) = constant_jacobian(&program, &data, 0..n);
+        for (scaling, line) in [(false, (1.0, 0.0)), (true, (1.7, -0.4))] {
+            let (a, b) = line;
+            let mut columns: Vec<Vec<f64>> = (0..k)
+                .map(|c| jacobian[c * n..(c + 1) * n].iter().map(|d| a * d).collect())
+                .collect();
+            if scaling {
+                columns.push(values.clone());
+                columns.push(vec![1.0; n]);
+            }
+            let residual: Vec<f64> = values
+                .iter()
+                .zip(&target)
+                .map(|(v, t)| a * v + b - t)
+                .collect();
+            let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(p, q)| p * q).sum::<f64>();
+            let (normal, along) = jacobian_normal_equations(
+                &mut NormalScratch::default(),
+                &program,
+                &data,
+                &target,
+                scaling,
+                line,
+            );
+            let p = columns.len();
+            assert_eq!((normal.nrows(), along.len()), (p, p));
+            for c1 in 0..p {
+                for c2 in 0..p {
+                    let expected = dot(&columns[c1], &columns[c2]);
+                    let got = normal[(c1, c2)];
+                    assert!(
+                        (got - expected).abs() <= 1e-10 * (1.0 + expected.abs()),
+                        "scaling {scaling}: ({c1}, {c2}) {got} vs {expected}"
+                    );
+                }
+                let expected = dot(&columns[c1], &residual);
+                assert!(
+                    (along[c1] - expected).abs() <= 1e-10 * (1.0 + expected.abs()),
+                    "scaling {scaling}: gradient {c1} {} vs {expected}",
+                    along[c1]
+                );
+            }
+        }
+    }
+}
