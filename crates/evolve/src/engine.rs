@@ -279,6 +279,19 @@ pub fn run_resumable<T: Real + Into<f64>>(
                 length: i.program.len(),
             })
             .collect();
+        if config.replacement == Replacement::KeepBest {
+            population = keep_best_step(
+                config,
+                data,
+                target,
+                population,
+                &ranks,
+                generation as u64,
+                &mut evaluator,
+                &mut search,
+            )?;
+            continue;
+        }
         if config.replacement == Replacement::SteadyState {
             population = steady_state_step(
                 config,
@@ -317,6 +330,56 @@ pub enum Replacement {
     /// "generation", bred in parallel from the same parents and inserted one
     /// after another in index order (so the result does not depend on threads).
     SteadyState,
+    /// Parents and children compete: the best `population_size` of both
+    /// survive (a (mu + lambda) strategy; Operon's `keep-best` reinserter).
+    KeepBest,
+}
+
+/// One generation of keep-best replacement: a full batch of children, then
+/// the best of parents and children by fitness, length and index.
+#[allow(clippy::too_many_arguments)]
+fn keep_best_step<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    population: Vec<Individual>,
+    ranks: &[Rank],
+    generation: u64,
+    evaluator: &mut Evaluator<T>,
+    search: &mut Search<T>,
+) -> Result<Vec<Individual>, EngineError> {
+    let n = population.len();
+    let children: Vec<Program> = (0..n)
+        .into_par_iter()
+        .map(|i| breed(config, &population, ranks, generation, i as u64))
+        .collect();
+    let children = search.improve(config, children, generation, 0)?;
+    let mut all = if config.sample_rows.is_some() {
+        // Fitness on this generation's rows only compares with the same rows.
+        let parents = population.into_iter().map(|i| i.program);
+        evaluator.score(
+            config,
+            data,
+            target,
+            parents.chain(children).collect(),
+            generation,
+        )?
+    } else {
+        let mut all = population;
+        all.extend(evaluator.score(config, data, target, children, generation)?);
+        all
+    };
+    let order = ranking(&all);
+    let mut keep = vec![false; all.len()];
+    for &i in &order[..n] {
+        keep[i] = true;
+    }
+    let mut index = 0;
+    all.retain(|_| {
+        index += 1;
+        keep[index - 1]
+    });
+    Ok(all)
 }
 
 /// One batch of steady-state replacement.

@@ -214,3 +214,28 @@ fn steady_state_finds_koza1_on_any_thread_count() {
             .all(|w| w[1].best_fitness <= w[0].best_fitness)
     );
 }
+
+/// Keep-best replacement (parents and children compete) solves it too,
+/// reproducibly, and without elites the best still never gets worse.
+#[test]
+fn keep_best_finds_koza1_on_any_thread_count() {
+    let (data, y) = koza1(200);
+    let mut keep = config(7);
+    keep.replacement = gpcal_evolve::Replacement::KeepBest;
+    keep.elitism = 0;
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| run(&keep, &data, &y)).unwrap();
+    let two = pool(2).install(|| run(&keep, &data, &y)).unwrap();
+    assert_eq!(one.best, two.best);
+    assert!(one.best.fitness < 0.01, "{}", one.best.fitness);
+    assert!(
+        one.history
+            .windows(2)
+            .all(|w| w[1].best_fitness <= w[0].best_fitness)
+    );
+}

@@ -42,6 +42,7 @@ impl ExportLanguage {
 pub enum ReplacementArg {
     Generational,
     SteadyState,
+    KeepBest,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -128,9 +129,10 @@ pub struct RegressArgs {
     /// generation (the final scores use every row).
     #[arg(long)]
     sample_rows: Option<usize>,
-    /// Generational (children replace the population but the elite) or
-    /// steady-state (each child replaces a tournament's loser when better).
-    #[arg(long, value_enum, default_value = "generational")]
+    /// Generational (children replace the population but the elite),
+    /// steady-state (each child replaces a tournament's loser when better) or
+    /// keep-best (the best of parents and children survive).
+    #[arg(long, value_enum, default_value = "keep-best")]
     replacement: ReplacementArg,
     /// Continue a run from a checkpoint (same data and settings); it ends exactly
     /// where the uninterrupted run would.
@@ -439,6 +441,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     config.replacement = match args.replacement {
         ReplacementArg::Generational => gpcal_evolve::Replacement::Generational,
         ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
+        ReplacementArg::KeepBest => gpcal_evolve::Replacement::KeepBest,
     };
     if !(0.0..=1.0).contains(&args.local_search_probability) {
         bail!(
