@@ -53,7 +53,7 @@ impl Default for GpSettings {
             seed: 1,
             time_limit: None,
             inputs: FeatureSpec::default(),
-            local_search_iterations: 5,
+            local_search_iterations: 10,
             local_search_probability: 1.0,
             selection_fraction: 0.15,
             coupling_rounds: 1,
@@ -171,7 +171,7 @@ pub fn fit_outputs(
                 program,
                 &data,
                 target,
-                settings.local_search_iterations.max(10),
+                settings.local_search_iterations.max(30),
             ),
             None => Model {
                 program: Program {

@@ -109,7 +109,7 @@ pub struct GpArgs {
     time_limit: Option<f64>,
     /// Levenberg-Marquardt iterations on each new program's constants (0: off,
     /// about 10x faster and clearly less accurate on real data).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 10)]
     local_search_iterations: usize,
     /// Chance that a new program gets the local search.
     #[arg(long, default_value_t = 1.0)]
