@@ -29,32 +29,102 @@ pub fn evaluate<T: Copy + Into<f64>>(
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
     let n = predictions.len().min(targets.len());
+    let (predictions, targets) = (&predictions[..n], &targets[..n]);
+    // The same lanes and operations at every width (no fused multiply-adds),
+    // so every CPU gets the same bits; wider vectors only take more lanes per
+    // instruction.
+    #[cfg(target_arch = "x86_64")]
+    match gpcal_vm::SimdLevel::detect() {
+        // SAFETY: `detect` found these features on this CPU.
+        gpcal_vm::SimdLevel::Avx512 => unsafe {
+            return evaluate_avx512(predictions, targets, metric, linear_scaling);
+        },
+        // SAFETY: as above.
+        gpcal_vm::SimdLevel::Avx2 => unsafe {
+            return evaluate_avx2(predictions, targets, metric, linear_scaling);
+        },
+        gpcal_vm::SimdLevel::Baseline => {}
+    }
+    evaluate_body(predictions, targets, metric, linear_scaling)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2")]
+unsafe fn evaluate_avx512<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    metric: Metric,
+    linear_scaling: bool,
+) -> (f64, (f64, f64)) {
+    evaluate_body(predictions, targets, metric, linear_scaling)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn evaluate_avx2<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    metric: Metric,
+    linear_scaling: bool,
+) -> (f64, (f64, f64)) {
+    evaluate_body(predictions, targets, metric, linear_scaling)
+}
+
+/// Partial sums per total: lane i takes rows i mod LANES, so the loops
+/// vectorise (one running sum would force one addition after another; this
+/// took half of a run's time without local search).
+const LANES: usize = 32;
+
+/// Adds `f(p, t)` over all pairs into `K` totals, in [`LANES`] partial sums each.
+#[inline(always)]
+fn lane_sums<T: Copy + Into<f64>, const K: usize>(
+    predictions: &[T],
+    targets: &[T],
+    f: impl Fn(f64, f64) -> [f64; K],
+) -> [f64; K] {
+    let mut partial = [[0.0; LANES]; K];
+    let (ps, ts) = (predictions.chunks_exact(LANES), targets.chunks_exact(LANES));
+    let (p_tail, t_tail) = (ps.remainder(), ts.remainder());
+    for (pc, tc) in ps.zip(ts) {
+        for i in 0..LANES {
+            let values = f(pc[i].into(), tc[i].into());
+            for k in 0..K {
+                partial[k][i] += values[k];
+            }
+        }
+    }
+    for (i, (&p, &t)) in p_tail.iter().zip(t_tail).enumerate() {
+        let values = f(p.into(), t.into());
+        for k in 0..K {
+            partial[k][i] += values[k];
+        }
+    }
+    std::array::from_fn(|k| partial[k].iter().sum())
+}
+
+#[inline(always)]
+fn evaluate_body<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    metric: Metric,
+    linear_scaling: bool,
+) -> (f64, (f64, f64)) {
+    let n = predictions.len();
     if n == 0 {
         return (f64::INFINITY, (1.0, 0.0));
     }
-    let pairs = || {
-        predictions[..n]
-            .iter()
-            .zip(&targets[..n])
-            .map(|(&p, &t)| (p.into(), t.into()))
-    };
-    let (mut sum_p, mut sum_t) = (0.0, 0.0);
-    for (p, t) in pairs() {
-        if !p.is_finite() {
-            return (f64::INFINITY, (1.0, 0.0));
-        }
-        sum_p += p;
-        sum_t += t;
+    let [sum_p, sum_t] = lane_sums(predictions, targets, |p, t| [p, t]);
+    // A non-finite prediction makes its sum non-finite (and so does an
+    // overflowing one, whose error would be infinite anyway).
+    if !sum_p.is_finite() {
+        return (f64::INFINITY, (1.0, 0.0));
     }
     let count = n as f64;
     let (mean_p, mean_t) = (sum_p / count, sum_t / count);
-    let (mut cov, mut var_p, mut var_t) = (0.0, 0.0, 0.0);
-    for (p, t) in pairs() {
+    let [cov, var_p, var_t] = lane_sums(predictions, targets, |p, t| {
         let (dp, dt) = (p - mean_p, t - mean_t);
-        cov += dp * dt;
-        var_p += dp * dp;
-        var_t += dt * dt;
-    }
+        [dp * dt, dp * dp, dt * dt]
+    });
     let scaling = if !linear_scaling {
         (1.0, 0.0)
     } else if var_p > 0.0 && var_p.is_finite() {
@@ -65,12 +135,18 @@ pub fn evaluate<T: Copy + Into<f64>>(
         (0.0, mean_t)
     };
     let (a, b) = scaling;
-    let (mut sse, mut sae) = (0.0, 0.0);
-    for (p, t) in pairs() {
-        let r = a * p + b - t;
-        sse += r * r;
-        sae += r.abs();
-    }
+    let [sse, sae] = if metric == Metric::Mae {
+        lane_sums(predictions, targets, |p, t| {
+            let r = a * p + b - t;
+            [r * r, r.abs()]
+        })
+    } else {
+        let [sse] = lane_sums(predictions, targets, |p, t| {
+            let r = a * p + b - t;
+            [r * r]
+        });
+        [sse, 0.0]
+    };
     let value = match metric {
         Metric::Mse => sse / count,
         Metric::Rmse => (sse / count).sqrt(),
