@@ -15,7 +15,7 @@
 //! selection with parsimony, a generational loop with elitism and budgets that
 //! is reproducible for any thread count, a Pareto front of accuracy against
 //! length, Levenberg-Marquardt local search on constants (exact VM Jacobians),
-//! generational and steady-state replacement, sampled rows, checkpoints with
+//! generational, steady-state and keep-best replacement, sampled rows, checkpoints with
 //! exact resume, and multi-target runs in parallel.
 //!
 //! ```
