@@ -9,7 +9,7 @@ use rand::RngExt;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::fitness::{Metric, evaluate};
+use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::front::ParetoFront;
 use crate::local_search::{LocalSearch, optimise_constants};
 use crate::primitives::{Limits, PrimitiveSet};
@@ -577,12 +577,21 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             .into_iter()
             .map(|p| ValidProgram::new(p, data.num_vars()))
             .collect::<Result<_, _>>()?;
+        let stats = TargetStats::new(target);
         let scores = evaluate_population_with(
             &mut self.scratch,
             &valid,
             data,
             0..data.rows(),
-            |_, predictions| evaluate(predictions, target, config.metric, config.linear_scaling),
+            |_, predictions| {
+                evaluate_with(
+                    predictions,
+                    target,
+                    &stats,
+                    config.metric,
+                    config.linear_scaling,
+                )
+            },
         )?;
         self.evaluations += valid.len() as u64;
         self.node_evals += valid.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;

@@ -29,7 +29,43 @@ pub fn evaluate<T: Copy + Into<f64>>(
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
     let n = predictions.len().min(targets.len());
+    let stats = TargetStats::new(&targets[..n]);
+    evaluate_with(predictions, targets, &stats, metric, linear_scaling)
+}
+
+/// The target's mean and sum of squared deviations: the same for every
+/// program, so a population is scored against them computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TargetStats {
+    mean: f64,
+    spread: f64,
+    rows: usize,
+}
+
+impl TargetStats {
+    pub fn new<T: Copy + Into<f64>>(targets: &[T]) -> Self {
+        let rows = targets.len();
+        // The same lanes as the prediction sums, so the bits do not depend on
+        // whether the statistics were computed apart.
+        let [sum] = lane_sums(targets, targets, |t, _| [t]);
+        let mean = sum / rows.max(1) as f64;
+        let [spread] = lane_sums(targets, targets, |t, _| [(t - mean) * (t - mean)]);
+        TargetStats { mean, spread, rows }
+    }
+}
+
+/// [`evaluate`] with the target's statistics computed beforehand (from the
+/// same `targets`, [`TargetStats::new`]).
+pub fn evaluate_with<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    stats: &TargetStats,
+    metric: Metric,
+    linear_scaling: bool,
+) -> (f64, (f64, f64)) {
+    let n = predictions.len().min(targets.len());
     let (predictions, targets) = (&predictions[..n], &targets[..n]);
+    debug_assert_eq!(stats.rows, n, "statistics of other targets");
     // The same lanes and operations at every width (no fused multiply-adds),
     // so every CPU gets the same bits; wider vectors only take more lanes per
     // instruction.
@@ -37,15 +73,15 @@ pub fn evaluate<T: Copy + Into<f64>>(
     match gpcal_vm::SimdLevel::detect() {
         // SAFETY: `detect` found these features on this CPU.
         gpcal_vm::SimdLevel::Avx512 => unsafe {
-            return evaluate_avx512(predictions, targets, metric, linear_scaling);
+            return evaluate_avx512(predictions, targets, stats, metric, linear_scaling);
         },
         // SAFETY: as above.
         gpcal_vm::SimdLevel::Avx2 => unsafe {
-            return evaluate_avx2(predictions, targets, metric, linear_scaling);
+            return evaluate_avx2(predictions, targets, stats, metric, linear_scaling);
         },
         gpcal_vm::SimdLevel::Baseline => {}
     }
-    evaluate_body(predictions, targets, metric, linear_scaling)
+    evaluate_body(predictions, targets, stats, metric, linear_scaling)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -53,10 +89,11 @@ pub fn evaluate<T: Copy + Into<f64>>(
 unsafe fn evaluate_avx512<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
-    evaluate_body(predictions, targets, metric, linear_scaling)
+    evaluate_body(predictions, targets, stats, metric, linear_scaling)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -64,10 +101,11 @@ unsafe fn evaluate_avx512<T: Copy + Into<f64>>(
 unsafe fn evaluate_avx2<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
-    evaluate_body(predictions, targets, metric, linear_scaling)
+    evaluate_body(predictions, targets, stats, metric, linear_scaling)
 }
 
 /// Partial sums per total: lane i takes rows i mod LANES, so the loops
@@ -106,6 +144,7 @@ fn lane_sums<T: Copy + Into<f64>, const K: usize>(
 fn evaluate_body<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
@@ -113,17 +152,17 @@ fn evaluate_body<T: Copy + Into<f64>>(
     if n == 0 {
         return (f64::INFINITY, (1.0, 0.0));
     }
-    let [sum_p, sum_t] = lane_sums(predictions, targets, |p, t| [p, t]);
+    let [sum_p] = lane_sums(predictions, targets, |p, _| [p]);
     // A non-finite prediction makes its sum non-finite (and so does an
     // overflowing one, whose error would be infinite anyway).
     if !sum_p.is_finite() {
         return (f64::INFINITY, (1.0, 0.0));
     }
     let count = n as f64;
-    let (mean_p, mean_t) = (sum_p / count, sum_t / count);
-    let [cov, var_p, var_t] = lane_sums(predictions, targets, |p, t| {
+    let (mean_p, mean_t, var_t) = (sum_p / count, stats.mean, stats.spread);
+    let [cov, var_p] = lane_sums(predictions, targets, |p, t| {
         let (dp, dt) = (p - mean_p, t - mean_t);
-        [dp * dt, dp * dp, dt * dt]
+        [dp * dt, dp * dp]
     });
     let scaling = if !linear_scaling {
         (1.0, 0.0)
@@ -227,6 +266,21 @@ mod tests {
             .collect();
         let (mse, _) = evaluate(&p, &t, Metric::Mse, false);
         assert!((mse - 1e-18).abs() < 1e-21, "{mse:e}");
+    }
+
+    /// The target statistics are its mean and sum of squared deviations.
+    #[test]
+    fn target_statistics_are_mean_and_spread() {
+        let t: Vec<f32> = (0..1003)
+            .map(|i| (i as f32 * 0.013).cos() * 3.0 + 1.0)
+            .collect();
+        let wide: Vec<f64> = t.iter().map(|&v| v.into()).collect();
+        let mean = wide.iter().sum::<f64>() / wide.len() as f64;
+        let spread: f64 = wide.iter().map(|v| (v - mean) * (v - mean)).sum();
+        let stats = TargetStats::new(&t);
+        assert!((stats.mean - mean).abs() < 1e-12 * mean.abs());
+        assert!((stats.spread - spread).abs() < 1e-12 * spread);
+        assert_eq!(stats.rows, t.len());
     }
 
     #[test]
