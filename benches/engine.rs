@@ -10,7 +10,7 @@ use gpcal_vm::infix::parse;
 use gpcal_vm::{Dataset, Real, Scratch};
 
 const ROWS: usize = 10_000;
-/// A typical evolved shape: 8 constants under sin, cos, products and a quotient.
+/// A typical evolved shape: 9 constants under sin, cos, products and a quotient.
 const PROGRAM: &str =
     "sin(0.9 * x + 0.2) * (1.3 * x * x + 0.4) + cos(0.7 * x - 0.1) / (x * 0.5 + 2.2) - 0.3 * x";
 
