@@ -20,7 +20,8 @@ import time
 
 import numpy as np
 
-GENERATIONS, POPULATION, MAX_LENGTH, TOURNAMENT = 20, 1000, 50, 5
+# Max depth 10 is pyoperon's default; both tools get it explicitly.
+GENERATIONS, POPULATION, MAX_LENGTH, MAX_DEPTH, TOURNAMENT = 20, 1000, 50, 10, 5
 
 
 def problems():
@@ -43,7 +44,8 @@ def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
     report = os.path.join(work, "report.json")
     args = [binary, "regress", "--data", path, "--target", "y", "--train-rows", f"0:{n_train}",
             "--test-rows", f"{n_train}:{len(y)}", "--population", str(POPULATION), "--generations", str(GENERATIONS),
-            "--max-length", str(MAX_LENGTH), "--tournament", str(TOURNAMENT), "--functions", "add,sub,mul,div,sin,cos",
+            "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
+            "--functions", "add,sub,mul,div,sin,cos",
             "--local-search-iterations", str(lm), "--threads", str(threads), "--seed", str(seed), "--quiet",
             "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"),
             "--report", report]
@@ -56,7 +58,7 @@ def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
 def run_pyoperon(x, y, n_train, threads, lm, seed):
     from pyoperon.sklearn import SymbolicRegressor
     model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable", population_size=POPULATION,
-                              generations=GENERATIONS, max_length=MAX_LENGTH, tournament_size=TOURNAMENT,
+                              generations=GENERATIONS, max_length=MAX_LENGTH, max_depth=MAX_DEPTH, tournament_size=TOURNAMENT,
                               optimizer_iterations=lm, n_threads=threads, random_state=seed, max_evaluations=10**12)
     start = time.perf_counter()
     model.fit(x[:n_train], y[:n_train])
@@ -100,7 +102,7 @@ def sr_benchmarks(binary, folder, seeds):
                 args = [binary, "regress", "--data", csv, "--target", meta["target"],
                         "--train-rows", f"{tr['start']}:{tr['end']}", "--test-rows", f"{te['start']}:{te['end']}",
                         "--population", str(POPULATION), "--generations", str(GENERATIONS),
-                        "--max-length", str(MAX_LENGTH), "--tournament", str(TOURNAMENT),
+                        "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
                         "--functions", "add,sub,mul,div,sin,cos", "--threads", "1", "--seed", str(seed),
                         "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"), "--quiet", "--report", report]
                 subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
@@ -109,7 +111,7 @@ def sr_benchmarks(binary, folder, seeds):
                 ours.append((r["r2_test"], r["wall_s"]))
                 from pyoperon.sklearn import SymbolicRegressor
                 model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable",
-                                          population_size=POPULATION, generations=GENERATIONS, max_length=MAX_LENGTH,
+                                          population_size=POPULATION, generations=GENERATIONS, max_length=MAX_LENGTH, max_depth=MAX_DEPTH,
                                           tournament_size=TOURNAMENT, optimizer_iterations=0, n_threads=1,
                                           random_state=seed, max_evaluations=10**12)
                 start = time.perf_counter()

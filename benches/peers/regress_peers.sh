@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Symbolic regression side by side: gpcal, pyoperon and gplearn on the same
 # data with the same budget (population 1000, 20 generations, max length 50,
-# tournament 5, functions + - * protected-div sin cos), one table.
+# max depth 10, tournament 5, functions + - * protected-div sin cos), one table.
 # Usage: regress_peers.sh [THREADS...] [-- LM_ITERATIONS]; defaults: 1 2, no LM.
 #        regress_peers.sh --sr-benchmarks ../shared/data/sr-benchmarks [SEEDS]
 # Installs pyoperon and gplearn into a local venv (benches/peers/.venv);
