@@ -279,8 +279,8 @@ pub fn run_resumable<T: Real + Into<f64>>(
                 length: i.program.len(),
             })
             .collect();
-        if config.replacement == Replacement::KeepBest {
-            population = keep_best_step(
+        if config.replacement != Replacement::Generational {
+            let (parents, children) = children_beside_parents(
                 config,
                 data,
                 target,
@@ -290,19 +290,10 @@ pub fn run_resumable<T: Real + Into<f64>>(
                 &mut evaluator,
                 &mut search,
             )?;
-            continue;
-        }
-        if config.replacement == Replacement::SteadyState {
-            population = steady_state_step(
-                config,
-                data,
-                target,
-                population,
-                &ranks,
-                generation as u64,
-                &mut evaluator,
-                &mut search,
-            )?;
+            population = match config.replacement {
+                Replacement::KeepBest => keep_best(parents, children),
+                _ => steady_state_insert(config, parents, children, generation as u64),
+            };
             continue;
         }
         let elites = config.elitism.min(n);
@@ -335,10 +326,11 @@ pub enum Replacement {
     KeepBest,
 }
 
-/// One generation of keep-best replacement: a full batch of children, then
-/// the best of parents and children by fitness, length and index.
+/// A full batch of children for keep-best and steady-state replacement, bred
+/// in parallel from the same parents, and the parents, both scored on the same
+/// rows (with `sample_rows` the parents are scored again on this generation's).
 #[allow(clippy::too_many_arguments)]
-fn keep_best_step<T: Real + Into<f64>>(
+fn children_beside_parents<T: Real + Into<f64>>(
     config: &Config,
     data: &Dataset<T>,
     target: &[T],
@@ -347,75 +339,54 @@ fn keep_best_step<T: Real + Into<f64>>(
     generation: u64,
     evaluator: &mut Evaluator<T>,
     search: &mut Search<T>,
-) -> Result<Vec<Individual>, EngineError> {
+) -> Result<(Vec<Individual>, Vec<Individual>), EngineError> {
     let n = population.len();
     let children: Vec<Program> = (0..n)
         .into_par_iter()
         .map(|i| breed(config, &population, ranks, generation, i as u64))
         .collect();
     let children = search.improve(config, children, generation, 0)?;
-    let mut all = if config.sample_rows.is_some() {
-        // Fitness on this generation's rows only compares with the same rows.
-        let parents = population.into_iter().map(|i| i.program);
-        evaluator.score(
-            config,
-            data,
-            target,
-            parents.chain(children).collect(),
-            generation,
-        )?
-    } else {
-        let mut all = population;
-        all.extend(evaluator.score(config, data, target, children, generation)?);
-        all
-    };
+    if config.sample_rows.is_none() {
+        let children = evaluator.score(config, data, target, children, generation)?;
+        return Ok((population, children));
+    }
+    let parents = population.into_iter().map(|i| i.program);
+    let mut all = evaluator.score(
+        config,
+        data,
+        target,
+        parents.chain(children).collect(),
+        generation,
+    )?;
+    let children = all.split_off(n);
+    Ok((all, children))
+}
+
+/// Keep-best replacement: the best `parents.len()` of parents and children by
+/// fitness, length and index, in their order.
+fn keep_best(parents: Vec<Individual>, children: Vec<Individual>) -> Vec<Individual> {
+    let n = parents.len();
+    let mut all = parents;
+    all.extend(children);
     let order = ranking(&all);
     let mut keep = vec![false; all.len()];
     for &i in &order[..n] {
         keep[i] = true;
     }
-    let mut index = 0;
-    all.retain(|_| {
-        index += 1;
-        keep[index - 1]
-    });
-    Ok(all)
+    let mut kept = keep.into_iter();
+    all.retain(|_| kept.next().unwrap_or(false));
+    all
 }
 
-/// One batch of steady-state replacement.
-#[allow(clippy::too_many_arguments)]
-fn steady_state_step<T: Real + Into<f64>>(
+/// Steady-state replacement: each child, in index order, replaces the loser of
+/// a tournament among the population if it is better.
+fn steady_state_insert(
     config: &Config,
-    data: &Dataset<T>,
-    target: &[T],
     mut population: Vec<Individual>,
-    ranks: &[Rank],
+    children: Vec<Individual>,
     generation: u64,
-    evaluator: &mut Evaluator<T>,
-    search: &mut Search<T>,
-) -> Result<Vec<Individual>, EngineError> {
+) -> Vec<Individual> {
     let n = population.len();
-    let children: Vec<Program> = (0..n)
-        .into_par_iter()
-        .map(|i| breed(config, &population, ranks, generation, i as u64))
-        .collect();
-    let children = search.improve(config, children, generation, 0)?;
-    let children = if config.sample_rows.is_some() {
-        // Fitness on this generation's rows only compares with the same rows.
-        let parents: Vec<Program> = population.into_iter().map(|i| i.program).collect();
-        let mut all = evaluator.score(
-            config,
-            data,
-            target,
-            parents.into_iter().chain(children).collect(),
-            generation,
-        )?;
-        let children = all.split_off(n);
-        population = all;
-        children
-    } else {
-        evaluator.score(config, data, target, children, generation)?
-    };
     let salt = config.seed ^ 0x5354_4541_4459_5354;
     for (i, child) in children.into_iter().enumerate() {
         let mut rng = individual_rng(salt, generation, i as u64);
@@ -430,7 +401,7 @@ fn steady_state_step<T: Real + Into<f64>>(
             population[loser] = child;
         }
     }
-    Ok(population)
+    population
 }
 
 /// Whether `a` ranks below `b`: higher fitness, then longer.

@@ -49,7 +49,8 @@ pub fn optimise_constants<T: Real + Into<f64>>(
     let mut current = program.clone();
     let mut scratch = NormalScratch::default();
     let mut vm_scratch = gpcal_vm::Scratch::new();
-    let (mut values, mut trial_values) = (vec![T::ZERO; rows], vec![T::ZERO; rows]);
+    // The start's values set the scaling and the cost; then every trial reuses the buffer.
+    let mut values = vec![T::ZERO; rows];
     if current
         .evaluate(data, &mut values, &mut vm_scratch)
         .is_err()
@@ -111,24 +112,21 @@ pub fn optimise_constants<T: Real + Into<f64>>(
         };
         // Trials need values only: the VM's interpreter is far cheaper than
         // the derivatives, which are computed once a step is accepted.
-        if trial
-            .evaluate(data, &mut trial_values, &mut vm_scratch)
-            .is_err()
-        {
+        if trial.evaluate(data, &mut values, &mut vm_scratch).is_err() {
             break;
         }
         node_evals += cost_per_pass;
-        let trial_cost = sse(&trial_values, target, trial_line);
+        let trial_cost = sse(&values, target, trial_line);
+        if !(trial_cost.is_finite() && trial_cost < cost) {
+            (lambda, growth) = (lambda * growth, growth * 2.0);
+            continue;
+        }
         // The reduction the linearised model predicts, `-g.s + lambda s.D.s`
         // (both terms positive for the damped Gauss-Newton step).
         let damping: f64 = (0..p)
             .map(|c| lambda * normal[(c, c)].max(1e-12) * step[c] * step[c])
             .sum();
         let predicted = -gradient.dot(&step) + damping;
-        if !(trial_cost.is_finite() && trial_cost < cost) {
-            (lambda, growth) = (lambda * growth, growth * 2.0);
-            continue;
-        }
         let gain = (cost - trial_cost) / predicted.max(f64::MIN_POSITIVE);
         current = trial;
         line = trial_line;

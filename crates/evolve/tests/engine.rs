@@ -16,6 +16,14 @@ fn koza1(rows: usize) -> (Dataset<f64>, Vec<f64>) {
     (Dataset::from_columns(vec!["x".into()], vec![x]).unwrap(), y)
 }
 
+/// A rayon pool of `threads` workers, to run the same job at several thread counts.
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
 fn config(seed: u64) -> Config {
     let mut c = Config::new(
         PrimitiveSet::new(&[Op::Add, Op::Sub, Op::Mul, Op::Div], 1),
@@ -169,12 +177,6 @@ fn sampled_rows_are_cheaper_and_reproducible() {
     let mut sampled = config(7);
     sampled.sample_rows = Some(200);
     sampled.generations = 15;
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    };
     let one = pool(1).install(|| run(&sampled, &data, &y)).unwrap();
     let two = pool(2).install(|| run(&sampled, &data, &y)).unwrap();
     assert_eq!(one.best, two.best);
@@ -197,12 +199,6 @@ fn steady_state_finds_koza1_on_any_thread_count() {
     let (data, y) = koza1(200);
     let mut steady = config(7);
     steady.replacement = gpcal_evolve::Replacement::SteadyState;
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    };
     let one = pool(1).install(|| run(&steady, &data, &y)).unwrap();
     let two = pool(2).install(|| run(&steady, &data, &y)).unwrap();
     assert_eq!(one.best, two.best);
@@ -223,12 +219,6 @@ fn keep_best_finds_koza1_on_any_thread_count() {
     let mut keep = config(7);
     keep.replacement = gpcal_evolve::Replacement::KeepBest;
     keep.elitism = 0;
-    let pool = |n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    };
     let one = pool(1).install(|| run(&keep, &data, &y)).unwrap();
     let two = pool(2).install(|| run(&keep, &data, &y)).unwrap();
     assert_eq!(one.best, two.best);
