@@ -11,6 +11,22 @@ pub struct Dataset<T> {
     names: Vec<String>,
     columns: Vec<Vec<T>>,
     rows: usize,
+    /// Per column, the largest magnitude (infinite if any cell is not finite):
+    /// what [`crate::bounds`] proves no-overflow from.
+    magnitudes: Vec<f64>,
+}
+
+/// The largest `|v|` of a column, infinite if any cell is NaN or infinite.
+fn magnitude<T: Real>(column: &[T]) -> f64 {
+    column.iter().fold(0.0f64, |largest, v| {
+        let m = v.to_f64().abs();
+        // `!(m <= largest)` also catches NaN, which then stays infinite.
+        if !(m <= largest) {
+            if m.is_nan() { f64::INFINITY } else { m }
+        } else {
+            largest
+        }
+    })
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Error)]
@@ -53,10 +69,12 @@ impl<T: Real> Dataset<T> {
                 });
             }
         }
+        let magnitudes = columns.iter().map(|c| magnitude(c)).collect();
         Ok(Dataset {
             names,
             columns,
             rows,
+            magnitudes,
         })
     }
 
@@ -86,6 +104,12 @@ impl<T: Real> Dataset<T> {
         &self.columns
     }
 
+    /// Per column, the largest magnitude of a cell (infinite if a cell is NaN
+    /// or infinite).
+    pub fn magnitudes(&self) -> &[f64] {
+        &self.magnitudes
+    }
+
     /// Index of the column called `name`.
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.names.iter().position(|n| n == name)
@@ -93,13 +117,14 @@ impl<T: Real> Dataset<T> {
 
     /// The rows at `indices` (in that order), every column.
     pub fn select_rows(&self, indices: &[usize]) -> Dataset<T> {
-        let columns = self
+        let columns: Vec<Vec<T>> = self
             .columns
             .iter()
             .map(|c| indices.iter().map(|&r| c[r]).collect())
             .collect();
         Dataset {
             names: self.names.clone(),
+            magnitudes: columns.iter().map(|c| magnitude(c)).collect(),
             columns,
             rows: indices.len(),
         }
@@ -111,6 +136,7 @@ impl<T: Real> Dataset<T> {
             names: indices.iter().map(|&k| self.names[k].clone()).collect(),
             columns: indices.iter().map(|&k| self.columns[k].clone()).collect(),
             rows: self.rows,
+            magnitudes: indices.iter().map(|&k| self.magnitudes[k]).collect(),
         }
     }
 
@@ -131,6 +157,7 @@ impl<T: Real> Dataset<T> {
             column.shrink_to_fit();
         }
         self.rows = keep.iter().filter(|&&k| k).count();
+        self.magnitudes = self.columns.iter().map(|c| magnitude(c)).collect();
     }
 
     /// Whether every cell is finite (the closure guarantee needs finite data).

@@ -11,6 +11,7 @@
 use std::ops::Range;
 use std::sync::OnceLock;
 
+use crate::bounds::unsaturated_steps;
 use crate::dataset::Dataset;
 use crate::error::EvalError;
 use crate::op::Op;
@@ -30,6 +31,8 @@ pub struct Scratch<T> {
     slots: Vec<T>,
     tail_columns: Vec<T>,
     constants: Vec<T>,
+    /// Per plan step: its clamp is proven a no-op on this dataset (`bounds.rs`).
+    unclamped: Vec<bool>,
 }
 
 impl<T: Real> Scratch<T> {
@@ -38,10 +41,11 @@ impl<T: Real> Scratch<T> {
             slots: Vec::new(),
             tail_columns: Vec::new(),
             constants: Vec::new(),
+            unclamped: Vec::new(),
         }
     }
 
-    fn prepare(&mut self, program: &ValidProgram) {
+    fn prepare(&mut self, program: &ValidProgram, data: &Dataset<T>) {
         let slots = program.stack_depth().max(1) * BLOCK;
         if self.slots.len() < slots {
             self.slots.resize(slots, T::ZERO);
@@ -53,6 +57,7 @@ impl<T: Real> Scratch<T> {
         self.constants.clear();
         self.constants
             .extend(program.constants().iter().map(|&c| T::from_f64(c)));
+        unsaturated_steps::<T>(program, data.magnitudes(), &mut self.unclamped);
     }
 }
 
@@ -192,7 +197,7 @@ impl ValidProgram {
                 rows: data.rows(),
             });
         }
-        scratch.prepare(self);
+        scratch.prepare(self, data);
         let level = if level as u8 <= SimdLevel::detect() as u8 {
             level
         } else {
@@ -254,6 +259,7 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
         slots,
         tail_columns,
         constants,
+        unclamped,
     } = scratch;
     let slots = slots.as_mut_ptr();
     let columns = data.columns();
@@ -293,12 +299,13 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
                 Source::Const(k) => Operand::Splat(unsafe { *constants.get_unchecked(k as usize) }),
             }
         };
-        for step in &program.plan {
+        for (step, &unclamped) in program.plan.iter().zip(unclamped.iter()) {
             // SAFETY: dst < stack_depth (validation), so the run is inside `slots`;
             // operands are runs of at least `padded` readable values (see `operand`).
             unsafe {
                 let dst = slots.add(step.dst as usize * BLOCK);
-                apply_step(step, dst, operand(step.a), operand(step.b), padded);
+                let (a, b) = (operand(step.a), operand(step.b));
+                apply_step(step, unclamped, dst, a, b, padded);
             }
         }
         match operand(program.result) {
@@ -315,7 +322,8 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
     }
 }
 
-/// Run one step over `lanes` values.
+/// Run one step over `lanes` values; `unclamped`: its saturation is proven a
+/// no-op, so the cheaper loop without it gives the same bits.
 ///
 /// # Safety
 /// `dst` is valid for `lanes` writes; every `Run` operand for `lanes` reads.
@@ -324,6 +332,7 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
 #[inline(always)]
 unsafe fn apply_step<T: Real>(
     step: &Step,
+    unclamped: bool,
     dst: *mut T,
     a: Operand<T>,
     b: Operand<T>,
@@ -331,6 +340,11 @@ unsafe fn apply_step<T: Real>(
 ) {
     unsafe {
         match step.op {
+            Op::Add if unclamped => binary(dst, a, b, lanes, |x, y| x + y),
+            Op::Sub if unclamped => binary(dst, a, b, lanes, |x, y| x - y),
+            Op::Mul if unclamped => binary(dst, a, b, lanes, |x, y| x * y),
+            Op::Div if unclamped => binary(dst, a, b, lanes, T::op_div_unclamped),
+            Op::Square if unclamped => unary(dst, a, lanes, |x| x * x),
             Op::Add => binary(dst, a, b, lanes, T::op_add),
             Op::Sub => binary(dst, a, b, lanes, T::op_sub),
             Op::Mul => binary(dst, a, b, lanes, T::op_mul),

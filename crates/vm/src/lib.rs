@@ -35,6 +35,7 @@
 //! assert_eq!(infix::print(program.program(), data.names()), "x * 2.5 - y");
 //! ```
 
+mod bounds;
 pub mod checks;
 pub mod csv;
 pub mod dataset;

@@ -2,7 +2,7 @@
 //!
 //! std's transcendental functions are calls into libm, which LLVM cannot
 //! vectorize; these kernels are straight-line code (range reduction by bit
-//! tricks, a Taylor polynomial by Horner's rule, selects instead of branches),
+//! tricks, a polynomial by Horner's rule, selects instead of branches),
 //! so a loop over a block compiles to packed SIMD. Polynomials use fused
 //! multiply-add ([`Real::mul_add`]): one instruction per Horner step on
 //! AVX2/AVX-512, and libm's exact software fma on CPUs without FMA (slow there,
@@ -35,34 +35,41 @@ const INV_FACTORIAL: [f64; 24] = {
     table
 };
 
-/// `sum_j sign^j * z^j * INV_FACTORIAL[first + step * j]` for `j < terms`, by Horner's rule.
-#[inline(always)]
-fn factorial_series<T: Real>(z: T, terms: usize, first: usize, step: usize, alternate: bool) -> T {
-    let coefficient = |j: usize| {
+/// Taylor coefficients `sign^j / (first + step j)!` for `j < N` (the f64 kernels').
+pub(crate) const fn taylor<const N: usize>(first: usize, step: usize, alternate: bool) -> [f64; N] {
+    let mut out = [0.0; N];
+    let mut j = 0;
+    while j < N {
         let c = INV_FACTORIAL[first + step * j];
-        T::from_f64(if alternate && j % 2 == 1 { -c } else { c })
-    };
-    let mut acc = coefficient(terms - 1);
-    let mut j = terms - 1;
-    while j > 0 {
-        j -= 1;
-        acc = acc.mul_add(z, coefficient(j));
+        out[j] = if alternate && j % 2 == 1 { -c } else { c };
+        j += 1;
+    }
+    out
+}
+
+/// `sum_j coefficients[j] z^j` by Horner's rule, one fused multiply-add per term.
+#[inline(always)]
+fn horner<T: Real>(z: T, coefficients: &[T]) -> T {
+    let mut acc = coefficients[coefficients.len() - 1];
+    for &c in coefficients[..coefficients.len() - 1].iter().rev() {
+        acc = acc.mul_add(z, c);
     }
     acc
 }
 
-/// sin(r) for `|r| <= pi/2` (one odd Taylor polynomial: no quadrant select).
+/// sin(r) for `|r| <= pi/2` (one odd polynomial: no quadrant select).
 #[inline(always)]
 fn sin_half_turn<T: Real>(r: T) -> T {
-    r * factorial_series(r * r, T::SIN_TERMS, 1, 2, true)
+    r * horner(r * r, T::SIN_POLY)
 }
 
-/// `x - m pi` by a three-part pi, for `m` an integer or half-integer.
+/// `x - m pi` by a three-part pi, for `m` an integer or half-integer. The
+/// leading product is exact, so fusing each step only drops roundings.
 #[inline(always)]
 fn subtract_turns<T: Real>(x: T, m: T) -> T {
     let [p0, p1, p2] = T::PIO2_PARTS;
-    let m2 = m + m;
-    ((x - m2 * p0) - m2 * p1) - m2 * p2
+    let minus_m2 = -(m + m);
+    minus_m2.mul_add(p2, minus_m2.mul_add(p1, minus_m2.mul_add(p0, x)))
 }
 
 /// Sine; finite and in `[-1, 1]` for every finite input.
@@ -92,14 +99,14 @@ pub fn cos<T: Real>(x: T) -> T {
 fn reduce_ln2<T: Real>(x: T) -> (T, T::Int) {
     let (n, k) = (x * T::from_f64(std::f64::consts::LOG2_E)).round_with_bits();
     let [l0, l1] = T::LN2_PARTS;
-    ((x - n * l0) - n * l1, k)
+    ((-n).mul_add(l1, (-n).mul_add(l0, x)), k)
 }
 
 /// e^x for `x` in `[EXP_LO, EXP_HI]` (the caller clamps).
 #[inline(always)]
 pub fn exp<T: Real>(x: T) -> T {
     let (r, k) = reduce_ln2(x);
-    factorial_series(r, T::EXP_TERMS, 0, 1, false) * T::pow2(k)
+    horner(r, T::EXP_POLY) * T::pow2(k)
 }
 
 /// e^x - 1 without cancellation near zero, for `x` in `[0, EXP_HI]`.
@@ -108,7 +115,7 @@ fn exp_minus_one<T: Real>(x: T) -> T {
     let (r, k) = reduce_ln2(x);
     let scale = T::pow2(k);
     // r * (1 + r/2 + r^2/6 + ...) is e^r - 1 with full relative accuracy.
-    let e_r_minus_one = r * factorial_series(r, T::EXP_TERMS - 1, 1, 1, false);
+    let e_r_minus_one = r * horner(r, T::EXPM1_POLY);
     e_r_minus_one * scale + (scale - T::ONE)
 }
 
@@ -124,16 +131,24 @@ pub fn tanh<T: Real>(x: T) -> T {
 #[inline(always)]
 pub fn ln<T: Real>(x: T) -> T {
     let (m, e) = x.split_exponent();
-    // ln m = 2 atanh(s) = 2 (s + s^3/3 + s^5/5 + ...), s = (m-1)/(m+1), |s| < 0.172.
-    let s = (m - T::ONE) / (m + T::ONE);
-    let z = s * s;
-    let mut acc = T::from_f64(1.0 / (2 * T::LOG_TERMS - 1) as f64);
-    let mut j = T::LOG_TERMS - 1;
-    while j > 0 {
-        j -= 1;
-        acc = acc.mul_add(z, T::from_f64(1.0 / (2 * j + 1) as f64));
-    }
-    let ln_m = (s + s) * acc;
+    let ln_m = if T::LOG1P_POLY.is_empty() {
+        // ln m = 2 atanh(s) = 2 (s + s^3/3 + s^5/5 + ...), s = (m-1)/(m+1), |s| < 0.172.
+        let s = (m - T::ONE) / (m + T::ONE);
+        let z = s * s;
+        let mut acc = T::from_f64(1.0 / (2 * T::LOG_TERMS - 1) as f64);
+        let mut j = T::LOG_TERMS - 1;
+        while j > 0 {
+            j -= 1;
+            acc = acc.mul_add(z, T::from_f64(1.0 / (2 * j + 1) as f64));
+        }
+        (s + s) * acc
+    } else {
+        // ln(1 + f) = f - f^2/2 + f^3 P(f), f = m - 1 (exact): no division,
+        // which would queue behind every other division and square root.
+        let f = m - T::ONE;
+        let u = horner(f, T::LOG1P_POLY).mul_add(f, -T::HALF);
+        u.mul_add(f * f, f)
+    };
     let [l0, l1] = T::LN2_PARTS;
     e * l0 + (ln_m + e * l1)
 }

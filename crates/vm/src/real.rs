@@ -58,11 +58,18 @@ pub trait Real:
     fn mul_add(self, a: Self, b: Self) -> Self;
 
     // Hooks for the polynomial kernels in `math`; see there for how they are used.
-    /// Number of Taylor terms that reach full precision on the reduced ranges
-    /// (sin on [-pi/2, pi/2], exp on [-ln2/2, ln2/2], ln's atanh series).
-    const SIN_TERMS: usize;
-    const EXP_TERMS: usize;
+    /// Polynomial coefficients, lowest power first, that reach full precision
+    /// on the reduced ranges: `sin r = r P(r^2)` on [-pi/2, pi/2]; `e^r` and
+    /// `(e^r - 1) / r` on [-ln2/2, ln2/2]. Taylor's in f64; near-minimax in f32,
+    /// which needs two and one terms fewer for the same accuracy.
+    const SIN_POLY: &'static [Self];
+    const EXP_POLY: &'static [Self];
+    const EXPM1_POLY: &'static [Self];
+    /// Number of terms of ln's atanh series, used when `LOG1P_POLY` is empty.
     const LOG_TERMS: usize;
+    /// `P` in `ln(1 + f) = f - f^2/2 + f^3 P(f)` on [sqrt(1/2) - 1, sqrt(2) - 1],
+    /// lowest power first; empty to use the atanh series instead.
+    const LOG1P_POLY: &'static [Self];
     /// pi/2 split into three parts whose leading parts multiply integers exactly
     /// (twice these split pi the same way).
     const PIO2_PARTS: [Self; 3];
@@ -113,6 +120,15 @@ pub trait Real:
         let safe = b.abs() > Self::PROTECT;
         let denominator = if safe { b } else { Self::ONE };
         let quotient = (a / denominator).saturate();
+        if safe { quotient } else { Self::ONE }
+    }
+    /// `op_div` without the clamp, for where the interpreter proved it a no-op
+    /// (magnitude bounds over the dataset, `bounds.rs`).
+    #[inline(always)]
+    fn op_div_unclamped(a: Self, b: Self) -> Self {
+        let safe = b.abs() > Self::PROTECT;
+        let denominator = if safe { b } else { Self::ONE };
+        let quotient = a / denominator;
         if safe { quotient } else { Self::ONE }
     }
     #[inline(always)]
@@ -202,9 +218,12 @@ impl Real for f64 {
     const EXP_LO: Self = -708.0;
     const EXP_HI: Self = 709.0;
     const PROTECT: Self = 0.001;
-    const SIN_TERMS: usize = 11;
-    const EXP_TERMS: usize = 14;
+    const SIN_POLY: &'static [Self] = &math::taylor::<11>(1, 2, true);
+    const EXP_POLY: &'static [Self] = &math::taylor::<14>(0, 1, false);
+    const EXPM1_POLY: &'static [Self] = &math::taylor::<13>(1, 1, false);
     const LOG_TERMS: usize = 11;
+    // A direct polynomial would need about 20 terms here; the series' division is cheaper.
+    const LOG1P_POLY: &'static [Self] = &[];
     const PIO2_PARTS: [Self; 3] = [
         1.570_796_251_296_997_070_31,
         7.549_789_415_861_596_353_35e-8,
@@ -261,9 +280,45 @@ impl Real for f32 {
     const EXP_LO: Self = -87.0;
     const EXP_HI: Self = 88.0;
     const PROTECT: Self = 0.001;
-    const SIN_TERMS: usize = 7;
-    const EXP_TERMS: usize = 8;
+    // Fitted for least maximum relative error with each coefficient rounded to
+    // f32 in turn (Lawson's weighted least squares); model errors 0.10, 0.05 and
+    // 0.23 ulp, below the evaluation's own rounding (`math`'s tests bound the total).
+    const SIN_POLY: &'static [Self] = &[
+        1.0,
+        -0.166_666_6,
+        0.008_333_069,
+        -0.000_198_097_78,
+        2.606_103e-6,
+    ];
+    const EXP_POLY: &'static [Self] = &[
+        1.0,
+        1.0,
+        0.499_999_94,
+        0.166_665_23,
+        0.041_668_292,
+        0.008_368_532,
+        0.001_381_829_6,
+    ];
+    const EXPM1_POLY: &'static [Self] = &[
+        1.0,
+        0.499_999_97,
+        0.166_665_46,
+        0.041_667_443,
+        0.008_366_251,
+        0.001_386_994,
+    ];
     const LOG_TERMS: usize = 5;
+    // Fitted as the polynomials above; model error 0.10 ulp.
+    const LOG1P_POLY: &'static [Self] = &[
+        0.333_333_3,
+        -0.250_008_2,
+        0.200_012_42,
+        -0.166_234_09,
+        0.142_015_8,
+        -0.131_596_1,
+        0.127_622_17,
+        -0.076_364_39,
+    ];
     const PIO2_PARTS: [Self; 3] = [1.570_312_5, 4.837_513e-4, 7.549_79e-8];
     const LN2_PARTS: [Self; 2] = [0.693_359_4, -2.121_944_4e-4];
     const TRIG_ACCURATE_BELOW: Self = 8192.0;

@@ -9,11 +9,22 @@ use proptest::prelude::*;
 
 /// Every SIMD level this CPU runs, each compared bit for bit with the reference.
 fn check_bit_exact<T: Real>(seed: u64, rows: usize, functions: &[gpcal_vm::Op], kernels: Kernels) {
+    check_bit_exact_at::<T>(seed, rows, 5.0, functions, kernels);
+}
+
+/// As [`check_bit_exact`] on data of magnitude up to `scale`.
+fn check_bit_exact_at<T: Real>(
+    seed: u64,
+    rows: usize,
+    scale: f64,
+    functions: &[gpcal_vm::Op],
+    kernels: Kernels,
+) {
     let num_vars = 4;
     let program = program(seed, num_vars, functions, 64)
         .validate(num_vars)
         .unwrap();
-    let data: Dataset<T> = dataset(seed, num_vars, rows, 5.0);
+    let data: Dataset<T> = dataset(seed, num_vars, rows, scale);
     let want: Vec<T> = (0..rows)
         .map(|r| evaluate_row(program.program(), &row(&data, r), kernels))
         .collect();
@@ -62,6 +73,17 @@ proptest! {
     fn exact_ops_equal_std_reference(seed in any::<u64>(), rows in 1usize..600) {
         check_bit_exact::<f64>(seed, rows, EXACT_FUNCTIONS, Kernels::Std);
         check_bit_exact::<f32>(seed, rows, EXACT_FUNCTIONS, Kernels::Std);
+    }
+
+    /// Where the data are large enough for some clamps to fire, the VM skips
+    /// only those it proved idle (interval bounds from the column magnitudes):
+    /// still the reference's bits at every scale.
+    #[test]
+    fn saturation_skipping_keeps_the_bits(seed in any::<u64>(), rows in 1usize..300) {
+        for scale in [1e3, 1e30, 1e100, 1e300] {
+            check_bit_exact_at::<f64>(seed, rows, scale, EXACT_FUNCTIONS, Kernels::Std);
+            check_bit_exact_at::<f32>(seed, rows, scale.min(1e30), EXACT_FUNCTIONS, Kernels::Std);
+        }
     }
 
     /// Closure: extreme but finite data never yields NaN or infinity.
