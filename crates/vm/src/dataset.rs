@@ -12,7 +12,7 @@ pub struct Dataset<T> {
     columns: Vec<Vec<T>>,
     rows: usize,
     /// Per column, the largest magnitude (infinite if any cell is not finite):
-    /// what [`crate::bounds`] proves no-overflow from.
+    /// what the interpreter's overflow bounds start from.
     magnitudes: Vec<f64>,
 }
 
@@ -20,11 +20,10 @@ pub struct Dataset<T> {
 fn magnitude<T: Real>(column: &[T]) -> f64 {
     column.iter().fold(0.0f64, |largest, v| {
         let m = v.to_f64().abs();
-        // `!(m <= largest)` also catches NaN, which then stays infinite.
-        if !(m <= largest) {
-            if m.is_nan() { f64::INFINITY } else { m }
+        if m.is_nan() {
+            f64::INFINITY
         } else {
-            largest
+            largest.max(m)
         }
     })
 }
@@ -182,5 +181,17 @@ mod tests {
         let (names, columns) = d.into_parts();
         assert_eq!(names, ["x0", "x1"]);
         assert_eq!(columns, [vec![1.0, 4.0], vec![5.0, 8.0]]);
+    }
+
+    #[test]
+    fn magnitudes_follow_the_rows_kept_and_flag_non_finite_cells() {
+        let mut d =
+            Dataset::from_unnamed_columns(vec![vec![1.0, -7.0, 3.0], vec![f64::NAN, 2.0, -0.5]])
+                .unwrap();
+        assert_eq!(d.magnitudes(), [7.0, f64::INFINITY]);
+        assert_eq!(d.select_rows(&[2]).magnitudes(), [3.0, 0.5]);
+        assert_eq!(d.select_columns(&[0]).magnitudes(), [7.0]);
+        d.retain_rows(&[true, false, true]);
+        assert_eq!(d.magnitudes(), [3.0, f64::INFINITY]);
     }
 }
