@@ -37,6 +37,15 @@ fn sets() -> Vec<PrimitiveSet> {
             variable_probability: 0.0,
             ..PrimitiveSet::new(&[Op::Add, Op::Aq, Op::Neg], 0)
         },
+        PrimitiveSet {
+            weighted_variables: true,
+            ..PrimitiveSet::new(&Op::ARITHMETIC, 3)
+        },
+        PrimitiveSet {
+            weighted_variables: true,
+            variable_probability: 1.0,
+            ..PrimitiveSet::new(&[Op::Sin, Op::Add], 2)
+        },
     ]
 }
 

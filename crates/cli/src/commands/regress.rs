@@ -86,6 +86,11 @@ pub struct RegressArgs {
     tournament: usize,
     #[arg(long, value_enum, default_value = "on")]
     linear_scaling: OnOff,
+    /// New variables enter as `w * x` (w = 1, three nodes, where the limits
+    /// allow), so local search scales each input as Operon's weighted leaves
+    /// do; worth it with local search and room to spare (see the README).
+    #[arg(long, value_enum, default_value = "off")]
+    weighted_variables: OnOff,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -378,7 +383,10 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             data.retain_rows(&keep);
         }
     }
-    let set = PrimitiveSet::new(&functions(&args.functions)?, inputs.len());
+    let set = PrimitiveSet {
+        weighted_variables: args.weighted_variables == OnOff::On,
+        ..PrimitiveSet::new(&functions(&args.functions)?, inputs.len())
+    };
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
         bail!(
             "--max-length must be 2..{} and --max-depth at least 2",
@@ -560,6 +568,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "functions": args.functions, "tournament": args.tournament,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
+                "weighted_variables": config.set.weighted_variables,
             }),
             scores: serde_json::json!({
                 "r2_train": train_scores.r2, "rmse_train": train_scores.rmse,
