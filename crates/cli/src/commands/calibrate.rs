@@ -123,6 +123,10 @@ pub struct GpArgs {
     /// measured position (1: the seed paper's fixed targets).
     #[arg(long, default_value_t = 1)]
     coupling_rounds: usize,
+    /// New variables enter the programs as `w * x` (w = 1, where the limits
+    /// allow), weights the local search then fits.
+    #[arg(long, value_enum, default_value = "on")]
+    weighted_variables: super::regress::OnOff,
 }
 
 impl GpArgs {
@@ -171,6 +175,7 @@ impl GpArgs {
                 0 => bail!("--coupling-rounds must be at least 1"),
                 n => n,
             },
+            weighted_variables: self.weighted_variables == super::regress::OnOff::On,
         })
     }
 }
