@@ -1,7 +1,7 @@
 //! Magnitude bounds of a program's intermediate results over one dataset.
 //!
-//! `add`, `sub`, `mul`, `div` and `square` saturate into `[-MAX, MAX]` so a
-//! program on finite data stays finite. On most data that clamp never fires:
+//! `add`, `sub`, `mul`, `div` and `square` saturate into `[-MAX, MAX]`, and
+//! `exp` clamps its argument, so a program on finite data stays finite. On most data that clamp never fires:
 //! from the largest magnitude of each column, interval arithmetic bounds every
 //! step's result, and where the bound is far below `MAX` the clamp is provably
 //! a no-op. The interpreter then runs the step without it: the same bits, two
@@ -16,7 +16,8 @@ use crate::validate::{Source, ValidProgram};
 /// the rounding of both the bound and the operation (relative 2^-23 at most).
 const MARGIN: f64 = 4.0;
 
-/// Per step of `program`'s plan, whether its saturation can be skipped on a
+/// Per step of `program`'s plan, whether its saturation (or exp's argument
+/// clamp) can be skipped on a
 /// dataset whose columns have the largest magnitudes `magnitudes` (written
 /// into `out`, one flag per step). Nothing is skipped when a column holds a
 /// non-finite value: only finite data has the closure guarantee to keep.
@@ -34,6 +35,7 @@ pub(crate) fn unsaturated_steps<T: Real>(
     let limit = max / MARGIN;
     let protect = T::PROTECT.to_f64();
     let exp_hi = T::EXP_HI.to_f64();
+    let exp_lo = T::EXP_LO.to_f64();
     let constants = program.constants();
     let mut slots = [0.0f64; crate::validate::MAX_STACK_DEPTH];
     let bound = |source: Source, slots: &[f64]| -> f64 {
@@ -58,7 +60,14 @@ pub(crate) fn unsaturated_steps<T: Real>(
             Op::Aq | Op::Neg | Op::Abs => (a, false),
             // Bounded kernels; the slack covers their last-bit errors.
             Op::Sin | Op::Cos | Op::Tanh => (2.0, false),
-            Op::Exp => (2.0 * a.min(exp_hi).exp(), false),
+            // exp clamps its argument into [EXP_LO, EXP_HI]: idle when |a| is
+            // clearly inside (the factor covers the argument's own roundings).
+            Op::Exp => {
+                let inside = a * (1.0 + 1e-3) <= exp_hi.min(-exp_lo);
+                out.push(inside);
+                slots[step.dst as usize] = 2.0 * a.min(exp_hi).exp();
+                continue;
+            }
             Op::Log => (a.max(1.0).ln().max(-protect.ln()) + 1.0, false),
             Op::Sqrt => (a.sqrt() + 1.0, false),
             Op::Var | Op::Const => (f64::INFINITY, false),
@@ -107,6 +116,15 @@ mod tests {
             flags::<f64>("sin(x0 * x0) * 3", &[1e200]),
             [false, false, true]
         );
+    }
+
+    #[test]
+    fn exp_skips_its_argument_clamp_only_inside_its_range() {
+        assert_eq!(flags::<f32>("exp(x0)", &[10.0]), [true]);
+        assert_eq!(flags::<f32>("exp(x0)", &[100.0]), [false]);
+        assert_eq!(flags::<f64>("exp(x0)", &[100.0]), [true]);
+        // exp(exp(x0)) with |x0| <= 5: the inner result reaches e^5 = 148.
+        assert_eq!(flags::<f32>("exp(exp(x0))", &[5.0]), [true, false]);
     }
 
     #[test]

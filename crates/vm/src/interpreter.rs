@@ -345,6 +345,7 @@ unsafe fn apply_step<T: Real>(
             Op::Mul if unclamped => binary(dst, a, b, lanes, |x, y| x * y),
             Op::Div if unclamped => binary(dst, a, b, lanes, T::op_div_unclamped),
             Op::Square if unclamped => unary(dst, a, lanes, |x| x * x),
+            Op::Exp if unclamped => unary(dst, a, lanes, T::op_exp_unclamped),
             Op::Add => binary(dst, a, b, lanes, T::op_add),
             Op::Sub => binary(dst, a, b, lanes, T::op_sub),
             Op::Mul => binary(dst, a, b, lanes, T::op_mul),

@@ -63,13 +63,12 @@ fn sin_half_turn<T: Real>(r: T) -> T {
     r * horner(r * r, T::SIN_POLY)
 }
 
-/// `x - m pi` by a three-part pi, for `m` an integer or half-integer. The
-/// leading product is exact, so fusing each step only drops roundings.
+/// `x - t (p0 + p1 + p2)`: `t` turns of a split pi or pi/2. The leading
+/// product is exact, so fusing each step only drops roundings.
 #[inline(always)]
-fn subtract_turns<T: Real>(x: T, m: T) -> T {
-    let [p0, p1, p2] = T::PIO2_PARTS;
-    let minus_m2 = -(m + m);
-    minus_m2.mul_add(p2, minus_m2.mul_add(p1, minus_m2.mul_add(p0, x)))
+fn subtract_turns<T: Real>(x: T, t: T, [p0, p1, p2]: [T; 3]) -> T {
+    let minus_t = -t;
+    minus_t.mul_add(p2, minus_t.mul_add(p1, minus_t.mul_add(p0, x)))
 }
 
 /// Sine; finite and in `[-1, 1]` for every finite input.
@@ -78,7 +77,9 @@ fn subtract_turns<T: Real>(x: T, m: T) -> T {
 #[inline(always)]
 pub fn sin<T: Real>(x: T) -> T {
     let (n, parity) = (x * T::from_f64(std::f64::consts::FRAC_1_PI)).round_with_bits();
-    sin_half_turn(subtract_turns(x, n))
+    // pi split as twice pi/2's parts (exact), so `n pi` needs no doubling of n.
+    let [p0, p1, p2] = T::PIO2_PARTS;
+    sin_half_turn(subtract_turns(x, n, [p0 + p0, p1 + p1, p2 + p2]))
         .negate_if(parity)
         .clamp_between(-T::ONE, T::ONE)
 }
@@ -89,7 +90,8 @@ pub fn sin<T: Real>(x: T) -> T {
 #[inline(always)]
 pub fn cos<T: Real>(x: T) -> T {
     let (n, parity) = (x * T::from_f64(std::f64::consts::FRAC_1_PI) + T::HALF).round_with_bits();
-    sin_half_turn(subtract_turns(x, n - T::HALF))
+    // 2n - 1 in one exact fused step (n is an integer well inside the mantissa).
+    sin_half_turn(subtract_turns(x, n.mul_add(T::TWO, -T::ONE), T::PIO2_PARTS))
         .negate_if(parity)
         .clamp_between(-T::ONE, T::ONE)
 }

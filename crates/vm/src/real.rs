@@ -159,6 +159,11 @@ pub trait Real:
     fn op_tanh(a: Self) -> Self {
         math::tanh(a)
     }
+    /// `op_exp` where the argument is known to lie in `[EXP_LO, EXP_HI]`.
+    #[inline(always)]
+    fn op_exp_unclamped(a: Self) -> Self {
+        math::exp(a)
+    }
     #[inline(always)]
     fn op_exp(a: Self) -> Self {
         math::exp(a.clamp_between(Self::EXP_LO, Self::EXP_HI))

@@ -83,6 +83,8 @@ proptest! {
         for scale in [1e3, 1e30, 1e100, 1e300] {
             check_bit_exact_at::<f64>(seed, rows, scale, EXACT_FUNCTIONS, Kernels::Std);
             check_bit_exact_at::<f32>(seed, rows, scale.min(1e30), EXACT_FUNCTIONS, Kernels::Std);
+            check_bit_exact_at::<f64>(seed, rows, scale.min(300.0), ALL_FUNCTIONS, Kernels::Vm);
+            check_bit_exact_at::<f32>(seed, rows, scale.min(100.0), ALL_FUNCTIONS, Kernels::Vm);
         }
     }
 
