@@ -258,13 +258,12 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn split_exponent(self) -> (Self, Self) {
-        let bits = self.to_bits();
-        let exponent = ((bits >> 52) & 0x7ff) as i64 - 1022;
-        let mantissa = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3fe0_0000_0000_0000);
-        // mantissa is in [0.5, 1); move it to [sqrt(1/2), sqrt(2)).
-        let low = mantissa < std::f64::consts::FRAC_1_SQRT_2;
-        let m = if low { mantissa + mantissa } else { mantissa };
-        let e = if low { exponent - 1 } else { exponent };
+        // Shift the mantissa's range so [sqrt(1/2), sqrt(2)) maps onto one
+        // exponent (musl's trick): an add, a shift and a mask, no select.
+        const SQRT_HALF: u64 = 0x3fe6_a09e_667f_3bcd;
+        let shifted = self.to_bits() + (0x3ff0_0000_0000_0000 - SQRT_HALF);
+        let e = (shifted >> 52) as i64 - 0x3ff;
+        let m = f64::from_bits((shifted & 0x000f_ffff_ffff_ffff) + SQRT_HALF);
         (m, e as f64)
     }
     #[inline(always)]
@@ -349,12 +348,10 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn split_exponent(self) -> (Self, Self) {
-        let bits = self.to_bits();
-        let exponent = ((bits >> 23) & 0xff) as i32 - 126;
-        let mantissa = f32::from_bits((bits & 0x007f_ffff) | 0x3f00_0000);
-        let low = mantissa < std::f32::consts::FRAC_1_SQRT_2;
-        let m = if low { mantissa + mantissa } else { mantissa };
-        let e = if low { exponent - 1 } else { exponent };
+        const SQRT_HALF: u32 = 0x3f35_04f3;
+        let shifted = self.to_bits() + (0x3f80_0000 - SQRT_HALF);
+        let e = (shifted >> 23) as i32 - 0x7f;
+        let m = f32::from_bits((shifted & 0x007f_ffff) + SQRT_HALF);
         (m, e as f32)
     }
     #[inline(always)]
