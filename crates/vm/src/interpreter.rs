@@ -7,6 +7,8 @@
 //! never copied except for the last, partial block) or as a broadcast scalar
 //! (constants). The loop body is compiled three times, for AVX-512, AVX2+FMA
 //! and baseline x86-64, and the best one the CPU supports is picked at run time.
+//! Steps whose saturating clamp the dataset's magnitude bounds prove idle
+//! (`bounds.rs`) run without it: the same bits, two vector operations fewer.
 
 use std::ops::Range;
 use std::sync::OnceLock;
