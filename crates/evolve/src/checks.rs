@@ -26,7 +26,10 @@ pub fn operators_keep_validity(bytes: &[u8]) {
         .filter(|(i, _)| bytes[2] as u32 >> (i % 8) & 1 == 1)
         .map(|(_, op)| op)
         .collect();
-    let set = PrimitiveSet::new(&functions, bytes[3] as usize % 6);
+    let set = PrimitiveSet {
+        weighted_variables: bytes[3] & 0x80 != 0,
+        ..PrimitiveSet::new(&functions, bytes[3] as usize % 6)
+    };
     let seed = bytes[4..]
         .iter()
         .fold(0u64, |h, &b| h.rotate_left(7) ^ b as u64);
