@@ -1,10 +1,11 @@
 //! Magnitude bounds of a program's intermediate results over one dataset.
 //!
 //! `add`, `sub`, `mul`, `div` and `square` saturate into `[-MAX, MAX]`, and
-//! `exp` clamps its argument, so a program on finite data stays finite. On most data that clamp never fires:
-//! from the largest magnitude of each column, interval arithmetic bounds every
-//! step's result, and where the bound is far below `MAX` the clamp is provably
-//! a no-op. The interpreter then runs the step without it: the same bits, two
+//! `exp` clamps its argument, so a program on finite data stays finite. On
+//! most data those clamps never fire: from the largest magnitude of each
+//! column, interval arithmetic bounds every step's result, and where the bound
+//! is far below `MAX` (or exp's argument inside its range) the clamp is
+//! provably a no-op. The interpreter then runs the step without it: the same bits, two
 //! vector operations fewer per chunk (about 20 % of an arithmetic program's
 //! time measured with `gpcal bench vm`).
 
@@ -17,9 +18,8 @@ use crate::validate::{Source, ValidProgram};
 const MARGIN: f64 = 4.0;
 
 /// Per step of `program`'s plan, whether its saturation (or exp's argument
-/// clamp) can be skipped on a
-/// dataset whose columns have the largest magnitudes `magnitudes` (written
-/// into `out`, one flag per step). Nothing is skipped when a column holds a
+/// clamp) can be skipped on a dataset whose columns have the largest
+/// magnitudes `magnitudes` (written into `out`, one flag per step). Nothing is skipped when a column holds a
 /// non-finite value: only finite data has the closure guarantee to keep.
 pub(crate) fn unsaturated_steps<T: Real>(
     program: &ValidProgram,
@@ -50,31 +50,30 @@ pub(crate) fn unsaturated_steps<T: Real>(
     for step in &program.plan {
         let a = bound(step.a, &slots);
         let b = bound(step.b, &slots);
-        // The bound before any clamp, and whether the op clamps at all.
-        let (raw, clamps) = match step.op {
-            Op::Add | Op::Sub => (a + b, true),
-            Op::Mul => (a * b, true),
+        // A bound on the step's result.
+        let raw = match step.op {
+            Op::Add | Op::Sub => a + b,
+            Op::Mul => a * b,
             // |a / b| with |b| > PROTECT, or the fallback 1.
-            Op::Div => ((a / protect).max(1.0), true),
-            Op::Square => (a * a, true),
-            Op::Aq | Op::Neg | Op::Abs => (a, false),
+            Op::Div => (a / protect).max(1.0),
+            Op::Square => a * a,
+            Op::Aq | Op::Neg | Op::Abs => a,
             // Bounded kernels; the slack covers their last-bit errors.
-            Op::Sin | Op::Cos | Op::Tanh => (2.0, false),
-            // exp clamps its argument into [EXP_LO, EXP_HI]: idle when |a| is
-            // clearly inside (the factor covers the argument's own roundings).
-            Op::Exp => {
-                let inside = a * (1.0 + 1e-3) <= exp_hi.min(-exp_lo);
-                out.push(inside);
-                slots[step.dst as usize] = 2.0 * a.min(exp_hi).exp();
-                continue;
-            }
-            Op::Log => (a.max(1.0).ln().max(-protect.ln()) + 1.0, false),
-            Op::Sqrt => (a.sqrt() + 1.0, false),
-            Op::Var | Op::Const => (f64::INFINITY, false),
+            Op::Sin | Op::Cos | Op::Tanh => 2.0,
+            Op::Exp => 2.0 * a.min(exp_hi).exp(),
+            Op::Log => a.max(1.0).ln().max(-protect.ln()) + 1.0,
+            Op::Sqrt => a.sqrt() + 1.0,
+            Op::Var | Op::Const => f64::INFINITY,
         };
         // `raw < limit` is false for NaN, so an unknown bound keeps the clamp.
         let proven = raw < limit;
-        out.push(clamps && proven);
+        out.push(match step.op {
+            Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Square => proven,
+            // exp clamps its argument into [EXP_LO, EXP_HI]: idle when |a| is
+            // clearly inside (the factor covers the argument's own roundings).
+            Op::Exp => a * (1.0 + 1e-3) <= exp_hi.min(-exp_lo),
+            _ => false,
+        });
         slots[step.dst as usize] = if proven { raw } else { max };
     }
 }

@@ -16,16 +16,21 @@ pub struct Dataset<T> {
     magnitudes: Vec<f64>,
 }
 
-/// The largest `|v|` of a column, infinite if any cell is NaN or infinite.
-fn magnitude<T: Real>(column: &[T]) -> f64 {
-    column.iter().fold(0.0f64, |largest, v| {
-        let m = v.to_f64().abs();
-        if m.is_nan() {
-            f64::INFINITY
-        } else {
-            largest.max(m)
-        }
-    })
+/// Per column, the largest `|v|`, infinite if any cell is NaN or infinite.
+fn magnitudes<T: Real>(columns: &[Vec<T>]) -> Vec<f64> {
+    columns
+        .iter()
+        .map(|column| {
+            column.iter().fold(0.0f64, |largest, v| {
+                let m = v.to_f64().abs();
+                if m.is_nan() {
+                    f64::INFINITY
+                } else {
+                    largest.max(m)
+                }
+            })
+        })
+        .collect()
 }
 
 #[derive(Clone, Debug, PartialEq, Eq, Error)]
@@ -68,7 +73,7 @@ impl<T: Real> Dataset<T> {
                 });
             }
         }
-        let magnitudes = columns.iter().map(|c| magnitude(c)).collect();
+        let magnitudes = magnitudes(&columns);
         Ok(Dataset {
             names,
             columns,
@@ -123,7 +128,7 @@ impl<T: Real> Dataset<T> {
             .collect();
         Dataset {
             names: self.names.clone(),
-            magnitudes: columns.iter().map(|c| magnitude(c)).collect(),
+            magnitudes: magnitudes(&columns),
             columns,
             rows: indices.len(),
         }
@@ -156,7 +161,7 @@ impl<T: Real> Dataset<T> {
             column.shrink_to_fit();
         }
         self.rows = keep.iter().filter(|&&k| k).count();
-        self.magnitudes = self.columns.iter().map(|c| magnitude(c)).collect();
+        self.magnitudes = magnitudes(&self.columns);
     }
 
     /// Whether every cell is finite (the closure guarantee needs finite data).

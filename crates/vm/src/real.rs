@@ -116,16 +116,13 @@ pub trait Real:
     }
     #[inline(always)]
     fn op_div(a: Self, b: Self) -> Self {
-        // Divide by a safe denominator first so no lane ever computes x/0.
-        let safe = b.abs() > Self::PROTECT;
-        let denominator = if safe { b } else { Self::ONE };
-        let quotient = (a / denominator).saturate();
-        if safe { quotient } else { Self::ONE }
+        Self::op_div_unclamped(a, b).saturate()
     }
     /// `op_div` without the clamp, for where the interpreter proved it a no-op
     /// (magnitude bounds over the dataset, `bounds.rs`).
     #[inline(always)]
     fn op_div_unclamped(a: Self, b: Self) -> Self {
+        // Divide by a safe denominator first so no lane ever computes x/0.
         let safe = b.abs() > Self::PROTECT;
         let denominator = if safe { b } else { Self::ONE };
         let quotient = a / denominator;
@@ -166,7 +163,7 @@ pub trait Real:
     }
     #[inline(always)]
     fn op_exp(a: Self) -> Self {
-        math::exp(a.clamp_between(Self::EXP_LO, Self::EXP_HI))
+        Self::op_exp_unclamped(a.clamp_between(Self::EXP_LO, Self::EXP_HI))
     }
     #[inline(always)]
     fn op_log(a: Self) -> Self {
@@ -311,6 +308,7 @@ impl Real for f32 {
         0.008_366_251,
         0.001_386_994,
     ];
+    // Unused while LOG1P_POLY below is set.
     const LOG_TERMS: usize = 5;
     // Fitted as the polynomials above; model error 0.10 ulp.
     const LOG1P_POLY: &'static [Self] = &[
