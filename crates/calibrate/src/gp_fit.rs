@@ -183,10 +183,7 @@ pub fn fit_outputs(
             ),
             None => Model {
                 program: Program {
-                    code: vec![Instr {
-                        op: Op::Const,
-                        arg: 0,
-                    }],
+                    code: vec![Instr::constant(0)],
                     constants: vec![0.0],
                 },
                 scaling: (0.0, 0.0),

@@ -15,20 +15,11 @@ fn build<R: Rng + ?Sized>(
     max_length: usize,
 ) -> Program {
     let mut program = Program::default();
-    // Weighted variables take two levels: shape the tree one level shallower
-    // so every leaf, the deepest included, may be one.
-    let depth = depth.max(1);
-    let leaf_levels = if set.weighted_variables && depth >= 2 {
-        2
-    } else {
-        1
-    };
     // Recursion depth is bounded by `depth` (the caller's depth limit).
     grow_into(
         rng,
         set,
-        depth + 1 - leaf_levels,
-        leaf_levels,
+        depth.max(1),
         full,
         max_length.max(1),
         &mut program,
@@ -40,7 +31,6 @@ fn grow_into<R: Rng + ?Sized>(
     rng: &mut R,
     set: &PrimitiveSet,
     depth: usize,
-    leaf_levels: usize,
     full: bool,
     budget: usize,
     program: &mut Program,
@@ -55,22 +45,15 @@ fn grow_into<R: Rng + ?Sized>(
         None
     };
     let Some(op) = op else {
-        return set.push_terminal(rng, program, budget, depth - 1 + leaf_levels);
+        set.push_terminal(rng, program);
+        return 1;
     };
     let mut used = 1;
     let arity = op.arity();
     for child in 0..arity {
         // Leave at least one node for each child still to come.
         let reserve = arity - child - 1;
-        used += grow_into(
-            rng,
-            set,
-            depth - 1,
-            leaf_levels,
-            full,
-            budget - used - reserve,
-            program,
-        );
+        used += grow_into(rng, set, depth - 1, full, budget - used - reserve, program);
     }
     program.code.push(Instr::function(op));
     used
@@ -172,10 +155,7 @@ pub fn ptc2<R: Rng + ?Sized>(
     let mut stack = vec![(0usize, false)];
     while let Some((node, expanded)) = stack.pop() {
         match nodes[node].op {
-            // The shape above counted one node per leaf: plain leaves only.
-            None => {
-                set.push_terminal(rng, &mut program, 1, 1);
-            }
+            None => set.push_terminal(rng, &mut program),
             Some(op) if expanded => program.code.push(Instr::function(op)),
             Some(_) => {
                 stack.push((node, true));
@@ -195,21 +175,12 @@ mod tests {
     use rand::SeedableRng;
     use rand_pcg::Pcg64Mcg;
 
-    /// Positions of `1 * x` leaves (constant 1, variable, product).
     fn weighted_leaves(p: &Program) -> usize {
-        p.code
-            .windows(3)
-            .filter(|w| {
-                w[0].op == Op::Const
-                    && p.constants[w[0].arg as usize] == 1.0
-                    && w[1].op == Op::Var
-                    && w[2].op == Op::Mul
-            })
-            .count()
+        p.code.iter().filter(|i| i.op == Op::Weighted).count()
     }
 
     #[test]
-    fn weighted_variables_enter_as_one_times_x_where_there_is_room() {
+    fn weighted_variables_enter_as_one_node_with_weight_one() {
         let plain = PrimitiveSet {
             variable_probability: 1.0,
             ..PrimitiveSet::new(&[Op::Add], 2)
@@ -219,16 +190,23 @@ mod tests {
             ..plain.clone()
         };
         let mut rng = Pcg64Mcg::seed_from_u64(5);
-        // Depth 3: the shape is one level shallower, so (1*x + 1*x).
+        // Depth 3, full: (w x + w x) + (w x + w x).
         let p = full(&mut rng, &weighted, 3, 7);
-        assert_eq!((p.len(), weighted_leaves(&p)), (7, 2));
+        assert_eq!((p.len(), weighted_leaves(&p)), (7, 4));
+        assert_eq!(p.constants, vec![1.0; 4]);
+        assert!(p.validate(2).is_ok());
         let p = full(&mut rng, &plain, 3, 7);
         assert_eq!((p.len(), weighted_leaves(&p)), (7, 0));
-        // Where the length leaves no room for a weight, the leaf stays plain.
-        let p = full(&mut rng, &weighted, 3, 5);
-        assert_eq!((p.len(), weighted_leaves(&p)), (5, 1));
-        // Depth 1 allows a single plain leaf.
-        let p = full(&mut rng, &weighted, 1, 7);
-        assert_eq!((p.len(), weighted_leaves(&p)), (1, 0));
+        let p = ptc2(
+            &mut rng,
+            &weighted,
+            &Limits {
+                max_length: 9,
+                max_depth: 4,
+            },
+            9,
+        );
+        assert!(p.len() <= 9 && weighted_leaves(&p) == p.constants.len());
+        assert!(weighted_leaves(&p) >= 1);
     }
 }

@@ -34,7 +34,8 @@ pub fn subtree<R: Rng + ?Sized>(
 }
 
 /// Change one node in place: a function to another of the same arity, a variable
-/// to another variable, a constant to a new random constant. Length and depth
+/// to another variable (a weighted one keeps its weight), a constant to a new
+/// random constant. Length and depth
 /// are unchanged.
 pub fn point<R: Rng + ?Sized>(rng: &mut R, program: &Program, set: &PrimitiveSet) -> Program {
     let mut child = program.clone();
@@ -47,8 +48,12 @@ pub fn point<R: Rng + ?Sized>(rng: &mut R, program: &Program, set: &PrimitiveSet
         Op::Var if set.num_vars > 0 => {
             child.code[at] = Instr::var(rng.random_range(0..set.num_vars) as u16)
         }
+        // Another input under the same weight (perturbation moves weights).
+        Op::Weighted if set.num_vars > 0 => {
+            child.code[at].arg = rng.random_range(0..set.num_vars) as u16
+        }
         Op::Const => child.constants[instr.arg as usize] = set.random_constant(rng),
-        Op::Var => {}
+        Op::Var | Op::Weighted => {}
         op => {
             let same: Vec<Op> = set
                 .functions

@@ -19,10 +19,9 @@ pub struct PrimitiveSet {
     pub constant_range: (f64, f64),
     /// Probability that a new terminal is a variable rather than a constant.
     pub variable_probability: f64,
-    /// New variables enter as `w * x` with `w = 1`, where the limits leave
-    /// room for the two extra nodes (as Operon's weighted leaves, but three
-    /// nodes here): local search then scales every input without structure
-    /// search having to find a constant and a product for it.
+    /// New variables enter as weighted leaves `w * x` with `w = 1` (one
+    /// node, as Operon's): local search then scales every input without
+    /// structure search having to find a constant and a product for it.
     pub weighted_variables: bool,
 }
 
@@ -66,27 +65,19 @@ impl PrimitiveSet {
         }
     }
 
-    /// Append a random terminal to `program` where `length` nodes and `depth`
-    /// levels are free; returns the nodes used (3 for a weighted variable, else 1).
-    pub(crate) fn push_terminal<R: Rng + ?Sized>(
-        &self,
-        rng: &mut R,
-        program: &mut Program,
-        length: usize,
-        depth: usize,
-    ) -> usize {
+    /// Append a random terminal to `program` (one node): a variable
+    /// (weighted with weight 1 if the set says so) or a random constant.
+    pub(crate) fn push_terminal<R: Rng + ?Sized>(&self, rng: &mut R, program: &mut Program) {
         if self.num_vars > 0 && rng.random_bool(self.variable_probability.clamp(0.0, 1.0)) {
-            let variable = Instr::var(rng.random_range(0..self.num_vars) as u16);
-            if self.weighted_variables && length >= 3 && depth >= 2 {
+            let variable = rng.random_range(0..self.num_vars) as u16;
+            if self.weighted_variables {
                 program
                     .code
-                    .push(Instr::constant(program.constants.len() as u16));
+                    .push(Instr::weighted(variable, program.constants.len() as u16));
                 program.constants.push(1.0);
-                program.code.push(variable);
-                program.code.push(Instr::function(Op::Mul));
-                return 3;
+            } else {
+                program.code.push(Instr::var(variable));
             }
-            program.code.push(variable);
         } else {
             let value = self.random_constant(rng);
             program
@@ -94,6 +85,5 @@ impl PrimitiveSet {
                 .push(Instr::constant(program.constants.len() as u16));
             program.constants.push(value);
         }
-        1
     }
 }

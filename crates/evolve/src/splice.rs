@@ -1,6 +1,6 @@
 //! Replacing one subtree of a flat program by another.
 
-use gpcal_vm::{Op, Program};
+use gpcal_vm::{Instr, Op, Program};
 
 /// `target` with its subtree `[start, end]` replaced by `donor`'s subtree
 /// `[donor_start, donor_end]`. Constants are copied over, and the pool is
@@ -17,14 +17,7 @@ pub fn replace_subtree(
     };
     let mut copy = |from: &Program, range: std::ops::RangeInclusive<usize>| {
         for &instr in &from.code[range] {
-            if instr.op == Op::Const {
-                child
-                    .code
-                    .push(gpcal_vm::Instr::constant(child.constants.len() as u16));
-                child.constants.push(from.constants[instr.arg as usize]);
-            } else {
-                child.code.push(instr);
-            }
+            push_with_own_constant(&mut child, instr, &from.constants);
         }
     };
     if start > 0 {
@@ -37,23 +30,33 @@ pub fn replace_subtree(
     child
 }
 
-/// The program's constant pool rebuilt in order of use (each `Const` gets its own entry).
+/// The program's constant pool rebuilt in order of use (each `Const` and
+/// each weight gets its own entry).
 pub fn compact_constants(program: &Program) -> Program {
     let mut compact = Program {
         code: Vec::with_capacity(program.code.len()),
         constants: Vec::new(),
     };
     for &instr in &program.code {
-        if instr.op == Op::Const {
-            compact
-                .code
-                .push(gpcal_vm::Instr::constant(compact.constants.len() as u16));
-            compact
-                .constants
-                .push(program.constants[instr.arg as usize]);
-        } else {
-            compact.code.push(instr);
-        }
+        push_with_own_constant(&mut compact, instr, &program.constants);
     }
     compact
+}
+
+/// Append `instr` to `to`, giving a constant or a weight its own new pool entry
+/// (copied from `constants`, the pool `instr` indexes).
+fn push_with_own_constant(to: &mut Program, mut instr: Instr, constants: &[f64]) {
+    let fresh = to.constants.len() as u16;
+    match instr.op {
+        Op::Const => {
+            to.constants.push(constants[instr.arg as usize]);
+            instr.arg = fresh;
+        }
+        Op::Weighted => {
+            to.constants.push(constants[instr.weight as usize]);
+            instr.weight = fresh;
+        }
+        _ => {}
+    }
+    to.code.push(instr);
 }

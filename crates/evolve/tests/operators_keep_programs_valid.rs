@@ -78,7 +78,11 @@ proptest! {
                 let child = crossover::subtree(&mut rng, a, b, &limits);
                 check(&child, &set, &limits, "subtree crossover");
                 // The pool holds exactly the constants the code reads.
-                let reads = child.code.iter().filter(|i| i.op == Op::Const).count();
+                let reads = child
+                    .code
+                    .iter()
+                    .filter(|i| matches!(i.op, Op::Const | Op::Weighted))
+                    .count();
                 prop_assert_eq!(child.constants.len(), reads);
                 check(&mutation::subtree(&mut rng, a, &set, &limits), &set, &limits, "subtree mutation");
                 check(&mutation::point(&mut rng, a, &set), &set, &limits, "point mutation");

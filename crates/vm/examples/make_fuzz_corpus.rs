@@ -18,14 +18,28 @@ fn main() -> std::io::Result<()> {
         max_length: 40,
         constant_range: (-3.0, 3.0),
         variable_probability: 0.6,
+        weighted_probability: 0.0,
     };
     let mut rng = Pcg64Mcg::seed_from_u64(2026);
     let programs: Vec<_> = (0..24).map(|_| random_program(&mut rng, &spec)).collect();
+    // Weighted leaves (encoding version 2), from their own stream so the
+    // seeds above stay what they were.
+    let weighted_spec = RandomSpec {
+        weighted_probability: 0.5,
+        ..spec.clone()
+    };
+    let mut rng = Pcg64Mcg::seed_from_u64(2027);
+    let weighted: Vec<_> = (0..12)
+        .map(|_| random_program(&mut rng, &weighted_spec))
+        .collect();
     for target in ["decode_evaluate", "print_parse", "vm_reference"] {
         let dir = root.join(target);
         fs::create_dir_all(&dir)?;
         for (i, p) in programs.iter().enumerate() {
             fs::write(dir.join(format!("seed-{i:02}")), p.encode())?;
+        }
+        for (i, p) in weighted.iter().enumerate() {
+            fs::write(dir.join(format!("weighted-{i:02}")), p.encode())?;
         }
     }
     let dir = root.join("parse");

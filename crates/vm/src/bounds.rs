@@ -63,7 +63,7 @@ pub(crate) fn unsaturated_steps<T: Real>(
             Op::Exp => 2.0 * a.min(exp_hi).exp(),
             Op::Log => a.max(1.0).ln().max(-protect.ln()) + 1.0,
             Op::Sqrt => a.sqrt() + 1.0,
-            Op::Var | Op::Const => f64::INFINITY,
+            Op::Var | Op::Const | Op::Weighted => f64::INFINITY,
         };
         // `raw < limit` is false for NaN, so an unknown bound keeps the clamp.
         let proven = raw < limit;

@@ -37,11 +37,24 @@ pub fn decode_and_evaluate(bytes: &[u8]) {
     let Ok(program) = ValidProgram::decode(bytes, FUZZ_VARS) else {
         return;
     };
-    assert_eq!(
-        program.encode(),
-        bytes,
-        "decode -> encode must reproduce the input"
-    );
+    // The encoder writes the oldest version that holds the program, so a
+    // version-2 input without weighted leaves comes back as version 1: the
+    // same program, and the same bytes whenever the input was canonical.
+    let encoded = program.encode();
+    if encoded[4..6] == bytes[4..6] {
+        assert_eq!(encoded, bytes, "decode -> encode must reproduce the input");
+    } else {
+        let again = ValidProgram::decode(&encoded, FUZZ_VARS).expect("re-encoding decodes");
+        assert_eq!(again.encode(), encoded, "re-encoding is canonical");
+        assert_eq!(again.code(), program.code());
+        let bits = |p: &ValidProgram| {
+            p.constants()
+                .iter()
+                .map(|c| c.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&again), bits(&program));
+    }
     evaluate_is_finite::<f64>(&program);
     evaluate_is_finite::<f32>(&program);
 }

@@ -5,13 +5,16 @@
 //! | bytes | content |
 //! |-------|---------|
 //! | 4 | magic `GPVM` |
-//! | 2 | version (`1`) |
+//! | 2 | version (`1` or `2`) |
 //! | 4 | instruction count `n` |
 //! | 4 | constant count `m` |
-//! | 3n | instructions: opcode byte, then the `u16` operand |
+//! | 3n or 5n | instructions: opcode byte, the `u16` operand, and in version 2 the `u16` weight index |
 //! | 8m | constants, `f64` |
 //!
-//! Decoding checks the declared sizes against the input before allocating, so
+//! Version 2 added the weighted leaf (opcode 16) and its weight index. A
+//! program is written in the oldest version that holds it, so programs
+//! without weighted leaves keep the bytes they always had; both versions are
+//! read. Decoding checks the declared sizes against the input before allocating, so
 //! hostile bytes can never make it allocate more than the input's own length.
 
 use crate::error::ProgramError;
@@ -20,24 +23,37 @@ use crate::program::{Instr, Program};
 use crate::validate::{MAX_CONSTANTS, MAX_LENGTH, ValidProgram};
 
 pub const MAGIC: [u8; 4] = *b"GPVM";
-pub const VERSION: u16 = 1;
+/// The newest version this build writes and reads.
+pub const VERSION: u16 = 2;
 const HEADER_LEN: usize = 14;
-const INSTR_LEN: usize = 3;
 const CONST_LEN: usize = 8;
+
+/// Bytes per instruction in an encoding version (1 or 2).
+fn instr_len(version: u16) -> usize {
+    if version == 1 { 3 } else { 5 }
+}
 
 impl Program {
     /// The binary encoding of this program.
     pub fn encode(&self) -> Vec<u8> {
+        let version = if self.code.iter().any(|i| i.op == Op::Weighted) {
+            2
+        } else {
+            1
+        };
         let mut out = Vec::with_capacity(
-            HEADER_LEN + INSTR_LEN * self.code.len() + CONST_LEN * self.constants.len(),
+            HEADER_LEN + instr_len(version) * self.code.len() + CONST_LEN * self.constants.len(),
         );
         out.extend_from_slice(&MAGIC);
-        out.extend_from_slice(&VERSION.to_le_bytes());
+        out.extend_from_slice(&version.to_le_bytes());
         out.extend_from_slice(&(self.code.len() as u32).to_le_bytes());
         out.extend_from_slice(&(self.constants.len() as u32).to_le_bytes());
         for instr in &self.code {
             out.push(instr.op.code());
             out.extend_from_slice(&instr.arg.to_le_bytes());
+            if version >= 2 {
+                out.extend_from_slice(&instr.weight.to_le_bytes());
+            }
         }
         for c in &self.constants {
             out.extend_from_slice(&c.to_le_bytes());
@@ -53,7 +69,7 @@ impl Program {
             return Err(ProgramError::BadMagic);
         }
         let version = u16::from_le_bytes([header[4], header[5]]);
-        if version != VERSION {
+        if !(1..=VERSION).contains(&version) {
             return Err(ProgramError::BadVersion {
                 found: version,
                 supported: VERSION,
@@ -73,7 +89,8 @@ impl Program {
                 limit: MAX_CONSTANTS,
             });
         }
-        let code_bytes = take(bytes, HEADER_LEN, n_code * INSTR_LEN, "the instructions")?;
+        let instr_len = instr_len(version);
+        let code_bytes = take(bytes, HEADER_LEN, n_code * instr_len, "the instructions")?;
         let const_offset = HEADER_LEN + code_bytes.len();
         let const_bytes = take(
             bytes,
@@ -90,14 +107,22 @@ impl Program {
         }
 
         let mut code = Vec::with_capacity(n_code);
-        for (position, chunk) in code_bytes.chunks_exact(INSTR_LEN).enumerate() {
-            let op = Op::from_code(chunk[0]).ok_or(ProgramError::UnknownOpcode {
-                position,
-                code: chunk[0],
-            })?;
+        for (position, chunk) in code_bytes.chunks_exact(instr_len).enumerate() {
+            let op = Op::from_code(chunk[0])
+                .filter(|&op| version >= 2 || op != Op::Weighted)
+                .ok_or(ProgramError::UnknownOpcode {
+                    position,
+                    code: chunk[0],
+                })?;
+            let weight = if version >= 2 {
+                u16::from_le_bytes([chunk[3], chunk[4]])
+            } else {
+                0
+            };
             code.push(Instr {
                 op,
                 arg: u16::from_le_bytes([chunk[1], chunk[2]]),
+                weight,
             });
         }
         let constants = const_bytes
@@ -152,13 +177,61 @@ mod tests {
         )
     }
 
+    fn weighted_sample() -> Program {
+        Program::new(
+            vec![
+                Instr::weighted(1, 0),
+                Instr::constant(1),
+                Instr::function(Op::Add),
+            ],
+            vec![2.5, -1.0],
+        )
+    }
+
     #[test]
     fn round_trips() {
         let p = sample();
         let bytes = p.encode();
-        assert_eq!(bytes.len(), HEADER_LEN + 4 * INSTR_LEN + CONST_LEN);
+        assert_eq!(bytes.len(), HEADER_LEN + 4 * 3 + CONST_LEN);
+        assert_eq!(
+            bytes[4..6],
+            1u16.to_le_bytes(),
+            "no weighted leaf: version 1"
+        );
         assert_eq!(Program::decode(&bytes).unwrap(), p);
         assert!(ValidProgram::decode(&bytes, 2).is_ok());
+
+        let w = weighted_sample();
+        let bytes = w.encode();
+        assert_eq!(bytes.len(), HEADER_LEN + 3 * 5 + 2 * CONST_LEN);
+        assert_eq!(bytes[4..6], 2u16.to_le_bytes());
+        assert_eq!(Program::decode(&bytes).unwrap(), w);
+        assert!(ValidProgram::decode(&bytes, 2).is_ok());
+    }
+
+    #[test]
+    fn version_1_has_no_weighted_leaf_and_other_ops_no_weight() {
+        // Opcode 16 did not exist in version 1.
+        let mut v1 = sample().encode();
+        v1[HEADER_LEN] = Op::Weighted.code();
+        assert_eq!(
+            Program::decode(&v1),
+            Err(ProgramError::UnknownOpcode {
+                position: 0,
+                code: 16
+            })
+        );
+        // A weight index on anything but a weighted leaf is rejected by validation.
+        let mut bytes = weighted_sample().encode();
+        bytes[HEADER_LEN + 5 + 3] = 1;
+        assert_eq!(
+            ValidProgram::decode(&bytes, 2).unwrap_err(),
+            ProgramError::UnexpectedWeight {
+                position: 1,
+                op: Op::Const,
+                weight: 1
+            }
+        );
     }
 
     #[test]
@@ -174,7 +247,7 @@ mod tests {
             Program::decode(&wrong_version),
             Err(ProgramError::BadVersion {
                 found: 9,
-                supported: 1
+                supported: 2
             })
         );
         for cut in 0..bytes.len() {
@@ -196,7 +269,7 @@ mod tests {
             })
         );
         let mut bad_op = bytes.clone();
-        bad_op[HEADER_LEN + INSTR_LEN] = 200;
+        bad_op[HEADER_LEN + 3] = 200;
         assert_eq!(
             Program::decode(&bad_op),
             Err(ProgramError::UnknownOpcode {
@@ -213,7 +286,7 @@ mod tests {
     #[test]
     fn huge_declared_sizes_fail_before_allocating() {
         let mut bytes = MAGIC.to_vec();
-        bytes.extend_from_slice(&VERSION.to_le_bytes());
+        bytes.extend_from_slice(&1u16.to_le_bytes());
         bytes.extend_from_slice(&60_000u32.to_le_bytes());
         bytes.extend_from_slice(&60_000u32.to_le_bytes());
         assert!(matches!(

@@ -11,7 +11,7 @@ use crate::op::Op;
 pub enum ProgramError {
     #[error("not a gpcal program: the first 4 bytes must be \"GPVM\"")]
     BadMagic,
-    #[error("unsupported encoding version {found} (this build reads version {supported})")]
+    #[error("unsupported encoding version {found} (this build reads versions 1 to {supported})")]
     BadVersion { found: u16, supported: u16 },
     #[error(
         "truncated: {what} needs {needed} bytes at byte offset {offset}, but the input has {available}"
@@ -35,6 +35,12 @@ pub enum ProgramError {
         position: usize,
         op: Op,
         operand: u16,
+    },
+    #[error("instruction {position} (`{}`) carries weight index {weight}, but only `weighted` has a weight", op.name())]
+    UnexpectedWeight {
+        position: usize,
+        op: Op,
+        weight: u16,
     },
     #[error("stack underflow at instruction {position}: `{}` needs {needed} operand(s), the stack holds {available}", op.name())]
     StackUnderflow {

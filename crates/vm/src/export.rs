@@ -135,6 +135,14 @@ fn node(program: &Program, at: usize, names: &[String], language: Language) -> S
     match instr.op {
         Op::Var => identifier(&names[instr.arg as usize]),
         Op::Const => constant(program.constants[instr.arg as usize], language),
+        Op::Weighted => {
+            let weight = constant(program.constants[instr.weight as usize], language);
+            let variable = identifier(&names[instr.arg as usize]);
+            match language {
+                Language::Sympy => format!("({weight}*{variable})"),
+                _ => call(Op::Mul.name(), &[weight, variable]),
+            }
+        }
         op if op.arity() == 2 => {
             let b_start = subtree_start(&program.code, at - 1);
             let a = node(program, b_start - 1, names, language);
@@ -185,7 +193,7 @@ pub fn function(
     // Only the variables the program reads (unused locals are warnings in C).
     let mut used = vec![false; names.len()];
     for instr in &program.code {
-        if instr.op == Op::Var {
+        if matches!(instr.op, Op::Var | Op::Weighted) {
             used[instr.arg as usize] = true;
         }
     }

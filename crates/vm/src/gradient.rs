@@ -280,6 +280,20 @@ fn run_block<T: Real>(
                 slot.tangent[index * BLOCK..index * BLOCK + len].fill(T::ONE);
                 sp += 1;
             }
+            Op::Weighted => {
+                let column = &data.column(instr.arg as usize)[start..start + len];
+                let index = instr.weight as usize;
+                let weight = T::from_f64(program.constants()[index]);
+                let slot = &mut stack[sp];
+                // d(c x)/dc = x: the tangent is the column itself.
+                for (v, &x) in slot.value[..len].iter_mut().zip(column) {
+                    *v = T::op_mul(weight, x);
+                }
+                slot.depends.fill(false);
+                slot.depends[index] = true;
+                slot.tangent[index * BLOCK..index * BLOCK + len].copy_from_slice(column);
+                sp += 1;
+            }
             op if op.arity() == 2 => {
                 let (lower, upper) = stack.split_at_mut(sp - 1);
                 let a = &mut lower[sp - 2];
@@ -466,7 +480,8 @@ mod tests {
     use crate::interpreter::Scratch;
 
     /// Derivatives against central differences of the VM itself, and values
-    /// against the interpreter, for formulas using every operation.
+    /// against the interpreter, for formulas using every operation (each also
+    /// with its `c * x` products as weighted leaves).
     #[test]
     fn matches_the_interpreter_and_finite_differences() {
         let names: Vec<String> = vec!["x".into(), "y".into()];
@@ -481,33 +496,38 @@ mod tests {
             "exp(0.3 * x) + log(x * 1.1 + 0.2) + sqrt(y * 2.2 - 0.4)",
             "square(0.5 * x - 1.2) + abs(y - 0.3) + -(0.9 * y)",
         ] {
-            let program = parse(text, &names).unwrap().validate(2).unwrap();
-            let n = data.rows();
-            let (values, jacobian) = constant_jacobian(&program, &data, 0..n);
-            let mut vm = vec![0.0; n];
-            program
-                .evaluate(&data, &mut vm, &mut Scratch::new())
-                .unwrap();
-            assert_eq!(values, vm, "{text}");
-            for c in 0..program.constants().len() {
-                let h = 1e-6;
-                let shifted = |delta: f64| {
-                    let mut p = program.clone();
-                    let mut constants = p.constants().to_vec();
-                    constants[c] += delta;
-                    p.set_constants(&constants).unwrap();
-                    let mut out = vec![0.0; n];
-                    p.evaluate(&data, &mut out, &mut Scratch::new()).unwrap();
-                    out
-                };
-                let (up, down) = (shifted(h), shifted(-h));
-                for i in 0..n {
-                    let numeric = (up[i] - down[i]) / (2.0 * h);
-                    let exact = jacobian[c * n + i];
-                    assert!(
-                        (numeric - exact).abs() < 1e-5 * (1.0 + exact.abs()),
-                        "{text}: constant {c}, row {i}: {exact} vs {numeric}"
-                    );
+            let parsed = parse(text, &names).unwrap();
+            let folded = parsed.fold_weighted_leaves();
+            assert!(folded.len() < parsed.len(), "{text} has weighted leaves");
+            for program in [parsed, folded] {
+                let program = program.validate(2).unwrap();
+                let n = data.rows();
+                let (values, jacobian) = constant_jacobian(&program, &data, 0..n);
+                let mut vm = vec![0.0; n];
+                program
+                    .evaluate(&data, &mut vm, &mut Scratch::new())
+                    .unwrap();
+                assert_eq!(values, vm, "{text}");
+                for c in 0..program.constants().len() {
+                    let h = 1e-6;
+                    let shifted = |delta: f64| {
+                        let mut p = program.clone();
+                        let mut constants = p.constants().to_vec();
+                        constants[c] += delta;
+                        p.set_constants(&constants).unwrap();
+                        let mut out = vec![0.0; n];
+                        p.evaluate(&data, &mut out, &mut Scratch::new()).unwrap();
+                        out
+                    };
+                    let (up, down) = (shifted(h), shifted(-h));
+                    for i in 0..n {
+                        let numeric = (up[i] - down[i]) / (2.0 * h);
+                        let exact = jacobian[c * n + i];
+                        assert!(
+                            (numeric - exact).abs() < 1e-5 * (1.0 + exact.abs()),
+                            "{text}: constant {c}, row {i}: {exact} vs {numeric}"
+                        );
+                    }
                 }
             }
         }
@@ -523,7 +543,11 @@ mod tests {
         let data = Dataset::from_columns(names.clone(), vec![x]).unwrap();
         let data32 = Dataset::from_columns(names.clone(), vec![x32]).unwrap();
         let text = "0.7 * x + sin(1.3 * x) / (x * 0.4 + 2.1) + exp(0.2 * x) * tanh(x - 0.5)";
-        let program = parse(text, &names).unwrap().validate(1).unwrap();
+        let program = parse(text, &names)
+            .unwrap()
+            .fold_weighted_leaves()
+            .validate(1)
+            .unwrap();
         let n = data.rows();
         let (values, jacobian) = constant_jacobian(&program, &data32, 0..n);
         let mut vm = vec![0.0f32; n];

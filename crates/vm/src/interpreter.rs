@@ -362,8 +362,8 @@ unsafe fn apply_step<T: Real>(
             Op::Exp => unary(dst, a, lanes, T::op_exp),
             Op::Log => unary(dst, a, lanes, T::op_log),
             Op::Sqrt => unary(dst, a, lanes, T::op_sqrt),
-            // Validation never puts a leaf in the plan.
-            Op::Var | Op::Const => {}
+            // Validation never puts a leaf in the plan (a weighted leaf is a `Mul` step).
+            Op::Var | Op::Const | Op::Weighted => {}
         }
     }
 }

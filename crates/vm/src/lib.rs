@@ -1,6 +1,6 @@
 //! # gpcal-vm: GP programs as flat postfix bytecode, run over whole datasets
 //!
-//! The foundation of gpcal. A [`Program`] is a postfix array of 4-byte
+//! The foundation of gpcal. A [`Program`] is a postfix array of 6-byte
 //! [`Instr`]uctions plus an `f64` constant pool, never a boxed tree. Data flows
 //! one way:
 //!

@@ -9,6 +9,7 @@
 /// |----|-------|--------|
 /// | `Var k` | 0 | column `k` of the dataset |
 /// | `Const k` | 0 | constant `k` of the program's pool |
+/// | `Weighted k, j` | 0 | `sat(c_j * x_k)`: variable `k` scaled by pool constant `j` |
 /// | `Add` | 2 | `sat(a + b)` |
 /// | `Sub` | 2 | `sat(a - b)` |
 /// | `Mul` | 2 | `sat(a * b)` |
@@ -28,6 +29,10 @@
 /// of the seed paper), so a valid program on finite data never yields NaN or
 /// infinity. Binary operations take `a` as the earlier operand in postfix
 /// order: `x0 x1 Sub` is `x0 - x1`.
+///
+/// `Weighted` is Operon's weighted leaf: one node with the value of
+/// `c_j x_k Mul`, so length limits count it once and local search can scale
+/// every input without structure search having to build the product.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[repr(u8)]
 pub enum Op {
@@ -47,11 +52,12 @@ pub enum Op {
     Exp = 13,
     Log = 14,
     Sqrt = 15,
+    Weighted = 16,
 }
 
 impl Op {
     /// Every operation, in opcode order.
-    pub const ALL: [Op; 16] = [
+    pub const ALL: [Op; 17] = [
         Op::Var,
         Op::Const,
         Op::Add,
@@ -68,12 +74,14 @@ impl Op {
         Op::Exp,
         Op::Log,
         Op::Sqrt,
+        Op::Weighted,
     ];
 
     /// The arithmetic function set: `+ - * /` (Operon's "arithmetic" benchmark set).
     pub const ARITHMETIC: [Op; 4] = [Op::Add, Op::Sub, Op::Mul, Op::Div];
 
-    /// Every function (non-leaf) operation: all but the two leaves, in opcode order.
+    /// Every function (non-leaf) operation, in opcode order (they sit between
+    /// the two plain leaves and `Weighted`).
     pub const FUNCTIONS: [Op; 14] = {
         let mut functions = [Op::Add; 14];
         let mut i = 0;
@@ -100,13 +108,13 @@ impl Op {
     #[inline]
     pub fn arity(self) -> usize {
         match self {
-            Op::Var | Op::Const => 0,
+            Op::Var | Op::Const | Op::Weighted => 0,
             Op::Add | Op::Sub | Op::Mul | Op::Div | Op::Aq => 2,
             _ => 1,
         }
     }
 
-    /// Whether this is a leaf (a terminal: variable or constant).
+    /// Whether this is a leaf (a terminal: variable, constant or weighted variable).
     #[inline]
     pub fn is_leaf(self) -> bool {
         self.arity() == 0
@@ -131,6 +139,7 @@ impl Op {
             Op::Exp => "exp",
             Op::Log => "log",
             Op::Sqrt => "sqrt",
+            Op::Weighted => "weighted",
         }
     }
 
@@ -150,7 +159,7 @@ mod tests {
             assert_eq!(Op::from_code(op.code()), Some(op));
             assert_eq!(Op::from_name(op.name()), Some(op));
         }
-        assert_eq!(Op::from_code(16), None);
+        assert_eq!(Op::from_code(17), None);
         assert_eq!(Op::from_name("pow"), None);
     }
 

@@ -22,6 +22,10 @@ pub struct RandomSpec<'a> {
     pub constant_range: (f64, f64),
     /// Probability that a leaf is a variable rather than a constant.
     pub variable_probability: f64,
+    /// Probability that a variable leaf is weighted (its weight drawn like a
+    /// constant). At 0 no extra random draw is made, so the programs are the
+    /// ones this generator always gave.
+    pub weighted_probability: f64,
 }
 
 /// A random valid program with length in `1..=max_length` (clamped to
@@ -71,19 +75,25 @@ fn grow<R: Rng + ?Sized>(rng: &mut R, spec: &RandomSpec, target: usize, program:
 }
 
 fn push_leaf<R: Rng + ?Sized>(rng: &mut R, spec: &RandomSpec, program: &mut Program) {
-    if spec.num_vars > 0 && rng.random_bool(spec.variable_probability) {
-        program
-            .code
-            .push(Instr::var(rng.random_range(0..spec.num_vars) as u16));
-    } else {
-        let (lo, hi) = spec.constant_range;
-        program
-            .code
-            .push(Instr::constant(program.constants.len() as u16));
+    let (lo, hi) = spec.constant_range;
+    let draw_constant = |rng: &mut R, program: &mut Program| -> u16 {
         program.constants.push(if lo < hi {
             rng.random_range(lo..hi)
         } else {
             lo
         });
+        (program.constants.len() - 1) as u16
+    };
+    if spec.num_vars > 0 && rng.random_bool(spec.variable_probability) {
+        let variable = rng.random_range(0..spec.num_vars) as u16;
+        if spec.weighted_probability > 0.0 && rng.random_bool(spec.weighted_probability.min(1.0)) {
+            let weight = draw_constant(rng, program);
+            program.code.push(Instr::weighted(variable, weight));
+        } else {
+            program.code.push(Instr::var(variable));
+        }
+    } else {
+        let index = draw_constant(rng, program);
+        program.code.push(Instr::constant(index));
     }
 }

@@ -33,6 +33,10 @@ fn node<T: Real>(program: &Program, at: usize, row: &[T], kernels: Kernels) -> T
     match instr.op {
         Op::Var => row[instr.arg as usize],
         Op::Const => T::from_f64(program.constants[instr.arg as usize]),
+        Op::Weighted => T::op_mul(
+            T::from_f64(program.constants[instr.weight as usize]),
+            row[instr.arg as usize],
+        ),
         op if op.arity() == 2 => {
             let b_start = subtree_start(&program.code, at - 1);
             let a = child(b_start - 1);

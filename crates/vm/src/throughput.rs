@@ -27,6 +27,7 @@ pub fn random_programs(
         max_length,
         constant_range: (-1.0, 1.0),
         variable_probability: 0.5,
+        weighted_probability: 0.0,
     };
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     (0..count)

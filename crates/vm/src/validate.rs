@@ -5,7 +5,8 @@
 //! and never exceeds [`MAX_STACK_DEPTH`], exactly one value remains, and every
 //! constant is finite. It also compiles the postfix code into a register plan
 //! (each function instruction names its operand sources and its result slot),
-//! so leaves cost nothing at evaluation time.
+//! so plain leaves cost nothing at evaluation time; a weighted leaf is one
+//! product step.
 
 use crate::error::ProgramError;
 use crate::op::Op;
@@ -79,28 +80,54 @@ impl ValidProgram {
         let mut plan = Vec::with_capacity(program.code.len() / 2 + 1);
         let mut stack_depth = 0;
         let mut highest_var = None;
-        for (position, &Instr { op, arg }) in program.code.iter().enumerate() {
+        let pool = program.constants.len();
+        let variable = |position: usize, index: u16| {
+            if index as usize >= num_vars {
+                return Err(ProgramError::VariableOutOfRange {
+                    position,
+                    index,
+                    num_vars,
+                });
+            }
+            Ok(Source::Var(index))
+        };
+        let constant = |position: usize, index: u16| {
+            if index as usize >= pool {
+                return Err(ProgramError::ConstantOutOfRange {
+                    position,
+                    index,
+                    pool,
+                });
+            }
+            Ok(Source::Const(index))
+        };
+        for (position, &Instr { op, arg, weight }) in program.code.iter().enumerate() {
+            if weight != 0 && op != Op::Weighted {
+                return Err(ProgramError::UnexpectedWeight {
+                    position,
+                    op,
+                    weight,
+                });
+            }
             match op {
                 Op::Var => {
-                    if arg as usize >= num_vars {
-                        return Err(ProgramError::VariableOutOfRange {
-                            position,
-                            index: arg,
-                            num_vars,
-                        });
-                    }
+                    stack.push(variable(position, arg)?);
                     highest_var = highest_var.max(Some(arg as usize));
-                    stack.push(Source::Var(arg));
                 }
-                Op::Const => {
-                    if arg as usize >= program.constants.len() {
-                        return Err(ProgramError::ConstantOutOfRange {
-                            position,
-                            index: arg,
-                            pool: program.constants.len(),
-                        });
-                    }
-                    stack.push(Source::Const(arg));
+                Op::Const => stack.push(constant(position, arg)?),
+                Op::Weighted => {
+                    // One plan step with exactly the bits of `x c Mul`.
+                    let a = variable(position, arg)?;
+                    let b = constant(position, weight)?;
+                    highest_var = highest_var.max(Some(arg as usize));
+                    let dst = stack.len() as u16;
+                    plan.push(Step {
+                        op: Op::Mul,
+                        dst,
+                        a,
+                        b,
+                    });
+                    stack.push(Source::Slot(dst));
                 }
                 _ => {
                     if arg != 0 {
@@ -246,6 +273,37 @@ mod tests {
     }
 
     #[test]
+    fn a_weighted_leaf_is_one_product_step() {
+        let p = program(
+            vec![I::var(0), I::weighted(2, 0), I::function(Op::Add)],
+            vec![2.5],
+        );
+        let v = p.validate(3).unwrap();
+        assert_eq!((v.stack_depth(), v.highest_var()), (2, Some(2)));
+        assert_eq!(v.plan.len(), 2);
+        let step = v.plan[0];
+        assert_eq!((step.op, step.dst), (Op::Mul, 1));
+        assert_eq!((step.a, step.b), (Source::Var(2), Source::Const(0)));
+        assert_eq!(
+            p.validate(2).unwrap_err(),
+            ProgramError::VariableOutOfRange {
+                position: 1,
+                index: 2,
+                num_vars: 2
+            }
+        );
+        let no_weight = program(vec![I::weighted(0, 1)], vec![2.5]);
+        assert_eq!(
+            no_weight.validate(1).unwrap_err(),
+            ProgramError::ConstantOutOfRange {
+                position: 0,
+                index: 1,
+                pool: 1
+            }
+        );
+    }
+
+    #[test]
     fn names_each_defect_and_its_position() {
         let cases = [
             (
@@ -295,6 +353,7 @@ mod tests {
                         Instr {
                             op: Op::Neg,
                             arg: 4,
+                            weight: 0,
                         },
                     ],
                     vec![],

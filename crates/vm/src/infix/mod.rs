@@ -14,7 +14,12 @@
 //! Variables are the dataset's column names, or `x0`, `x1`, ... by index.
 //! The printer puts parentheses only where the grammar needs them and prints
 //! constants in the shortest form that parses back to the same bits, so
-//! `print(parse(print(p))) == print(p)` for every program.
+//! `print(parse(print(p))) == print(p)` for every program. A weighted leaf
+//! prints as the product it equals (`2.5 * x`), which parses back to three
+//! plain nodes of the same value; [`Program::fold_weighted_leaves`] turns it
+//! back into one.
+//!
+//! [`Program::fold_weighted_leaves`]: crate::Program::fold_weighted_leaves
 
 mod parse;
 mod print;

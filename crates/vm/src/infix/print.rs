@@ -19,6 +19,12 @@ pub fn print(program: &Program, names: &[String]) -> String {
         let piece = match instr.op {
             Op::Var => (variable_name(instr.arg as usize, names), ATOM),
             Op::Const => constant(program.constants[instr.arg as usize]),
+            // Printed as the product it equals (it parses back to `c x Mul`).
+            Op::Weighted => {
+                let weight = wrap(constant(program.constants[instr.weight as usize]), PRODUCT);
+                let name = variable_name(instr.arg as usize, names);
+                (format!("{weight} * {name}"), PRODUCT)
+            }
             op if op.arity() == 2 => {
                 let b = stack.pop().expect("well-formed code");
                 let a = stack.pop().expect("well-formed code");

@@ -27,6 +27,7 @@ pub fn program(seed: u64, num_vars: usize, functions: &[Op], max_length: usize) 
         max_length,
         constant_range: (-5.0, 5.0),
         variable_probability: 0.6,
+        weighted_probability: 0.25,
     };
     random_program(&mut Pcg64Mcg::seed_from_u64(seed), &spec)
 }
