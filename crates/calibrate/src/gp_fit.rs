@@ -39,9 +39,9 @@ pub struct GpSettings {
     /// move to the correction nearest the programs that still explains what
     /// was measured (1: the paper's fixed targets).
     pub coupling_rounds: usize,
-    /// New variables enter as `w * x` for the local search to scale (see
-    /// `PrimitiveSet::weighted_variables`): on the UR10 Series D splits the
-    /// hybrid's mean fell from 0.247 to 0.230 mm with them.
+    /// New variables enter as weighted leaves `w * x` for the local search
+    /// to scale (see `PrimitiveSet::weighted_variables`; README for what
+    /// they do to the UR10 figures).
     pub weighted_variables: bool,
 }
 
@@ -149,6 +149,7 @@ pub fn fit_outputs(
     config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
         iterations: settings.local_search_iterations,
         probability: settings.local_search_probability,
+        jacobian_rows: None,
     });
     let runs = run_targets(&config, &train, &train_targets).map_err(engine)?;
     let mut out = Vec::with_capacity(runs.len());

@@ -11,7 +11,7 @@ use thiserror::Error;
 
 use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::front::ParetoFront;
-use crate::local_search::{LocalSearch, optimise_constants};
+use crate::local_search::{LocalSearch, optimise_constants_sampled};
 use crate::primitives::{Limits, PrimitiveSet};
 use crate::selection::{Rank, tournament};
 use crate::streams::individual_rng;
@@ -414,20 +414,34 @@ fn worse(a: &Individual, b: &Individual) -> bool {
 }
 
 /// Local search over the run's own data (in its precision: no copy), with the
-/// target widened to f64 once for the whole run.
+/// target widened to f64 once for the whole run, and the fixed row sample
+/// its Jacobians are taken on when `jacobian_rows` asks for one.
 struct Search<'a, T> {
     data: Option<(&'a Dataset<T>, Vec<f64>)>,
+    sample: Option<(Dataset<T>, Vec<f64>)>,
     node_evals: u64,
 }
 
 impl<'a, T: Real + Into<f64>> Search<'a, T> {
     fn new(config: &Config, data: &'a Dataset<T>, target: &[T]) -> Self {
-        let data = config
+        let search = config
             .local_search
-            .filter(|s| s.iterations > 0 && s.probability > 0.0)
-            .map(|_| (data, target.iter().map(|&t| t.into()).collect()));
+            .filter(|s| s.iterations > 0 && s.probability > 0.0);
+        let sample = search
+            .and_then(|s| s.jacobian_rows)
+            .filter(|&k| k > 0 && k < data.rows())
+            .map(|k| {
+                // One sample for the whole run, from the seed alone, so any
+                // thread count and a resumed run see the same rows.
+                let mut rng = individual_rng(config.seed ^ 0x4a41_4353_414d_504c, 0, 0);
+                let mut rows = rand::seq::index::sample(&mut rng, data.rows(), k).into_vec();
+                rows.sort_unstable();
+                let target = rows.iter().map(|&r| target[r].into()).collect();
+                (data.select_rows(&rows), target)
+            });
         Search {
-            data,
+            data: search.map(|_| (data, target.iter().map(|&t| t.into()).collect())),
+            sample,
             node_evals: 0,
         }
     }
@@ -444,6 +458,7 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
         let (Some((data, target)), Some(search)) = (&self.data, config.local_search) else {
             return Ok(programs);
         };
+        let sample = self.sample.as_ref().map(|(d, t)| (d, &t[..]));
         // A stream apart from breeding's, so turning the search on leaves breeding's draws alone.
         let salt = config.seed ^ 0x4c4d_5f53_4541_5243;
         let results: Vec<(Program, u64)> = programs
@@ -457,10 +472,11 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
                     return Ok((program, 0));
                 }
                 let valid = ValidProgram::new(program, data.num_vars())?;
-                let found = optimise_constants(
+                let found = optimise_constants_sampled(
                     &valid,
                     data,
                     target,
+                    sample,
                     search.iterations,
                     config.linear_scaling,
                 );

@@ -15,6 +15,12 @@ pub struct LocalSearch {
     pub iterations: usize,
     /// Probability that an individual is optimised.
     pub probability: f64,
+    /// Take each step's Jacobian on a fixed random sample of this many
+    /// training rows (when there are more): the normal equations cost rows x
+    /// constants^2, and a sample of thousands of rows estimates them as well
+    /// as all; every trial step is still accepted or rejected on all rows.
+    /// `None`: all rows.
+    pub jacobian_rows: Option<usize>,
 }
 
 /// The outcome for one program.
@@ -36,9 +42,39 @@ pub fn optimise_constants<T: Real + Into<f64>>(
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
+    optimise_constants_sampled(program, data, target, None, iterations, scaling)
+}
+
+/// [`optimise_constants`] with the Jacobian taken on `sample` (a subset of
+/// the rows of `data` and its target) instead of all rows. Its normal
+/// equations are scaled up to the full row count, so the damped step and the
+/// reduction it predicts are on the same footing as the cost over all rows,
+/// which decides whether a step is accepted.
+pub fn optimise_constants_sampled<T: Real + Into<f64>>(
+    program: &ValidProgram,
+    data: &Dataset<T>,
+    target: &[f64],
+    sample: Option<(&Dataset<T>, &[f64])>,
+    iterations: usize,
+    scaling: bool,
+) -> Optimised {
     let k = program.constants().len();
     let rows = data.rows();
     let cost_per_pass = (program.len() * rows) as u64;
+    let (jacobian_data, jacobian_target) = sample
+        .filter(|(d, t)| d.rows() > 0 && d.rows() == t.len())
+        .unwrap_or((data, target));
+    let jacobian_pass = (program.len() * jacobian_data.rows()) as u64;
+    let to_full = rows as f64 / jacobian_data.rows().max(1) as f64;
+    let normal_equations = |scratch: &mut NormalScratch<T>, at: &ValidProgram, line| {
+        let (normal, gradient) =
+            jacobian_normal_equations(scratch, at, jacobian_data, jacobian_target, scaling, line);
+        if to_full == 1.0 {
+            (normal, gradient)
+        } else {
+            (normal * to_full, gradient * to_full)
+        }
+    };
     let unchanged = |node_evals| Optimised {
         program: program.program().clone(),
         node_evals,
@@ -63,9 +99,8 @@ pub fn optimise_constants<T: Real + Into<f64>>(
         (1.0, 0.0)
     };
     let mut cost = sse(&values, target, line);
-    let (mut normal, mut gradient) =
-        jacobian_normal_equations(&mut scratch, &current, data, target, scaling, line);
-    let mut node_evals = 2 * cost_per_pass;
+    let (mut normal, mut gradient) = normal_equations(&mut scratch, &current, line);
+    let mut node_evals = cost_per_pass + jacobian_pass;
     let p = k + if scaling { 2 } else { 0 };
     // Damping `lambda` (relative to the diagonal) and its growth factor on a
     // rejected step, updated from the gain ratio (Madsen, Nielsen & Tingleff).
@@ -132,9 +167,8 @@ pub fn optimise_constants<T: Real + Into<f64>>(
         line = trial_line;
         cost = trial_cost;
         if iteration + 1 < iterations {
-            (normal, gradient) =
-                jacobian_normal_equations(&mut scratch, &current, data, target, scaling, line);
-            node_evals += cost_per_pass;
+            (normal, gradient) = normal_equations(&mut scratch, &current, line);
+            node_evals += jacobian_pass;
         }
         let shrink = 1.0 - (2.0 * gain - 1.0).powi(3);
         (lambda, growth) = ((lambda * shrink.max(1.0 / 3.0)).max(1e-12), 2.0);
@@ -234,6 +268,39 @@ mod tests {
                 "{iterations} iterations: {} passes",
                 found.node_evals / pass
             );
+        }
+    }
+
+    /// With the Jacobian taken on a tenth of the rows the search still lands
+    /// on the true constants (each step is checked on all rows), and its
+    /// Jacobian passes cost a tenth.
+    #[test]
+    fn a_sampled_jacobian_finds_the_same_constants() {
+        let names = vec!["x".to_string()];
+        let x: Vec<f64> = (0..3000).map(|i| i as f64 / 500.0 - 3.0).collect();
+        let y: Vec<f64> = x.iter().map(|v| (1.7 * v).sin() + 0.4 * v * v).collect();
+        let data = Dataset::from_columns(names.clone(), vec![x]).unwrap();
+        let rows: Vec<usize> = (0..3000).step_by(10).collect();
+        let sample = data.select_rows(&rows);
+        let sample_y: Vec<f64> = rows.iter().map(|&r| y[r]).collect();
+        let start = parse("sin(1.2 * x) + 0.1 * square(x)", &names)
+            .unwrap()
+            .validate(1)
+            .unwrap();
+        for scaling in [false, true] {
+            let full = optimise_constants(&start, &data, &y, 50, scaling);
+            let sampled = optimise_constants_sampled(
+                &start,
+                &data,
+                &y,
+                Some((&sample, &sample_y)),
+                50,
+                scaling,
+            );
+            let constants = &sampled.program.constants;
+            assert!((constants[0] - 1.7).abs() < 1e-8, "{constants:?}");
+            assert!((constants[1] - 0.4).abs() < 1e-8, "{constants:?}");
+            assert!(sampled.node_evals < full.node_evals);
         }
     }
 

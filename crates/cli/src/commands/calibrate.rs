@@ -123,8 +123,8 @@ pub struct GpArgs {
     /// measured position (1: the seed paper's fixed targets).
     #[arg(long, default_value_t = 1)]
     coupling_rounds: usize,
-    /// New variables enter the programs as `w * x` (w = 1, where the limits
-    /// allow), weights the local search then fits.
+    /// New variables enter the programs as weighted leaves `w * x` (w = 1,
+    /// one node), weights the local search then fits.
     #[arg(long, value_enum, default_value = "on")]
     weighted_variables: super::regress::OnOff,
 }

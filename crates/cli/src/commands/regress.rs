@@ -86,11 +86,11 @@ pub struct RegressArgs {
     tournament: usize,
     #[arg(long, value_enum, default_value = "on")]
     linear_scaling: OnOff,
-    /// New variables enter as `w * x` (w = 1, three nodes, where the limits
-    /// allow), so local search scales each input as Operon's weighted leaves
-    /// do; worth it with local search and room to spare (see the README).
-    #[arg(long, value_enum, default_value = "off")]
-    weighted_variables: OnOff,
+    /// New variables enter as weighted leaves `w * x` (w = 1, one node, as
+    /// Operon's), which local search scales. Default: on with local search,
+    /// off without (where the weights only move by mutation; see the README).
+    #[arg(long, value_enum)]
+    weighted_variables: Option<OnOff>,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -110,6 +110,13 @@ pub struct RegressArgs {
     /// Probability that a new individual gets local search.
     #[arg(long, default_value_t = 1.0)]
     local_search_probability: f64,
+    /// Rows each local-search Jacobian is taken on: a fixed random sample of
+    /// the training rows, when there are more (0 = all). Trial steps are
+    /// still accepted on all training rows. The normal equations cost rows x
+    /// constants^2, and a few thousand rows estimate them as well as all
+    /// (README: the same accuracy, 1.5x faster on 10,000 rows, 6x on 100,000).
+    #[arg(long, default_value_t = 5_000)]
+    local_search_rows: usize,
     /// Also print the best model as source code (inputs in the order of --inputs).
     #[arg(long, value_enum)]
     export: Option<ExportLanguage>,
@@ -384,7 +391,9 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         }
     }
     let set = PrimitiveSet {
-        weighted_variables: args.weighted_variables == OnOff::On,
+        weighted_variables: args
+            .weighted_variables
+            .map_or(args.local_search_iterations > 0, |w| w == OnOff::On),
         ..PrimitiveSet::new(&functions(&args.functions)?, inputs.len())
     };
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
@@ -460,6 +469,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     config.local_search = (args.local_search_iterations > 0).then_some(LocalSearch {
         iterations: args.local_search_iterations,
         probability: args.local_search_probability,
+        jacobian_rows: (args.local_search_rows > 0).then_some(args.local_search_rows),
     });
     config.time_limit = match args.time_limit {
         Some(s) if s.is_finite() && s >= 0.0 => Some(std::time::Duration::from_secs_f64(s)),
@@ -566,7 +576,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             intercept: model.scaling.1,
             settings: serde_json::json!({
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
-                "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "functions": args.functions, "tournament": args.tournament,
+                "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
                 "weighted_variables": config.set.weighted_variables,
             }),
