@@ -14,7 +14,9 @@
 //! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
 //! selection with parsimony, a generational loop with elitism and budgets that
 //! is reproducible for any thread count, a Pareto front of accuracy against
-//! length, Levenberg-Marquardt local search on constants (exact VM Jacobians),
+//! length, weighted leaves (`w * x`, one node) for the local search to scale,
+//! Levenberg-Marquardt local search on constants (exact VM Jacobians, on all
+//! rows or a fixed sample of them),
 //! generational, steady-state and keep-best replacement, sampled rows, checkpoints with
 //! exact resume, and multi-target runs in parallel.
 //!

@@ -11,7 +11,9 @@
 //!                    ValidProgram ──evaluate──▶ one value per dataset row
 //! ```
 //!
-//! [`ValidProgram`] is the only type the interpreter accepts: validation proves
+//! Leaves are variables, pool constants and weighted variables (`c * x` as
+//! one node, Operon's weighted leaf). [`ValidProgram`] is the only type the
+//! interpreter accepts: validation proves
 //! stack depth and every index, so the hot loop runs without checks. The
 //! interpreter walks the dataset in blocks of [`BLOCK`] rows; each instruction
 //! is one SIMD loop over the block, compiled for AVX-512, AVX2 and baseline
