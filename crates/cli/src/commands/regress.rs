@@ -114,7 +114,7 @@ pub struct RegressArgs {
     /// the training rows, when there are more (0 = all). Trial steps are
     /// still accepted on all training rows. The normal equations cost rows x
     /// constants^2, and a few thousand rows estimate them as well as all
-    /// (README: the same accuracy, 1.5x faster on 10,000 rows, 6x on 100,000).
+    /// (README: the same accuracy, 1.5-1.8x faster on 10,000 rows, 4.5x on 100,000).
     #[arg(long, default_value_t = 5_000)]
     local_search_rows: usize,
     /// Also print the best model as source code (inputs in the order of --inputs).
