@@ -16,6 +16,8 @@ pub struct Instr {
     pub weight: u16,
 }
 
+const _: () = assert!(std::mem::size_of::<Instr>() == 6);
+
 impl Instr {
     #[inline]
     pub fn var(index: u16) -> Self {
