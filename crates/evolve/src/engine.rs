@@ -424,11 +424,19 @@ struct Search<'a, T> {
 
 impl<'a, T: Real + Into<f64>> Search<'a, T> {
     fn new(config: &Config, data: &'a Dataset<T>, target: &[T]) -> Self {
-        let search = config
+        let Some(search) = config
             .local_search
-            .filter(|s| s.iterations > 0 && s.probability > 0.0);
+            .filter(|s| s.iterations > 0 && s.probability > 0.0)
+        else {
+            return Search {
+                data: None,
+                sample: None,
+                node_evals: 0,
+            };
+        };
+        let target: Vec<f64> = target.iter().map(|&t| t.into()).collect();
         let sample = search
-            .and_then(|s| s.jacobian_rows)
+            .jacobian_rows
             .filter(|&k| k > 0 && k < data.rows())
             .map(|k| {
                 // One sample for the whole run, from the seed alone, so any
@@ -436,11 +444,11 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
                 let mut rng = individual_rng(config.seed ^ 0x4a41_4353_414d_504c, 0, 0);
                 let mut rows = rand::seq::index::sample(&mut rng, data.rows(), k).into_vec();
                 rows.sort_unstable();
-                let target = rows.iter().map(|&r| target[r].into()).collect();
-                (data.select_rows(&rows), target)
+                let sample_target = rows.iter().map(|&r| target[r]).collect();
+                (data.select_rows(&rows), sample_target)
             });
         Search {
-            data: search.map(|_| (data, target.iter().map(|&t| t.into()).collect())),
+            data: Some((data, target)),
             sample,
             node_evals: 0,
         }

@@ -66,14 +66,11 @@ pub fn optimise_constants_sampled<T: Real + Into<f64>>(
         .unwrap_or((data, target));
     let jacobian_pass = (program.len() * jacobian_data.rows()) as u64;
     let to_full = rows as f64 / jacobian_data.rows().max(1) as f64;
+    // Scaling by 1 (no sample) is exact, so one path serves both.
     let normal_equations = |scratch: &mut NormalScratch<T>, at: &ValidProgram, line| {
         let (normal, gradient) =
             jacobian_normal_equations(scratch, at, jacobian_data, jacobian_target, scaling, line);
-        if to_full == 1.0 {
-            (normal, gradient)
-        } else {
-            (normal * to_full, gradient * to_full)
-        }
+        (normal * to_full, gradient * to_full)
     };
     let unchanged = |node_evals| Optimised {
         program: program.program().clone(),

@@ -82,9 +82,7 @@ impl Program {
     pub fn is_empty(&self) -> bool {
         self.code.is_empty()
     }
-}
 
-impl Program {
     /// This program with every product of a constant and a variable (`c * x`
     /// or `x * c`) folded into one weighted leaf: the same value, bit for bit,
     /// in fewer nodes. The pool is kept as it is.
