@@ -5,6 +5,18 @@ use rand::{Rng, RngExt};
 
 use crate::primitives::{Limits, PrimitiveSet};
 
+/// How the first generation's programs are built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initialisation {
+    /// Koza's ramped half-and-half: depths 2 to the depth limit, grow and full
+    /// alternating, each capped by the length limit (so many start at it).
+    RampedHalfAndHalf,
+    /// PTC2 (Luke) with target lengths drawn uniformly from 1 to `max_length`
+    /// (within the run's limits), as Operon starts: small programs that grow
+    /// where growing pays, instead of a population born at the length limit.
+    Ptc2 { max_length: usize },
+}
+
 /// A random tree where every branch stops at `depth` (full) or anywhere up to it (grow),
 /// never longer than `max_length`.
 fn build<R: Rng + ?Sized>(
@@ -104,6 +116,24 @@ pub fn ramped<R: Rng + ?Sized>(
         grow(rng, set, depth, limits.max_length)
     } else {
         full(rng, set, depth, limits.max_length)
+    }
+}
+
+/// Individual `index` of generation 0 under `initialisation`.
+pub fn initial<R: Rng + ?Sized>(
+    rng: &mut R,
+    set: &PrimitiveSet,
+    limits: &Limits,
+    initialisation: Initialisation,
+    index: usize,
+) -> Program {
+    match initialisation {
+        Initialisation::RampedHalfAndHalf => ramped(rng, set, limits, index),
+        Initialisation::Ptc2 { max_length } => {
+            let longest = max_length.clamp(1, limits.max_length.max(1));
+            let target = rng.random_range(1..=longest);
+            ptc2(rng, set, limits, target)
+        }
     }
 }
 
@@ -208,5 +238,36 @@ mod tests {
         );
         assert!(p.len() <= 9 && weighted_leaves(&p) == p.constants.len());
         assert!(weighted_leaves(&p) >= 1);
+    }
+
+    #[test]
+    fn ptc2_initialisation_spreads_lengths_up_to_its_cap() {
+        let set = PrimitiveSet::new(&[Op::Add, Op::Mul, Op::Sin], 3);
+        let limits = Limits {
+            max_length: 50,
+            max_depth: 10,
+        };
+        let init = Initialisation::Ptc2 { max_length: 20 };
+        let mut rng = Pcg64Mcg::seed_from_u64(9);
+        let lengths: Vec<usize> = (0..400)
+            .map(|i| {
+                let p = initial(&mut rng, &set, &limits, init, i);
+                assert!(p.validate(3).is_ok());
+                p.len()
+            })
+            .collect();
+        assert!(lengths.iter().all(|&n| (1..=20).contains(&n)), "{lengths:?}");
+        // PTC2 lands within one binary node of its target: short and long both occur.
+        assert!(lengths.iter().filter(|&&n| n <= 5).count() > 40);
+        assert!(lengths.iter().filter(|&&n| n >= 16).count() > 40);
+        // The cap never exceeds the run's limits.
+        let tight = Limits {
+            max_length: 7,
+            max_depth: 3,
+        };
+        for i in 0..100 {
+            let p = initial(&mut rng, &set, &tight, init, i);
+            assert!(p.len() <= 7 && gpcal_vm::structure::depth(&p.code) <= 3);
+        }
     }
 }

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::fitness::{Metric, TargetStats, evaluate_with};
+use crate::creator::Initialisation;
 use crate::front::ParetoFront;
 use crate::local_search::{LocalSearch, optimise_constants_sampled};
 use crate::primitives::{Limits, PrimitiveSet};
@@ -46,6 +47,8 @@ pub struct Config {
     /// generation), instead of every row: large data at a fraction of the cost.
     pub sample_rows: Option<usize>,
     pub replacement: Replacement,
+    /// How generation 0 is built.
+    pub initialisation: Initialisation,
 }
 
 impl Config {
@@ -71,6 +74,7 @@ impl Config {
             local_search: None,
             sample_rows: None,
             replacement: Replacement::Generational,
+            initialisation: Initialisation::RampedHalfAndHalf,
         }
     }
 }
@@ -205,10 +209,11 @@ pub fn run_resumable<T: Real + Into<f64>>(
             let programs: Vec<Program> = (0..n)
                 .into_par_iter()
                 .map(|i| {
-                    creator::ramped(
+                    creator::initial(
                         &mut individual_rng(config.seed, 0, i as u64),
                         &config.set,
                         &config.limits,
+                        config.initialisation,
                         i,
                     )
                 })

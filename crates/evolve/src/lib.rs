@@ -10,7 +10,8 @@
 //! parents ──crossover / mutation──▶ children (always valid, within Limits)
 //! ```
 //!
-//! Status: initialisation (grow, full, ramped half-and-half, PTC2), variation
+//! Status: initialisation (grow, full, ramped half-and-half, PTC2; generation
+//! 0 by ramped half-and-half or by PTC2 with uniform lengths), variation
 //! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
 //! selection with parsimony, a generational loop with elitism and budgets that
 //! is reproducible for any thread count, a Pareto front of accuracy against
@@ -51,6 +52,7 @@ pub mod selection;
 mod splice;
 pub mod streams;
 
+pub use creator::Initialisation;
 pub use engine::{Config, Individual, Replacement, RunState, RunSummary, run, run_resumable};
 pub use fitness::Metric;
 pub use front::ParetoFront;

@@ -237,3 +237,30 @@ fn keep_best_finds_koza1_on_any_thread_count() {
             .all(|w| w[1].best_fitness <= w[0].best_fitness)
     );
 }
+
+#[test]
+fn ptc2_initialisation_starts_small_and_finds_koza1_on_any_thread_count() {
+    let (data, y) = koza1(200);
+    let mut small = config(7);
+    small.replacement = gpcal_evolve::Replacement::KeepBest;
+    small.elitism = 0;
+    small.initialisation = gpcal_evolve::Initialisation::Ptc2 { max_length: 20 };
+    let one = pool(1).install(|| run(&small, &data, &y)).unwrap();
+    let two = pool(2).install(|| run(&small, &data, &y)).unwrap();
+    assert_eq!(one.best, two.best);
+    assert!(one.best.fitness < 0.01, "{}", one.best.fitness);
+    // Generation 0: lengths uniform in 1..=20 average about 10; ramped
+    // half-and-half at depth limit 10 starts most programs near 50.
+    let ramped = run(
+        &Config {
+            generations: 0,
+            ..config(7)
+        },
+        &data,
+        &y,
+    )
+    .unwrap();
+    let start = one.history[0].mean_length;
+    assert!(start <= 12.0, "{start}");
+    assert!(ramped.history[0].mean_length > 2.0 * start);
+}

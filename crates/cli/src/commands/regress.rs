@@ -46,6 +46,12 @@ pub enum ReplacementArg {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InitArg {
+    Ptc2,
+    Ramped,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
     On,
     Off,
@@ -79,6 +85,14 @@ pub struct RegressArgs {
     max_length: usize,
     #[arg(long, default_value_t = 12)]
     max_depth: usize,
+    /// How generation 0 is built: ptc2 (lengths uniform from 1 to
+    /// --init-max-length, as Operon starts) or ramped (Koza's ramped
+    /// half-and-half, depths 2 to --max-depth).
+    #[arg(long, value_enum, default_value = "ptc2")]
+    init: InitArg,
+    /// Longest program of generation 0 with --init ptc2.
+    #[arg(long, default_value_t = 20)]
+    init_max_length: usize,
     /// Function set, comma-separated names: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
     #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,div")]
     functions: Vec<String>,
@@ -455,6 +469,15 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         bail!("--sample-rows must be at least 1");
     }
     config.sample_rows = args.sample_rows;
+    if args.init_max_length == 0 {
+        bail!("--init-max-length must be at least 1");
+    }
+    config.initialisation = match args.init {
+        InitArg::Ptc2 => gpcal_evolve::Initialisation::Ptc2 {
+            max_length: args.init_max_length,
+        },
+        InitArg::Ramped => gpcal_evolve::Initialisation::RampedHalfAndHalf,
+    };
     config.replacement = match args.replacement {
         ReplacementArg::Generational => gpcal_evolve::Replacement::Generational,
         ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
@@ -579,6 +602,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
                 "weighted_variables": config.set.weighted_variables,
+                "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
             }),
             scores: serde_json::json!({
                 "r2_train": train_scores.r2, "rmse_train": train_scores.rmse,
