@@ -7,7 +7,7 @@ use gpcal_evolve::engine::Config;
 use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::run_targets;
+use gpcal_evolve::{Initialisation, run_targets};
 use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
 
 use crate::split::holdout;
@@ -43,6 +43,9 @@ pub struct GpSettings {
     /// to scale (see `PrimitiveSet::weighted_variables`; README for what
     /// they do to the UR10 figures).
     pub weighted_variables: bool,
+    /// How each run's generation 0 is built (ramped half-and-half here: the
+    /// calibration figures were measured with it).
+    pub initialisation: Initialisation,
 }
 
 impl Default for GpSettings {
@@ -62,6 +65,7 @@ impl Default for GpSettings {
             selection_fraction: 0.15,
             coupling_rounds: 1,
             weighted_variables: true,
+            initialisation: Initialisation::RampedHalfAndHalf,
         }
     }
 }
@@ -146,6 +150,7 @@ pub fn fit_outputs(
     config.tournament_size = settings.tournament;
     config.seed = settings.seed;
     config.time_limit = settings.time_limit;
+    config.initialisation = settings.initialisation;
     config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
         iterations: settings.local_search_iterations,
         probability: settings.local_search_probability,

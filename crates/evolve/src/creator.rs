@@ -256,7 +256,10 @@ mod tests {
                 p.len()
             })
             .collect();
-        assert!(lengths.iter().all(|&n| (1..=20).contains(&n)), "{lengths:?}");
+        assert!(
+            lengths.iter().all(|&n| (1..=20).contains(&n)),
+            "{lengths:?}"
+        );
         // PTC2 lands within one binary node of its target: short and long both occur.
         assert!(lengths.iter().filter(|&&n| n <= 5).count() > 40);
         assert!(lengths.iter().filter(|&&n| n >= 16).count() > 40);

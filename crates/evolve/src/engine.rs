@@ -9,8 +9,8 @@ use rand::RngExt;
 use rayon::prelude::*;
 use thiserror::Error;
 
-use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::creator::Initialisation;
+use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::front::ParetoFront;
 use crate::local_search::{LocalSearch, optimise_constants_sampled};
 use crate::primitives::{Limits, PrimitiveSet};

@@ -127,6 +127,13 @@ pub struct GpArgs {
     /// one node), weights the local search then fits.
     #[arg(long, value_enum, default_value = "on")]
     weighted_variables: super::regress::OnOff,
+    /// How generation 0 is built: ramped (Koza's ramped half-and-half) or
+    /// ptc2 (lengths uniform from 1 to --init-max-length).
+    #[arg(long, value_enum, default_value = "ramped")]
+    init: super::regress::InitArg,
+    /// Longest program of generation 0 with --init ptc2.
+    #[arg(long, default_value_t = 20)]
+    init_max_length: usize,
 }
 
 impl GpArgs {
@@ -176,6 +183,7 @@ impl GpArgs {
                 n => n,
             },
             weighted_variables: self.weighted_variables == super::regress::OnOff::On,
+            initialisation: super::regress::initialisation(self.init, self.init_max_length)?,
         })
     }
 }

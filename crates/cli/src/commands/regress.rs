@@ -51,6 +51,17 @@ pub enum InitArg {
     Ramped,
 }
 
+/// The engine's initialisation for `--init` and `--init-max-length`.
+pub fn initialisation(init: InitArg, max_length: usize) -> Result<gpcal_evolve::Initialisation> {
+    if max_length == 0 {
+        bail!("--init-max-length must be at least 1");
+    }
+    Ok(match init {
+        InitArg::Ptc2 => gpcal_evolve::Initialisation::Ptc2 { max_length },
+        InitArg::Ramped => gpcal_evolve::Initialisation::RampedHalfAndHalf,
+    })
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum OnOff {
     On,
@@ -469,15 +480,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         bail!("--sample-rows must be at least 1");
     }
     config.sample_rows = args.sample_rows;
-    if args.init_max_length == 0 {
-        bail!("--init-max-length must be at least 1");
-    }
-    config.initialisation = match args.init {
-        InitArg::Ptc2 => gpcal_evolve::Initialisation::Ptc2 {
-            max_length: args.init_max_length,
-        },
-        InitArg::Ramped => gpcal_evolve::Initialisation::RampedHalfAndHalf,
-    };
+    config.initialisation = initialisation(args.init, args.init_max_length)?;
     config.replacement = match args.replacement {
         ReplacementArg::Generational => gpcal_evolve::Replacement::Generational,
         ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
