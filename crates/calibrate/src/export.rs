@@ -1,7 +1,8 @@
 //! A model's evolved layer as standalone source (C, Rust or Python), with no
 //! dependency on gpcal, for a robot controller or an offline programming
 //! system: the programs, the features they read (joint angles, sines and
-//! cosines, the nominal model's gravity torques, extra inputs) and the clamps.
+//! cosines, the nominal model's gravity torques, extra inputs, geometric
+//! sensitivities) and the clamps.
 //!
 //! Inverse form: `gpcal_correction(q, extra, out)` gives per joint the
 //! correction (rad) to add to the base model's IK output `q`. Forward form: it
@@ -17,6 +18,8 @@ use crate::error::CalibrateError;
 use crate::features::{FeatureSpec, Features};
 use crate::gravity::GRAVITY;
 use crate::model_file::CalibrationModel;
+
+mod sensitivity;
 
 /// Source text for the model's correction layer.
 pub fn export(
@@ -75,24 +78,30 @@ pub fn export(
     ));
     out += helpers(language);
     out.push('\n');
-    if spec.torque || spec.deflection {
+    if spec.torque || spec.deflection || features.per_joint() {
         out += &torque_code(&features, language);
     }
+    out += &sensitivity::sensitivity_code(&features, language);
     out += &features_code(&features, language);
     for (p, program) in &programs {
         let name = format!("gpcal_{}", identifier(&p.output));
         out += &function(program, names, language, &name, (p.slope, p.intercept));
         out.push('\n');
     }
-    out += &correction_code(record, language, names.len());
+    let own = features.sensitivities.as_ref().map_or(0, |s| s.len());
+    out += &correction_code(record, language, names.len(), own);
     Ok(out)
 }
 
+/// `gpcal_correction`: every program on the shared features, each joint's
+/// program with its own `own` sensitivities appended (the last inputs).
 fn correction_code(
     record: &crate::model_file::CorrectionRecord,
     language: Language,
     inputs: usize,
+    own: usize,
 ) -> String {
+    let shared = inputs - own;
     let mut s = String::new();
     let clamp = |k: usize, call: String| {
         let [lo, hi] = record.programs[k].clamp;
@@ -111,12 +120,26 @@ fn correction_code(
                 "void gpcal_correction(const double *q, const double *extra, double *out) {{\n    double x[{}];\n    gpcal_features(q, extra, x);",
                 inputs.max(1)
             );
+            if own > 0 {
+                let _ = writeln!(
+                    s,
+                    "    double s[{}];\n    gpcal_sensitivities(q, s);",
+                    own * record.programs.len()
+                );
+            }
         }
         Language::Rust => {
-            let _ = writeln!(
-                s,
-                "pub fn gpcal_correction(q: &[f64], extra: &[f64], out: &mut [f64]) {{\n    let x = gpcal_features(q, extra);"
-            );
+            if own > 0 {
+                let _ = writeln!(
+                    s,
+                    "pub fn gpcal_correction(q: &[f64], extra: &[f64], out: &mut [f64]) {{\n    let mut x = [0.0f64; {inputs}];\n    x[..{shared}].copy_from_slice(&gpcal_features(q, extra));\n    let s = gpcal_sensitivities(q);"
+                );
+            } else {
+                let _ = writeln!(
+                    s,
+                    "pub fn gpcal_correction(q: &[f64], extra: &[f64], out: &mut [f64]) {{\n    let x = gpcal_features(q, extra);"
+                );
+            }
         }
         _ => {
             let _ = writeln!(
@@ -124,9 +147,27 @@ fn correction_code(
                 "def gpcal_correction(q, extra):\n    x = gpcal_features(q, extra)\n    out = [0.0] * {}",
                 record.programs.len()
             );
+            if own > 0 {
+                s += "    shared = x\n    s = gpcal_sensitivities(q)\n";
+            }
         }
     }
     for (k, p) in record.programs.iter().enumerate() {
+        // Joint k's program reads joint k's sensitivities after the shared inputs.
+        if own > 0 {
+            s += &match language {
+                Language::C => format!(
+                    "    for (int i = 0; i < {own}; i++) x[{shared} + i] = s[{} + i];\n",
+                    k * own
+                ),
+                Language::Rust => format!(
+                    "    x[{shared}..].copy_from_slice(&s[{}..{}]);\n",
+                    k * own,
+                    (k + 1) * own
+                ),
+                _ => format!("    x = shared + s[{k}]\n"),
+            };
+        }
         let name = format!("gpcal_{}", identifier(&p.output));
         let call = match language {
             Language::C => format!("{name}(x)"),

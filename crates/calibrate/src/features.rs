@@ -1,12 +1,18 @@
 //! The inputs an evolved correction may read: joint angles, their sines and
 //! cosines, the nominal model's gravity torque on each joint (the signature of
-//! compliance, so a correction can read as stiffness times torque), and the
-//! measurement set's extra inputs (temperature, payload).
+//! compliance, so a correction can read as stiffness times torque), per joint
+//! the geometric sensitivities of [`crate::sensitivity`] (so a correction can
+//! read as parameter errors), and the measurement set's extra inputs
+//! (temperature, payload).
+//!
+//! Every input but the sensitivities is the same for each output's program;
+//! with sensitivities on, joint `j`'s program reads joint `j`'s share.
 
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
 use crate::gravity::MassModel;
+use crate::sensitivity::Sensitivities;
 
 /// Which inputs to offer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,6 +24,9 @@ pub struct FeatureSpec {
     /// joint's gravity torque causes per unit compliance (robot base frame): a
     /// forward correction reads compliance as a sum of these over stiffnesses.
     pub deflection: bool,
+    /// Per joint, the joint correction per unit error of each geometric
+    /// parameter (inverse layers only; different for each joint's program).
+    pub sensitivity: bool,
     pub extra: bool,
 }
 
@@ -28,19 +37,21 @@ impl Default for FeatureSpec {
             trig: true,
             torque: true,
             deflection: true,
+            sensitivity: true,
             extra: true,
         }
     }
 }
 
 impl FeatureSpec {
-    /// Parses `joints,trig,torque,extra` (any non-empty subset).
+    /// Parses `joints,trig,torque,deflection,sensitivity,extra` (any non-empty subset).
     pub fn parse(text: &str) -> Result<FeatureSpec, CalibrateError> {
         let mut spec = FeatureSpec {
             joints: false,
             trig: false,
             torque: false,
             deflection: false,
+            sensitivity: false,
             extra: false,
         };
         for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
@@ -49,15 +60,22 @@ impl FeatureSpec {
                 "trig" => spec.trig = true,
                 "torque" => spec.torque = true,
                 "deflection" => spec.deflection = true,
+                "sensitivity" => spec.sensitivity = true,
                 "extra" => spec.extra = true,
                 other => {
                     return Err(CalibrateError::Options(format!(
-                        "unknown GP input `{other}` (choose from joints, trig, torque, deflection, extra)"
+                        "unknown GP input `{other}` (choose from joints, trig, torque, deflection, sensitivity, extra)"
                     )));
                 }
             }
         }
-        if !(spec.joints || spec.trig || spec.torque || spec.deflection || spec.extra) {
+        if !(spec.joints
+            || spec.trig
+            || spec.torque
+            || spec.deflection
+            || spec.sensitivity
+            || spec.extra)
+        {
             return Err(CalibrateError::Options("no GP inputs chosen".into()));
         }
         Ok(spec)
@@ -70,6 +88,7 @@ impl FeatureSpec {
             (self.trig, "trig"),
             (self.torque, "torque"),
             (self.deflection, "deflection"),
+            (self.sensitivity, "sensitivity"),
             (self.extra, "extra"),
         ] {
             if on {
@@ -92,6 +111,8 @@ pub struct Features {
     /// The nominal chain and masses the torques are computed on.
     pub robot: Robot,
     pub masses: MassModel,
+    /// Present when `spec.sensitivity`.
+    pub sensitivities: Option<Sensitivities>,
 }
 
 impl Features {
@@ -106,6 +127,7 @@ impl Features {
             },
             robot: robot.clone(),
             masses: MassModel::for_robot(robot),
+            sensitivities: spec.sensitivity.then(|| Sensitivities::new(robot)),
         }
     }
 
@@ -131,10 +153,20 @@ impl Features {
             }
         }
         names.extend(self.extra_names.iter().cloned());
+        if let Some(s) = &self.sensitivities {
+            names.extend(s.names());
+        }
         names
     }
 
-    /// One row at joints `q` with the pose's extra inputs (in the set's order).
+    /// Whether each joint's program reads its own inputs (sensitivities on).
+    pub fn per_joint(&self) -> bool {
+        self.sensitivities.is_some()
+    }
+
+    /// The inputs every program shares at joints `q` with the pose's extra
+    /// inputs (in the set's order): every column of [`names`](Self::names)
+    /// but the sensitivities, which [`rows`](Self::rows) adds per joint.
     pub fn row(&self, q: &[f64], extra: &[f64], out: &mut Vec<f64>) {
         out.clear();
         if self.spec.joints {
@@ -168,15 +200,31 @@ impl Features {
         }
     }
 
-    /// Column-major features for many poses.
-    pub fn columns(&self, rows: &[PoseInputs]) -> Vec<Vec<f64>> {
+    /// Every program's full row at joints `q`: one shared row, or with
+    /// sensitivities one row per joint.
+    pub fn rows(&self, q: &[f64], extra: &[f64]) -> Vec<Vec<f64>> {
+        let mut shared = Vec::new();
+        self.row(q, extra, &mut shared);
+        let Some(s) = &self.sensitivities else {
+            return vec![shared];
+        };
+        s.joint_shares(&self.robot, q)
+            .into_iter()
+            .map(|own| [&shared[..], &own[..]].concat())
+            .collect()
+    }
+
+    /// Column-major features for many poses: one shared table, or with
+    /// sensitivities one per joint (outer index).
+    pub fn columns(&self, rows: &[PoseInputs]) -> Vec<Vec<Vec<f64>>> {
         let width = self.names().len();
-        let mut columns = vec![Vec::with_capacity(rows.len()); width];
-        let mut row = Vec::with_capacity(width);
+        let tables = if self.per_joint() { self.dof } else { 1 };
+        let mut columns = vec![vec![Vec::with_capacity(rows.len()); width]; tables];
         for (q, extra) in rows {
-            self.row(q, extra, &mut row);
-            for (column, v) in columns.iter_mut().zip(&row) {
-                column.push(*v);
+            for (table, row) in columns.iter_mut().zip(self.rows(q, extra)) {
+                for (column, v) in table.iter_mut().zip(row) {
+                    column.push(v);
+                }
             }
         }
         columns

@@ -7,7 +7,7 @@ use gpcal_evolve::engine::Config;
 use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::{Initialisation, run_targets};
+use gpcal_evolve::{Initialisation, run_targets, run_targets_each};
 use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
 
 use crate::split::holdout;
@@ -103,7 +103,8 @@ impl EvolvedProgram {
     }
 }
 
-/// Evolves one program per target over the feature `columns` (named `names`).
+/// Evolves one program per target over the feature `tables` (columns named
+/// `names`): one table all targets share, or one per target.
 ///
 /// The engine sees a share of the rows; the rest choose, from each run's
 /// Pareto front of accuracy against length, the program with the smallest
@@ -113,14 +114,24 @@ impl EvolvedProgram {
 pub fn fit_outputs(
     settings: &GpSettings,
     names: &[String],
-    columns: Vec<Vec<f64>>,
+    tables: Vec<Vec<Vec<f64>>>,
     outputs: &[&str],
     targets: &[Vec<f64>],
 ) -> Result<Vec<EvolvedProgram>, CalibrateError> {
     let engine = |e: gpcal_evolve::engine::EngineError| CalibrateError::Options(format!("GP: {e}"));
-    let data = Dataset::from_columns(names.to_vec(), columns)
+    if !(tables.len() == 1 || tables.len() == targets.len()) {
+        return Err(CalibrateError::Options(format!(
+            "GP inputs: {} input tables for {} outputs",
+            tables.len(),
+            targets.len()
+        )));
+    }
+    let datasets = tables
+        .into_iter()
+        .map(|columns| Dataset::from_columns(names.to_vec(), columns))
+        .collect::<Result<Vec<_>, _>>()
         .map_err(|e| CalibrateError::Options(format!("GP inputs: {e}")))?;
-    let rows = data.rows();
+    let rows = datasets[0].rows();
     let (train_rows, check_rows) = if settings.selection_fraction > 0.0 && rows >= 20 {
         holdout(
             rows,
@@ -130,8 +141,14 @@ pub fn fit_outputs(
     } else {
         ((0..rows).collect(), Vec::new())
     };
-    let train = data.select_rows(&train_rows);
-    let check = data.select_rows(&check_rows);
+    let train: Vec<Dataset<f64>> = datasets
+        .iter()
+        .map(|d| d.select_rows(&train_rows))
+        .collect();
+    let check: Vec<Dataset<f64>> = datasets
+        .iter()
+        .map(|d| d.select_rows(&check_rows))
+        .collect();
     let pick = |t: &Vec<f64>, r: &[usize]| -> Vec<f64> { r.iter().map(|&i| t[i]).collect() };
     let train_targets: Vec<Vec<f64>> = targets.iter().map(|t| pick(t, &train_rows)).collect();
 
@@ -156,9 +173,16 @@ pub fn fit_outputs(
         probability: settings.local_search_probability,
         jacobian_rows: None,
     });
-    let runs = run_targets(&config, &train, &train_targets).map_err(engine)?;
+    let runs = if train.len() == 1 {
+        run_targets(&config, &train[0], &train_targets)
+    } else {
+        run_targets_each(&config, &train, &train_targets)
+    }
+    .map_err(engine)?;
     let mut out = Vec::with_capacity(runs.len());
-    for ((run, output), target) in runs.into_iter().zip(outputs).zip(targets) {
+    for (k, ((run, output), target)) in runs.into_iter().zip(outputs).zip(targets).enumerate() {
+        let table = k.min(datasets.len() - 1);
+        let (data, check) = (&datasets[table], &check[table]);
         let check_target = pick(target, &check_rows);
         let mut best: Option<(f64, Program)> = None;
         if check_rows.is_empty() {
@@ -169,7 +193,7 @@ pub fn fit_outputs(
                     program: member.program.clone(),
                     scaling: member.scaling,
                 };
-                let Ok(predicted) = model.predict(&check) else {
+                let Ok(predicted) = model.predict(check) else {
                     continue;
                 };
                 let Some(mse) = significant_mse(&predicted, &check_target) else {
@@ -183,7 +207,7 @@ pub fn fit_outputs(
         let model = match best {
             Some((_, program)) => refit(
                 program,
-                &data,
+                data,
                 target,
                 settings.local_search_iterations.max(30),
             ),
@@ -251,30 +275,40 @@ fn refit(program: Program, data: &Dataset<f64>, target: &[f64], iterations: usiz
     }
 }
 
-/// Evaluates the programs on one feature row (a tiny dataset of one row).
-pub fn predict_row(programs: &[EvolvedProgram], names: &[String], row: &[f64]) -> Vec<f64> {
-    let columns: Vec<Vec<f64>> = row.iter().map(|v| vec![*v]).collect();
-    predict_columns(programs, names, &columns)
+/// Evaluates the programs on one pose's feature rows (one shared, or one per
+/// program), as tiny datasets of one row.
+pub fn predict_row(programs: &[EvolvedProgram], names: &[String], rows: &[Vec<f64>]) -> Vec<f64> {
+    let tables: Vec<Vec<Vec<f64>>> = rows
+        .iter()
+        .map(|row| row.iter().map(|v| vec![*v]).collect())
+        .collect();
+    predict_columns(programs, names, &tables)
         .into_iter()
         .map(|v| v[0])
         .collect()
 }
 
-/// Every program's clamped predictions over feature `columns` (outer: program).
+/// Every program's clamped predictions over feature `tables` (one shared, or
+/// one per program; outer index of the result: program).
 pub fn predict_columns(
     programs: &[EvolvedProgram],
     names: &[String],
-    columns: &[Vec<f64>],
+    tables: &[Vec<Vec<f64>>],
 ) -> Vec<Vec<f64>> {
-    let rows = columns.first().map_or(0, Vec::len);
-    let Ok(data) = Dataset::from_columns(names.to_vec(), columns.to_vec()) else {
+    let rows = tables.first().and_then(|t| t.first()).map_or(0, Vec::len);
+    let datasets: Option<Vec<Dataset<f64>>> = tables
+        .iter()
+        .map(|columns| Dataset::from_columns(names.to_vec(), columns.to_vec()).ok())
+        .collect();
+    let Some(datasets) = datasets.filter(|d| d.len() == 1 || d.len() == programs.len()) else {
         return vec![vec![0.0; rows]; programs.len()];
     };
     programs
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(k, p)| {
             p.model
-                .predict(&data)
+                .predict(&datasets[k.min(datasets.len() - 1)])
                 .unwrap_or_else(|_| vec![0.0; rows])
                 .into_iter()
                 .map(|x| x.clamp(p.bounds.0, p.bounds.1))

@@ -31,7 +31,12 @@ impl ForwardCorrection {
         set: &MeasurementSet,
         settings: &GpSettings,
     ) -> Result<ForwardCorrection, CalibrateError> {
-        let features = Features::new(settings.inputs, nominal, &set.extra_names);
+        // Sensitivities are joint shares: inputs for inverse layers only.
+        let spec = crate::features::FeatureSpec {
+            sensitivity: false,
+            ..settings.inputs
+        };
+        let features = Features::new(spec, nominal, &set.extra_names);
         let names = features.names();
         let to_base = base.base.matrix3.transpose();
         let mut targets: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(set.len())).collect();
@@ -56,9 +61,7 @@ impl ForwardCorrection {
 
     /// Predicted position error at commanded `q`, in the measurement frame.
     pub fn error_at(&self, q: &[f64], extra: &[f64]) -> DVec3 {
-        let mut row = Vec::new();
-        self.features.row(q, extra, &mut row);
-        let e = predict_row(&self.programs, &self.names, &row);
+        let e = predict_row(&self.programs, &self.names, &self.features.rows(q, extra));
         self.base.base.matrix3 * DVec3::new(e[0], e[1], e[2])
     }
 }

@@ -170,9 +170,7 @@ impl InverseCorrection {
 
     /// The evolved correction at base joints `q` with extra inputs `extra`.
     pub fn correction(&self, q: &[f64], extra: &[f64]) -> Vec<f64> {
-        let mut row = Vec::new();
-        self.features.row(q, extra, &mut row);
-        predict_row(&self.programs, &self.names, &row)
+        predict_row(&self.programs, &self.names, &self.features.rows(q, extra))
     }
 
     /// Corrected commands for many `(target, near, extra)` jobs: base IK for

@@ -7,7 +7,9 @@
 //! layers (the seed paper's GP inverse, a GP forward residual, and hybrids on
 //! top of parametric calibration; the inverse hybrid's geometry is identified
 //! beside a joint error model, `joint_errors`, and an inverse layer's targets
-//! where only position was measured come from `joint_targets`). Every method
+//! where only position was measured come from `joint_targets`; the GP
+//! inverse over the nominal geometry also reads each joint's geometric
+//! sensitivities, `sensitivity`). Every method
 //! is scored the same way on held-out poses; models are saved, reloaded,
 //! applied and exported.
 //!
@@ -54,6 +56,7 @@ pub mod model_file;
 pub mod parametric;
 pub mod params;
 pub mod registration;
+pub mod sensitivity;
 pub mod simulate;
 pub mod singularity;
 pub mod split;

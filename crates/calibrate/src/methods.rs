@@ -6,6 +6,7 @@ use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
+use crate::features::FeatureSpec;
 use crate::gp_fit::{EvolvedProgram, GpSettings};
 use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
@@ -195,9 +196,25 @@ pub fn fit_all(
         let base = &calibration.robot;
         let correction = match method {
             Method::Nominal | Method::Parametric => None,
-            Method::GpInverse | Method::Hybrid => Some(Correction::Inverse(
-                InverseCorrection::fit(base, nominal, set, gp)?,
-            )),
+            Method::GpInverse => Some(Correction::Inverse(InverseCorrection::fit(
+                base, nominal, set, gp,
+            )?)),
+            // Sensitivities stand in for the geometry a nominal base gets
+            // wrong; over a calibrated one they are only more inputs to
+            // overfit (measured: the simulated IRB 120's hybrid went from
+            // 0.012 to 0.013 mm with them, Puma 560 and UR10 no better).
+            Method::Hybrid => {
+                let gp = GpSettings {
+                    inputs: FeatureSpec {
+                        sensitivity: false,
+                        ..gp.inputs
+                    },
+                    ..gp.clone()
+                };
+                Some(Correction::Inverse(InverseCorrection::fit(
+                    base, nominal, set, &gp,
+                )?))
+            }
             Method::GpForward | Method::HybridForward => Some(Correction::Forward(
                 ForwardCorrection::fit(base, nominal, set, gp)?,
             )),

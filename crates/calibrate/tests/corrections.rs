@@ -87,6 +87,36 @@ fn gp_inverse_removes_most_gear_error() {
     );
 }
 
+/// Geometric errors call for the inverse Jacobian applied to the parameter
+/// errors: with each joint's geometric sensitivities as inputs a weighted sum
+/// expresses it, and the paper's method removes far more than from the joint
+/// angles alone.
+#[test]
+fn sensitivities_let_gp_inverse_express_geometric_error() {
+    let data = twin("geometric", 3);
+    let nominal = builtin("puma560").unwrap();
+    let with = settings();
+    assert!(with.inputs.sensitivity, "on by default");
+    let without = GpSettings {
+        inputs: gpcal_calibrate::features::FeatureSpec {
+            sensitivity: false,
+            ..with.inputs
+        },
+        ..settings()
+    };
+    let raw = compensation_of(Method::Nominal, &nominal, &data, &with);
+    let (a, b) = (
+        compensation_of(Method::GpInverse, &nominal, &data, &with),
+        compensation_of(Method::GpInverse, &nominal, &data, &without),
+    );
+    // Measured: 0.567 mm nominal, 0.195 with, 0.265 without (evolution rarely
+    // assembles the whole sum in this budget: see README).
+    assert!(
+        a < 0.85 * b && a < 0.4 * raw,
+        "nominal {raw} mm; gp-inverse with sensitivities {a} mm, without {b} mm"
+    );
+}
+
 /// Thermal growth scales the reach with temperature: a forward layer reading
 /// the temperature column removes most of what parametric calibration leaves.
 #[test]
@@ -145,7 +175,7 @@ fn hybrid_reaches_three_times_the_noise_on_simulated_arms() {
 fn model_files_round_trip_and_runs_are_reproducible() {
     let (_, fit_set, validation) = twin("geometric,gear", 4);
     let nominal = builtin("puma560").unwrap();
-    for method in [Method::Hybrid, Method::HybridForward] {
+    for method in [Method::GpInverse, Method::Hybrid, Method::HybridForward] {
         let run = |threads: usize| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -184,7 +214,12 @@ fn model_files_round_trip_and_runs_are_reproducible() {
             forward_errors(loaded.as_ref(), &validation),
         );
         for (x, y) in a.iter().zip(&b) {
-            assert!((x - y).abs() < 1e-12, "{}: {x} vs {y}", method.name());
+            // Infinite where the model finds no pose (the same ones, loaded or not).
+            assert!(
+                x == y || (x - y).abs() < 1e-12,
+                "{}: {x} vs {y}",
+                method.name()
+            );
         }
         // The batched commands (one VM pass per program, as `gpcal apply`
         // runs them) are exactly the one-target-at-a-time ones.

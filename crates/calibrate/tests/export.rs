@@ -1,5 +1,6 @@
 //! Exported correction layers (C, Rust, Python) compute what gpcal computes:
-//! the same features (gravity torques included) and the same corrections.
+//! the same features (gravity torques and per-joint geometric sensitivities
+//! included) and the same corrections.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -137,8 +138,17 @@ fn literal(case: &Case, open: &str, close: &str) -> (String, String) {
 
 #[test]
 fn exported_layers_compile_and_agree() {
-    for method in [Method::Hybrid, Method::HybridForward] {
+    for method in [Method::GpInverse, Method::Hybrid, Method::HybridForward] {
         let case = case(method);
+        if method == Method::GpInverse {
+            // Its programs read per-joint sensitivities: the exported ones are exercised.
+            let record = case.model.correction.as_ref().unwrap();
+            assert!(record.inputs.iter().any(|n| n.starts_with("g_j")));
+            assert!(
+                record.programs.iter().any(|p| p.infix.contains("g_")),
+                "no program reads a sensitivity"
+            );
+        }
         let outputs = case.corrections[0].len();
         let width = case.features[0].len();
         let dir = scratch(method.name());

@@ -57,5 +57,5 @@ pub use engine::{Config, Individual, Replacement, RunState, RunSummary, run, run
 pub use fitness::Metric;
 pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};
-pub use multi::run_targets;
+pub use multi::{run_targets, run_targets_each};
 pub use primitives::{Limits, PrimitiveSet};

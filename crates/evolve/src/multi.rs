@@ -1,6 +1,7 @@
 //! Several targets fitted in one call, in parallel: one run per target, each
 //! with its own seed derived from the call's, so every target's result is what
-//! a single run with that seed gives, for any thread count.
+//! a single run with that seed gives, for any thread count. Targets share
+//! one dataset, or each brings its own (inputs that differ per output).
 
 use gpcal_vm::{Dataset, Real};
 use rayon::prelude::*;
@@ -19,6 +20,27 @@ pub fn run_targets<T: Real + Into<f64>>(
         .par_iter()
         .enumerate()
         .map(|(k, target)| {
+            let config = Config {
+                seed: target_seed(config.seed, k as u64),
+                ..config.clone()
+            };
+            run(&config, data, target)
+        })
+        .collect()
+}
+
+/// [`run_targets`] with one dataset per target: target `k` is fitted over
+/// `data[k]` with the same seed `run_targets` would give it.
+pub fn run_targets_each<T: Real + Into<f64>>(
+    config: &Config,
+    data: &[Dataset<T>],
+    targets: &[Vec<T>],
+) -> Result<Vec<RunSummary>, EngineError> {
+    assert_eq!(data.len(), targets.len(), "one dataset per target");
+    data.par_iter()
+        .zip(targets)
+        .enumerate()
+        .map(|(k, (data, target))| {
             let config = Config {
                 seed: target_seed(config.seed, k as u64),
                 ..config.clone()
@@ -77,5 +99,11 @@ mod tests {
             assert_eq!(two[k].best, single.best);
         }
         assert_ne!(one[0].best.program, one[1].best.program);
+        let each = pool(2)
+            .install(|| run_targets_each(&config, &[data.clone(), data.clone()], &targets))
+            .unwrap();
+        for k in 0..2 {
+            assert_eq!(each[k].best, one[k].best);
+        }
     }
 }

@@ -97,9 +97,14 @@ pub struct GpArgs {
     tournament: usize,
     /// Inputs the corrections may read: joints, trig (sin/cos of joints), torque
     /// (nominal gravity torques), deflection (Jacobian times torque: the tool
-    /// displacement per unit joint compliance; forward layers only), extra (the
-    /// file's extra columns).
-    #[arg(long, default_value = "joints,trig,torque,deflection,extra")]
+    /// displacement per unit joint compliance; forward layers only),
+    /// sensitivity (per joint, the correction a unit error of each geometric
+    /// parameter calls for; inverse layers over the nominal geometry only,
+    /// i.e. gp-inverse), extra (the file's extra columns).
+    #[arg(
+        long,
+        default_value = "joints,trig,torque,deflection,sensitivity,extra"
+    )]
     gp_inputs: String,
     /// Seed of the evolution (the same seed gives the same models on any thread count).
     #[arg(long, default_value_t = 1)]
