@@ -19,7 +19,8 @@
 //! Levenberg-Marquardt local search on constants (exact VM Jacobians, on all
 //! rows or a fixed sample of them),
 //! generational, steady-state and keep-best replacement, sampled rows, checkpoints with
-//! exact resume, and multi-target runs in parallel.
+//! exact resume, and multi-target runs in parallel (over one dataset, or one
+//! per target when each output reads its own inputs).
 //!
 //! ```
 //! use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover};
