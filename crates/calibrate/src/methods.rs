@@ -202,7 +202,8 @@ pub fn fit_all(
             // Sensitivities stand in for the geometry a nominal base gets
             // wrong; over a calibrated one they are only more inputs to
             // overfit (measured: the simulated IRB 120's hybrid went from
-            // 0.012 to 0.013 mm with them, Puma 560 and UR10 no better).
+            // 0.012 to 0.013 mm with them; UR10 Series D splits 1 and 2 from
+            // 0.267 / 0.203 to 0.246 / 0.222 mm, the same mean).
             Method::Hybrid => {
                 let gp = GpSettings {
                     inputs: FeatureSpec {
