@@ -15,7 +15,7 @@ use gpcal_kinematics::{JointKind, Robot};
 use gpcal_vm::export::{Language, function, helpers, identifier};
 
 use crate::error::CalibrateError;
-use crate::features::{FeatureSpec, Features};
+use crate::features::{FeatureSpec, Features, measured_chain};
 use crate::gravity::GRAVITY;
 use crate::model_file::CalibrationModel;
 
@@ -40,7 +40,12 @@ pub fn export(
     }
     let nominal = Robot::from_toml(&model.nominal, &format!("{path} (nominal)"))?;
     let spec = FeatureSpec::parse(&record.feature_spec)?;
-    let features = Features::new(spec, &nominal, &record.extra_names);
+    let calibrated = model.calibrated_robot(path)?;
+    let features = Features::new(
+        spec,
+        &measured_chain(&nominal, &calibrated),
+        &record.extra_names,
+    );
     let names = &record.inputs;
     let dof = nominal.dof();
     let mut programs = Vec::new();

@@ -9,7 +9,7 @@ use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
-use crate::features::Features;
+use crate::features::{Features, measured_chain};
 use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_row};
 use crate::gp_inverse::base_ik;
 use crate::measurement::{Measurement, MeasurementSet};
@@ -36,7 +36,7 @@ impl ForwardCorrection {
             sensitivity: false,
             ..settings.inputs
         };
-        let features = Features::new(spec, nominal, &set.extra_names);
+        let features = Features::new(spec, &measured_chain(nominal, base), &set.extra_names);
         let names = features.names();
         let to_base = base.base.matrix3.transpose();
         let mut targets: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(set.len())).collect();

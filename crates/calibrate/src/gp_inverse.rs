@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
-use crate::features::{Features, PoseInputs};
+use crate::features::{Features, PoseInputs, measured_chain};
 use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_columns, predict_row};
 use crate::joint_errors::{JointErrorBasis, OFFSET_PRIOR_RAD, PRIOR_RAD, TERMS};
 use crate::joint_targets::JointTargets;
@@ -93,7 +93,7 @@ impl InverseCorrection {
             deflection: false,
             ..settings.inputs
         };
-        let features = Features::new(spec, nominal, &set.extra_names);
+        let features = Features::new(spec, &measured_chain(nominal, base), &set.extra_names);
         let names = features.names();
         let rows: Vec<Option<PoseInputs>> = set
             .measurements
@@ -141,13 +141,21 @@ impl InverseCorrection {
         let columns = features.columns(&rows);
         let outputs: Vec<String> = (1..=dof).map(|j| format!("q{j}")).collect();
         let outputs: Vec<&str> = outputs.iter().map(String::as_str).collect();
-        // Position-only poses leave dof - 3 components of each target free:
-        // start from the joint-space error model that best explains every
-        // pose, the way a robot's own joint errors would.
-        let basis = JointErrorBasis::new(nominal, rows.iter().map(|(q, _)| &q[..]));
-        let prior = |k: usize| if k == 0 { OFFSET_PRIOR_RAD } else { PRIOR_RAD };
-        let mut targets =
-            joint_targets.nearest(&joint_targets.additive(&joint_basis(&basis, &rows), prior));
+        // Position-only poses leave dof - 3 components of each target free.
+        // Programs that read the geometric sensitivities start from the
+        // smallest correction that explains each pose: the sensitivities are
+        // minimum-norm shares, so a weighted sum of them lands exactly there
+        // (simulated Puma 560, all error kinds: 0.103 mm compensation RMS
+        // against 0.140 from the joint error model's targets). Programs of the
+        // joint angles alone start from the joint-space error model that best
+        // explains every pose, the way a robot's own joint errors would.
+        let mut targets = if features.per_joint() {
+            joint_targets.least()
+        } else {
+            let basis = JointErrorBasis::new(nominal, rows.iter().map(|(q, _)| &q[..]));
+            let prior = |k: usize| if k == 0 { OFFSET_PRIOR_RAD } else { PRIOR_RAD };
+            joint_targets.nearest(&joint_targets.additive(&joint_basis(&basis, &rows), prior))
+        };
         // Further rounds let targets and programs settle together: move each
         // pose's target to the correction nearest the fit that still explains
         // the measurement, and fit again.

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::CalibrateError;
 use crate::evaluate::{Accuracy, PoseModel};
-use crate::features::{FeatureSpec, Features};
+use crate::features::{FeatureSpec, Features, measured_chain};
 use crate::gp_fit::EvolvedProgram;
 use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
@@ -15,7 +15,10 @@ use crate::methods::{Correction, Fitted};
 use crate::truth::Frame;
 
 pub const MODEL_FORMAT: &str = "gpcal-calibration";
-pub const MODEL_VERSION: u32 = 1;
+/// Version 2: correction features (sensitivities, deflections) are computed
+/// at the marker instead of the flange, so version 1 programs would read
+/// different inputs; such files are refused and must be refitted.
+pub const MODEL_VERSION: u32 = 2;
 
 /// Where the robot stands in the measurement frame and where the marker sits.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -219,7 +222,7 @@ impl CalibrationModel {
         };
         let nominal = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
         let spec = FeatureSpec::parse(&record.feature_spec)?;
-        let features = Features::new(spec, &nominal, &record.extra_names);
+        let features = Features::new(spec, &measured_chain(&nominal, &robot), &record.extra_names);
         let names = features.names();
         if names != record.inputs {
             return Err(bad(format!(

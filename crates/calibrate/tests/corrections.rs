@@ -109,10 +109,11 @@ fn sensitivities_let_gp_inverse_express_geometric_error() {
         compensation_of(Method::GpInverse, &nominal, &data, &with),
         compensation_of(Method::GpInverse, &nominal, &data, &without),
     );
-    // Measured: 0.567 mm nominal, 0.195 with, 0.265 without (evolution rarely
+    // Measured: 0.567 mm nominal, 0.128 with, 0.265 without (0.195 with
+    // sensitivities of the flange instead of the marker; evolution rarely
     // assembles the whole sum in this budget: see README).
     assert!(
-        a < 0.85 * b && a < 0.4 * raw,
+        a < 0.65 * b && a < 0.3 * raw,
         "nominal {raw} mm; gp-inverse with sensitivities {a} mm, without {b} mm"
     );
 }
