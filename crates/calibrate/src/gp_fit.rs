@@ -234,20 +234,31 @@ pub fn fit_outputs(
 const SIGNIFICANCE: f64 = 2.0;
 
 /// The held-out MSE of `predicted`, when it beats predicting zero by more
-/// than [`SIGNIFICANCE`] standard errors of the paired per-pose difference:
-/// on a few dozen poses a correction that only fits noise beats zero about
-/// half the time, and would add its noise to every command.
+/// than [`SIGNIFICANCE`] standard errors of the paired per-pose difference
+/// of absolute errors: on a few dozen poses a correction that only fits noise
+/// beats zero about half the time, and would add its noise to every command.
+/// Absolute, not squared, errors: joint targets are heavy-tailed (a pose or
+/// two at ten times the median), and squared gains let those few decide the
+/// variance (measured: a simulated IRB 120's q5 correction, 25 times better
+/// than zero on the fitting poses, was refused at 1.5 standard errors, and
+/// the layer left 0.26 mm instead of 0.11).
 fn significant_mse(predicted: &[f64], target: &[f64]) -> Option<f64> {
     let n = target.len() as f64;
     let gains: Vec<f64> = predicted
         .iter()
         .zip(target)
-        .map(|(p, t)| t * t - (p - t) * (p - t))
+        .map(|(p, t)| t.abs() - (p - t).abs())
         .collect();
     let mean = gains.iter().sum::<f64>() / n;
     let variance = gains.iter().map(|g| (g - mean) * (g - mean)).sum::<f64>() / (n - 1.0).max(1.0);
-    let zero = target.iter().map(|t| t * t).sum::<f64>() / n;
-    (mean.is_finite() && mean > SIGNIFICANCE * (variance / n).sqrt()).then_some(zero - mean)
+    let mse = predicted
+        .iter()
+        .zip(target)
+        .map(|(p, t)| (p - t) * (p - t))
+        .sum::<f64>()
+        / n;
+    (mean.is_finite() && mse.is_finite() && mean > SIGNIFICANCE * (variance / n).sqrt())
+        .then_some(mse)
 }
 
 /// The chosen structure's constants and linear scaling, fitted on every row.
@@ -315,4 +326,38 @@ pub fn predict_columns(
                 .collect()
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic, roughly uniform sequence in [-1, 1).
+    fn wobble(i: usize, salt: f64) -> f64 {
+        ((i as f64 * 12.9898 + salt).sin() * 43_758.545).fract() * 2.0 - 1.0
+    }
+
+    #[test]
+    fn a_fit_of_pure_noise_is_refused() {
+        let target: Vec<f64> = (0..30).map(|i| wobble(i, 0.0)).collect();
+        let predicted: Vec<f64> = (0..30).map(|i| wobble(i, 7.0)).collect();
+        assert_eq!(significant_mse(&predicted, &target), None);
+    }
+
+    #[test]
+    fn a_good_fit_of_heavy_tailed_targets_is_kept() {
+        // 28 poses, two of them ten times the others; the prediction gets
+        // every pose to within a fifth of its size.
+        let target: Vec<f64> = (0..28)
+            .map(|i| (if i % 14 == 3 { 10.0 } else { 1.0 }) * (0.5 + 0.5 * wobble(i, 1.0).abs()))
+            .collect();
+        let predicted: Vec<f64> = target
+            .iter()
+            .enumerate()
+            .map(|(i, t)| t * (1.0 + 0.2 * wobble(i, 2.0)))
+            .collect();
+        let mse = significant_mse(&predicted, &target).expect("kept");
+        let zero = target.iter().map(|t| t * t).sum::<f64>() / 28.0;
+        assert!(mse < 0.2 * zero, "{mse} vs {zero}");
+    }
 }
