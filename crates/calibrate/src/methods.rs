@@ -201,9 +201,10 @@ pub fn fit_all(
             )?)),
             // Sensitivities stand in for the geometry a nominal base gets
             // wrong; over a calibrated one they are only more inputs to
-            // overfit (measured: the simulated IRB 120's hybrid went from
-            // 0.012 to 0.013 mm with them; UR10 Series D splits 1 and 2 from
-            // 0.267 / 0.203 to 0.246 / 0.222 mm, the same mean).
+            // overfit, and they would move the targets off the joint error
+            // model's start (measured 2026-12-16, both together: simulated
+            // Puma 560 / IRB 120 hybrids 0.027 / 0.022 mm against 0.008 /
+            // 0.012 without).
             Method::Hybrid => {
                 let gp = GpSettings {
                     inputs: FeatureSpec {
