@@ -199,7 +199,7 @@ impl CalibrationModel {
         let version = value.get("version").and_then(|v| v.as_u64()).unwrap_or(0);
         if version != u64::from(MODEL_VERSION) {
             return Err(bad(format!(
-                "version {version} is not supported (this gpcal reads version {MODEL_VERSION})"
+                "version {version} is not supported (this gpcal reads version {MODEL_VERSION}; refit with `gpcal calibrate -o`)"
             )));
         }
         serde_json::from_value(value).map_err(|e| bad(e.to_string()))
