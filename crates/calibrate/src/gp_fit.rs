@@ -239,7 +239,7 @@ const SIGNIFICANCE: f64 = 2.0;
 /// beats zero about half the time, and would add its noise to every command.
 /// Absolute, not squared, errors: joint targets are heavy-tailed (a pose or
 /// two at ten times the median), and squared gains let those few decide the
-/// variance (measured: a simulated IRB 120's q5 correction, 25 times better
+/// variance (measured: a simulated IRB 120's q5 correction, 45 times better
 /// than zero on the fitting poses, was refused at 1.5 standard errors, and
 /// the layer left 0.26 mm instead of 0.11).
 fn significant_mse(predicted: &[f64], target: &[f64]) -> Option<f64> {
