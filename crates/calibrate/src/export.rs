@@ -11,11 +11,11 @@
 
 use std::fmt::Write;
 
-use gpcal_kinematics::{JointKind, Robot};
+use gpcal_kinematics::JointKind;
 use gpcal_vm::export::{Language, function, helpers, identifier};
 
 use crate::error::CalibrateError;
-use crate::features::{FeatureSpec, Features, measured_chain};
+use crate::features::Features;
 use crate::gravity::GRAVITY;
 use crate::model_file::CalibrationModel;
 
@@ -38,14 +38,8 @@ pub fn export(
             "export writes c, rust or python".into(),
         ));
     }
-    let nominal = Robot::from_toml(&model.nominal, &format!("{path} (nominal)"))?;
-    let spec = FeatureSpec::parse(&record.feature_spec)?;
-    let calibrated = model.calibrated_robot(path)?;
-    let features = Features::new(
-        spec,
-        &measured_chain(&nominal, &calibrated),
-        &record.extra_names,
-    );
+    let features = model.correction_features(record, path)?;
+    let (spec, nominal) = (features.spec, &features.robot);
     let names = &record.inputs;
     let dof = nominal.dof();
     let mut programs = Vec::new();

@@ -210,6 +210,19 @@ impl CalibrationModel {
         Ok(Robot::from_toml(&self.robot, &format!("{path} (robot)"))?)
     }
 
+    /// The inputs `record`'s programs read: the nominal chain with the
+    /// calibrated robot's marker (the one place loading and export build them).
+    pub fn correction_features(
+        &self,
+        record: &CorrectionRecord,
+        path: &str,
+    ) -> Result<Features, CalibrateError> {
+        let nominal = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
+        let spec = FeatureSpec::parse(&record.feature_spec)?;
+        let chain = measured_chain(&nominal, &self.calibrated_robot(path)?);
+        Ok(Features::new(spec, &chain, &record.extra_names))
+    }
+
     /// The whole model (kinematics and evolved layer) for evaluation.
     pub fn pose_model(&self, path: &str) -> Result<Box<dyn PoseModel>, CalibrateError> {
         let robot = self.calibrated_robot(path)?;
@@ -220,9 +233,7 @@ impl CalibrationModel {
             path: path.into(),
             message,
         };
-        let nominal = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
-        let spec = FeatureSpec::parse(&record.feature_spec)?;
-        let features = Features::new(spec, &measured_chain(&nominal, &robot), &record.extra_names);
+        let features = self.correction_features(record, path)?;
         let names = features.names();
         if names != record.inputs {
             return Err(bad(format!(
