@@ -44,6 +44,7 @@ pub mod dataset;
 pub mod encoding;
 pub mod error;
 pub mod export;
+mod fold;
 pub mod gradient;
 pub mod infix;
 pub mod interpreter;
