@@ -7,7 +7,7 @@ use gpcal_evolve::engine::Config;
 use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::{Initialisation, run_targets, run_targets_each};
+use gpcal_evolve::{Initialisation, RunSummary, run_targets, run_targets_each};
 use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
 
 use crate::split::holdout;
@@ -19,8 +19,10 @@ use crate::features::FeatureSpec;
 #[derive(Clone, Debug)]
 pub struct GpSettings {
     pub population: usize,
-    pub generations: usize,
-    pub functions: Vec<Op>,
+    /// Generations for every layer (`None`: each layer's [`LayerBudget`]).
+    pub generations: Option<usize>,
+    /// Functions for every layer (`None`: each layer's [`LayerBudget`]).
+    pub functions: Option<Vec<Op>>,
     pub max_length: usize,
     pub max_depth: usize,
     pub tournament: usize,
@@ -52,8 +54,8 @@ impl Default for GpSettings {
     fn default() -> Self {
         GpSettings {
             population: 1000,
-            generations: 30,
-            functions: vec![Op::Add, Op::Sub, Op::Mul, Op::Sin, Op::Cos],
+            generations: None,
+            functions: None,
             max_length: 60,
             max_depth: 12,
             tournament: 5,
@@ -66,6 +68,66 @@ impl Default for GpSettings {
             coupling_rounds: 1,
             weighted_variables: true,
             initialisation: Initialisation::RampedHalfAndHalf,
+        }
+    }
+}
+
+/// One evolutionary run per output: its functions and generations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    pub functions: &'static [Op],
+    pub generations: usize,
+}
+
+const TRIGONOMETRIC: Search = Search {
+    functions: &[Op::Add, Op::Sub, Op::Mul, Op::Sin, Op::Cos],
+    generations: 30,
+};
+
+/// The searches a kind of layer runs for each output; the held-out poses
+/// then choose among all their Pareto fronts at once. Settings that name
+/// functions or generations override these for every layer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerBudget {
+    pub searches: &'static [Search],
+}
+
+impl LayerBudget {
+    /// Layers of joint angles, torques, deflections and extra inputs.
+    pub const GENERAL: LayerBudget = LayerBudget {
+        searches: &[TRIGONOMETRIC],
+    };
+    /// Layers that read the geometric sensitivities (the paper's method over
+    /// the nominal model). A correction there is mostly a weighted sum of
+    /// some 28 sensitivities and stiffness-times-torque terms: sums and
+    /// products of inputs that already hold the joints' sines and cosines.
+    /// Evolved without `sin cos` and for 45 generations it removes 90-92 %
+    /// of the simulated Puma 560's and IRB 120's error (GP seeds 1-3)
+    /// against 87-88 % and 79-84 % with them; but on the real UR10 the
+    /// formulas with `sin cos` win (0.29-0.33 mm against 0.35-0.36: cosines
+    /// of scaled joint angles), so both searches run and held-out poses
+    /// choose per joint.
+    pub const SENSITIVITIES: LayerBudget = LayerBudget {
+        searches: &[
+            Search {
+                functions: &[Op::Add, Op::Sub, Op::Mul],
+                generations: 45,
+            },
+            TRIGONOMETRIC,
+        ],
+    };
+
+    /// The searches to run under `settings`: functions named there make one
+    /// search of them; generations named there apply to every search.
+    fn resolve(&self, settings: &GpSettings) -> Vec<(Vec<Op>, usize)> {
+        let generations = |search: &Search| settings.generations.unwrap_or(search.generations);
+        match &settings.functions {
+            Some(functions) => vec![(functions.clone(), generations(&self.searches[0]))],
+            None => self
+                .searches
+                .iter()
+                .map(|search| (search.functions.to_vec(), generations(search)))
+                .collect(),
         }
     }
 }
@@ -113,6 +175,7 @@ impl EvolvedProgram {
 /// then refitted on every row.
 pub fn fit_outputs(
     settings: &GpSettings,
+    budget: &LayerBudget,
     names: &[String],
     tables: Vec<Vec<Vec<f64>>>,
     outputs: &[&str],
@@ -152,60 +215,71 @@ pub fn fit_outputs(
     let pick = |t: &Vec<f64>, r: &[usize]| -> Vec<f64> { r.iter().map(|&i| t[i]).collect() };
     let train_targets: Vec<Vec<f64>> = targets.iter().map(|t| pick(t, &train_rows)).collect();
 
-    let mut config = Config::new(
-        PrimitiveSet {
-            weighted_variables: settings.weighted_variables,
-            ..PrimitiveSet::new(&settings.functions, names.len())
-        },
-        Limits {
-            max_length: settings.max_length,
-            max_depth: settings.max_depth,
-        },
-    );
-    config.population_size = settings.population;
-    config.generations = settings.generations;
-    config.tournament_size = settings.tournament;
-    config.seed = settings.seed;
-    config.time_limit = settings.time_limit;
-    config.initialisation = settings.initialisation;
-    config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
-        iterations: settings.local_search_iterations,
-        probability: settings.local_search_probability,
-        jacobian_rows: None,
-    });
-    let runs = if train.len() == 1 {
-        run_targets(&config, &train[0], &train_targets)
-    } else {
-        run_targets_each(&config, &train, &train_targets)
+    let mut runs_per_search = Vec::new();
+    for (functions, generations) in budget.resolve(settings) {
+        let mut config = Config::new(
+            PrimitiveSet {
+                weighted_variables: settings.weighted_variables,
+                ..PrimitiveSet::new(&functions, names.len())
+            },
+            Limits {
+                max_length: settings.max_length,
+                max_depth: settings.max_depth,
+            },
+        );
+        config.population_size = settings.population;
+        config.generations = generations;
+        config.tournament_size = settings.tournament;
+        config.seed = settings.seed;
+        config.time_limit = settings.time_limit;
+        config.initialisation = settings.initialisation;
+        config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
+            iterations: settings.local_search_iterations,
+            probability: settings.local_search_probability,
+            jacobian_rows: None,
+        });
+        let runs = if train.len() == 1 {
+            run_targets(&config, &train[0], &train_targets)
+        } else {
+            run_targets_each(&config, &train, &train_targets)
+        }
+        .map_err(engine)?;
+        runs_per_search.push(runs);
     }
-    .map_err(engine)?;
-    let mut out = Vec::with_capacity(runs.len());
-    for (k, ((run, output), target)) in runs.into_iter().zip(outputs).zip(targets).enumerate() {
+    let mut out = Vec::with_capacity(outputs.len());
+    for (k, (output, target)) in outputs.iter().zip(targets).enumerate() {
         let table = k.min(datasets.len() - 1);
         let (data, check) = (&datasets[table], &check[table]);
         let check_target = pick(target, &check_rows);
-        let mut best: Option<(f64, Program)> = None;
+        let runs: Vec<&RunSummary> = runs_per_search.iter().map(|r| &r[k]).collect();
+        // (held-out MSE, program, the run it came from)
+        let mut best: Option<(f64, Program, usize)> = None;
         if check_rows.is_empty() {
-            best = Some((0.0, run.best.program.clone()));
-        } else {
-            for member in run.front.members() {
-                let model = Model {
-                    program: member.program.clone(),
-                    scaling: member.scaling,
-                };
-                let Ok(predicted) = model.predict(check) else {
-                    continue;
-                };
-                let Some(mse) = significant_mse(&predicted, &check_target) else {
-                    continue;
-                };
-                if best.as_ref().is_none_or(|(b, _)| mse < *b) {
-                    best = Some((mse, member.program.clone()));
-                }
+            // Nothing to choose by: the first search's best on its own rows.
+            best = Some((0.0, runs[0].best.program.clone(), 0));
+        }
+        let members = runs
+            .iter()
+            .enumerate()
+            .flat_map(|(r, run)| run.front.members().iter().map(move |m| (r, m)));
+        for (r, member) in members.filter(|_| !check_rows.is_empty()) {
+            let model = Model {
+                program: member.program.clone(),
+                scaling: member.scaling,
+            };
+            let Ok(predicted) = model.predict(check) else {
+                continue;
+            };
+            let Some(mse) = significant_mse(&predicted, &check_target) else {
+                continue;
+            };
+            if best.as_ref().is_none_or(|(b, _, _)| mse < *b) {
+                best = Some((mse, member.program.clone(), r));
             }
         }
+        let chosen_run = best.as_ref().map_or(0, |(_, _, r)| *r);
         let model = match best {
-            Some((_, program)) => refit(
+            Some((_, program, _)) => refit(
                 program,
                 data,
                 target,
@@ -223,7 +297,11 @@ pub fn fit_outputs(
             output: output.to_string(),
             infix: gpcal_vm::infix::print(&model.program, names),
             model,
-            convergence: run.history.iter().map(|g| g.best_fitness).collect(),
+            convergence: runs[chosen_run]
+                .history
+                .iter()
+                .map(|g| g.best_fitness)
+                .collect(),
             bounds: bounds_of(target),
         });
     }
@@ -261,7 +339,8 @@ fn significant_mse(predicted: &[f64], target: &[f64]) -> Option<f64> {
         .then_some(mse)
 }
 
-/// The chosen structure's constants and linear scaling, fitted on every row.
+/// The chosen structure's constants and linear scaling, fitted on every row,
+/// its constant subtrees folded.
 fn refit(program: Program, data: &Dataset<f64>, target: &[f64], iterations: usize) -> Model {
     let Ok(valid) = ValidProgram::new(program.clone(), data.num_vars()) else {
         return Model {
@@ -269,7 +348,11 @@ fn refit(program: Program, data: &Dataset<f64>, target: &[f64], iterations: usiz
             scaling: (0.0, 0.0),
         };
     };
-    let program = optimise_constants(&valid, data, target, iterations, true).program;
+    // Evolution leaves constant subtrees (`sin(4519.4)`, `c1 + c2`): folded,
+    // the formula is shorter and predicts the same bits in f64.
+    let program = optimise_constants(&valid, data, target, iterations, true)
+        .program
+        .fold_constant_subtrees();
     let model = Model {
         program,
         scaling: (1.0, 0.0),
@@ -359,5 +442,83 @@ mod tests {
         let mse = significant_mse(&predicted, &target).expect("kept");
         let zero = target.iter().map(|t| t * t).sum::<f64>() / 28.0;
         assert!(mse < 0.2 * zero, "{mse} vs {zero}");
+    }
+
+    #[test]
+    fn named_functions_make_one_search_and_generations_apply_to_all() {
+        let defaults = GpSettings::default();
+        let both = LayerBudget::SENSITIVITIES.resolve(&defaults);
+        assert_eq!(both.len(), 2);
+        assert_eq!(both[0], (vec![Op::Add, Op::Sub, Op::Mul], 45));
+        let named = GpSettings {
+            functions: Some(vec![Op::Add, Op::Cos]),
+            generations: Some(7),
+            ..GpSettings::default()
+        };
+        assert_eq!(
+            LayerBudget::SENSITIVITIES.resolve(&named),
+            vec![(vec![Op::Add, Op::Cos], 7)]
+        );
+        let generations_only = GpSettings {
+            generations: Some(7),
+            ..GpSettings::default()
+        };
+        assert!(
+            LayerBudget::SENSITIVITIES
+                .resolve(&generations_only)
+                .iter()
+                .all(|(_, g)| *g == 7)
+        );
+    }
+
+    /// Two searches, one whose functions cannot express the target: the
+    /// held-out poses pick the other's program.
+    #[test]
+    fn held_out_poses_choose_among_every_search() {
+        const BUDGET: LayerBudget = LayerBudget {
+            searches: &[
+                Search {
+                    functions: &[Op::Add, Op::Sub],
+                    generations: 8,
+                },
+                Search {
+                    functions: &[Op::Add, Op::Mul, Op::Sin],
+                    generations: 8,
+                },
+            ],
+        };
+        let x: Vec<f64> = (0..200).map(|i| 3.0 * wobble(i, 3.0)).collect();
+        let target: Vec<f64> = x.iter().map(|v| (2.0 * v).sin()).collect();
+        let settings = GpSettings {
+            population: 300,
+            ..GpSettings::default()
+        };
+        let names = vec!["x".to_string()];
+        let fitted = fit_outputs(
+            &settings,
+            &BUDGET,
+            &names,
+            vec![vec![x.clone()]],
+            &["y"],
+            std::slice::from_ref(&target),
+        )
+        .unwrap();
+        let program = &fitted[0].model.program;
+        assert!(
+            program.code.iter().any(|i| i.op == Op::Sin),
+            "chose {}",
+            fitted[0].infix
+        );
+        let predicted = fitted[0]
+            .model
+            .predict(&Dataset::from_columns(names, vec![x]).unwrap())
+            .unwrap();
+        let mse = predicted
+            .iter()
+            .zip(&target)
+            .map(|(p, t)| (p - t) * (p - t))
+            .sum::<f64>()
+            / 200.0;
+        assert!(mse < 0.05, "{} has MSE {mse}", fitted[0].infix);
     }
 }

@@ -10,7 +10,7 @@ use gpcal_kinematics::Robot;
 use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
 use crate::features::{Features, measured_chain};
-use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_row};
+use crate::gp_fit::{EvolvedProgram, GpSettings, LayerBudget, fit_outputs, predict_row};
 use crate::gp_inverse::base_ik;
 use crate::measurement::{Measurement, MeasurementSet};
 
@@ -50,7 +50,14 @@ impl ForwardCorrection {
             rows.push((m.q.clone(), m.extra.clone()));
         }
         let columns = features.columns(&rows);
-        let programs = fit_outputs(settings, &names, columns, &["dx", "dy", "dz"], &targets)?;
+        let programs = fit_outputs(
+            settings,
+            &LayerBudget::GENERAL,
+            &names,
+            columns,
+            &["dx", "dy", "dz"],
+            &targets,
+        )?;
         Ok(ForwardCorrection {
             base: base.clone(),
             features,

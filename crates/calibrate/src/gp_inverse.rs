@@ -17,7 +17,9 @@ use rayon::prelude::*;
 use crate::error::CalibrateError;
 use crate::evaluate::PoseModel;
 use crate::features::{Features, PoseInputs, measured_chain};
-use crate::gp_fit::{EvolvedProgram, GpSettings, fit_outputs, predict_columns, predict_row};
+use crate::gp_fit::{
+    EvolvedProgram, GpSettings, LayerBudget, fit_outputs, predict_columns, predict_row,
+};
 use crate::joint_errors::{JointErrorBasis, OFFSET_PRIOR_RAD, PRIOR_RAD, TERMS};
 use crate::joint_targets::JointTargets;
 use crate::measurement::{Measurement, MeasurementSet};
@@ -159,13 +161,25 @@ impl InverseCorrection {
         // Further rounds let targets and programs settle together: move each
         // pose's target to the correction nearest the fit that still explains
         // the measurement, and fit again.
+        let budget = if features.per_joint() {
+            LayerBudget::SENSITIVITIES
+        } else {
+            LayerBudget::GENERAL
+        };
         let mut programs = Vec::new();
         for round in 0..settings.coupling_rounds.max(1) {
             if round > 0 {
                 let fit = predict_columns(&programs, &names, &columns);
                 targets = joint_targets.nearest(&fit);
             }
-            programs = fit_outputs(settings, &names, columns.clone(), &outputs, &targets)?;
+            programs = fit_outputs(
+                settings,
+                &budget,
+                &names,
+                columns.clone(),
+                &outputs,
+                &targets,
+            )?;
         }
         Ok(InverseCorrection {
             base: base.clone(),

@@ -42,7 +42,7 @@ fn twin_of(
 fn settings() -> GpSettings {
     GpSettings {
         population: 300,
-        generations: 20,
+        generations: Some(20),
         ..GpSettings::default()
     }
 }

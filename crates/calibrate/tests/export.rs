@@ -33,7 +33,7 @@ fn case(method: Method) -> Case {
     let set = twin.measure(&joints, &vec![21.0; joints.len()], 2).unwrap();
     let mut gp = GpSettings {
         population: 200,
-        generations: 10,
+        generations: Some(10),
         ..Default::default()
     };
     // Every input kind, so the exported features are all exercised.

@@ -84,11 +84,16 @@ pub struct GpArgs {
     /// GP population per output (joint or axis).
     #[arg(long, default_value_t = 1000)]
     population: usize,
-    #[arg(long, default_value_t = 30)]
-    generations: usize,
-    /// Functions, comma-separated: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
-    #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,sin,cos")]
-    functions: Vec<String>,
+    /// Generations for every layer [default: 45 for layers that read the
+    /// geometric sensitivities (gp-inverse), 30 for the others].
+    #[arg(long)]
+    generations: Option<usize>,
+    /// Functions for every layer, comma-separated:
+    /// add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt [default:
+    /// add,sub,mul for layers that read the geometric sensitivities (their
+    /// inputs hold the sines and cosines), add,sub,mul,sin,cos for the others].
+    #[arg(long, value_delimiter = ',')]
+    functions: Option<Vec<String>>,
     #[arg(long, default_value_t = 60)]
     max_length: usize,
     #[arg(long, default_value_t = 12)]
@@ -159,7 +164,10 @@ impl GpArgs {
         Ok(GpSettings {
             population: self.population,
             generations: self.generations,
-            functions: super::regress::functions(&self.functions)?,
+            functions: match &self.functions {
+                Some(names) => Some(super::regress::functions(names)?),
+                None => None,
+            },
             max_length: self.max_length,
             max_depth: self.max_depth,
             tournament: self.tournament.max(1),
