@@ -109,11 +109,11 @@ fn sensitivities_let_gp_inverse_express_geometric_error() {
         compensation_of(Method::GpInverse, &nominal, &data, &with),
         compensation_of(Method::GpInverse, &nominal, &data, &without),
     );
-    // Measured: 0.567 mm nominal, 0.128 with, 0.265 without (0.195 with
-    // sensitivities of the flange instead of the marker; evolution rarely
-    // assembles the whole sum in this budget: see README).
+    // Measured: 0.567 mm nominal, 0.080 with, 0.265 without (0.128 with
+    // only the search with `sin cos`, 0.195 with sensitivities of the flange
+    // instead of the marker).
     assert!(
-        a < 0.65 * b && a < 0.3 * raw,
+        a < 0.45 * b && a < 0.2 * raw,
         "nominal {raw} mm; gp-inverse with sensitivities {a} mm, without {b} mm"
     );
 }
@@ -166,6 +166,24 @@ fn hybrid_reaches_three_times_the_noise_on_simulated_arms() {
         assert!(
             hybrid <= 0.05 && hybrid <= 0.5 * parametric,
             "{robot}: parametric {parametric} mm, hybrid {hybrid} mm"
+        );
+    }
+}
+
+/// The target for the paper's method alone, on the same twins: at
+/// least 90 % of the nominal error removed (measured: 92.6 % on the Puma
+/// 560, 93.5 % on the IRB 120: 0.061 and 0.048 mm left, against bounds of
+/// 0.083 and 0.074).
+#[test]
+fn gp_inverse_removes_most_of_the_nominal_error_on_simulated_arms() {
+    for robot in ["puma560", "irb120"] {
+        let data = twin_of(robot, "geometric,compliance,gear", 11, 200, 1000);
+        let nominal = builtin(robot).unwrap();
+        let score = |m: Method| compensation_of(m, &nominal, &data, &GpSettings::default());
+        let (raw, gp) = (score(Method::Nominal), score(Method::GpInverse));
+        assert!(
+            gp <= 0.1 * raw,
+            "{robot}: nominal {raw} mm, gp-inverse {gp} mm"
         );
     }
 }
