@@ -103,10 +103,10 @@ impl LayerBudget {
     /// products of inputs that already hold the joints' sines and cosines.
     /// Evolved without `sin cos` and for 45 generations it removes 90-92 %
     /// of the simulated Puma 560's and IRB 120's error (GP seeds 1-3)
-    /// against 87-88 % and 79-84 % with them; but on the real UR10 the
-    /// formulas with `sin cos` win (0.29-0.33 mm against 0.35-0.36: cosines
-    /// of scaled joint angles), so both searches run and held-out poses
-    /// choose per joint.
+    /// against 86.7-88.4 % and 79.1-84.1 % with them; but on the real UR10
+    /// the formulas with `sin cos` win (0.29-0.33 mm against 0.35-0.37:
+    /// cosines of scaled joint angles), so both searches run and held-out
+    /// poses choose per joint.
     pub const SENSITIVITIES: LayerBudget = LayerBudget {
         searches: &[
             Search {
