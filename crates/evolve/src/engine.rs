@@ -12,6 +12,7 @@ use thiserror::Error;
 use crate::creator::Initialisation;
 use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::front::ParetoFront;
+use crate::intervals::{column_ranges, free_of_poles};
 use crate::local_search::{LocalSearch, optimise_constants_sampled};
 use crate::primitives::{Limits, PrimitiveSet};
 use crate::selection::{Rank, tournament};
@@ -49,6 +50,10 @@ pub struct Config {
     pub replacement: Replacement,
     /// How generation 0 is built.
     pub initialisation: Initialisation,
+    /// Give the worst fitness to programs with a pole inside the box the
+    /// data spans (`intervals::free_of_poles`): protected division answers
+    /// there with values no row checked.
+    pub refuse_poles: bool,
 }
 
 impl Config {
@@ -75,6 +80,7 @@ impl Config {
             sample_rows: None,
             replacement: Replacement::Generational,
             initialisation: Initialisation::RampedHalfAndHalf,
+            refuse_poles: false,
         }
     }
 }
@@ -577,13 +583,27 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             .into_iter()
             .map(|p| ValidProgram::new(p, data.num_vars()))
             .collect::<Result<_, _>>()?;
+        let refused: Vec<bool> = if config.refuse_poles {
+            let ranges = column_ranges(data.columns());
+            valid
+                .par_iter()
+                .map_init(Vec::new, |stack, p| {
+                    !free_of_poles(p.program(), &ranges, stack)
+                })
+                .collect()
+        } else {
+            vec![false; valid.len()]
+        };
         let stats = TargetStats::new(target);
         let scores = evaluate_population_with(
             &mut self.scratch,
             &valid,
             data,
             0..data.rows(),
-            |_, predictions| {
+            |i, predictions| {
+                if refused[i] {
+                    return (f64::INFINITY, (1.0, 0.0));
+                }
                 evaluate_with(
                     predictions,
                     target,

@@ -43,6 +43,7 @@ pub mod crossover;
 pub mod engine;
 pub mod fitness;
 pub mod front;
+pub mod intervals;
 pub mod local_search;
 pub mod model;
 pub mod multi;

@@ -264,3 +264,31 @@ fn ptc2_initialisation_starts_small_and_finds_koza1_on_any_thread_count() {
     assert!(start <= 12.0, "{start}");
     assert!(ramped.history[0].mean_length > 2.0 * start);
 }
+
+/// `1 / x` on a grid that never meets the axis (as Pagie-1's): a free run
+/// fits it with a pole between the rows; with poles refused, nothing the
+/// run keeps divides by a range that holds zero inside the data's box.
+#[test]
+fn refusing_poles_keeps_every_kept_program_free_of_them() {
+    use gpcal_evolve::intervals::{column_ranges, free_of_poles};
+    let x: Vec<f64> = (0..26).map(|i| -5.0 + 0.4 * i as f64).collect();
+    let y: Vec<f64> = x.iter().map(|v| 1.0 / v).collect();
+    let data = Dataset::from_columns(vec!["x".into()], vec![x]).unwrap();
+    let ranges = column_ranges(data.columns());
+    let mut stack = Vec::new();
+    let free = run(&config(3), &data, &y).unwrap();
+    assert!(free.best.fitness < 1e-6, "1 - R^2 = {}", free.best.fitness);
+    assert!(!free_of_poles(&free.best.program, &ranges, &mut stack));
+    let mut c = config(3);
+    c.refuse_poles = true;
+    let summary = run(&c, &data, &y).unwrap();
+    assert!(summary.best.fitness.is_finite());
+    assert!(free_of_poles(&summary.best.program, &ranges, &mut stack));
+    for member in summary.front.members() {
+        assert!(
+            !member.fitness.is_finite() || free_of_poles(&member.program, &ranges, &mut stack),
+            "{:?}",
+            member.program
+        );
+    }
+}

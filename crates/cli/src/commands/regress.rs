@@ -171,6 +171,12 @@ pub struct RegressArgs {
     /// keep-best (the best of parents and children survive).
     #[arg(long, value_enum, default_value = "keep-best")]
     replacement: ReplacementArg,
+    /// Refuse programs that divide by, or take the log of, a range holding
+    /// zero anywhere inside the box the training inputs span (Keijzer's
+    /// interval arithmetic): their poles lie between the rows, where no data
+    /// checked what protected division answers.
+    #[arg(long, value_enum, default_value = "off")]
+    pole_check: OnOff,
     /// Continue a run from a checkpoint (same data and settings); it ends exactly
     /// where the uninterrupted run would.
     #[arg(long)]
@@ -481,6 +487,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     }
     config.sample_rows = args.sample_rows;
     config.initialisation = initialisation(args.init, args.init_max_length)?;
+    config.refuse_poles = args.pole_check == OnOff::On;
     config.replacement = match args.replacement {
         ReplacementArg::Generational => gpcal_evolve::Replacement::Generational,
         ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
@@ -604,7 +611,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
-                "weighted_variables": config.set.weighted_variables,
+                "weighted_variables": config.set.weighted_variables, "pole_check": config.refuse_poles,
                 "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
             }),
             scores: serde_json::json!({
