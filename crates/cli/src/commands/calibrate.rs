@@ -84,14 +84,15 @@ pub struct GpArgs {
     /// GP population per output (joint or axis).
     #[arg(long, default_value_t = 1000)]
     population: usize,
-    /// Generations for every layer [default: 45 for layers that read the
-    /// geometric sensitivities (gp-inverse), 30 for the others].
+    /// Generations of every search [default: 30; layers that read the
+    /// geometric sensitivities (gp-inverse) run a second search of 45].
     #[arg(long)]
     generations: Option<usize>,
-    /// Functions for every layer, comma-separated:
+    /// Functions, comma-separated, for one search per layer:
     /// add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt [default:
-    /// add,sub,mul for layers that read the geometric sensitivities (their
-    /// inputs hold the sines and cosines), add,sub,mul,sin,cos for the others].
+    /// add,sub,mul,sin,cos; layers that read the geometric sensitivities run
+    /// a second search of add,sub,mul (their inputs hold the joints' sines
+    /// and cosines), and held-out poses choose between the two].
     #[arg(long, value_delimiter = ',')]
     functions: Option<Vec<String>>,
     #[arg(long, default_value_t = 60)]
