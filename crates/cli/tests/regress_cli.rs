@@ -422,3 +422,52 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `--pole-check on` refuses what divides by a range holding zero: `1 / x`
+/// on a grid that skips the axis is found exactly without it, and not with it.
+#[test]
+fn pole_check_refuses_division_by_a_range_holding_zero() {
+    let d = dir("poles");
+    let csv = d.join("reciprocal.csv");
+    let mut text = String::from("x,y\n");
+    for i in 0..26 {
+        let x = -5.0 + 0.4 * i as f64;
+        text.push_str(&format!("{x},{}\n", 1.0 / x));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let fit = |check: &str| -> serde_json::Value {
+        let (model, report) = (d.join(format!("m-{check}.json")), d.join("r.json"));
+        let run = gpcal(&[
+            "regress",
+            "--data",
+            csv.to_str().unwrap(),
+            "--target",
+            "y",
+            "--functions",
+            "add,sub,mul,div",
+            "--population",
+            "300",
+            "--generations",
+            "10",
+            "--pole-check",
+            check,
+            "--quiet",
+            "-o",
+            model.to_str().unwrap(),
+            "--report",
+            report.to_str().unwrap(),
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let model: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+        assert_eq!(model["settings"]["pole_check"], check == "on", "{model}");
+        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap()
+    };
+    let (off, on) = (fit("off"), fit("on"));
+    assert!(off["r2_train"].as_f64().unwrap() > 0.9999, "{off}");
+    assert!(on["r2_train"].as_f64().unwrap() < 0.99, "{on}");
+}
