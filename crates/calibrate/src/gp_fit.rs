@@ -253,30 +253,30 @@ pub fn fit_outputs(
         let check_target = pick(target, &check_rows);
         let runs: Vec<&RunSummary> = runs_per_search.iter().map(|r| &r[k]).collect();
         // (held-out MSE, program, the run it came from)
-        let mut best: Option<(f64, Program, usize)> = None;
-        if check_rows.is_empty() {
+        let best: Option<(f64, Program, usize)> = if check_rows.is_empty() {
             // Nothing to choose by: the first search's best on its own rows.
-            best = Some((0.0, runs[0].best.program.clone(), 0));
-        }
-        let members = runs
-            .iter()
-            .enumerate()
-            .flat_map(|(r, run)| run.front.members().iter().map(move |m| (r, m)));
-        for (r, member) in members.filter(|_| !check_rows.is_empty()) {
-            let model = Model {
-                program: member.program.clone(),
-                scaling: member.scaling,
-            };
-            let Ok(predicted) = model.predict(check) else {
-                continue;
-            };
-            let Some(mse) = significant_mse(&predicted, &check_target) else {
-                continue;
-            };
-            if best.as_ref().is_none_or(|(b, _, _)| mse < *b) {
-                best = Some((mse, member.program.clone(), r));
+            Some((0.0, runs[0].best.program.clone(), 0))
+        } else {
+            let mut best: Option<(f64, Program, usize)> = None;
+            for (r, run) in runs.iter().enumerate() {
+                for member in run.front.members() {
+                    let model = Model {
+                        program: member.program.clone(),
+                        scaling: member.scaling,
+                    };
+                    let Ok(predicted) = model.predict(check) else {
+                        continue;
+                    };
+                    let Some(mse) = significant_mse(&predicted, &check_target) else {
+                        continue;
+                    };
+                    if best.as_ref().is_none_or(|(b, _, _)| mse < *b) {
+                        best = Some((mse, member.program.clone(), r));
+                    }
+                }
             }
-        }
+            best
+        };
         let chosen_run = best.as_ref().map_or(0, |(_, _, r)| *r);
         let model = match best {
             Some((_, program, _)) => refit(
