@@ -27,7 +27,7 @@ pub struct GpSettings {
     pub max_depth: usize,
     pub tournament: usize,
     pub seed: u64,
-    /// Wall-clock budget per output (makes results depend on machine speed).
+    /// Wall-clock budget per output and search (makes results depend on machine speed).
     pub time_limit: Option<Duration>,
     pub inputs: FeatureSpec,
     /// Levenberg-Marquardt iterations on each new program's constants (0: off).

@@ -115,7 +115,7 @@ pub struct GpArgs {
     /// Seed of the evolution (the same seed gives the same models on any thread count).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Wall-clock budget per evolved output, seconds (results then depend on machine speed).
+    /// Wall-clock budget per evolved output and search, seconds (results then depend on machine speed).
     #[arg(long)]
     time_limit: Option<f64>,
     /// Levenberg-Marquardt iterations on each new program's constants (0: off,
