@@ -12,7 +12,7 @@ use thiserror::Error;
 use crate::creator::Initialisation;
 use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::front::ParetoFront;
-use crate::intervals::{column_ranges, free_of_poles};
+use crate::intervals::{Interval, column_ranges, free_of_poles};
 use crate::local_search::{LocalSearch, optimise_constants_sampled};
 use crate::primitives::{Limits, PrimitiveSet};
 use crate::selection::{Rank, tournament};
@@ -189,6 +189,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
         scratch: PopulationScratch::new(),
         evaluations: 0,
         node_evals: 0,
+        pole_box: config.refuse_poles.then(|| column_ranges(data.columns())),
     };
     let mut search = Search::new(config, data, target);
     let (mut population, mut generation, mut front, mut history) = match resume {
@@ -554,6 +555,9 @@ struct Evaluator<T> {
     evaluations: u64,
     /// Sum of program length x rows.
     node_evals: u64,
+    /// With `refuse_poles`, the box the run's whole data spans (computed
+    /// once; generations scored on sampled rows keep it).
+    pole_box: Option<Vec<Interval>>,
 }
 
 impl<T: Real + Into<f64>> Evaluator<T> {
@@ -583,17 +587,14 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             .into_iter()
             .map(|p| ValidProgram::new(p, data.num_vars()))
             .collect::<Result<_, _>>()?;
-        let refused: Vec<bool> = if config.refuse_poles {
-            let ranges = column_ranges(data.columns());
+        let refused: Option<Vec<bool>> = self.pole_box.as_ref().map(|ranges| {
             valid
                 .par_iter()
                 .map_init(Vec::new, |stack, p| {
-                    !free_of_poles(p.program(), &ranges, stack)
+                    !free_of_poles(p.program(), ranges, stack)
                 })
                 .collect()
-        } else {
-            vec![false; valid.len()]
-        };
+        });
         let stats = TargetStats::new(target);
         let scores = evaluate_population_with(
             &mut self.scratch,
@@ -601,7 +602,7 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             data,
             0..data.rows(),
             |i, predictions| {
-                if refused[i] {
+                if refused.as_ref().is_some_and(|r| r[i]) {
                     return (f64::INFINITY, (1.0, 0.0));
                 }
                 evaluate_with(
