@@ -15,17 +15,26 @@ gpcal="$root/target/release/gpcal"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
+# This VM is shared with other tenants: both systems run in alternating rounds
+# and each keeps its best pass over every round, so neither is timed alone in a
+# busy minute. ROUNDS (default 5) sets how many.
+rounds=${ROUNDS:-5}
 printf '%-6s %-10s %14s %14s %10s %10s\n' set precision "gpcal GPops/s" "pyoperon" "time ratio" "GPops ratio"
 # `operon` is the function set both parsers share (pyoperon has no aq or unary minus).
 for set in arith operon; do
   "$gpcal" bench vm --set "$set" --threads 1 --save-programs "$work/p.txt" --save-data "$work/d.csv" --repeats 1 --json > /dev/null
-  ours=$("$gpcal" bench vm --programs "$work/p.txt" --data "$work/d.csv" --threads 1 --precision f32 --repeats 7 --json)
-  theirs=$("$venv/bin/python" "$here/vm_pyoperon.py" "$work/p.txt" "$work/d.csv" 7)
-  "$venv/bin/python" - "$set" "$ours" "$theirs" <<'PY'
+  : > "$work/ours.jsonl"; : > "$work/theirs.jsonl"
+  for _ in $(seq "$rounds"); do
+    "$gpcal" bench vm --programs "$work/p.txt" --data "$work/d.csv" --threads 1 --precision f32 --repeats 7 --json >> "$work/ours.jsonl"
+    "$venv/bin/python" "$here/vm_pyoperon.py" "$work/p.txt" "$work/d.csv" 7 >> "$work/theirs.jsonl"
+  done
+  "$venv/bin/python" - "$set" "$work/ours.jsonl" "$work/theirs.jsonl" <<'PY'
 import json, sys
-s, ours, theirs = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3])
+s = sys.argv[1]
+best = lambda path: min((json.loads(l) for l in open(path)), key=lambda r: r["seconds"])
+ours, theirs = best(sys.argv[2]), best(sys.argv[3])
 print(f"{s:<6} {'f32':<10} {ours['gpops']:14.2f} {theirs['gpops']:14.2f} "
       f"{theirs['seconds'] / ours['seconds']:10.2f} {ours['gpops'] / theirs['gpops']:10.2f}")
 PY
 done
-echo "(time ratio = pyoperon seconds / gpcal seconds on identical programs and rows; pyoperon evaluates in f32)"
+echo "(time ratio = pyoperon seconds / gpcal seconds on identical programs and rows, best pass of $rounds alternating rounds each; pyoperon evaluates in f32)"
