@@ -1,7 +1,8 @@
 //! Magnitude bounds of a program's intermediate results over one dataset.
 //!
-//! `add`, `sub`, `mul`, `div` and `square` saturate into `[-MAX, MAX]`, and
-//! `exp` clamps its argument, so a program on finite data stays finite. On
+//! `add`, `sub`, `mul`, `div` and `square` saturate into `[-MAX, MAX]`, `exp`
+//! clamps its argument and `sin`/`cos` their result, so a program on finite data
+//! stays finite (and bounded where promised). On
 //! most data those clamps never fire: from the largest magnitude of each
 //! column, interval arithmetic bounds every step's result, and where the bound
 //! is far below `MAX` (or exp's argument inside its range) the clamp is
@@ -36,6 +37,7 @@ pub(crate) fn unsaturated_steps<T: Real>(
     let protect = T::PROTECT.to_f64();
     let exp_hi = T::EXP_HI.to_f64();
     let exp_lo = T::EXP_LO.to_f64();
+    let trig_unclamped_below = T::TRIG_UNCLAMPED_BELOW.to_f64();
     let constants = program.constants();
     let mut slots = [0.0f64; crate::validate::MAX_STACK_DEPTH];
     let bound = |source: Source, slots: &[f64]| -> f64 {
@@ -72,6 +74,9 @@ pub(crate) fn unsaturated_steps<T: Real>(
             // exp clamps its argument into [EXP_LO, EXP_HI]: idle when |a| is
             // clearly inside (the factor covers the argument's own roundings).
             Op::Exp => a * (1.0 + 1e-3) <= exp_hi.min(-exp_lo),
+            // sin and cos clamp their result: idle for arguments where the
+            // kernels provably stay in [-1, 1] (`Real::TRIG_UNCLAMPED_BELOW`).
+            Op::Sin | Op::Cos => a * (1.0 + 1e-3) <= trig_unclamped_below,
             _ => false,
         });
         slots[step.dst as usize] = if proven { raw } else { max };
@@ -124,6 +129,17 @@ mod tests {
         assert_eq!(flags::<f64>("exp(x0)", &[100.0]), [true]);
         // exp(exp(x0)) with |x0| <= 5: the inner result reaches e^5 = 148.
         assert_eq!(flags::<f32>("exp(exp(x0))", &[5.0]), [true, false]);
+    }
+
+    #[test]
+    fn f32_trig_skips_its_clamp_only_for_proven_small_arguments() {
+        assert_eq!(
+            flags::<f32>("sin(x0) + cos(x0 * 100)", &[10.0]),
+            [true, true, true, true]
+        );
+        assert_eq!(flags::<f32>("sin(x0 * 1000)", &[10.0]), [true, false]);
+        // f64 keeps the clamp: its kernel was not checked peak by peak.
+        assert_eq!(flags::<f64>("sin(x0)", &[1.0]), [false]);
     }
 
     #[test]

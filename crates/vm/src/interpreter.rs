@@ -1,6 +1,6 @@
 //! The batched interpreter: a validated plan run over the dataset block by block.
 //!
-//! Rows are processed in blocks of [`BLOCK`] rows. For each block the plan's
+//! Rows are processed in blocks of [`block_rows`] rows. For each block the plan's
 //! steps run in order; each step is one tight loop over the block, in chunks of
 //! [`CHUNK`] lanes that LLVM turns into packed SIMD. Operands come from scratch
 //! slots (intermediate results), straight from the dataset column (variables,
@@ -20,12 +20,23 @@ use crate::op::Op;
 use crate::real::Real;
 use crate::validate::{Source, Step, ValidProgram};
 
-/// Rows per block. 256 keeps a length-64 program's live slots inside L1
-/// (measured with `gpcal bench vm`: 128, 512 and 1024 were slower here).
+/// Bytes per scratch slot and dataset run: a block is 512 rows of f32 or 256
+/// of f64, which keeps a length-64 program's live slots inside L1. Measured with
+/// `gpcal bench vm` (2026-12-16): 512 f32 rows 2-4 % faster than 256 (each step's
+/// dispatch paid half as often), 256 f64 rows 1-5 % faster than 512; 128 and
+/// 1024 rows were slower for both.
+pub const BLOCK_BYTES: usize = 2048;
+/// Rows per block of the forward-mode gradient evaluator (`gradient.rs`).
 pub const BLOCK: usize = 256;
 /// Lanes per inner-loop chunk: two AVX-512 registers of f32, four of f64.
 pub const CHUNK: usize = 32;
-const _: () = assert!(BLOCK.is_multiple_of(CHUNK));
+
+/// Rows per interpreter block for values of type `T`.
+pub const fn block_rows<T>() -> usize {
+    BLOCK_BYTES / std::mem::size_of::<T>()
+}
+const _: () = assert!(block_rows::<f32>().is_multiple_of(CHUNK));
+const _: () = assert!(block_rows::<f64>().is_multiple_of(CHUNK));
 
 /// Reusable evaluation memory: one per thread, grown on first use, then reused.
 #[derive(Debug, Default)]
@@ -48,11 +59,11 @@ impl<T: Real> Scratch<T> {
     }
 
     fn prepare(&mut self, program: &ValidProgram, data: &Dataset<T>) {
-        let slots = program.stack_depth().max(1) * BLOCK;
+        let slots = program.stack_depth().max(1) * block_rows::<T>();
         if self.slots.len() < slots {
             self.slots.resize(slots, T::ZERO);
         }
-        let tail = program.highest_var().map_or(0, |v| v + 1) * BLOCK;
+        let tail = program.highest_var().map_or(0, |v| v + 1) * block_rows::<T>();
         if self.tail_columns.len() < tail {
             self.tail_columns.resize(tail, T::ZERO);
         }
@@ -242,7 +253,7 @@ unsafe fn run_avx2<T: Real, F: FnMut(usize, &[T])>(
     run_blocks(program, data, rows, scratch, sink)
 }
 
-/// An operand for one block: a run of `BLOCK` readable values, or a scalar.
+/// An operand for one block: a run of `block_rows` readable values, or a scalar.
 #[derive(Clone, Copy)]
 enum Operand<T> {
     Run(*const T),
@@ -264,10 +275,11 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
         unclamped,
     } = scratch;
     let slots = slots.as_mut_ptr();
+    let block = block_rows::<T>();
     let columns = data.columns();
     let mut start = rows.start;
     while start < rows.end {
-        let n = BLOCK.min(rows.end - start);
+        let n = block.min(rows.end - start);
         // Chunks cover `padded` lanes; the lanes past `n` compute on padding and are never read.
         let padded = n.next_multiple_of(CHUNK);
         let partial = padded != n;
@@ -279,7 +291,7 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
                 .enumerate()
                 .take(program.highest_var().map_or(0, |v| v + 1))
             {
-                let run = &mut tail_columns[k * BLOCK..(k + 1) * BLOCK];
+                let run = &mut tail_columns[k * block..(k + 1) * block];
                 run[..n].copy_from_slice(&column[start..start + n]);
                 run[n..].fill(T::ZERO);
             }
@@ -288,12 +300,12 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
         let operand = |source: Source| -> Operand<T> {
             match source {
                 // SAFETY: validation proved slot < stack_depth, and `prepare` sized
-                // `slots` to stack_depth * BLOCK.
-                Source::Slot(s) => Operand::Run(unsafe { slots.add(s as usize * BLOCK) }),
+                // `slots` to stack_depth * block.
+                Source::Slot(s) => Operand::Run(unsafe { slots.add(s as usize * block) }),
                 // SAFETY: validation proved k <= highest_var < num_vars (checked against
-                // the dataset above); a full block has BLOCK rows left in the column,
+                // the dataset above); a full block has `block` rows left in the column,
                 // a partial one reads the padded copy sized in `prepare`.
-                Source::Var(k) if partial => Operand::Run(unsafe { tail.add(k as usize * BLOCK) }),
+                Source::Var(k) if partial => Operand::Run(unsafe { tail.add(k as usize * block) }),
                 Source::Var(k) => {
                     Operand::Run(unsafe { columns.get_unchecked(k as usize).as_ptr().add(start) })
                 }
@@ -305,7 +317,7 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
             // SAFETY: dst < stack_depth (validation), so the run is inside `slots`;
             // operands are runs of at least `padded` readable values (see `operand`).
             unsafe {
-                let dst = slots.add(step.dst as usize * BLOCK);
+                let dst = slots.add(step.dst as usize * block);
                 let (a, b) = (operand(step.a), operand(step.b));
                 apply_step(step, unclamped, dst, a, b, padded);
             }
@@ -314,7 +326,7 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
             // SAFETY: a run holds at least `n` initialised values.
             Operand::Run(p) => sink(start, unsafe { std::slice::from_raw_parts(p, n) }),
             Operand::Splat(c) => {
-                // SAFETY: slot 0 exists (`prepare` keeps at least one) and holds BLOCK >= n values.
+                // SAFETY: slot 0 exists (`prepare` keeps at least one) and holds block >= n values.
                 let run = unsafe { std::slice::from_raw_parts_mut(slots, n) };
                 run.fill(c);
                 sink(start, run);
@@ -348,6 +360,8 @@ unsafe fn apply_step<T: Real>(
             Op::Div if unclamped => binary(dst, a, b, lanes, T::op_div_unclamped),
             Op::Square if unclamped => unary(dst, a, lanes, |x| x * x),
             Op::Exp if unclamped => unary(dst, a, lanes, T::op_exp_unclamped),
+            Op::Sin if unclamped => unary(dst, a, lanes, T::op_sin_unclamped),
+            Op::Cos if unclamped => unary(dst, a, lanes, T::op_cos_unclamped),
             Op::Add => binary(dst, a, b, lanes, T::op_add),
             Op::Sub => binary(dst, a, b, lanes, T::op_sub),
             Op::Mul => binary(dst, a, b, lanes, T::op_mul),

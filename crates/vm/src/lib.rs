@@ -15,7 +15,7 @@
 //! one node, Operon's weighted leaf). [`ValidProgram`] is the only type the
 //! interpreter accepts: validation proves
 //! stack depth and every index, so the hot loop runs without checks. The
-//! interpreter walks the dataset in blocks of [`BLOCK`] rows; each instruction
+//! interpreter walks the dataset in blocks of [`block_rows`] rows; each instruction
 //! is one SIMD loop over the block, compiled for AVX-512, AVX2 and baseline
 //! x86-64 and picked at run time. Every operation is total on finite inputs
 //! (see [`Op`] for the exact semantics), so valid programs on finite data
@@ -61,7 +61,7 @@ pub mod validate;
 
 pub use dataset::{Dataset, DatasetError};
 pub use error::{EvalError, ProgramError};
-pub use interpreter::{BLOCK, Scratch, SimdLevel};
+pub use interpreter::{BLOCK, BLOCK_BYTES, Scratch, SimdLevel, block_rows};
 pub use op::Op;
 pub use program::{Instr, Program};
 pub use real::Real;

@@ -17,7 +17,11 @@
 //! | `sin`, `cos` | `|x| <= 1e4` | 2 ulp (abs 2e-16 near zeros) | 2 ulp (abs 1e-7 near zeros) |
 //! | `exp` | `[EXP_LO, EXP_HI]` | 2 ulp | 2 ulp |
 //! | `ln` | normal positive | 3 ulp (2.2 seen, just below sqrt(1/2)) | 2 ulp |
-//! | `tanh` | all finite | 3 ulp | 3 ulp |
+//! | `tanh` | all finite | 3 ulp | 3 ulp (2.4 seen, near x = 7) |
+//!
+//! f64 tanh is built on expm1; f32 tanh is one rational minimax fit (eight
+//! fused steps and a division: fewer vector operations, and the division runs
+//! on the divider, beside other work).
 //!
 //! Beyond [`Real::TRIG_ACCURATE_BELOW`], sin and cos lose accuracy as the
 //! reduction runs out of bits, but their results stay finite and in `[-1, 1]`.
@@ -76,12 +80,24 @@ fn subtract_turns<T: Real>(x: T, t: T, [p0, p1, p2]: [T; 3]) -> T {
 /// `x = n pi + r` with `|r| <= pi/2`, `sin x = (-1)^n sin r`.
 #[inline(always)]
 pub fn sin<T: Real>(x: T) -> T {
-    let (n, parity) = (x * T::from_f64(std::f64::consts::FRAC_1_PI)).round_with_bits();
+    sin_unclamped(x).clamp_between(-T::ONE, T::ONE)
+}
+
+/// [`sin`] without its final clamp: the same value wherever
+/// `|x| <= Real::TRIG_UNCLAMPED_BELOW`.
+#[inline(always)]
+pub fn sin_unclamped<T: Real>(x: T) -> T {
+    let (r, parity) = sin_reduced(x);
+    sin_half_turn(r).negate_if(parity)
+}
+
+/// `(r, n)` with `x = n pi + r`, `|r| <= pi/2` (up to the reduction's rounding).
+#[inline(always)]
+fn sin_reduced<T: Real>(x: T) -> (T, T::Int) {
+    let (n, parity) = x.round_product_with_bits(T::from_f64(std::f64::consts::FRAC_1_PI));
     // pi split as twice pi/2's parts (exact), so `n pi` needs no doubling of n.
     let [p0, p1, p2] = T::PIO2_PARTS;
-    sin_half_turn(subtract_turns(x, n, [p0 + p0, p1 + p1, p2 + p2]))
-        .negate_if(parity)
-        .clamp_between(-T::ONE, T::ONE)
+    (subtract_turns(x, n, [p0 + p0, p1 + p1, p2 + p2]), parity)
 }
 
 /// Cosine; finite and in `[-1, 1]` for every finite input.
@@ -89,17 +105,33 @@ pub fn sin<T: Real>(x: T) -> T {
 /// `x = (n - 1/2) pi + r` with `|r| <= pi/2`, `cos x = (-1)^n sin r`.
 #[inline(always)]
 pub fn cos<T: Real>(x: T) -> T {
-    let (n, parity) = (x * T::from_f64(std::f64::consts::FRAC_1_PI) + T::HALF).round_with_bits();
+    cos_unclamped(x).clamp_between(-T::ONE, T::ONE)
+}
+
+/// [`cos`] without its final clamp, as [`sin_unclamped`].
+#[inline(always)]
+pub fn cos_unclamped<T: Real>(x: T) -> T {
+    let (r, parity) = cos_reduced(x);
+    sin_half_turn(r).negate_if(parity)
+}
+
+/// `(r, n)` with `x = (n - 1/2) pi + r`, `|r| <= pi/2` (up to rounding).
+#[inline(always)]
+fn cos_reduced<T: Real>(x: T) -> (T, T::Int) {
+    let (n, parity) = x
+        .scale_add(T::from_f64(std::f64::consts::FRAC_1_PI), T::HALF)
+        .round_with_bits();
     // 2n - 1 in one exact fused step (n is an integer well inside the mantissa).
-    sin_half_turn(subtract_turns(x, n.mul_add(T::TWO, -T::ONE), T::PIO2_PARTS))
-        .negate_if(parity)
-        .clamp_between(-T::ONE, T::ONE)
+    (
+        subtract_turns(x, n.mul_add(T::TWO, -T::ONE), T::PIO2_PARTS),
+        parity,
+    )
 }
 
 /// Split `x = k ln2 + r` with `|r| <= ln2 / 2`.
 #[inline(always)]
 fn reduce_ln2<T: Real>(x: T) -> (T, T::Int) {
-    let (n, k) = (x * T::from_f64(std::f64::consts::LOG2_E)).round_with_bits();
+    let (n, k) = x.round_product_with_bits(T::from_f64(std::f64::consts::LOG2_E));
     let [l0, l1] = T::LN2_PARTS;
     ((-n).mul_add(l1, (-n).mul_add(l0, x)), k)
 }
@@ -124,6 +156,13 @@ fn exp_minus_one<T: Real>(x: T) -> T {
 /// Hyperbolic tangent, in `[-1, 1]`.
 #[inline(always)]
 pub fn tanh<T: Real>(x: T) -> T {
+    if !T::TANH_NUMERATOR.is_empty() {
+        // Odd, so the sign needs no fix-up; Q >= 1 (positive coefficients).
+        let c = x.clamp_between(-T::TANH_SATURATES, T::TANH_SATURATES);
+        let z = c * c;
+        return (c * horner(z, T::TANH_NUMERATOR) / horner(z, T::TANH_DENOMINATOR))
+            .clamp_between(-T::ONE, T::ONE);
+    }
     let doubled = (x.abs() + x.abs()).clamp_between(T::ZERO, T::EXP_HI);
     let e = exp_minus_one(doubled);
     (e / (e + T::TWO)).copysign(x)
@@ -152,7 +191,8 @@ pub fn ln<T: Real>(x: T) -> T {
         u.mul_add(f * f, f)
     };
     let [l0, l1] = T::LN2_PARTS;
-    e * l0 + (ln_m + e * l1)
+    // e * l0 is exact, so fusing it changes no bits; f32 fuses e * l1 too.
+    e.mul_add(l0, e.scale_add(l1, ln_m))
 }
 
 #[cfg(test)]
@@ -261,6 +301,86 @@ mod tests {
         for sample in [narrow as Sample, tiny, far] {
             assert!(worst_f64(tanh, f64::tanh, sample, 0.0) <= 3.0);
             assert!(worst_f32(tanh, f64::tanh, sample, 0.0) <= 3.0);
+        }
+    }
+
+    /// The rational f32 tanh overshoots 1 by an ulp above x = 8.27 before its
+    /// clamp; every f32 from 7 to 12 (where that happens) stays in [-1, 1],
+    /// and from 9.05 on it is exactly 1, as tanh rounds in f32.
+    #[test]
+    fn f32_tanh_never_leaves_the_unit_interval() {
+        let mut x = 7.0f32;
+        while x < 12.0 {
+            assert!(
+                tanh(x) <= 1.0 && tanh(-x) >= -1.0,
+                "tanh({x}) = {}",
+                tanh(x)
+            );
+            if x >= 9.05 {
+                assert_eq!(tanh(x), 1.0, "tanh({x}) saturates");
+            }
+            x = f32::from_bits(x.to_bits() + 1);
+        }
+    }
+
+    /// Why f32 sin and cos may skip their clamp below `TRIG_UNCLAMPED_BELOW`.
+    /// Both evaluate `sin_half_turn` on a reduced argument `r`. Where
+    /// `|r| < pi/2 - 2e-3`, `|sin r| < 1 - 2e-6` and the kernel (2 ulp) stays
+    /// below 1; every f32 `r` from there to `pi/2 + 1e-3` is checked here, and
+    /// the next test shows the reduction never reaches past that.
+    #[test]
+    fn f32_sin_half_turn_stays_in_the_unit_interval_near_its_peak() {
+        let mut r = (std::f64::consts::FRAC_PI_2 - 2e-3) as f32;
+        let mut checked = 0;
+        while (r as f64) <= std::f64::consts::FRAC_PI_2 + 1e-3 {
+            assert!(
+                sin_half_turn(r) <= 1.0 && sin_half_turn(-r) >= -1.0,
+                "at {r}"
+            );
+            r = f32::from_bits(r.to_bits() + 1);
+            checked += 1;
+        }
+        assert!(checked > 20_000);
+    }
+
+    #[test]
+    fn f32_trig_reduction_stays_near_a_half_turn_below_the_unclamped_bound() {
+        let limit = f32::TRIG_UNCLAMPED_BELOW;
+        let within = |r: f32| (r.abs() as f64) <= std::f64::consts::FRAC_PI_2 + 1e-3;
+        let mut rng = Pcg64Mcg::seed_from_u64(5);
+        for _ in 0..200_000 {
+            let x = rng.random_range(-limit..=limit);
+            assert!(
+                within(sin_reduced(x).0) && within(cos_reduced(x).0),
+                "at {x}"
+            );
+        }
+        // Reductions switch turns at odd multiples of pi/2 (sin) and of pi (cos):
+        // check the floats around every switch up to the bound.
+        let mut k = 0.0f64;
+        while k * std::f64::consts::FRAC_PI_2 <= limit as f64 {
+            let centre = (k * std::f64::consts::FRAC_PI_2) as f32;
+            let mut x = f32::from_bits(centre.to_bits().saturating_sub(200));
+            for _ in 0..400 {
+                for v in [x, -x] {
+                    assert!(
+                        within(sin_reduced(v).0) && within(cos_reduced(v).0),
+                        "at {v}"
+                    );
+                }
+                x = f32::from_bits(x.to_bits() + 1);
+            }
+            k += 1.0;
+        }
+    }
+
+    #[test]
+    fn unclamped_trig_matches_the_clamped_kernels_in_range() {
+        let mut rng = Pcg64Mcg::seed_from_u64(3);
+        for _ in 0..200_000 {
+            let x = rng.random_range(-f32::TRIG_UNCLAMPED_BELOW..f32::TRIG_UNCLAMPED_BELOW);
+            assert_eq!(sin_unclamped(x).to_bits(), sin(x).to_bits());
+            assert_eq!(cos_unclamped(x).to_bits(), cos(x).to_bits());
         }
     }
 

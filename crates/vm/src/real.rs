@@ -70,6 +70,12 @@ pub trait Real:
     /// `P` in `ln(1 + f) = f - f^2/2 + f^3 P(f)` on [sqrt(1/2) - 1, sqrt(2) - 1],
     /// lowest power first; empty to use the atanh series instead.
     const LOG1P_POLY: &'static [Self];
+    /// `tanh x = x P(x^2) / Q(x^2)` for `|x| <= TANH_SATURATES` (lowest power
+    /// first), where beyond it tanh rounds to ±1; `P` empty to compute tanh from
+    /// expm1 instead.
+    const TANH_NUMERATOR: &'static [Self];
+    const TANH_DENOMINATOR: &'static [Self];
+    const TANH_SATURATES: Self;
     /// pi/2 split into three parts whose leading parts multiply integers exactly
     /// (twice these split pi the same way).
     const PIO2_PARTS: [Self; 3];
@@ -77,8 +83,17 @@ pub trait Real:
     const LN2_PARTS: [Self; 2];
     /// Above this magnitude sin/cos lose accuracy (their results stay in [-1, 1]).
     const TRIG_ACCURATE_BELOW: Self;
+    /// For `|x|` up to this, sin and cos stay in [-1, 1] without their final
+    /// clamp (f32: every peak checked by `math`'s tests; f64: never skipped).
+    const TRIG_UNCLAMPED_BELOW: Self;
     /// Round to the nearest integer; returns the rounded value and its low bits as an integer.
     fn round_with_bits(self) -> (Self, Self::Int);
+    /// [`round_with_bits`](Self::round_with_bits) of `self * scale`; f32 fuses
+    /// the product and the rounding shift into one step.
+    fn round_product_with_bits(self, scale: Self) -> (Self, Self::Int);
+    /// `self * scale + offset`: fused in f32, two roundings in f64 (see
+    /// `round_product_with_bits`).
+    fn scale_add(self, scale: Self, offset: Self) -> Self;
     /// `2^n` for an integer `n` that keeps the result normal.
     fn pow2(n: Self::Int) -> Self;
     /// For normal positive `self`: `(m, e)` with `self = m * 2^e`, `m` in `[sqrt(1/2), sqrt(2))`.
@@ -151,6 +166,15 @@ pub trait Real:
     #[inline(always)]
     fn op_cos(a: Self) -> Self {
         math::cos(a)
+    }
+    /// `op_sin` / `op_cos` where `|a| <= TRIG_UNCLAMPED_BELOW` is proven.
+    #[inline(always)]
+    fn op_sin_unclamped(a: Self) -> Self {
+        math::sin_unclamped(a)
+    }
+    #[inline(always)]
+    fn op_cos_unclamped(a: Self) -> Self {
+        math::cos_unclamped(a)
     }
     #[inline(always)]
     fn op_tanh(a: Self) -> Self {
@@ -226,6 +250,10 @@ impl Real for f64 {
     const LOG_TERMS: usize = 11;
     // A direct polynomial would need about 20 terms here; the series' division is cheaper.
     const LOG1P_POLY: &'static [Self] = &[];
+    // A rational as accurate as f64 would be longer than the expm1 route.
+    const TANH_NUMERATOR: &'static [Self] = &[];
+    const TANH_DENOMINATOR: &'static [Self] = &[];
+    const TANH_SATURATES: Self = 0.0;
     const PIO2_PARTS: [Self; 3] = [
         1.570_796_251_296_997_070_31,
         7.549_789_415_861_596_353_35e-8,
@@ -233,6 +261,7 @@ impl Real for f64 {
     ];
     const LN2_PARTS: [Self; 2] = [6.931_457_519_531_25e-1, 1.428_606_820_309_417_232_12e-6];
     const TRIG_ACCURATE_BELOW: Self = 1.0e9;
+    const TRIG_UNCLAMPED_BELOW: Self = 0.0;
 
     #[inline(always)]
     fn from_f64(v: f64) -> Self {
@@ -248,6 +277,16 @@ impl Real for f64 {
         let shifted = self + MAGIC;
         let bits = shifted.to_bits() as i64;
         (shifted - MAGIC, (bits << 13) >> 13)
+    }
+    /// Not fused in f64: the separately rounded product keeps every f64 result
+    /// (and so every calibration figure) the bits it had; f32 fuses.
+    #[inline(always)]
+    fn round_product_with_bits(self, scale: Self) -> (Self, i64) {
+        (self * scale).round_with_bits()
+    }
+    #[inline(always)]
+    fn scale_add(self, scale: Self, offset: Self) -> Self {
+        self * scale + offset
     }
     #[inline(always)]
     fn pow2(n: i64) -> Self {
@@ -284,12 +323,15 @@ impl Real for f32 {
     // Fitted for least maximum relative error with each coefficient rounded to
     // f32 in turn (Lawson's weighted least squares); model errors 0.10, 0.05 and
     // 0.23 ulp, below the evaluation's own rounding (`math`'s tests bound the total).
+    // SIN_POLY's last three were then moved a few ulps (-4, +4, -4) so that its
+    // f32 evaluation never exceeds 1 near pi/2 (1.27 ulp at worst, from 1.20),
+    // which lets sin and cos drop their clamp where the argument is bounded.
     const SIN_POLY: &'static [Self] = &[
         1.0,
         -0.166_666_6,
-        0.008_333_069,
-        -0.000_198_097_78,
-        2.606_103e-6,
+        0.008_333_066,
+        -0.000_198_097_84,
+        2.606_102e-6,
     ];
     const EXP_POLY: &'static [Self] = &[
         1.0,
@@ -321,9 +363,29 @@ impl Real for f32 {
         0.127_622_17,
         -0.076_364_39,
     ];
+    // Fitted for least maximum relative error on [0, 9.1] (Loeb's linearised
+    // iteration with Lawson's weights); model error 0.38 ulp. Eight fused
+    // steps and one division, against expm1's eleven operations, division and
+    // sign fix-up. Beyond 9.05 tanh rounds to 1 in f32, as this does at 9.05.
+    const TANH_NUMERATOR: &'static [Self] = &[
+        1.0,
+        0.133_744_67,
+        0.003_487_801,
+        2.048_101_1e-5,
+        1.317_726_9e-8,
+    ];
+    const TANH_DENOMINATOR: &'static [Self] = &[
+        1.0,
+        0.467_077_82,
+        0.025_847_351,
+        0.000_327_290_33,
+        7.703_944e-7,
+    ];
+    const TANH_SATURATES: Self = 9.05;
     const PIO2_PARTS: [Self; 3] = [1.570_312_5, 4.837_513e-4, 7.549_79e-8];
     const LN2_PARTS: [Self; 2] = [0.693_359_4, -2.121_944_4e-4];
     const TRIG_ACCURATE_BELOW: Self = 8192.0;
+    const TRIG_UNCLAMPED_BELOW: Self = 8192.0;
 
     /// Saturating: an `f64` beyond `f32`'s range becomes `±f32::MAX`, not infinity,
     /// so constants and data stay finite in either precision.
@@ -339,6 +401,17 @@ impl Real for f32 {
         let shifted = self + MAGIC;
         let bits = shifted.to_bits() as i32;
         (shifted - MAGIC, (bits << 10) >> 10)
+    }
+    #[inline(always)]
+    fn round_product_with_bits(self, scale: Self) -> (Self, i32) {
+        const MAGIC: f32 = 12_582_912.0;
+        let shifted = self.mul_add(scale, MAGIC);
+        let bits = shifted.to_bits() as i32;
+        (shifted - MAGIC, (bits << 10) >> 10)
+    }
+    #[inline(always)]
+    fn scale_add(self, scale: Self, offset: Self) -> Self {
+        self.mul_add(scale, offset)
     }
     #[inline(always)]
     fn pow2(n: i32) -> Self {
