@@ -18,6 +18,10 @@ fn demo() -> String {
         .to_string()
 }
 
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gpcal-regress-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -54,8 +58,7 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let report: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    let report: serde_json::Value = read_json(&report);
     for key in [
         "wall_s",
         "generations",
@@ -127,8 +130,8 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
         again.to_str().unwrap(),
     ]);
     assert!(run.status.success());
-    let a: serde_json::Value = serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
-    let b: serde_json::Value = serde_json::from_slice(&std::fs::read(&again).unwrap()).unwrap();
+    let a = read_json(&model);
+    let b = read_json(&again);
     assert_eq!(a["bytecode_hex"], b["bytecode_hex"]);
     assert_eq!(a["slope"], b["slope"]);
 }
@@ -462,10 +465,9 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
             "{}",
             String::from_utf8_lossy(&run.stderr)
         );
-        let model: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(&model).unwrap()).unwrap();
+        let model: serde_json::Value = read_json(&model);
         assert_eq!(model["settings"]["pole_check"], check == "on", "{model}");
-        serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap()
+        read_json(&report)
     };
     let (off, on) = (fit("off"), fit("on"));
     assert!(off["r2_train"].as_f64().unwrap() > 0.9999, "{off}");

@@ -308,6 +308,16 @@ impl Real for f64 {
     }
 }
 
+/// 1.5 * 2^23: adding it rounds an f32 to an integer held in the low mantissa bits.
+const ROUND_SHIFT_F32: f32 = 12_582_912.0;
+
+/// The rounded value and its integer from `x + ROUND_SHIFT_F32`.
+#[inline(always)]
+fn unshift_f32(shifted: f32) -> (f32, i32) {
+    let bits = shifted.to_bits() as i32;
+    (shifted - ROUND_SHIFT_F32, (bits << 10) >> 10)
+}
+
 #[allow(clippy::excessive_precision)]
 impl Real for f32 {
     type Int = i32;
@@ -397,17 +407,11 @@ impl Real for f32 {
 
     #[inline(always)]
     fn round_with_bits(self) -> (Self, i32) {
-        const MAGIC: f32 = 12_582_912.0; // 1.5 * 2^23
-        let shifted = self + MAGIC;
-        let bits = shifted.to_bits() as i32;
-        (shifted - MAGIC, (bits << 10) >> 10)
+        unshift_f32(self + ROUND_SHIFT_F32)
     }
     #[inline(always)]
     fn round_product_with_bits(self, scale: Self) -> (Self, i32) {
-        const MAGIC: f32 = 12_582_912.0;
-        let shifted = self.mul_add(scale, MAGIC);
-        let bits = shifted.to_bits() as i32;
-        (shifted - MAGIC, (bits << 10) >> 10)
+        unshift_f32(self.mul_add(scale, ROUND_SHIFT_F32))
     }
     #[inline(always)]
     fn scale_add(self, scale: Self, offset: Self) -> Self {
