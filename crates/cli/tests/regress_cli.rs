@@ -426,8 +426,9 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// `--pole-check on` refuses what divides by a range holding zero: `1 / x`
-/// on a grid that skips the axis is found exactly without it, and not with it.
+/// `--pole-check box` and `rows` refuse what divides by a term that crosses
+/// zero: `1 / x` on a grid that skips the axis is found exactly without
+/// them, and not with either.
 #[test]
 fn pole_check_refuses_division_by_a_range_holding_zero() {
     let d = dir("poles");
@@ -466,10 +467,13 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
             String::from_utf8_lossy(&run.stderr)
         );
         let model: serde_json::Value = read_json(&model);
-        assert_eq!(model["settings"]["pole_check"], check == "on", "{model}");
+        assert_eq!(model["settings"]["pole_check"], check, "{model}");
         read_json(&report)
     };
-    let (off, on) = (fit("off"), fit("on"));
+    let off = fit("off");
     assert!(off["r2_train"].as_f64().unwrap() > 0.9999, "{off}");
-    assert!(on["r2_train"].as_f64().unwrap() < 0.99, "{on}");
+    for check in ["box", "sample"] {
+        let on = fit(check);
+        assert!(on["r2_train"].as_f64().unwrap() < 0.99, "{check}: {on}");
+    }
 }

@@ -28,6 +28,7 @@ pub fn operators_keep_validity(bytes: &[u8]) {
         .collect();
     let set = PrimitiveSet {
         weighted_variables: bytes[3] & 0x80 != 0,
+        random_weights: bytes[3] & 0x40 != 0,
         ..PrimitiveSet::new(&functions, bytes[3] as usize % 6)
     };
     let seed = bytes[4..]
@@ -71,6 +72,11 @@ pub fn operators_keep_validity(bytes: &[u8]) {
         );
         check(&mutation::point(&mut rng, a, &set), "point mutation");
         check(&mutation::hoist(&mut rng, a), "hoist");
+        check(
+            &mutation::insert(&mut rng, a, &set, &limits),
+            "insert mutation",
+        );
+        check(&mutation::remove(&mut rng, a), "remove mutation");
         check(
             &mutation::perturb_constants(&mut rng, a, 1.0),
             "constant perturbation",

@@ -241,6 +241,27 @@ mod tests {
     }
 
     #[test]
+    fn random_weights_are_drawn_from_the_constant_range() {
+        let set = PrimitiveSet {
+            variable_probability: 1.0,
+            weighted_variables: true,
+            random_weights: true,
+            constant_range: (-2.0, 3.0),
+            ..PrimitiveSet::new(&[Op::Add], 2)
+        };
+        let mut rng = Pcg64Mcg::seed_from_u64(6);
+        let weights: Vec<f64> = (0..50)
+            .flat_map(|_| full(&mut rng, &set, 3, 7).constants)
+            .collect();
+        assert_eq!(weights.len(), 200);
+        assert!(weights.iter().all(|w| (-2.0..3.0).contains(w)));
+        // Spread over the range, not stuck at one value.
+        let mean = weights.iter().sum::<f64>() / 200.0;
+        assert!((0.0..1.0).contains(&mean), "{mean}");
+        assert!(weights.iter().any(|&w| w < -1.0) && weights.iter().any(|&w| w > 2.0));
+    }
+
+    #[test]
     fn ptc2_initialisation_spreads_lengths_up_to_its_cap() {
         let set = PrimitiveSet::new(&[Op::Add, Op::Mul, Op::Sin], 3);
         let limits = Limits {

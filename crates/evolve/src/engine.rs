@@ -15,6 +15,7 @@ use crate::front::ParetoFront;
 use crate::intervals::{Interval, column_ranges, free_of_poles};
 use crate::local_search::{LocalSearch, optimise_constants_sampled};
 use crate::primitives::{Limits, PrimitiveSet};
+use crate::sampled_poles::{PolePoints, PoleScratch};
 use crate::selection::{Rank, tournament};
 use crate::streams::individual_rng;
 use crate::{creator, crossover, mutation};
@@ -30,7 +31,8 @@ pub struct Config {
     /// The best `elitism` individuals pass unchanged into the next generation.
     pub elitism: usize,
     pub crossover_probability: f64,
-    /// Probability that a child is mutated (one of subtree, point, hoist, constant perturbation).
+    /// Probability that a child is mutated (one of subtree, point, hoist,
+    /// insert, remove, constant perturbation).
     pub mutation_probability: f64,
     pub metric: Metric,
     pub linear_scaling: bool,
@@ -51,9 +53,8 @@ pub struct Config {
     /// How generation 0 is built.
     pub initialisation: Initialisation,
     /// Give the worst fitness to programs with a pole inside the box the
-    /// data spans (`intervals::free_of_poles`): protected division answers
-    /// there with values no row checked.
-    pub refuse_poles: bool,
+    /// data spans: protected division answers there with values no row checked.
+    pub pole_check: PoleCheck,
 }
 
 impl Config {
@@ -80,7 +81,7 @@ impl Config {
             sample_rows: None,
             replacement: Replacement::Generational,
             initialisation: Initialisation::RampedHalfAndHalf,
-            refuse_poles: false,
+            pole_check: PoleCheck::Off,
         }
     }
 }
@@ -189,7 +190,11 @@ pub fn run_resumable<T: Real + Into<f64>>(
         scratch: PopulationScratch::new(),
         evaluations: 0,
         node_evals: 0,
-        pole_box: config.refuse_poles.then(|| column_ranges(data.columns())),
+        poles: match config.pole_check {
+            PoleCheck::Off => Poles::Off,
+            PoleCheck::Box => Poles::Box(column_ranges(data.columns())),
+            PoleCheck::Sample => Poles::Sample(PolePoints::new(data)),
+        },
     };
     let mut search = Search::new(config, data, target);
     let (mut population, mut generation, mut front, mut history) = match resume {
@@ -321,6 +326,22 @@ pub fn run_resumable<T: Real + Into<f64>>(
         let programs = search.improve(config, programs, generation as u64, elites)?;
         population = evaluator.score(config, data, target, programs, generation as u64)?;
     }
+}
+
+/// Which programs are refused for a pole between the training rows (where
+/// protected division and log answer with constants no row checked).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PoleCheck {
+    Off,
+    /// A denominator or log argument whose interval over the box the data
+    /// spans holds zero (Keijzer's interval arithmetic; strict: intervals
+    /// over-estimate, so some programs without a pole are refused too).
+    Box,
+    /// A denominator or log argument that changes sign between, or comes
+    /// within the protection threshold of zero at, the training rows and
+    /// random points of their box ([`crate::sampled_poles`]; a sign change
+    /// is a proven zero).
+    Sample,
 }
 
 /// How children enter the population.
@@ -525,10 +546,12 @@ fn breed(
         mother.clone()
     };
     if rng.random_bool(config.mutation_probability.clamp(0.0, 1.0)) {
-        child = match rng.random_range(0..4) {
+        child = match rng.random_range(0..6) {
             0 => mutation::subtree(&mut rng, &child, &config.set, &config.limits),
             1 => mutation::point(&mut rng, &child, &config.set),
             2 => mutation::hoist(&mut rng, &child),
+            3 => mutation::insert(&mut rng, &child, &config.set, &config.limits),
+            4 => mutation::remove(&mut rng, &child),
             _ => mutation::perturb_constants(&mut rng, &child, 0.1),
         };
     }
@@ -555,9 +578,15 @@ struct Evaluator<T> {
     evaluations: u64,
     /// Sum of program length x rows.
     node_evals: u64,
-    /// With `refuse_poles`, the box the run's whole data spans (computed
-    /// once; generations scored on sampled rows keep it).
-    pole_box: Option<Vec<Interval>>,
+    /// What the pole check compares against, from the run's whole data
+    /// (built once; generations scored on sampled rows keep it).
+    poles: Poles<T>,
+}
+
+enum Poles<T> {
+    Off,
+    Box(Vec<Interval>),
+    Sample(PolePoints<T>),
 }
 
 impl<T: Real + Into<f64>> Evaluator<T> {
@@ -587,14 +616,25 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             .into_iter()
             .map(|p| ValidProgram::new(p, data.num_vars()))
             .collect::<Result<_, _>>()?;
-        let refused: Option<Vec<bool>> = self.pole_box.as_ref().map(|ranges| {
-            valid
-                .par_iter()
-                .map_init(Vec::new, |stack, p| {
-                    !free_of_poles(p.program(), ranges, stack)
-                })
-                .collect()
-        });
+        let refused: Option<Vec<bool>> = match &self.poles {
+            Poles::Off => None,
+            Poles::Box(ranges) => Some(
+                valid
+                    .par_iter()
+                    .map_init(Vec::new, |stack, p| {
+                        !free_of_poles(p.program(), ranges, stack)
+                    })
+                    .collect(),
+            ),
+            Poles::Sample(points) => Some(
+                valid
+                    .par_iter()
+                    .map_init(PoleScratch::default, |scratch, p| {
+                        !points.free_of_poles(p.program(), scratch)
+                    })
+                    .collect(),
+            ),
+        };
         let stats = TargetStats::new(target);
         let scores = evaluate_population_with(
             &mut self.scratch,

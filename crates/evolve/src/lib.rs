@@ -12,13 +12,15 @@
 //!
 //! Status: initialisation (grow, full, ramped half-and-half, PTC2; generation
 //! 0 by ramped half-and-half or by PTC2 with uniform lengths), variation
-//! operators, fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
+//! operators (subtree crossover; subtree, point, hoist, insert, remove and
+//! constant mutation), fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
 //! selection with parsimony, a generational loop with elitism and budgets that
 //! is reproducible for any thread count, a Pareto front of accuracy against
 //! length, weighted leaves (`w * x`, one node) for the local search to scale,
 //! Levenberg-Marquardt local search on constants (exact VM Jacobians, on all
 //! rows or a fixed sample of them),
-//! generational, steady-state and keep-best replacement, sampled rows, checkpoints with
+//! generational, steady-state and keep-best replacement, pole checks (interval
+//! arithmetic over the data's box, or sampling rows and box points), sampled rows, checkpoints with
 //! exact resume, and multi-target runs in parallel (over one dataset, or one
 //! per target when each output reads its own inputs).
 //!
@@ -50,12 +52,15 @@ pub mod multi;
 pub mod mutation;
 mod normal_equations;
 pub mod primitives;
+pub mod sampled_poles;
 pub mod selection;
 mod splice;
 pub mod streams;
 
 pub use creator::Initialisation;
-pub use engine::{Config, Individual, Replacement, RunState, RunSummary, run, run_resumable};
+pub use engine::{
+    Config, Individual, PoleCheck, Replacement, RunState, RunSummary, run, run_resumable,
+};
 pub use fitness::Metric;
 pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};

@@ -1,4 +1,5 @@
-//! Mutation operators on flat arrays: subtree, point, hoist and constant perturbation.
+//! Mutation operators on flat arrays: subtree, point, hoist, insert, remove and
+//! constant perturbation.
 
 use gpcal_vm::{Instr, Op, Program};
 use rand::{Rng, RngExt};
@@ -95,4 +96,71 @@ pub fn perturb_constants<R: Rng + ?Sized>(rng: &mut R, program: &Program, sigma:
         }
     }
     child
+}
+
+/// Insert: a random function above a random subtree (Operon's insert-subtree,
+/// PySR's insert-node): the subtree becomes an argument, a binary function's
+/// other argument a fresh terminal on a random side. Lets `x` grow into
+/// `sin(x)` or `x * c` in one step, keeping the rest. A copy when nothing fits.
+pub fn insert<R: Rng + ?Sized>(
+    rng: &mut R,
+    program: &Program,
+    set: &PrimitiveSet,
+    limits: &Limits,
+) -> Program {
+    let room = limits.max_length.saturating_sub(program.code.len());
+    let Some(op) = set.random_function(rng, room.min(2)) else {
+        return program.clone();
+    };
+    let (lengths, heights, levels) = shape(program);
+    // The subtree sinks one level: its deepest leaf must stay within the limit.
+    let fitting: Vec<usize> = (0..program.code.len())
+        .filter(|&i| (levels[i] + heights[i]) as usize <= limits.max_depth)
+        .collect();
+    if fitting.is_empty() {
+        return program.clone();
+    }
+    let at = fitting[rng.random_range(0..fitting.len())];
+    let start = at + 1 - lengths[at] as usize;
+    let mut donor = Program {
+        code: program.code[start..=at].to_vec(),
+        constants: program.constants.clone(),
+    };
+    if op.arity() == 2 {
+        let mut leaf = Program {
+            code: Vec::new(),
+            constants: donor.constants,
+        };
+        set.push_terminal(rng, &mut leaf);
+        donor.constants = leaf.constants;
+        if rng.random_bool(0.5) {
+            donor.code.insert(0, leaf.code[0]);
+        } else {
+            donor.code.push(leaf.code[0]);
+        }
+    }
+    donor.code.push(Instr::function(op));
+    let last = donor.code.len() - 1;
+    replace_subtree(program, (start, at), &donor, (0, last))
+}
+
+/// Remove: a random function node gives way to one of its arguments (PySR's
+/// delete-node; hoist at an inner node). Shorter, never deeper.
+pub fn remove<R: Rng + ?Sized>(rng: &mut R, program: &Program) -> Program {
+    let functions: Vec<usize> = (0..program.code.len())
+        .filter(|&i| !program.code[i].op.is_leaf())
+        .collect();
+    if functions.is_empty() {
+        return program.clone();
+    }
+    let (lengths, _, _) = shape(program);
+    let at = functions[rng.random_range(0..functions.len())];
+    // Postfix: the last argument ends just before its function, each earlier
+    // one just before the start of the next.
+    let mut end = at - 1;
+    for _ in 0..rng.random_range(0..program.code[at].op.arity()) {
+        end -= lengths[end] as usize;
+    }
+    let kept = (end + 1 - lengths[end] as usize, end);
+    replace_subtree(program, (at + 1 - lengths[at] as usize, at), program, kept)
 }

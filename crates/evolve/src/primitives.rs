@@ -23,6 +23,11 @@ pub struct PrimitiveSet {
     /// node, as Operon's): local search then scales every input without
     /// structure search having to find a constant and a product for it.
     pub weighted_variables: bool,
+    /// New weighted leaves draw their weight like a constant (from
+    /// `constant_range`) instead of 1, as Operon draws its leaves'
+    /// coefficients: without local search, the scale of each input is then
+    /// searched from the start rather than only by small perturbations.
+    pub random_weights: bool,
 }
 
 impl PrimitiveSet {
@@ -39,6 +44,7 @@ impl PrimitiveSet {
             constant_range: (-1.0, 1.0),
             variable_probability: 0.5,
             weighted_variables: false,
+            random_weights: false,
         }
     }
 
@@ -66,7 +72,8 @@ impl PrimitiveSet {
     }
 
     /// Append a random terminal to `program` (one node): a variable
-    /// (weighted with weight 1 if the set says so) or a random constant.
+    /// (weighted, with weight 1 or a random one, if the set says so) or a
+    /// random constant.
     pub(crate) fn push_terminal<R: Rng + ?Sized>(&self, rng: &mut R, program: &mut Program) {
         if self.num_vars > 0 && rng.random_bool(self.variable_probability.clamp(0.0, 1.0)) {
             let variable = rng.random_range(0..self.num_vars) as u16;
@@ -74,7 +81,12 @@ impl PrimitiveSet {
                 program
                     .code
                     .push(Instr::weighted(variable, program.constants.len() as u16));
-                program.constants.push(1.0);
+                let weight = if self.random_weights {
+                    self.random_constant(rng)
+                } else {
+                    1.0
+                };
+                program.constants.push(weight);
             } else {
                 program.code.push(Instr::var(variable));
             }

@@ -1,8 +1,8 @@
 //! The generational loop as a user runs it: it solves a known formula, and the
 //! same seed gives the same run on any number of threads.
 
-use gpcal_evolve::{Config, Limits, Metric, PrimitiveSet, run};
-use gpcal_vm::{Dataset, Op, Scratch};
+use gpcal_evolve::{Config, Limits, Metric, PoleCheck, PrimitiveSet, run};
+use gpcal_vm::{Dataset, Op, Program, Scratch};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -280,13 +280,66 @@ fn refusing_poles_keeps_every_kept_program_free_of_them() {
     assert!(free.best.fitness < 1e-6, "1 - R^2 = {}", free.best.fitness);
     assert!(!free_of_poles(&free.best.program, &ranges, &mut stack));
     let mut c = config(3);
-    c.refuse_poles = true;
+    c.pole_check = PoleCheck::Box;
     let summary = run(&c, &data, &y).unwrap();
     assert!(summary.best.fitness.is_finite());
     assert!(free_of_poles(&summary.best.program, &ranges, &mut stack));
     for member in summary.front.members() {
         assert!(
             !member.fitness.is_finite() || free_of_poles(&member.program, &ranges, &mut stack),
+            "{:?}",
+            member.program
+        );
+    }
+}
+
+/// The same grid with the sampled check: the free run's exact fit is refused,
+/// and every kept program's denominators keep one sign, clear of the
+/// protection threshold, on the rows (evaluated here independently, by the
+/// reference interpreter row by row).
+#[test]
+fn refusing_sampled_poles_keeps_every_kept_denominator_of_one_sign() {
+    use gpcal_evolve::sampled_poles::{PolePoints, PoleScratch};
+    use gpcal_vm::reference::{Kernels, evaluate_row};
+    use gpcal_vm::structure::subtree_lengths;
+    let x: Vec<f64> = (0..26).map(|i| -5.0 + 0.4 * i as f64).collect();
+    let y: Vec<f64> = x.iter().map(|v| 1.0 / v).collect();
+    let data = Dataset::from_columns(vec!["x".into()], vec![x.clone()]).unwrap();
+    let free = run(&config(3), &data, &y).unwrap();
+    assert!(free.best.fitness < 1e-6, "1 - R^2 = {}", free.best.fitness);
+    let points = PolePoints::new(&data);
+    assert!(!points.free_of_poles(&free.best.program, &mut PoleScratch::default()));
+    let mut c = config(3);
+    c.pole_check = PoleCheck::Sample;
+    let summary = run(&c, &data, &y).unwrap();
+    assert!(summary.best.fitness.is_finite());
+    let one_signed = |p: &Program| {
+        let mut lengths = Vec::new();
+        subtree_lengths(&p.code, &mut lengths);
+        p.code.iter().enumerate().all(|(at, i)| {
+            if i.op != Op::Div {
+                return true;
+            }
+            let start = at - lengths[at - 1] as usize;
+            let term = Program {
+                code: p.code[start..at].to_vec(),
+                constants: p.constants.clone(),
+            };
+            let values: Vec<f64> = x
+                .iter()
+                .map(|&v| evaluate_row(&term, &[v], Kernels::Std))
+                .collect();
+            values.iter().all(|&v| v > 1e-3) || values.iter().all(|&v| v < -1e-3)
+        })
+    };
+    assert!(
+        one_signed(&summary.best.program),
+        "{:?}",
+        summary.best.program
+    );
+    for member in summary.front.members() {
+        assert!(
+            !member.fitness.is_finite() || one_signed(&member.program),
             "{:?}",
             member.program
         );

@@ -43,6 +43,7 @@ fn sets() -> Vec<PrimitiveSet> {
         },
         PrimitiveSet {
             weighted_variables: true,
+            random_weights: true,
             variable_probability: 1.0,
             ..PrimitiveSet::new(&[Op::Sin, Op::Add], 2)
         },
@@ -87,6 +88,8 @@ proptest! {
                 check(&mutation::subtree(&mut rng, a, &set, &limits), &set, &limits, "subtree mutation");
                 check(&mutation::point(&mut rng, a, &set), &set, &limits, "point mutation");
                 check(&mutation::hoist(&mut rng, a), &set, &limits, "hoist mutation");
+                check(&mutation::insert(&mut rng, a, &set, &limits), &set, &limits, "insert mutation");
+                check(&mutation::remove(&mut rng, a), &set, &limits, "remove mutation");
                 check(&mutation::perturb_constants(&mut rng, a, 0.1), &set, &limits, "constant perturbation");
             }
         }

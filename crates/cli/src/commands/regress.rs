@@ -68,6 +68,19 @@ pub enum OnOff {
     Off,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InitialWeights {
+    One,
+    Random,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PoleCheckArg {
+    Off,
+    Box,
+    Sample,
+}
+
 #[derive(Args)]
 pub struct RegressArgs {
     /// CSV with a header of column names.
@@ -111,11 +124,15 @@ pub struct RegressArgs {
     tournament: usize,
     #[arg(long, value_enum, default_value = "on")]
     linear_scaling: OnOff,
-    /// New variables enter as weighted leaves `w * x` (w = 1, one node, as
-    /// Operon's), which local search scales. Default: on with local search,
-    /// off without (where the weights only move by mutation; see the README).
-    #[arg(long, value_enum)]
-    weighted_variables: Option<OnOff>,
+    /// New variables enter as weighted leaves `w * x` (one node, as
+    /// Operon's), which local search scales and mutation moves.
+    #[arg(long, value_enum, default_value = "on")]
+    weighted_variables: OnOff,
+    /// Weight of a new weighted leaf: `random`, drawn from the constant
+    /// range [-1, 1] as Operon draws its leaves' coefficients (README:
+    /// better medians without local search), or `one`.
+    #[arg(long, value_enum, default_value = "random")]
+    initial_weights: InitialWeights,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -171,12 +188,14 @@ pub struct RegressArgs {
     /// keep-best (the best of parents and children survive).
     #[arg(long, value_enum, default_value = "keep-best")]
     replacement: ReplacementArg,
-    /// Refuse programs that divide by, or take the log of, a range holding
-    /// zero anywhere inside the box the training inputs span (Keijzer's
-    /// interval arithmetic): their poles lie between the rows, where no data
-    /// checked what protected division answers.
-    #[arg(long, value_enum, default_value = "off")]
-    pole_check: OnOff,
+    /// Refuse programs with a pole between the training rows, where no data
+    /// checked what protected division and log answer: `box`, a denominator
+    /// or log argument whose range over the box the inputs span holds zero
+    /// (Keijzer's interval arithmetic; strict); `sample`, one that changes
+    /// sign or nears zero over the training rows and random points of their
+    /// box (README: the best medians on the benchmark files); `off`.
+    #[arg(long, value_enum, default_value = "sample")]
+    pole_check: PoleCheckArg,
     /// Continue a run from a checkpoint (same data and settings); it ends exactly
     /// where the uninterrupted run would.
     #[arg(long)]
@@ -422,9 +441,8 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         }
     }
     let set = PrimitiveSet {
-        weighted_variables: args
-            .weighted_variables
-            .map_or(args.local_search_iterations > 0, |w| w == OnOff::On),
+        weighted_variables: args.weighted_variables == OnOff::On,
+        random_weights: args.initial_weights == InitialWeights::Random,
         ..PrimitiveSet::new(&functions(&args.functions)?, inputs.len())
     };
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
@@ -487,7 +505,11 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     }
     config.sample_rows = args.sample_rows;
     config.initialisation = initialisation(args.init, args.init_max_length)?;
-    config.refuse_poles = args.pole_check == OnOff::On;
+    config.pole_check = match args.pole_check {
+        PoleCheckArg::Off => gpcal_evolve::PoleCheck::Off,
+        PoleCheckArg::Box => gpcal_evolve::PoleCheck::Box,
+        PoleCheckArg::Sample => gpcal_evolve::PoleCheck::Sample,
+    };
     config.replacement = match args.replacement {
         ReplacementArg::Generational => gpcal_evolve::Replacement::Generational,
         ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
@@ -611,7 +633,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
-                "weighted_variables": config.set.weighted_variables, "pole_check": config.refuse_poles,
+                "weighted_variables": config.set.weighted_variables, "random_weights": config.set.random_weights, "pole_check": format!("{:?}", args.pole_check).to_lowercase(),
                 "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
             }),
             scores: serde_json::json!({
