@@ -47,6 +47,15 @@ fn settings() -> GpSettings {
     }
 }
 
+/// A small search, for tests of files and reproducibility rather than of accuracy.
+fn quick_settings() -> GpSettings {
+    GpSettings {
+        population: 40,
+        generations: Some(3),
+        ..GpSettings::default()
+    }
+}
+
 /// Compensation RMS (mm) of `method` fitted to `fit_set`, on `validation`.
 fn compensation_of(
     method: Method,
@@ -206,7 +215,7 @@ fn model_files_round_trip_and_runs_are_reproducible() {
                         &nominal,
                         &fit_set,
                         &ParametricOptions::default(),
-                        &settings(),
+                        &quick_settings(),
                     )
                     .unwrap()
                 })
@@ -264,7 +273,7 @@ fn damaged_model_files_name_the_problem() {
         &nominal,
         &fit_set,
         &ParametricOptions::default(),
-        &settings(),
+        &quick_settings(),
     )
     .unwrap();
     let good = CalibrationModel::new(&fitted, &nominal, fit_set.len(), None);
