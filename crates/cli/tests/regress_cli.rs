@@ -426,7 +426,7 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
-/// `--pole-check box` and `rows` refuse what divides by a term that crosses
+/// `--pole-check box` and `sample` refuse what divides by a term that crosses
 /// zero: `1 / x` on a grid that skips the axis is found exactly without
 /// them, and not with either.
 #[test]
