@@ -9,7 +9,11 @@
 //!
 //! Lane `l` of every sum takes rows `l mod LANES` in row order, whatever the
 //! SIMD width, so AVX2 and AVX-512 give the same bits; with FMA each product
-//! fuses into its sum, so a CPU without it may differ in the last bits.
+//! fuses into its sum, so a CPU without it may differ in the last bits. A
+//! tile's sixteen sums of eight lanes fill sixteen AVX-512 registers; AVX2
+//! has sixteen registers of four lanes, so there a tile is summed in passes
+//! of four lanes by two columns (eight accumulators, six operands: no
+//! spills; spilled sums made this reduction half of a calibration's time).
 
 use gpcal_vm::gradient::{GradientScratch, JacobianBlock, JacobianSink, constant_jacobian_blocks};
 use gpcal_vm::{BLOCK, Dataset, Real, SimdLevel, ValidProgram};
@@ -45,14 +49,22 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
     // The residual is column p; pad to whole tiles with zero columns.
     let padded = (p + 1).div_ceil(TILE) * TILE;
     let tiles_per_side = padded / TILE;
-    scratch.columns.clear();
-    scratch.columns.resize(padded * BLOCK, 0.0);
-    scratch.tiles.clear();
-    scratch.tiles.resize(
-        tiles_per_side * tiles_per_side,
-        [[[0.0; LANES]; TILE]; TILE],
-    );
-    let fused = !matches!(SimdLevel::detect(), SimdLevel::Baseline);
+    // Nothing is cleared wholesale (on a calibration's ~200 rows that was a
+    // tenth of local search): every block writes its columns' rows, only the
+    // padding columns stay zero, and the first block starts the tiles' sums.
+    if scratch.columns.len() < padded * BLOCK {
+        scratch.columns.resize(padded * BLOCK, 0.0);
+    }
+    scratch.columns[(p + 1) * BLOCK..padded * BLOCK].fill(0.0);
+    let zero_tile = [[[0.0; LANES]; TILE]; TILE];
+    if scratch.tiles.len() < tiles_per_side * tiles_per_side {
+        scratch
+            .tiles
+            .resize(tiles_per_side * tiles_per_side, zero_tile);
+    }
+    if data.rows() == 0 {
+        scratch.tiles.fill(zero_tile);
+    }
     let rows = 0..data.rows();
     let (gradient, columns, tiles) = (
         &mut scratch.gradient,
@@ -68,10 +80,16 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
         columns,
         tiles,
     };
-    if fused {
-        constant_jacobian_blocks(gradient, program, data, rows, &mut Fused(&mut gram));
-    } else {
-        constant_jacobian_blocks(gradient, program, data, rows, &mut Plain(&mut gram));
+    match SimdLevel::detect() {
+        SimdLevel::Avx512 => {
+            constant_jacobian_blocks(gradient, program, data, rows, &mut Fused::<8, 4>(&mut gram))
+        }
+        SimdLevel::Avx2 => {
+            constant_jacobian_blocks(gradient, program, data, rows, &mut Fused::<4, 2>(&mut gram))
+        }
+        SimdLevel::Baseline => {
+            constant_jacobian_blocks(gradient, program, data, rows, &mut Plain(&mut gram))
+        }
     }
     let entry = |c1: usize, c2: usize| -> f64 {
         let (t1, t2) = (c1 / TILE, c2 / TILE);
@@ -105,28 +123,32 @@ struct Gram<'a> {
     tiles: &'a mut [[[[f64; LANES]; TILE]; TILE]],
 }
 
-/// Sink for CPUs with FMA: every product fuses into its sum.
-struct Fused<'g, 'a>(&'g mut Gram<'a>);
-/// Sink for CPUs without it (separate multiply and add).
+/// Sink for CPUs with FMA: every product fuses into its sum; a tile is
+/// summed in passes of `W` lanes by `J` columns (what the registers hold).
+struct Fused<'g, 'a, const W: usize, const J: usize>(&'g mut Gram<'a>);
+/// Sink for CPUs without it (separate multiply and add, SSE2's two lanes).
 struct Plain<'g, 'a>(&'g mut Gram<'a>);
 
-impl<T: Real + Into<f64>> JacobianSink<T> for Fused<'_, '_> {
+impl<T: Real + Into<f64>, const W: usize, const J: usize> JacobianSink<T> for Fused<'_, '_, W, J> {
     #[inline(always)]
     fn block(&mut self, block: JacobianBlock<'_, T>) {
-        self.0.add_block::<T, true>(block);
+        self.0.add_block::<T, true, W, J>(block);
     }
 }
 
 impl<T: Real + Into<f64>> JacobianSink<T> for Plain<'_, '_> {
     #[inline(always)]
     fn block(&mut self, block: JacobianBlock<'_, T>) {
-        self.0.add_block::<T, false>(block);
+        self.0.add_block::<T, false, 2, 2>(block);
     }
 }
 
 impl Gram<'_> {
     #[inline(always)]
-    fn add_block<T: Real + Into<f64>, const FUSED: bool>(&mut self, block: JacobianBlock<'_, T>) {
+    fn add_block<T: Real + Into<f64>, const FUSED: bool, const W: usize, const J: usize>(
+        &mut self,
+        block: JacobianBlock<'_, T>,
+    ) {
         let len = block.values.len();
         let padded_len = len.div_ceil(LANES) * LANES;
         let (a, b) = self.line;
@@ -158,11 +180,12 @@ impl Gram<'_> {
         let side = self.tiles_per_side;
         for t1 in 0..side {
             for t2 in t1..side {
-                accumulate_tile::<FUSED>(
+                accumulate_tile::<FUSED, W, J>(
                     self.columns,
                     t1 * TILE,
                     t2 * TILE,
                     padded_len,
+                    block.offset == 0,
                     &mut self.tiles[t1 * side + t2],
                 );
             }
@@ -171,37 +194,54 @@ impl Gram<'_> {
 }
 
 /// Adds the products of columns `first1..first1+TILE` with `first2..first2+TILE`
-/// over `len` rows (a multiple of [`LANES`]) into `tile`.
+/// over `len` rows (a multiple of [`LANES`]) into `tile`, or from zero
+/// on the first block. Summed in passes of `W` lanes by `J` columns of the
+/// second side; each lane's sum takes its rows in the same order in any pass
+/// shape, so every shape gives the same bits.
 #[inline(always)]
-fn accumulate_tile<const FUSED: bool>(
+fn accumulate_tile<const FUSED: bool, const W: usize, const J: usize>(
     columns: &[f64],
     first1: usize,
     first2: usize,
     len: usize,
+    first_block: bool,
     tile: &mut [[[f64; LANES]; TILE]; TILE],
 ) {
-    let mut sums = *tile;
+    if first_block {
+        *tile = [[[0.0; LANES]; TILE]; TILE];
+    }
     let column = |c: usize| &columns[c * BLOCK..c * BLOCK + len];
     let xs: [&[f64]; TILE] = std::array::from_fn(|i| column(first1 + i));
-    let ys: [&[f64]; TILE] = std::array::from_fn(|j| column(first2 + j));
-    for start in (0..len).step_by(LANES) {
-        let x: [[f64; LANES]; TILE] =
-            std::array::from_fn(|i| xs[i][start..start + LANES].try_into().unwrap());
-        let y: [[f64; LANES]; TILE] =
-            std::array::from_fn(|j| ys[j][start..start + LANES].try_into().unwrap());
-        for i in 0..TILE {
-            for j in 0..TILE {
-                for l in 0..LANES {
-                    sums[i][j][l] = if FUSED {
-                        x[i][l].mul_add(y[j][l], sums[i][j][l])
-                    } else {
-                        sums[i][j][l] + x[i][l] * y[j][l]
-                    };
+    for lane0 in (0..LANES).step_by(W) {
+        for j0 in (0..TILE).step_by(J) {
+            let ys: [&[f64]; J] = std::array::from_fn(|j| column(first2 + j0 + j));
+            let mut sums: [[[f64; W]; J]; TILE] = std::array::from_fn(|i| {
+                std::array::from_fn(|j| tile[i][j0 + j][lane0..lane0 + W].try_into().unwrap())
+            });
+            for start in (lane0..len).step_by(LANES) {
+                let x: [[f64; W]; TILE] =
+                    std::array::from_fn(|i| xs[i][start..start + W].try_into().unwrap());
+                let y: [[f64; W]; J] =
+                    std::array::from_fn(|j| ys[j][start..start + W].try_into().unwrap());
+                for i in 0..TILE {
+                    for j in 0..J {
+                        for l in 0..W {
+                            sums[i][j][l] = if FUSED {
+                                x[i][l].mul_add(y[j][l], sums[i][j][l])
+                            } else {
+                                sums[i][j][l] + x[i][l] * y[j][l]
+                            };
+                        }
+                    }
+                }
+            }
+            for i in 0..TILE {
+                for j in 0..J {
+                    tile[i][j0 + j][lane0..lane0 + W].copy_from_slice(&sums[i][j]);
                 }
             }
         }
     }
-    *tile = sums;
 }
 
 #[inline(always)]
@@ -277,6 +317,64 @@ mod tests {
                     "scaling {scaling}: gradient {c1} {} vs {expected}",
                     along[c1]
                 );
+            }
+        }
+    }
+
+    /// Scratch is not cleared between calls: after a larger problem (more
+    /// constants, more rows) a smaller one gets exactly the bits a fresh
+    /// scratch gives, and so does an empty dataset (all zeros).
+    #[test]
+    fn a_reused_scratch_gives_the_bits_of_a_fresh_one() {
+        let names = vec!["x".to_string(), "y".to_string()];
+        let data_of = |n: usize| {
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin() * 2.0).collect();
+            let y: Vec<f64> = (0..n).map(|i| (i as f64 * 0.11).cos() + 0.5).collect();
+            Dataset::from_columns(names.clone(), vec![x, y]).unwrap()
+        };
+        let program = |text: &str| parse(text, &names).unwrap().validate(2).unwrap();
+        let large =
+            program("1.5 * x + 0.3 * y - 2.0 * x * y + sin(0.7 * x) * 1.1 - 0.4 * y * y + 0.9");
+        let small = program("0.8 * x + 0.2");
+        let (big_rows, few_rows) = (data_of(700), data_of(93));
+        let target = |n: usize| (0..n).map(|i| i as f64 * 0.01).collect::<Vec<f64>>();
+        let mut reused = NormalScratch::default();
+        jacobian_normal_equations(
+            &mut reused,
+            &large,
+            &big_rows,
+            &target(700),
+            true,
+            (1.2, 0.1),
+        );
+        for (data, n) in [(&few_rows, 93), (&data_of(0), 0)] {
+            for scaling in [false, true] {
+                let fresh = jacobian_normal_equations(
+                    &mut NormalScratch::default(),
+                    &small,
+                    data,
+                    &target(n),
+                    scaling,
+                    (0.9, 0.3),
+                );
+                let again = jacobian_normal_equations(
+                    &mut reused,
+                    &small,
+                    data,
+                    &target(n),
+                    scaling,
+                    (0.9, 0.3),
+                );
+                let bits = |(m, v): &(DMatrix<f64>, DVector<f64>)| {
+                    m.iter()
+                        .chain(v.iter())
+                        .map(|x| x.to_bits())
+                        .collect::<Vec<u64>>()
+                };
+                assert_eq!(bits(&fresh), bits(&again), "{n} rows, scaling {scaling}");
+                if n == 0 {
+                    assert!(fresh.0.iter().chain(fresh.1.iter()).all(|&x| x == 0.0));
+                }
             }
         }
     }

@@ -305,6 +305,11 @@ fn run_block<T: Real>(
                     &mut da[..len],
                     &mut db[..len],
                 );
+                if matches!(op, Op::Add | Op::Sub) {
+                    sum_tangents(op == Op::Sub, a, b, k, len);
+                    sp -= 1;
+                    continue;
+                }
                 for c in 0..k {
                     let block = c * BLOCK..c * BLOCK + len;
                     match (a.depends[c], b.depends[c]) {
@@ -346,6 +351,27 @@ fn run_block<T: Real>(
         }
     }
     sp - 1
+}
+
+/// The tangent rule of `a + b` (`a - b` when `subtract`), whose partials are
+/// exactly 1 and -1: the general rule's products by them give these bits, and
+/// a constant only `a` depends on is left as it is. Weighted sums of many
+/// leaves (a constant per leaf) are where local search spends its Jacobian
+/// passes; multiplying every accumulated tangent by 1 at each `+` made their
+/// cost grow with the square of the number of leaves.
+#[inline(always)]
+fn sum_tangents<T: Real>(subtract: bool, a: &mut Slot<T>, b: &Slot<T>, k: usize, len: usize) {
+    for c in (0..k).filter(|&c| b.depends[c]) {
+        let block = c * BLOCK..c * BLOCK + len;
+        let (ta, tb) = (&mut a.tangent[block.clone()], &b.tangent[block]);
+        match (a.depends[c], subtract) {
+            (true, false) => ta.iter_mut().zip(tb).for_each(|(t, &u)| *t = *t + u),
+            (true, true) => ta.iter_mut().zip(tb).for_each(|(t, &u)| *t = *t - u),
+            (false, false) => ta.copy_from_slice(tb),
+            (false, true) => ta.iter_mut().zip(tb).for_each(|(t, &u)| *t = -u),
+        }
+        a.depends[c] = true;
+    }
 }
 
 /// `binary` over a block, with the operation chosen once outside the loop: each

@@ -284,16 +284,19 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
         let padded = n.next_multiple_of(CHUNK);
         let partial = padded != n;
         if partial {
-            // The last block: copy the used columns' tails into zero-padded runs so
-            // full chunks never read past the end of a column.
-            for (k, column) in columns
-                .iter()
-                .enumerate()
-                .take(program.highest_var().map_or(0, |v| v + 1))
-            {
-                let run = &mut tail_columns[k * block..(k + 1) * block];
-                run[..n].copy_from_slice(&column[start..start + n]);
-                run[n..].fill(T::ZERO);
+            // The last block: copy the tails of the columns the program reads into
+            // zero-padded runs so full chunks never read past the end of a column.
+            // Only those: a calibration layer's dataset has dozens of columns and
+            // each program reads a few, and on its ~200 rows every block is a
+            // last block (a column read twice is copied twice, which costs less
+            // than tracking it).
+            for instr in program.code() {
+                if matches!(instr.op, Op::Var | Op::Weighted) {
+                    let k = instr.arg as usize;
+                    let run = &mut tail_columns[k * block..(k + 1) * block];
+                    run[..n].copy_from_slice(&columns[k][start..start + n]);
+                    run[n..].fill(T::ZERO);
+                }
             }
         }
         let tail = tail_columns.as_ptr();
