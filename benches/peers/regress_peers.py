@@ -9,6 +9,11 @@ Datasets (as issue 3 specifies): Koza-1 x^4+x^3+x^2+x, 10,000 rows, x in
 with as many test rows drawn from the same range. Set PEERS_SKIP_GPLEARN=1 to
 leave gplearn out (it is slow on 100,000 rows). gpcal evolves in f32 like pyoperon
 (PEERS_GPCAL_PRECISION=f64 to change). PEERS_PROBLEMS=koza1-10k runs one problem.
+PEERS_SEEDS=1-10 runs every tool over those seeds (default: seed 1) and adds a
+median row per tool: with local search the full formula of the 100,000-row
+problem is found by some seeds and not others, for every tool, so one seed
+compares luck. PEERS_TOOLS=pyoperon (a comma list of gpcal, pyoperon,
+gplearn) runs only those tools; the speed-up column then needs gpcal.
 """
 
 import json
@@ -135,22 +140,39 @@ def main():
         lm = int(rest[i + 1])
         rest = rest[:i]
     threads = [int(t) for t in rest] or [1, 2]
-    print(f"| problem | threads | tool | wall s | test R^2 | gpcal GPops/s | speed-up of gpcal |  (LM iterations {lm})")
-    print("|---|---:|---|---:|---:|---:|---:|")
+    first, _, last = os.environ.get("PEERS_SEEDS", "1").partition("-")
+    seeds = list(range(int(first), int(last or first) + 1))
+    tools = os.environ.get("PEERS_TOOLS", "gpcal,pyoperon,gplearn").split(",")
+    if os.environ.get("PEERS_SKIP_GPLEARN") or lm:
+        tools = [t for t in tools if t != "gplearn"]
+    print(f"| problem | threads | tool | seed | wall s | test R^2 | gpcal GPops/s | speed-up of gpcal |  (LM iterations {lm})")
+    print("|---|---:|---|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as work:
         only = os.environ.get("PEERS_PROBLEMS")
         for name, x, y, n_train in problems():
             if only and name not in only.split(","):
                 continue
             for t in threads:
-                ours = run_gpcal(binary, x, y, n_train, t, lm, 1, work)
-                rows = [("gpcal", ours), ("pyoperon 0.6.2", run_pyoperon(x, y, n_train, t, lm, 1))]
-                if lm == 0 and not os.environ.get("PEERS_SKIP_GPLEARN"):
-                    rows.append(("gplearn 0.4.3", run_gplearn(x, y, n_train, t, 1)))
-                for tool, (wall, score, gpops) in rows:
-                    gp = f"{gpops:.2f}" if gpops else ""
-                    print(f"| {name} | {t} | {tool} | {wall:.2f} | {score:.6f} | {gp} | {wall / ours[0]:.1f}x |", flush=True)
-
+                runs = {
+                    "gpcal": lambda seed: run_gpcal(binary, x, y, n_train, t, lm, seed, work),
+                    "pyoperon": lambda seed: run_pyoperon(x, y, n_train, t, lm, seed),
+                    "gplearn": lambda seed: run_gplearn(x, y, n_train, t, seed),
+                }
+                label = {"gpcal": "gpcal", "pyoperon": "pyoperon 0.6.2", "gplearn": "gplearn 0.4.3"}
+                ours = {}
+                for tool in [tool for tool in runs if tool in tools]:
+                    results = []
+                    for seed in seeds:
+                        wall, score, gpops = runs[tool](seed)
+                        if tool == "gpcal":
+                            ours[seed] = wall
+                        results.append((wall, score))
+                        gp = f"{gpops:.2f}" if gpops else ""
+                        speedup = f"{wall / ours[seed]:.1f}x" if seed in ours else ""
+                        print(f"| {name} | {t} | {label[tool]} | {seed} | {wall:.2f} | {score:.6f} | {gp} | {speedup} |", flush=True)
+                    if len(seeds) > 1:
+                        wall, score = (float(np.median([r[i] for r in results])) for i in (0, 1))
+                        print(f"| {name} | {t} | {label[tool]} | median of {len(seeds)} | {wall:.2f} | {score:.6f} | | |", flush=True)
 
 if __name__ == "__main__":
     main()

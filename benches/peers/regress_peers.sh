@@ -4,6 +4,8 @@
 # max depth 10, tournament 5, functions + - * protected-div sin cos), one table.
 # Usage: regress_peers.sh [THREADS...] [-- LM_ITERATIONS]; defaults: 1 2, no LM.
 #        regress_peers.sh --sr-benchmarks ../shared/data/sr-benchmarks [SEEDS]
+# Environment: PEERS_SEEDS=1-10 (medians over seeds), PEERS_TOOLS=gpcal,pyoperon,
+# PEERS_PROBLEMS=sincos5-100k, PEERS_SKIP_GPLEARN=1 (see regress_peers.py).
 # Installs pyoperon and gplearn into a local venv (benches/peers/.venv);
 # nothing here is needed by the tests.
 set -euo pipefail
