@@ -355,10 +355,11 @@ fn run_block<T: Real>(
 
 /// The tangent rule of `a + b` (`a - b` when `subtract`), whose partials are
 /// exactly 1 and -1: the general rule's products by them give these bits, and
-/// a constant only `a` depends on is left as it is. Weighted sums of many
-/// leaves (a constant per leaf) are where local search spends its Jacobian
-/// passes; multiplying every accumulated tangent by 1 at each `+` made their
-/// cost grow with the square of the number of leaves.
+/// a constant only `a` depends on is left as it is. In a chain of `+` over
+/// weighted leaves (a constant per leaf) the general rule made a pass over
+/// every tangent accumulated so far at each `+`, work quadratic in the number
+/// of leaves; this makes it linear (a small share of a calibration's time:
+/// the Gram sums dominate there).
 #[inline(always)]
 fn sum_tangents<T: Real>(subtract: bool, a: &mut Slot<T>, b: &Slot<T>, k: usize, len: usize) {
     for c in (0..k).filter(|&c| b.depends[c]) {
