@@ -21,8 +21,11 @@ use nalgebra::{DMatrix, DVector};
 
 /// Partial sums per entry of the Gram matrix (one f64 vector on AVX-512).
 const LANES: usize = 8;
-/// Columns per side of a tile: sixteen accumulators stay in registers.
+/// Columns per side of a tile: sixteen sums (in passes on AVX2, see above).
 const TILE: usize = 4;
+/// A tile's partial sums: `[column 1][column 2][lane]`.
+type Tile = [[[f64; LANES]; TILE]; TILE];
+const ZERO_TILE: Tile = [[[0.0; LANES]; TILE]; TILE];
 
 /// Working memory for [`jacobian_normal_equations`], reused between calls.
 #[derive(Default)]
@@ -30,7 +33,7 @@ pub(crate) struct NormalScratch<T> {
     gradient: GradientScratch<T>,
     /// The block's columns in f64, `BLOCK` rows each (padding rows are zero).
     columns: Vec<f64>,
-    tiles: Vec<[[[f64; LANES]; TILE]; TILE]>,
+    tiles: Vec<Tile>,
 }
 
 /// `J^T J` and `J^T r` at the program's constants for the residuals
@@ -56,14 +59,13 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
         scratch.columns.resize(padded * BLOCK, 0.0);
     }
     scratch.columns[(p + 1) * BLOCK..padded * BLOCK].fill(0.0);
-    let zero_tile = [[[0.0; LANES]; TILE]; TILE];
     if scratch.tiles.len() < tiles_per_side * tiles_per_side {
         scratch
             .tiles
-            .resize(tiles_per_side * tiles_per_side, zero_tile);
+            .resize(tiles_per_side * tiles_per_side, ZERO_TILE);
     }
     if data.rows() == 0 {
-        scratch.tiles.fill(zero_tile);
+        scratch.tiles.fill(ZERO_TILE);
     }
     let rows = 0..data.rows();
     let (gradient, columns, tiles) = (
@@ -120,7 +122,7 @@ struct Gram<'a> {
     tiles_per_side: usize,
     columns: &'a mut [f64],
     /// Upper-triangle tiles `(t1, t2)`, `t1 <= t2`, at `t1 * tiles_per_side + t2`.
-    tiles: &'a mut [[[[f64; LANES]; TILE]; TILE]],
+    tiles: &'a mut [Tile],
 }
 
 /// Sink for CPUs with FMA: every product fuses into its sum; a tile is
@@ -205,10 +207,10 @@ fn accumulate_tile<const FUSED: bool, const W: usize, const J: usize>(
     first2: usize,
     len: usize,
     first_block: bool,
-    tile: &mut [[[f64; LANES]; TILE]; TILE],
+    tile: &mut Tile,
 ) {
     if first_block {
-        *tile = [[[0.0; LANES]; TILE]; TILE];
+        *tile = ZERO_TILE;
     }
     let column = |c: usize| &columns[c * BLOCK..c * BLOCK + len];
     let xs: [&[f64]; TILE] = std::array::from_fn(|i| column(first1 + i));

@@ -298,6 +298,11 @@ fn run_block<T: Real>(
                 let (lower, upper) = stack.split_at_mut(sp - 1);
                 let a = &mut lower[sp - 2];
                 let b = &upper[0];
+                sp -= 1;
+                if matches!(op, Op::Add | Op::Sub) {
+                    sum_block(op == Op::Sub, a, b, k, len);
+                    continue;
+                }
                 binary_block(
                     op,
                     &mut a.value[..len],
@@ -305,11 +310,6 @@ fn run_block<T: Real>(
                     &mut da[..len],
                     &mut db[..len],
                 );
-                if matches!(op, Op::Add | Op::Sub) {
-                    sum_tangents(op == Op::Sub, a, b, k, len);
-                    sp -= 1;
-                    continue;
-                }
                 for c in 0..k {
                     let block = c * BLOCK..c * BLOCK + len;
                     match (a.depends[c], b.depends[c]) {
@@ -334,7 +334,6 @@ fn run_block<T: Real>(
                         (false, false) => {}
                     }
                 }
-                sp -= 1;
             }
             op => {
                 let a = &mut stack[sp - 1];
@@ -353,15 +352,22 @@ fn run_block<T: Real>(
     sp - 1
 }
 
-/// The tangent rule of `a + b` (`a - b` when `subtract`), whose partials are
-/// exactly 1 and -1: the general rule's products by them give these bits, and
-/// a constant only `a` depends on is left as it is. In a chain of `+` over
+/// `a + b` (`a - b` when `subtract`) over a block, values and tangents. The
+/// partials are exactly 1 and -1, so they are neither stored nor multiplied
+/// (the general rule's products by them give these bits), and a constant only
+/// `a` depends on is left as it is. In a chain of `+` over
 /// weighted leaves (a constant per leaf) the general rule made a pass over
 /// every tangent accumulated so far at each `+`, work quadratic in the number
 /// of leaves; this makes it linear (a small share of a calibration's time:
 /// the Gram sums dominate there).
 #[inline(always)]
-fn sum_tangents<T: Real>(subtract: bool, a: &mut Slot<T>, b: &Slot<T>, k: usize, len: usize) {
+fn sum_block<T: Real>(subtract: bool, a: &mut Slot<T>, b: &Slot<T>, k: usize, len: usize) {
+    let values = a.value[..len].iter_mut().zip(&b.value[..len]);
+    if subtract {
+        values.for_each(|(x, &y)| *x = T::op_sub(*x, y));
+    } else {
+        values.for_each(|(x, &y)| *x = T::op_add(*x, y));
+    }
     for c in (0..k).filter(|&c| b.depends[c]) {
         let block = c * BLOCK..c * BLOCK + len;
         let (ta, tb) = (&mut a.tangent[block.clone()], &b.tangent[block]);
@@ -375,7 +381,8 @@ fn sum_tangents<T: Real>(subtract: bool, a: &mut Slot<T>, b: &Slot<T>, k: usize,
     }
 }
 
-/// `binary` over a block, with the operation chosen once outside the loop: each
+/// `binary` over a block (`Mul`, `Div`, `Aq`; sums take `sum_block`), with
+/// the operation chosen once outside the loop: each
 /// arm is its own loop over a known operation, so it vectorises (a match per
 /// element kept the loop scalar and took half the local search's time).
 #[inline(always)]
@@ -393,8 +400,6 @@ fn binary_block<T: Real>(op: Op, a: &mut [T], b: &[T], da: &mut [T], db: &mut [T
         }
     }
     match op {
-        Op::Add => each(a, b, da, db, |x, y| binary(Op::Add, x, y)),
-        Op::Sub => each(a, b, da, db, |x, y| binary(Op::Sub, x, y)),
         Op::Mul => each(a, b, da, db, |x, y| binary(Op::Mul, x, y)),
         Op::Div => each(a, b, da, db, |x, y| binary(Op::Div, x, y)),
         _ => each(a, b, da, db, |x, y| binary(Op::Aq, x, y)),
@@ -427,8 +432,6 @@ fn unary_block<T: Real>(op: Op, a: &mut [T], da: &mut [T]) {
 #[inline(always)]
 fn binary<T: Real>(op: Op, a: T, b: T) -> (T, T, T) {
     match op {
-        Op::Add => (T::op_add(a, b), T::ONE, T::ONE),
-        Op::Sub => (T::op_sub(a, b), T::ONE, -T::ONE),
         Op::Mul => (T::op_mul(a, b), b, a),
         Op::Div => {
             // Branch-free, so the block loop if-converts: both sides are computed
