@@ -182,6 +182,27 @@ fn bad_regress_input_is_explained() {
         (
             vec![
                 "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--crossover-probability".into(),
+                "1.5".into(),
+            ],
+            "--crossover-probability must be in [0, 1], got 1.5",
+        ),
+        (
+            vec![
+                "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--mutation-probability=-0.1".into(),
+            ],
+            "--mutation-probability must be in [0, 1], got -0.1",
+        ),
+        (
+            vec![
+                "--data".into(),
                 constant.to_str().unwrap().into(),
                 "--target".into(),
                 "y".into(),
@@ -476,4 +497,53 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
         let on = fit(check);
         assert!(on["r2_train"].as_f64().unwrap() < 0.99, "{check}: {on}");
     }
+}
+
+#[test]
+fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
+    // Children are then copies of their parents, so keep-best replacement
+    // can only keep the best of generation 0: the flags reach the engine.
+    let d = dir("no-variation");
+    let demo_path = demo();
+    let fit = |generations: &str, extra: &[&str]| {
+        let model = d.join(format!("m{generations}.json"));
+        let mut args = vec![
+            "regress",
+            "--data",
+            &demo_path,
+            "--target",
+            "y",
+            "--population",
+            "200",
+            "--generations",
+            generations,
+            "--seed",
+            "5",
+            "--quiet",
+            "-o",
+            model.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let run = gpcal(&args);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        read_json(&model)
+    };
+    let start = fit("0", &[]);
+    let frozen = fit(
+        "5",
+        &[
+            "--crossover-probability",
+            "0",
+            "--mutation-probability",
+            "0",
+        ],
+    );
+    let evolved = fit("5", &[]);
+    assert_eq!(frozen["infix"], start["infix"]);
+    assert_eq!(frozen["settings"]["crossover_probability"], 0.0);
+    assert_ne!(evolved["infix"], start["infix"]);
 }

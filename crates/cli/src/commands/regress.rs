@@ -122,6 +122,14 @@ pub struct RegressArgs {
     functions: Vec<String>,
     #[arg(long, default_value_t = 5)]
     tournament: usize,
+    /// Probability that a child is bred by subtree crossover (otherwise it
+    /// starts as a copy of its first parent).
+    #[arg(long, default_value_t = 0.9)]
+    crossover_probability: f64,
+    /// Probability that a child is then mutated (one of subtree, point,
+    /// hoist, insert, remove and constant mutation, drawn uniformly).
+    #[arg(long, default_value_t = 0.25)]
+    mutation_probability: f64,
     #[arg(long, value_enum, default_value = "on")]
     linear_scaling: OnOff,
     /// New variables enter as weighted leaves `w * x` (one node, as
@@ -495,6 +503,16 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     config.population_size = args.population;
     config.generations = args.generations;
     config.tournament_size = args.tournament;
+    for (flag, p) in [
+        ("--crossover-probability", args.crossover_probability),
+        ("--mutation-probability", args.mutation_probability),
+    ] {
+        if !(0.0..=1.0).contains(&p) {
+            bail!("{flag} must be in [0, 1], got {p}");
+        }
+    }
+    config.crossover_probability = args.crossover_probability;
+    config.mutation_probability = args.mutation_probability;
     config.linear_scaling = args.linear_scaling == OnOff::On;
     config.metric = Metric::Mse;
     config.seed = args.seed;
@@ -632,6 +650,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             settings: serde_json::json!({
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
+                "crossover_probability": args.crossover_probability, "mutation_probability": args.mutation_probability,
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
                 "weighted_variables": config.set.weighted_variables, "random_weights": config.set.random_weights, "pole_check": format!("{:?}", args.pole_check).to_lowercase(),
                 "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
