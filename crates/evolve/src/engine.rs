@@ -13,7 +13,7 @@ use crate::creator::Initialisation;
 use crate::fitness::{Metric, TargetStats, evaluate_with};
 use crate::front::ParetoFront;
 use crate::intervals::{Interval, column_ranges, free_of_poles};
-use crate::local_search::{LocalSearch, optimise_constants_sampled};
+use crate::local_search::{LocalSearch, SearchScratch, optimise_constants_in};
 use crate::primitives::{Limits, PrimitiveSet};
 use crate::sampled_poles::{PolePoints, PoleScratch};
 use crate::selection::{Rank, tournament};
@@ -505,7 +505,7 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
         let results: Vec<(Program, u64)> = programs
             .into_par_iter()
             .enumerate()
-            .map(|(i, program)| {
+            .map_init(SearchScratch::default, |scratch, (i, program)| {
                 let chosen = i >= skip
                     && individual_rng(salt, generation, i as u64)
                         .random_bool(search.probability.clamp(0.0, 1.0));
@@ -513,7 +513,8 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
                     return Ok((program, 0));
                 }
                 let valid = ValidProgram::new(program, data.num_vars())?;
-                let found = optimise_constants_sampled(
+                let found = optimise_constants_in(
+                    scratch,
                     &valid,
                     data,
                     target,

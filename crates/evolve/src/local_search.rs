@@ -58,6 +58,49 @@ pub fn optimise_constants_sampled<T: Real + Into<f64>>(
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
+    let mut scratch = SearchScratch::default();
+    optimise_constants_in(
+        &mut scratch,
+        program,
+        data,
+        target,
+        sample,
+        iterations,
+        scaling,
+    )
+}
+
+/// Working memory of the search, kept by a worker from one program to the
+/// next: a fresh one per program allocated and zeroed its buffers (the
+/// tangents alone are stack depth x rows per block x constants) for each
+/// of a population's searches.
+pub struct SearchScratch<T> {
+    normal: NormalScratch<T>,
+    vm: gpcal_vm::Scratch<T>,
+    values: Vec<T>,
+}
+
+impl<T: Real> Default for SearchScratch<T> {
+    fn default() -> Self {
+        SearchScratch {
+            normal: NormalScratch::default(),
+            vm: gpcal_vm::Scratch::new(),
+            values: Vec::new(),
+        }
+    }
+}
+
+/// [`optimise_constants_sampled`] in `scratch`; the result does not depend
+/// on what the scratch held before.
+pub fn optimise_constants_in<T: Real + Into<f64>>(
+    scratch: &mut SearchScratch<T>,
+    program: &ValidProgram,
+    data: &Dataset<T>,
+    target: &[f64],
+    sample: Option<(&Dataset<T>, &[f64])>,
+    iterations: usize,
+    scaling: bool,
+) -> Optimised {
     let k = program.constants().len();
     let rows = data.rows();
     let cost_per_pass = (program.len() * rows) as u64;
@@ -80,23 +123,24 @@ pub fn optimise_constants_sampled<T: Real + Into<f64>>(
         return unchanged(0);
     }
     let mut current = program.clone();
-    let mut scratch = NormalScratch::default();
-    let mut vm_scratch = gpcal_vm::Scratch::new();
+    let SearchScratch {
+        normal: scratch,
+        vm: vm_scratch,
+        values,
+    } = scratch;
     // The start's values set the scaling and the cost; then every trial reuses the buffer.
-    let mut values = vec![T::ZERO; rows];
-    if current
-        .evaluate(data, &mut values, &mut vm_scratch)
-        .is_err()
-    {
+    values.clear();
+    values.resize(rows, T::ZERO);
+    if current.evaluate(data, values, vm_scratch).is_err() {
         return unchanged(0);
     }
     let mut line = if scaling {
-        least_squares_line(&values, target)
+        least_squares_line(values, target)
     } else {
         (1.0, 0.0)
     };
-    let mut cost = sse(&values, target, line);
-    let (mut normal, mut gradient) = normal_equations(&mut scratch, &current, line);
+    let mut cost = sse(values, target, line);
+    let (mut normal, mut gradient) = normal_equations(scratch, &current, line);
     let mut node_evals = cost_per_pass + jacobian_pass;
     let p = k + if scaling { 2 } else { 0 };
     // Damping `lambda` (relative to the diagonal) and its growth factor on a
@@ -144,11 +188,11 @@ pub fn optimise_constants_sampled<T: Real + Into<f64>>(
         };
         // Trials need values only: the VM's interpreter is far cheaper than
         // the derivatives, which are computed once a step is accepted.
-        if trial.evaluate(data, &mut values, &mut vm_scratch).is_err() {
+        if trial.evaluate(data, values, vm_scratch).is_err() {
             break;
         }
         node_evals += cost_per_pass;
-        let trial_cost = sse(&values, target, trial_line);
+        let trial_cost = sse(values, target, trial_line);
         if !(trial_cost.is_finite() && trial_cost < cost) {
             (lambda, growth) = (lambda * growth, growth * 2.0);
             continue;
@@ -164,7 +208,7 @@ pub fn optimise_constants_sampled<T: Real + Into<f64>>(
         line = trial_line;
         cost = trial_cost;
         if iteration + 1 < iterations {
-            (normal, gradient) = normal_equations(&mut scratch, &current, line);
+            (normal, gradient) = normal_equations(scratch, &current, line);
             node_evals += jacobian_pass;
         }
         let shrink = 1.0 - (2.0 * gain - 1.0).powi(3);
@@ -241,6 +285,43 @@ mod tests {
         let constants = &found.program.constants;
         assert!((constants[0] - 1.7).abs() < 1e-4, "{constants:?}");
         assert!((constants[1] - 0.4).abs() < 1e-4, "{constants:?}");
+    }
+
+    /// A worker's scratch, after a longer program on more rows (and more
+    /// variables), gives each search the bits a fresh one gives.
+    #[test]
+    fn a_reused_search_scratch_gives_the_bits_of_a_fresh_one() {
+        let names: Vec<String> = ["x", "z"].iter().map(|s| s.to_string()).collect();
+        let data = |n: usize| {
+            let x: Vec<f64> = (0..n).map(|i| i as f64 / 97.0 - 2.0).collect();
+            let z: Vec<f64> = x.iter().map(|v| (3.0 * v).cos()).collect();
+            Dataset::from_columns(names.clone(), vec![x, z]).unwrap()
+        };
+        let target = |d: &Dataset<f64>| -> Vec<f64> {
+            let x = &d.columns()[0];
+            x.iter().map(|v| (1.3 * v).sin() * v + 0.3).collect()
+        };
+        let program = |text: &str| parse(text, &names).unwrap().validate(2).unwrap();
+        let long = program("sin(0.7 * x + 0.2) * (1.1 * z - 0.4 * x * x) + cos(0.5 * z * x) * 2.1");
+        let short = program("sin(1.1 * x) * x + 0.1");
+        let (big, small) = (data(1300), data(77));
+        let mut reused = SearchScratch::default();
+        optimise_constants_in(&mut reused, &long, &big, &target(&big), None, 10, true);
+        for scaling in [true, false] {
+            let fresh = optimise_constants(&short, &small, &target(&small), 10, scaling);
+            let again = optimise_constants_in(
+                &mut reused,
+                &short,
+                &small,
+                &target(&small),
+                None,
+                10,
+                scaling,
+            );
+            assert_eq!(fresh.program, again.program);
+            assert_eq!(fresh.node_evals, again.node_evals);
+            assert_ne!(fresh.program, *short.program(), "the search moved nothing");
+        }
     }
 
     /// An iteration is one trial step: the evaluations stay within the budget
