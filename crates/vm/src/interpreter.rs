@@ -293,7 +293,8 @@ fn run_blocks<T: Real, F: FnMut(usize, &[T])>(
             for instr in program.code() {
                 if matches!(instr.op, Op::Var | Op::Weighted) {
                     let k = instr.arg as usize;
-                    let run = &mut tail_columns[k * block..(k + 1) * block];
+                    // Chunks read `padded` lanes, so only those past `n` need zeros.
+                    let run = &mut tail_columns[k * block..k * block + padded];
                     run[..n].copy_from_slice(&columns[k][start..start + n]);
                     run[n..].fill(T::ZERO);
                 }
