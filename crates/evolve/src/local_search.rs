@@ -70,10 +70,9 @@ pub fn optimise_constants_sampled<T: Real + Into<f64>>(
     )
 }
 
-/// Working memory of the search, kept by a worker from one program to the
-/// next: a fresh one per program allocated and zeroed its buffers (the
-/// tangents alone are stack depth x rows per block x constants) for each
-/// of a population's searches.
+/// Working memory of the search. A worker keeps one for every program it
+/// optimises: a fresh one per program would allocate and zero its buffers
+/// (the tangents alone are stack depth x block rows x constants) each time.
 pub struct SearchScratch<T> {
     normal: NormalScratch<T>,
     vm: gpcal_vm::Scratch<T>,
@@ -128,8 +127,8 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
         vm: vm_scratch,
         values,
     } = scratch;
-    // The start's values set the scaling and the cost; then every trial reuses the buffer.
-    values.clear();
+    // The start's values set the scaling and the cost; then every trial
+    // reuses the buffer (each evaluation overwrites all of it).
     values.resize(rows, T::ZERO);
     if current.evaluate(data, values, vm_scratch).is_err() {
         return unchanged(0);
