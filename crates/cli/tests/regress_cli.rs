@@ -10,6 +10,17 @@ fn gpcal(args: &[&str]) -> Output {
         .expect("gpcal runs")
 }
 
+/// `gpcal`, asserting it succeeded (its standard error is the message otherwise).
+fn gpcal_ok(args: &[&str]) -> Output {
+    let run = gpcal(args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    run
+}
+
 fn demo() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../data/koza1.csv")
@@ -32,7 +43,7 @@ fn dir(name: &str) -> PathBuf {
 fn regress_fits_koza1_and_predict_reproduces_the_model() {
     let d = dir("fit");
     let (model, report) = (d.join("m.json"), d.join("r.json"));
-    let run = gpcal(&[
+    gpcal_ok(&[
         "regress",
         "--data",
         &demo(),
@@ -53,11 +64,6 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
         "--report",
         report.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
     let report: serde_json::Value = read_json(&report);
     for key in [
         "wall_s",
@@ -81,18 +87,13 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
     assert!(report["r2_test"].as_f64().unwrap() > 0.99, "{report}");
 
     // predict on the same CSV reproduces the fit: R^2 over all rows is as good.
-    let out = gpcal(&[
+    let out = gpcal_ok(&[
         "predict",
         "--model",
         model.to_str().unwrap(),
         "--data",
         &demo(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), "y_predicted");
@@ -241,7 +242,7 @@ fn export_prints_the_best_model_as_source() {
         ("rust", "pub fn model(x: &[f64]) -> f64"),
         ("sympy", "*"),
     ] {
-        let out = gpcal(&[
+        let out = gpcal_ok(&[
             "regress",
             "--data",
             &demo(),
@@ -254,11 +255,6 @@ fn export_prints_the_best_model_as_source() {
             "--export",
             language,
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
         let text = String::from_utf8(out.stdout).unwrap();
         let export = text
             .split("export (")
@@ -292,12 +288,7 @@ fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
     let run = |extra: &[&str]| {
         let mut args: Vec<&str> = common.to_vec();
         args.extend_from_slice(extra);
-        let out = gpcal(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        gpcal_ok(&args);
     };
     run(&[
         "--generations",
@@ -371,12 +362,7 @@ fn invalid_cells_are_refused_or_dropped_on_request() {
         String::from_utf8_lossy(&refused.stderr)
             .contains("line 3, column `y`: `NaN` is not finite")
     );
-    let dropped = gpcal(&[&base[..], &["--drop-invalid"]].concat());
-    assert!(
-        dropped.status.success(),
-        "{}",
-        String::from_utf8_lossy(&dropped.stderr)
-    );
+    let dropped = gpcal_ok(&[&base[..], &["--drop-invalid"]].concat());
     assert!(
         String::from_utf8_lossy(&dropped.stderr)
             .contains("dropped 2 row(s) with NaN or infinite cells (lines 3, 5)")
@@ -409,7 +395,7 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
     }
     out.flush().unwrap();
     drop(out);
-    let run = gpcal(&[
+    gpcal_ok(&[
         "regress",
         "--data",
         data.to_str().unwrap(),
@@ -427,11 +413,6 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
         "--report",
         report.to_str().unwrap(),
     ]);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     let columns = report["column_bytes"].as_u64().unwrap();
@@ -462,7 +443,7 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
     std::fs::write(&csv, text).unwrap();
     let fit = |check: &str| -> serde_json::Value {
         let (model, report) = (d.join(format!("m-{check}.json")), d.join("r.json"));
-        let run = gpcal(&[
+        gpcal_ok(&[
             "regress",
             "--data",
             csv.to_str().unwrap(),
@@ -482,11 +463,6 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
             "--report",
             report.to_str().unwrap(),
         ]);
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
         let model: serde_json::Value = read_json(&model);
         assert_eq!(model["settings"]["pole_check"], check, "{model}");
         read_json(&report)
@@ -524,12 +500,7 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
             model.to_str().unwrap(),
         ];
         args.extend(extra);
-        let run = gpcal(&args);
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
+        gpcal_ok(&args);
         read_json(&model)
     };
     let start = fit("0", &[]);

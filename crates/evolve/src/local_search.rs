@@ -42,29 +42,13 @@ pub fn optimise_constants<T: Real + Into<f64>>(
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
-    optimise_constants_sampled(program, data, target, None, iterations, scaling)
-}
-
-/// [`optimise_constants`] with the Jacobian taken on `sample` (a subset of
-/// the rows of `data` and its target) instead of all rows. Its normal
-/// equations are scaled up to the full row count, so the damped step and the
-/// reduction it predicts are on the same footing as the cost over all rows,
-/// which decides whether a step is accepted.
-pub fn optimise_constants_sampled<T: Real + Into<f64>>(
-    program: &ValidProgram,
-    data: &Dataset<T>,
-    target: &[f64],
-    sample: Option<(&Dataset<T>, &[f64])>,
-    iterations: usize,
-    scaling: bool,
-) -> Optimised {
     let mut scratch = SearchScratch::default();
     optimise_constants_in(
         &mut scratch,
         program,
         data,
         target,
-        sample,
+        None,
         iterations,
         scaling,
     )
@@ -89,8 +73,12 @@ impl<T: Real> Default for SearchScratch<T> {
     }
 }
 
-/// [`optimise_constants_sampled`] in `scratch`; the result does not depend
-/// on what the scratch held before.
+/// [`optimise_constants`] in `scratch` (the result does not depend on what
+/// it held before), with the Jacobian taken on `sample` (a subset of the
+/// rows of `data` and its target) when given, instead of all rows. Its normal
+/// equations are scaled up to the full row count, so the damped step and the
+/// reduction it predicts are on the same footing as the cost over all rows,
+/// which decides whether a step is accepted.
 pub fn optimise_constants_in<T: Real + Into<f64>>(
     scratch: &mut SearchScratch<T>,
     program: &ValidProgram,
@@ -366,7 +354,8 @@ mod tests {
             .unwrap();
         for scaling in [false, true] {
             let full = optimise_constants(&start, &data, &y, 50, scaling);
-            let sampled = optimise_constants_sampled(
+            let sampled = optimise_constants_in(
+                &mut SearchScratch::default(),
                 &start,
                 &data,
                 &y,
