@@ -14,6 +14,9 @@ median row per tool: with local search the full formula of the 100,000-row
 problem is found by some seeds and not others, for every tool, so one seed
 compares luck. PEERS_TOOLS=pyoperon (a comma list of gpcal, pyoperon,
 gplearn) runs only those tools; the speed-up column then needs gpcal.
+Without local search pyoperon's node throughput is counted too (the lengths
+of the programs it evaluated, from a per-generation callback; see
+_NodeCountingGP), so both tools' GPops/s come from the same hour.
 """
 
 import json
@@ -60,15 +63,64 @@ def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
     return r["wall_s"], r["r2_test"], r["gpops"]
 
 
+class _NodeCountingGP:
+    """Operon's GP algorithm with a per-generation callback that sums the
+    lengths of the programs it evaluated (generation 0's population, then each
+    generation's offspring), so pyoperon gets a node throughput (nodes x rows
+    / s) like gpcal's `gpops`. Operon keeps parents and offspring in one
+    vector (`Individuals`: the population, then the offspring); the callback's
+    own time is taken off the wall time. An offspring Operon did not evaluate
+    (its evaluation count runs ~0.1 % short of population x generations) is
+    still counted, which favours pyoperon by that much."""
+
+    def __init__(self, op, population, *args):
+        self._gp = op.GeneticProgrammingAlgorithm(*args)
+        self.population, self.nodes, self.callback_s = population, 0, 0.0
+
+    def Run(self, rng, callback=None, threads=0, warm_start=False):
+        def count():
+            start = time.perf_counter()
+            individuals = self._gp.Individuals
+            part = individuals[:self.population] if self._gp.Generation == 0 else individuals[self.population:]
+            self.nodes += sum(i.Genotype.Length for i in part)
+            self.callback_s += time.perf_counter() - start
+        return self._gp.Run(rng, count, threads, warm_start)
+
+    def __getattr__(self, name):
+        return getattr(self._gp, name)
+
+
 def run_pyoperon(x, y, n_train, threads, lm, seed):
+    """Wall time, test R^2 and (without local search) node throughput of one pyoperon run."""
+    import pyoperon
+    import pyoperon.sklearn as sklearn
     from pyoperon.sklearn import SymbolicRegressor
+    runs = []
+
+    def counting_gp(*args):
+        runs.append(_NodeCountingGP(pyoperon, POPULATION, *args))
+        return runs[-1]
+
+    class Operon:  # pyoperon's module, but with the counting algorithm (sklearn.py calls it as `op`)
+        def __getattr__(self, name):
+            if name == "GeneticProgrammingAlgorithm" and not lm:
+                return counting_gp
+            return getattr(pyoperon, name)
+
     model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable", population_size=POPULATION,
                               generations=GENERATIONS, max_length=MAX_LENGTH, max_depth=MAX_DEPTH, tournament_size=TOURNAMENT,
                               optimizer_iterations=lm, n_threads=threads, random_state=seed, max_evaluations=10**12)
-    start = time.perf_counter()
-    model.fit(x[:n_train], y[:n_train])
-    wall = time.perf_counter() - start
-    return wall, r2(y[n_train:], model.predict(x[n_train:])), None
+    sklearn.op = Operon()
+    try:
+        start = time.perf_counter()
+        model.fit(x[:n_train], y[:n_train])
+        wall = time.perf_counter() - start
+    finally:
+        sklearn.op = pyoperon
+    if not runs:
+        return wall, r2(y[n_train:], model.predict(x[n_train:])), None
+    wall -= runs[0].callback_s
+    return wall, r2(y[n_train:], model.predict(x[n_train:])), runs[0].nodes * n_train / wall / 1e9
 
 
 def run_gplearn(x, y, n_train, threads, seed):
@@ -145,7 +197,7 @@ def main():
     tools = os.environ.get("PEERS_TOOLS", "gpcal,pyoperon,gplearn").split(",")
     if os.environ.get("PEERS_SKIP_GPLEARN") or lm:
         tools = [t for t in tools if t != "gplearn"]
-    print(f"| problem | threads | tool | seed | wall s | test R^2 | gpcal GPops/s | speed-up of gpcal |  (LM iterations {lm})")
+    print(f"| problem | threads | tool | seed | wall s | test R^2 | GPops/s | speed-up of gpcal |  (LM iterations {lm})")
     print("|---|---:|---|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory() as work:
         only = os.environ.get("PEERS_PROBLEMS")
