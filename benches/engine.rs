@@ -4,7 +4,7 @@
 //! `cargo bench -p gpcal-benches --bench engine`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use gpcal_evolve::fitness::{Metric, evaluate};
+use gpcal_evolve::fitness::{Metric, TargetStats, evaluate_with};
 use gpcal_evolve::local_search::optimise_constants;
 use gpcal_vm::infix::parse;
 use gpcal_vm::{Dataset, Real, Scratch};
@@ -37,8 +37,10 @@ fn bench_precision<T: Real + Into<f64>>(c: &mut Criterion, label: &str, narrow: 
         .evaluate(&data, &mut predictions, &mut Scratch::new())
         .unwrap();
     let mut group = c.benchmark_group("engine");
+    // The target's statistics are computed once per population, as the engine does.
+    let stats = TargetStats::new(&target);
     group.bench_function(format!("fitness_10k_rows/{label}"), |b| {
-        b.iter(|| evaluate(&predictions, &target, Metric::Mse, true))
+        b.iter(|| evaluate_with(&predictions, &target, &stats, Metric::Mse, true))
     });
     group.sample_size(20);
     group.bench_function(

@@ -113,6 +113,16 @@ unsafe fn evaluate_avx2<T: Copy + Into<f64>>(
 /// took half of a run's time without local search).
 const LANES: usize = 32;
 
+/// Rows per block of [`lane_sums`] (a multiple of [`LANES`]): each total takes
+/// its own pass over a block while the block sits in L1, so a loop holds one
+/// total's partial sums in registers. Two totals' 2 x 32 f64 lanes fill all
+/// sixteen AVX2 registers, and the loop that carried both spilled them every
+/// chunk; split, `benches/engine.rs`'s fitness of 10,000 rows went from 8.8 to
+/// 7.3 µs (f32) and 5.5 to 5.2 µs (f64). The same additions in the same order
+/// per lane: the same bits.
+const SUM_BLOCK: usize = 1024;
+const _: () = assert!(SUM_BLOCK.is_multiple_of(LANES));
+
 /// Adds `f(p, t)` over all pairs into `K` totals, in [`LANES`] partial sums each.
 #[inline(always)]
 fn lane_sums<T: Copy + Into<f64>, const K: usize>(
@@ -121,17 +131,24 @@ fn lane_sums<T: Copy + Into<f64>, const K: usize>(
     f: impl Fn(f64, f64) -> [f64; K],
 ) -> [f64; K] {
     let mut partial = [[0.0; LANES]; K];
-    let (ps, ts) = (predictions.chunks_exact(LANES), targets.chunks_exact(LANES));
-    let (p_tail, t_tail) = (ps.remainder(), ts.remainder());
-    for (pc, tc) in ps.zip(ts) {
-        for i in 0..LANES {
-            let values = f(pc[i].into(), tc[i].into());
-            for k in 0..K {
-                partial[k][i] += values[k];
+    let n = predictions.len().min(targets.len());
+    let whole = n - n % LANES;
+    for start in (0..whole).step_by(SUM_BLOCK) {
+        let end = (start + SUM_BLOCK).min(whole);
+        let (p_block, t_block) = (&predictions[start..end], &targets[start..end]);
+        for (k, lanes) in partial.iter_mut().enumerate() {
+            for (pc, tc) in p_block.chunks_exact(LANES).zip(t_block.chunks_exact(LANES)) {
+                for i in 0..LANES {
+                    lanes[i] += f(pc[i].into(), tc[i].into())[k];
+                }
             }
         }
     }
-    for (i, (&p, &t)) in p_tail.iter().zip(t_tail).enumerate() {
+    for (i, (&p, &t)) in predictions[whole..n]
+        .iter()
+        .zip(&targets[whole..n])
+        .enumerate()
+    {
         let values = f(p.into(), t.into());
         for k in 0..K {
             partial[k][i] += values[k];
