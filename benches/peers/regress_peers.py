@@ -2,8 +2,8 @@
 
 argv: path to the gpcal binary, then thread counts, optionally `-- N` for N
 Levenberg-Marquardt iterations (gpcal and pyoperon; gplearn has none); or
-`--sr-benchmarks FOLDER [SEEDS]` for the median test R^2 of gpcal and pyoperon
-on each benchmark file (train/test rows from the JSON beside it).
+`--sr-benchmarks FOLDER [SEEDS] [-- N]` for the median test R^2 of gpcal and
+pyoperon on each benchmark file (train/test rows from the JSON beside it).
 Datasets (as issue 3 specifies): Koza-1 x^4+x^3+x^2+x, 10,000 rows, x in
 [-1, 1]; sin(x0)cos(x1) + x2 x3 - 0.5 x4^2, 100,000 rows, x in [-3, 3]; each
 with as many test rows drawn from the same range. Set PEERS_SKIP_GPLEARN=1 to
@@ -134,10 +134,11 @@ def run_gplearn(x, y, n_train, threads, seed):
     return wall, r2(y[n_train:], model.predict(x[n_train:])), None
 
 
-def sr_benchmarks(binary, folder, seeds):
-    """Median test R^2 over `seeds` on every benchmark file (train/test rows from its JSON)."""
+def sr_benchmarks(binary, folder, seeds, lm):
+    """Median test R^2 over `seeds` on every benchmark file (train/test rows from
+    its JSON), with `lm` Levenberg-Marquardt iterations per individual."""
     import glob
-    print(f"| benchmark | rows train/test | gpcal median test R^2 | pyoperon median test R^2 | gpcal median wall s | pyoperon median wall s |  ({seeds} seeds)")
+    print(f"| benchmark | rows train/test | gpcal median test R^2 | pyoperon median test R^2 | gpcal median wall s | pyoperon median wall s |  ({seeds} seeds, LM iterations {lm})")
     print("|---|---|---:|---:|---:|---:|")
     for meta_path in sorted(glob.glob(os.path.join(folder, "*.json"))):
         with open(meta_path) as f:
@@ -161,6 +162,7 @@ def sr_benchmarks(binary, folder, seeds):
                         "--population", str(POPULATION), "--generations", str(GENERATIONS),
                         "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
                         "--functions", "add,sub,mul,div,sin,cos", "--threads", "1", "--seed", str(seed),
+                        "--local-search-iterations", str(lm),
                         "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"), "--quiet", "--report", report]
                 subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
                 with open(report) as f:
@@ -169,7 +171,7 @@ def sr_benchmarks(binary, folder, seeds):
                 from pyoperon.sklearn import SymbolicRegressor
                 model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable",
                                           population_size=POPULATION, generations=GENERATIONS, max_length=MAX_LENGTH, max_depth=MAX_DEPTH,
-                                          tournament_size=TOURNAMENT, optimizer_iterations=0, n_threads=1,
+                                          tournament_size=TOURNAMENT, optimizer_iterations=lm, n_threads=1,
                                           random_state=seed, max_evaluations=10**12)
                 start = time.perf_counter()
                 model.fit(x[train], y[train])
@@ -184,7 +186,9 @@ def main():
     binary = sys.argv[1]
     rest = sys.argv[2:]
     if rest and rest[0] == "--sr-benchmarks":
-        sr_benchmarks(binary, rest[1], int(rest[2]) if len(rest) > 2 else 10)
+        lm = int(rest[rest.index("--") + 1]) if "--" in rest else 0
+        rest = rest[:rest.index("--")] if "--" in rest else rest
+        sr_benchmarks(binary, rest[1], int(rest[2]) if len(rest) > 2 else 10, lm)
         return
     lm = 0
     if "--" in rest:

@@ -3,7 +3,7 @@
 # data with the same budget (population 1000, 20 generations, max length 50,
 # max depth 10, tournament 5, functions + - * protected-div sin cos), one table.
 # Usage: regress_peers.sh [THREADS...] [-- LM_ITERATIONS]; defaults: 1 2, no LM.
-#        regress_peers.sh --sr-benchmarks ../shared/data/sr-benchmarks [SEEDS]
+#        regress_peers.sh --sr-benchmarks ../shared/data/sr-benchmarks [SEEDS] [-- LM_ITERATIONS]
 # Environment: PEERS_SEEDS=1-10 (medians over seeds), PEERS_TOOLS=gpcal,pyoperon,
 # PEERS_PROBLEMS=sincos5-100k, PEERS_SKIP_GPLEARN=1 (see regress_peers.py).
 # Installs pyoperon and gplearn into a local venv (benches/peers/.venv);
