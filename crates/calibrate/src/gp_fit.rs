@@ -7,7 +7,7 @@ use gpcal_evolve::engine::Config;
 use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::{Initialisation, RunSummary, run_targets, run_targets_each};
+use gpcal_evolve::{Initialisation, Mutation, RunSummary, run_targets, run_targets_each};
 use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
 
 use crate::split::holdout;
@@ -48,6 +48,8 @@ pub struct GpSettings {
     /// How each run's generation 0 is built (ramped half-and-half here: the
     /// calibration figures were measured with it).
     pub initialisation: Initialisation,
+    /// The mutations a mutated child gets one of (all six by default).
+    pub mutations: Vec<Mutation>,
 }
 
 impl Default for GpSettings {
@@ -68,6 +70,7 @@ impl Default for GpSettings {
             coupling_rounds: 1,
             weighted_variables: true,
             initialisation: Initialisation::RampedHalfAndHalf,
+            mutations: Mutation::ALL.to_vec(),
         }
     }
 }
@@ -233,6 +236,7 @@ pub fn fit_outputs(
         config.seed = settings.seed;
         config.time_limit = settings.time_limit;
         config.initialisation = settings.initialisation;
+        config.mutations = settings.mutations.clone();
         config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
             iterations: settings.local_search_iterations,
             probability: settings.local_search_probability,

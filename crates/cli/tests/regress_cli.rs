@@ -204,6 +204,17 @@ fn bad_regress_input_is_explained() {
         (
             vec![
                 "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--mutations".into(),
+                "subtree,swap".into(),
+            ],
+            "--mutations: unknown mutation `swap`",
+        ),
+        (
+            vec![
+                "--data".into(),
                 constant.to_str().unwrap().into(),
                 "--target".into(),
                 "y".into(),
@@ -517,4 +528,14 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
     assert_eq!(frozen["infix"], start["infix"]);
     assert_eq!(frozen["settings"]["crossover_probability"], 0.0);
     assert_ne!(evolved["infix"], start["infix"]);
+    // The mutation set is recorded as a set, in the engine's order.
+    let hoist_only = fit("1", &["--mutations", "hoist,point,hoist"]);
+    assert_eq!(
+        hoist_only["settings"]["mutations"],
+        serde_json::json!(["point", "hoist"])
+    );
+    assert_eq!(
+        evolved["settings"]["mutations"],
+        serde_json::json!(["subtree", "point", "hoist", "insert", "remove", "constant"])
+    );
 }

@@ -31,9 +31,12 @@ pub struct Config {
     /// The best `elitism` individuals pass unchanged into the next generation.
     pub elitism: usize,
     pub crossover_probability: f64,
-    /// Probability that a child is mutated (one of subtree, point, hoist,
-    /// insert, remove, constant perturbation).
+    /// Probability that a child is mutated (by one of `mutations`).
     pub mutation_probability: f64,
+    /// The mutations a mutated child is given one of, drawn uniformly (in
+    /// [`Mutation::ALL`]'s order, so the set, not how it was listed, decides
+    /// the run); empty: none.
+    pub mutations: Vec<Mutation>,
     pub metric: Metric,
     pub linear_scaling: bool,
     pub seed: u64,
@@ -71,6 +74,7 @@ impl Config {
             elitism: 1,
             crossover_probability: 0.9,
             mutation_probability: 0.25,
+            mutations: Mutation::ALL.to_vec(),
             metric: Metric::Mse,
             linear_scaling: true,
             seed: 1,
@@ -83,6 +87,63 @@ impl Config {
             initialisation: Initialisation::RampedHalfAndHalf,
             pole_check: PoleCheck::Off,
         }
+    }
+}
+
+/// A mutation operator ([`crate::mutation`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Mutation {
+    /// A random subtree replaced by a new one.
+    Subtree,
+    /// One node changed in place.
+    Point,
+    /// The program becomes one of its subtrees.
+    Hoist,
+    /// A function placed above a subtree.
+    Insert,
+    /// A function node gives way to one of its arguments.
+    Remove,
+    /// Every constant perturbed by up to 10 % (+0.1).
+    Constant,
+}
+
+impl Mutation {
+    pub const ALL: [Mutation; 6] = [
+        Mutation::Subtree,
+        Mutation::Point,
+        Mutation::Hoist,
+        Mutation::Insert,
+        Mutation::Remove,
+        Mutation::Constant,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mutation::Subtree => "subtree",
+            Mutation::Point => "point",
+            Mutation::Hoist => "hoist",
+            Mutation::Insert => "insert",
+            Mutation::Remove => "remove",
+            Mutation::Constant => "constant",
+        }
+    }
+
+    /// The mutation called `name` ([`Mutation::name`]).
+    pub fn parse(name: &str) -> Option<Mutation> {
+        Mutation::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// `names` as a set in [`Mutation::ALL`]'s order, or the first unknown name.
+    pub fn parse_set<'a>(
+        names: impl IntoIterator<Item = &'a str>,
+    ) -> Result<Vec<Mutation>, String> {
+        let mut set = Vec::new();
+        for name in names {
+            set.push(Mutation::parse(name).ok_or_else(|| name.to_string())?);
+        }
+        set.sort();
+        set.dedup();
+        Ok(set)
     }
 }
 
@@ -546,14 +607,16 @@ fn breed(
     } else {
         mother.clone()
     };
-    if rng.random_bool(config.mutation_probability.clamp(0.0, 1.0)) {
-        child = match rng.random_range(0..6) {
-            0 => mutation::subtree(&mut rng, &child, &config.set, &config.limits),
-            1 => mutation::point(&mut rng, &child, &config.set),
-            2 => mutation::hoist(&mut rng, &child),
-            3 => mutation::insert(&mut rng, &child, &config.set, &config.limits),
-            4 => mutation::remove(&mut rng, &child),
-            _ => mutation::perturb_constants(&mut rng, &child, 0.1),
+    let kinds = &config.mutations;
+    if rng.random_bool(config.mutation_probability.clamp(0.0, 1.0)) && !kinds.is_empty() {
+        // A u32 draw: the same stream as the fixed six-way draw before the set.
+        child = match kinds[rng.random_range(0..kinds.len() as u32) as usize] {
+            Mutation::Subtree => mutation::subtree(&mut rng, &child, &config.set, &config.limits),
+            Mutation::Point => mutation::point(&mut rng, &child, &config.set),
+            Mutation::Hoist => mutation::hoist(&mut rng, &child),
+            Mutation::Insert => mutation::insert(&mut rng, &child, &config.set, &config.limits),
+            Mutation::Remove => mutation::remove(&mut rng, &child),
+            Mutation::Constant => mutation::perturb_constants(&mut rng, &child, 0.1),
         };
     }
     child

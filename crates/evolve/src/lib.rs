@@ -59,7 +59,7 @@ pub mod streams;
 
 pub use creator::Initialisation;
 pub use engine::{
-    Config, Individual, PoleCheck, Replacement, RunState, RunSummary, run, run_resumable,
+    Config, Individual, Mutation, PoleCheck, Replacement, RunState, RunSummary, run, run_resumable,
 };
 pub use fitness::Metric;
 pub use front::ParetoFront;

@@ -1,7 +1,7 @@
 //! The generational loop as a user runs it: it solves a known formula, and the
 //! same seed gives the same run on any number of threads.
 
-use gpcal_evolve::{Config, Limits, Metric, PoleCheck, PrimitiveSet, run};
+use gpcal_evolve::{Config, Limits, Metric, Mutation, PoleCheck, PrimitiveSet, run, run_resumable};
 use gpcal_vm::{Dataset, Op, Program, Scratch};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -344,4 +344,56 @@ fn refusing_sampled_poles_keeps_every_kept_denominator_of_one_sign() {
             member.program
         );
     }
+}
+
+#[test]
+fn with_only_constant_mutation_every_program_keeps_a_generation_zero_shape() {
+    // No crossover, and a mutation that moves constants only: every program
+    // of every generation has the code of one of generation 0, while its
+    // constants drift (the set reaches the engine, and the others stay out).
+    let (data, y) = koza1(200);
+    let mut c = config(3);
+    c.population_size = 100;
+    c.generations = 4;
+    c.crossover_probability = 0.0;
+    c.mutation_probability = 1.0;
+    c.mutations = vec![Mutation::Constant];
+    let mut shapes = Vec::new();
+    let mut start = Vec::new();
+    let mut last = Vec::new();
+    run_resumable(&c, &data, &y, None, &mut |state| {
+        if state.generation == 0 {
+            shapes = state
+                .population
+                .iter()
+                .map(|i| i.program.code.clone())
+                .collect();
+            start = state.population.iter().map(|i| i.program.clone()).collect();
+        }
+        for individual in &state.population {
+            assert!(
+                shapes.contains(&individual.program.code),
+                "a new shape in generation {}",
+                state.generation
+            );
+        }
+        last = state.population.iter().map(|i| i.program.clone()).collect();
+        Ok(())
+    })
+    .unwrap();
+    assert!(last.iter().any(|p| !start.contains(p)), "no constant moved");
+}
+
+#[test]
+fn a_mutation_set_is_parsed_as_a_set_in_the_engines_order() {
+    assert_eq!(
+        Mutation::parse_set(["constant", "subtree", "constant"]),
+        Ok(vec![Mutation::Subtree, Mutation::Constant])
+    );
+    assert_eq!(
+        Mutation::parse_set(["point", "swap"]),
+        Err("swap".to_string())
+    );
+    let names: Vec<&str> = Mutation::ALL.iter().map(|m| m.name()).collect();
+    assert_eq!(Mutation::parse_set(names), Ok(Mutation::ALL.to_vec()));
 }

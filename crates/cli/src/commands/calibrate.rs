@@ -145,6 +145,14 @@ pub struct GpArgs {
     /// Longest program of generation 0 with --init ptc2.
     #[arg(long, default_value_t = 20)]
     init_max_length: usize,
+    /// The mutations a mutated child gets one of, drawn uniformly:
+    /// subtree, point, hoist, insert, remove, constant.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "subtree,point,hoist,insert,remove,constant"
+    )]
+    mutations: Vec<String>,
 }
 
 impl GpArgs {
@@ -198,6 +206,7 @@ impl GpArgs {
             },
             weighted_variables: self.weighted_variables == super::regress::OnOff::On,
             initialisation: super::regress::initialisation(self.init, self.init_max_length)?,
+            mutations: super::regress::mutations(&self.mutations)?,
         })
     }
 }

@@ -126,10 +126,17 @@ pub struct RegressArgs {
     /// starts as a copy of its first parent).
     #[arg(long, default_value_t = 0.9)]
     crossover_probability: f64,
-    /// Probability that a child is then mutated (one of subtree, point,
-    /// hoist, insert, remove and constant mutation, drawn uniformly).
+    /// Probability that a child is then mutated (by one of --mutations).
     #[arg(long, default_value_t = 0.25)]
     mutation_probability: f64,
+    /// The mutations a mutated child gets one of, drawn uniformly:
+    /// subtree, point, hoist, insert, remove, constant.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "subtree,point,hoist,insert,remove,constant"
+    )]
+    mutations: Vec<String>,
     #[arg(long, value_enum, default_value = "on")]
     linear_scaling: OnOff,
     /// New variables enter as weighted leaves `w * x` (one node, as
@@ -312,6 +319,18 @@ pub fn functions(names: &[String]) -> Result<Vec<Op>> {
                 })
         })
         .collect()
+}
+
+/// `--mutations` as the engine's set (an unknown name is an error naming it).
+pub fn mutations(names: &[String]) -> Result<Vec<gpcal_evolve::Mutation>> {
+    use gpcal_evolve::Mutation;
+    Mutation::parse_set(names.iter().map(|n| n.trim())).map_err(|unknown| {
+        let known: Vec<&str> = Mutation::ALL.iter().map(|m| m.name()).collect();
+        anyhow::anyhow!(
+            "--mutations: unknown mutation `{unknown}` (known: {})",
+            known.join(",")
+        )
+    })
 }
 
 pub fn run_regress(args: RegressArgs) -> Result<()> {
@@ -513,6 +532,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     }
     config.crossover_probability = args.crossover_probability;
     config.mutation_probability = args.mutation_probability;
+    config.mutations = mutations(&args.mutations)?;
     config.linear_scaling = args.linear_scaling == OnOff::On;
     config.metric = Metric::Mse;
     config.seed = args.seed;
@@ -651,6 +671,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
                 "crossover_probability": args.crossover_probability, "mutation_probability": args.mutation_probability,
+                "mutations": config.mutations.iter().map(|m| m.name()).collect::<Vec<_>>(),
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
                 "weighted_variables": config.set.weighted_variables, "random_weights": config.set.random_weights, "pole_check": format!("{:?}", args.pole_check).to_lowercase(),
                 "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
