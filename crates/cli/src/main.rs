@@ -24,7 +24,7 @@ enum Command {
     /// Evaluate infix programs over a CSV dataset.
     Eval(commands::eval::EvalArgs),
     /// Symbolic regression: evolve a formula predicting one CSV column from others.
-    Regress(commands::regress::RegressArgs),
+    Regress(Box<commands::regress::RegressArgs>),
     /// Apply a model written by `gpcal regress -o` to a CSV.
     Predict(commands::regress::PredictArgs),
     /// Measure throughput.
@@ -56,7 +56,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Eval(args) => commands::eval::run(args),
-        Command::Regress(args) => commands::regress::run_regress(args),
+        Command::Regress(args) => commands::regress::run_regress(*args),
         Command::Predict(args) => commands::regress::run_predict(args),
         Command::Bench(command) => commands::bench::run(command),
         Command::Robot(command) => commands::robot::run(command),
