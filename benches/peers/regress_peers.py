@@ -117,10 +117,11 @@ def run_pyoperon(x, y, n_train, threads, lm, seed):
         wall = time.perf_counter() - start
     finally:
         sklearn.op = pyoperon
+    score = r2(y[n_train:], model.predict(x[n_train:]))
     if not runs:
-        return wall, r2(y[n_train:], model.predict(x[n_train:])), None
+        return wall, score, None
     wall -= runs[0].callback_s
-    return wall, r2(y[n_train:], model.predict(x[n_train:])), runs[0].nodes * n_train / wall / 1e9
+    return wall, score, runs[0].nodes * n_train / wall / 1e9
 
 
 def run_gplearn(x, y, n_train, threads, seed):
@@ -185,16 +186,14 @@ def sr_benchmarks(binary, folder, seeds, lm):
 def main():
     binary = sys.argv[1]
     rest = sys.argv[2:]
-    if rest and rest[0] == "--sr-benchmarks":
-        lm = int(rest[rest.index("--") + 1]) if "--" in rest else 0
-        rest = rest[:rest.index("--")] if "--" in rest else rest
-        sr_benchmarks(binary, rest[1], int(rest[2]) if len(rest) > 2 else 10, lm)
-        return
     lm = 0
     if "--" in rest:
         i = rest.index("--")
         lm = int(rest[i + 1])
         rest = rest[:i]
+    if rest and rest[0] == "--sr-benchmarks":
+        sr_benchmarks(binary, rest[1], int(rest[2]) if len(rest) > 2 else 10, lm)
+        return
     threads = [int(t) for t in rest] or [1, 2]
     first, _, last = os.environ.get("PEERS_SEEDS", "1").partition("-")
     seeds = list(range(int(first), int(last or first) + 1))
