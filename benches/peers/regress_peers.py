@@ -135,10 +135,18 @@ def run_gplearn(x, y, n_train, threads, seed):
     return wall, r2(y[n_train:], model.predict(x[n_train:])), None
 
 
+def selected_tools():
+    """PEERS_TOOLS as a list (default: all three)."""
+    return os.environ.get("PEERS_TOOLS", "gpcal,pyoperon,gplearn").split(",")
+
+
 def sr_benchmarks(binary, folder, seeds, lm):
     """Median test R^2 over `seeds` on every benchmark file (train/test rows from
-    its JSON), with `lm` Levenberg-Marquardt iterations per individual."""
+    its JSON), with `lm` Levenberg-Marquardt iterations per individual; a tool
+    left out of PEERS_TOOLS gets '-' in its columns (both tools are
+    deterministic per seed, so one tool's column can be re-run alone)."""
     import glob
+    tools = selected_tools()
     print(f"| benchmark | rows train/test | gpcal median test R^2 | pyoperon median test R^2 | gpcal median wall s | pyoperon median wall s |  ({seeds} seeds, LM iterations {lm})")
     print("|---|---|---:|---:|---:|---:|")
     for meta_path in sorted(glob.glob(os.path.join(folder, "*.json"))):
@@ -165,10 +173,13 @@ def sr_benchmarks(binary, folder, seeds, lm):
                         "--functions", "add,sub,mul,div,sin,cos", "--threads", "1", "--seed", str(seed),
                         "--local-search-iterations", str(lm),
                         "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"), "--quiet", "--report", report]
-                subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
-                with open(report) as f:
-                    r = json.load(f)
-                ours.append((r["r2_test"], r["wall_s"]))
+                if "gpcal" in tools:
+                    subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+                    with open(report) as f:
+                        r = json.load(f)
+                    ours.append((r["r2_test"], r["wall_s"]))
+                if "pyoperon" not in tools:
+                    continue
                 from pyoperon.sklearn import SymbolicRegressor
                 model = SymbolicRegressor(allowed_symbols="add,sub,mul,div,sin,cos,constant,variable",
                                           population_size=POPULATION, generations=GENERATIONS, max_length=MAX_LENGTH, max_depth=MAX_DEPTH,
@@ -178,9 +189,10 @@ def sr_benchmarks(binary, folder, seeds, lm):
                 model.fit(x[train], y[train])
                 wall = time.perf_counter() - start
                 theirs.append((r2(y[test], model.predict(x[test])), wall))
-        med = lambda v, k: float(np.median([e[k] for e in v]))
-        print(f"| {meta['name']} | {tr['end'] - tr['start']}/{te['end'] - te['start']} | {med(ours, 0):.4f} | "
-              f"{med(theirs, 0):.4f} | {med(ours, 1):.2f} | {med(theirs, 1):.2f} |", flush=True)
+        def med(v, k, digits):
+            return f"{float(np.median([e[k] for e in v])):.{digits}f}" if v else "-"
+        print(f"| {meta['name']} | {tr['end'] - tr['start']}/{te['end'] - te['start']} | {med(ours, 0, 4)} | "
+              f"{med(theirs, 0, 4)} | {med(ours, 1, 2)} | {med(theirs, 1, 2)} |", flush=True)
 
 
 def main():
@@ -197,7 +209,7 @@ def main():
     threads = [int(t) for t in rest] or [1, 2]
     first, _, last = os.environ.get("PEERS_SEEDS", "1").partition("-")
     seeds = list(range(int(first), int(last or first) + 1))
-    tools = os.environ.get("PEERS_TOOLS", "gpcal,pyoperon,gplearn").split(",")
+    tools = selected_tools()
     if os.environ.get("PEERS_SKIP_GPLEARN") or lm:
         tools = [t for t in tools if t != "gplearn"]
     print(f"| problem | threads | tool | seed | wall s | test R^2 | GPops/s | speed-up of gpcal |  (LM iterations {lm})")

@@ -539,3 +539,46 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
         serde_json::json!(["subtree", "point", "hoist", "insert", "remove", "constant"])
     );
 }
+
+#[test]
+fn initial_weights_auto_is_one_with_local_search_and_random_without() {
+    let d = dir("initial-weights");
+    let demo_path = demo();
+    let fit = |name: &str, extra: &[&str]| {
+        let model = d.join(format!("{name}.json"));
+        let mut args = vec![
+            "regress",
+            "--data",
+            &demo_path,
+            "--target",
+            "y",
+            "--population",
+            "60",
+            "--generations",
+            "2",
+            "--seed",
+            "4",
+            "--quiet",
+            "-o",
+            model.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        gpcal_ok(&args);
+        read_json(&model)
+    };
+    let lm = ["--local-search-iterations", "2"];
+    let auto_lm = fit("auto-lm", &lm);
+    let one_lm = fit("one-lm", &[&lm[..], &["--initial-weights", "one"]].concat());
+    let random_lm = fit(
+        "random-lm",
+        &[&lm[..], &["--initial-weights", "random"]].concat(),
+    );
+    assert_eq!(auto_lm["settings"]["random_weights"], false);
+    assert_eq!(auto_lm["bytecode_hex"], one_lm["bytecode_hex"]);
+    assert_ne!(auto_lm["bytecode_hex"], random_lm["bytecode_hex"]);
+
+    let auto = fit("auto", &[]);
+    let random = fit("random", &["--initial-weights", "random"]);
+    assert_eq!(auto["settings"]["random_weights"], true);
+    assert_eq!(auto["bytecode_hex"], random["bytecode_hex"]);
+}

@@ -70,8 +70,25 @@ pub enum OnOff {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum InitialWeights {
+    /// `one` with local search, `random` without.
+    Auto,
     One,
     Random,
+}
+
+impl InitialWeights {
+    /// Whether new weighted leaves draw a random weight. With local search
+    /// the weights are fitted anyway, and a start at 1 leaves its few
+    /// iterations for the fit rather than for undoing a small random weight
+    /// (README: Poly-10 0.809 -> 0.905 with 10 iterations); without it, a
+    /// random start is the only way an input's scale moves far.
+    fn random(self, local_search: bool) -> bool {
+        match self {
+            InitialWeights::Auto => !local_search,
+            InitialWeights::One => false,
+            InitialWeights::Random => true,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -144,9 +161,10 @@ pub struct RegressArgs {
     #[arg(long, value_enum, default_value = "on")]
     weighted_variables: OnOff,
     /// Weight of a new weighted leaf: `random`, drawn from the constant
-    /// range [-1, 1] as Operon draws its leaves' coefficients (README:
-    /// better medians without local search), or `one`.
-    #[arg(long, value_enum, default_value = "random")]
+    /// range [-1, 1] (README: better medians without local search), `one`
+    /// (better with it), or `auto`: `one` when --local-search-iterations is
+    /// above 0, else `random`.
+    #[arg(long, value_enum, default_value = "auto")]
     initial_weights: InitialWeights,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
@@ -469,7 +487,9 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     }
     let set = PrimitiveSet {
         weighted_variables: args.weighted_variables == OnOff::On,
-        random_weights: args.initial_weights == InitialWeights::Random,
+        random_weights: args
+            .initial_weights
+            .random(args.local_search_iterations > 0 && args.local_search_probability > 0.0),
         ..PrimitiveSet::new(&functions(&args.functions)?, inputs.len())
     };
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
