@@ -276,7 +276,7 @@ fn export_prints_the_best_model_as_source() {
 }
 
 /// A run checkpointed at generation 3 and resumed to 6 ends where a run of 6
-/// generations ends; a damaged checkpoint is refused.
+/// generations ends; a damaged checkpoint, or one of other settings, is refused.
 #[test]
 fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
     let dir = dir("checkpoint");
@@ -338,6 +338,27 @@ fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
     ] {
         assert_eq!(a[key], b[key], "{key}");
     }
+    // Other settings than the checkpoint's are refused, by name.
+    let out = gpcal(
+        &[
+            &common[..],
+            &[
+                "--generations",
+                "6",
+                "--tournament",
+                "3",
+                "--resume",
+                checkpoint.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(
+        stderr.contains("run.gpck") && stderr.contains("tournament: 5 -> 3"),
+        "{stderr}"
+    );
     std::fs::write(&checkpoint, b"GPCK\x01\x00\x00\x00short").unwrap();
     let out = gpcal(&[&common[..], &["--resume", checkpoint.to_str().unwrap()]].concat());
     assert!(!out.status.success());

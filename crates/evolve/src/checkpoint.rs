@@ -5,8 +5,10 @@
 //! evaluations, node_evals, node_evals_local_search (u64 each); history (count,
 //! then generation u64, best f64, mean length f64); population and front
 //! (count, then fitness, slope, intercept f64, encoded program length u64 and
-//! the program in the VM's encoding). Decoding checks every length against the
-//! bytes left before allocating.
+//! the program in the VM's encoding); since version 2, then the run's settings
+//! (count, then name and value, each a length u64 and UTF-8 bytes), which a
+//! resume checks. Version 1 files (no settings) still decode. Decoding checks
+//! every length against the bytes left before allocating.
 
 use gpcal_vm::Program;
 use thiserror::Error;
@@ -15,18 +17,20 @@ use crate::engine::{GenerationStats, Individual, RunState};
 use crate::front::ParetoFront;
 
 const MAGIC: &[u8; 4] = b"GPCK";
-pub const CHECKPOINT_VERSION: u32 = 1;
+pub const CHECKPOINT_VERSION: u32 = 2;
 
 #[derive(Debug, Error, PartialEq)]
 pub enum CheckpointError {
     #[error("not a gpcal checkpoint (no GPCK magic)")]
     Magic,
     #[error(
-        "checkpoint version {0} is not supported (this gpcal reads version {CHECKPOINT_VERSION})"
+        "checkpoint version {0} is not supported (this gpcal reads versions 1 to {CHECKPOINT_VERSION})"
     )]
     Version(u32),
     #[error("checkpoint truncated at byte {0}")]
     Truncated(usize),
+    #[error("checkpoint text at byte {0} is not UTF-8")]
+    Text(usize),
     #[error("checkpoint program {index}: {reason}")]
     Program { index: usize, reason: String },
 }
@@ -62,6 +66,13 @@ pub fn encode(state: &RunState) -> Vec<u8> {
             out.extend_from_slice(&program);
         }
     }
+    out.extend_from_slice(&(state.settings.len() as u64).to_le_bytes());
+    for (name, value) in &state.settings {
+        for text in [name, value] {
+            out.extend_from_slice(&(text.len() as u64).to_le_bytes());
+            out.extend_from_slice(text.as_bytes());
+        }
+    }
     out
 }
 
@@ -89,6 +100,12 @@ impl Reader<'_> {
         Ok(f64::from_bits(self.u64()?))
     }
 
+    fn text(&mut self) -> Result<String, CheckpointError> {
+        let at = self.at;
+        let length = self.count(1)?;
+        String::from_utf8(self.take(length)?.to_vec()).map_err(|_| CheckpointError::Text(at))
+    }
+
     /// A count of items of at least `size` bytes each, checked against what is left.
     fn count(&mut self, size: usize) -> Result<usize, CheckpointError> {
         let at = self.at;
@@ -108,7 +125,7 @@ pub fn decode(bytes: &[u8]) -> Result<RunState, CheckpointError> {
         return Err(CheckpointError::Magic);
     }
     let version = u32::from_le_bytes(r.take(4)?.try_into().expect("4 bytes"));
-    if version != CHECKPOINT_VERSION {
+    if !(1..=CHECKPOINT_VERSION).contains(&version) {
         return Err(CheckpointError::Version(version));
     }
     let seed = r.u64()?;
@@ -149,6 +166,12 @@ pub fn decode(bytes: &[u8]) -> Result<RunState, CheckpointError> {
     }
     let front = ParetoFront::from_members(groups.pop().expect("two groups"));
     let population = groups.pop().expect("two groups");
+    let mut settings = Vec::new();
+    if version >= 2 {
+        for _ in 0..r.count(16)? {
+            settings.push((r.text()?, r.text()?));
+        }
+    }
     Ok(RunState {
         seed,
         generation,
@@ -158,5 +181,6 @@ pub fn decode(bytes: &[u8]) -> Result<RunState, CheckpointError> {
         evaluations,
         node_evals,
         node_evals_local_search,
+        settings,
     })
 }

@@ -15,6 +15,7 @@ use crate::front::ParetoFront;
 use crate::intervals::{Interval, column_ranges, free_of_poles};
 use crate::local_search::{LocalSearch, SearchScratch, optimise_constants_in};
 use crate::primitives::{Limits, PrimitiveSet};
+use crate::run_settings::{differences, run_settings};
 use crate::sampled_poles::{PolePoints, PoleScratch};
 use crate::selection::{Rank, tournament};
 use crate::streams::individual_rng;
@@ -212,6 +213,10 @@ pub struct RunState {
     pub evaluations: u64,
     pub node_evals: u64,
     pub node_evals_local_search: u64,
+    /// The run's settings and data digest ([`run_settings`]): a resume
+    /// refuses a checkpoint whose settings differ, naming them. Empty in
+    /// version 1 checkpoints, which are resumed unchecked.
+    pub settings: Vec<(String, String)>,
 }
 
 /// Evolve programs predicting `target` from `data`.
@@ -258,6 +263,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
         },
     };
     let mut search = Search::new(config, data, target);
+    let mut settings = run_settings(config, data, target);
     let (mut population, mut generation, mut front, mut history) = match resume {
         Some(state) => {
             if state.seed != config.seed || state.population.len() != n {
@@ -266,6 +272,13 @@ pub fn run_resumable<T: Real + Into<f64>>(
                     state.seed,
                     state.population.len(),
                     config.seed
+                )));
+            }
+            let changed = differences(&state.settings, &settings);
+            if !state.settings.is_empty() && !changed.is_empty() {
+                return Err(EngineError::Resume(format!(
+                    "the checkpoint is of a run with other settings or data ({}); resume with those it was started with",
+                    changed.join("; ")
                 )));
             }
             evaluator.evaluations = state.evaluations;
@@ -311,12 +324,14 @@ pub fn run_resumable<T: Real + Into<f64>>(
             evaluations: evaluator.evaluations,
             node_evals: evaluator.node_evals,
             node_evals_local_search: search.node_evals,
+            settings,
         };
         observer(&state).map_err(EngineError::Observer)?;
         RunState {
             population,
             front,
             history,
+            settings,
             ..
         } = state;
         let order = ranking(&population);

@@ -52,6 +52,7 @@ pub mod multi;
 pub mod mutation;
 mod normal_equations;
 pub mod primitives;
+pub mod run_settings;
 pub mod sampled_poles;
 pub mod selection;
 mod splice;

@@ -81,3 +81,79 @@ fn damaged_checkpoints_are_refused() {
     let error = run_resumable(&other, &data, &y, Some(state), &mut |_| Ok(())).unwrap_err();
     assert!(error.to_string().contains("seed 1"), "{error}");
 }
+
+/// The checkpoint of `config`'s run at generation `at`.
+fn checkpoint_at(config: &Config, data: &Dataset<f64>, y: &[f64], at: usize) -> Vec<u8> {
+    let mut saved = Vec::new();
+    run_resumable(config, data, y, None, &mut |state| {
+        if state.generation == at {
+            saved = encode(state);
+        }
+        Ok(())
+    })
+    .unwrap();
+    saved
+}
+
+#[test]
+fn a_checkpoint_resumes_only_the_settings_and_data_it_was_written_with() {
+    let (config, data, y) = problem();
+    let saved = checkpoint_at(&config, &data, &y, 3);
+    let resume = |config: &Config, data: &Dataset<f64>, y: &[f64]| {
+        run_resumable(config, data, y, Some(decode(&saved).unwrap()), &mut |_| {
+            Ok(())
+        })
+    };
+
+    let mut other = config.clone();
+    other.mutation_probability = 0.5;
+    let error = resume(&other, &data, &y).unwrap_err().to_string();
+    assert!(
+        error
+            .contains("probabilities: crossover 0.9, mutation 0.25 -> crossover 0.9, mutation 0.5"),
+        "{error}"
+    );
+
+    let mut other = config.clone();
+    other.local_search = None;
+    let error = resume(&other, &data, &y).unwrap_err().to_string();
+    assert!(error.contains("local_search: Some("), "{error}");
+    assert!(!error.contains("probabilities"), "{error}");
+
+    let mut shifted = y.clone();
+    shifted[17] += 1.0;
+    let error = resume(&config, &data, &shifted).unwrap_err().to_string();
+    assert!(
+        error.contains("data: 200 rows x 1 columns, digest"),
+        "{error}"
+    );
+
+    // More generations continue the same run: the stopping criteria are not
+    // part of the settings.
+    let mut longer = config.clone();
+    longer.generations = 12;
+    let resumed = resume(&longer, &data, &y).unwrap();
+    let whole = run(&longer, &data, &y).unwrap();
+    assert_eq!(resumed.best, whole.best);
+    assert_eq!(resumed.history, whole.history);
+}
+
+#[test]
+fn version_1_checkpoints_still_resume() {
+    // Version 1 is version 2 without the settings block at the end.
+    let (config, data, y) = problem();
+    let saved = checkpoint_at(&config, &data, &y, 4);
+    let state = decode(&saved).unwrap();
+    let settings_bytes: usize = 8 + state
+        .settings
+        .iter()
+        .map(|(n, v)| 16 + n.len() + v.len())
+        .sum::<usize>();
+    let mut v1 = saved[..saved.len() - settings_bytes].to_vec();
+    v1[4..8].copy_from_slice(&1u32.to_le_bytes());
+    let old = decode(&v1).unwrap();
+    assert!(old.settings.is_empty());
+    assert_eq!(old.population, state.population);
+    let resumed = run_resumable(&config, &data, &y, Some(old), &mut |_| Ok(())).unwrap();
+    assert_eq!(resumed.best, run(&config, &data, &y).unwrap().best);
+}

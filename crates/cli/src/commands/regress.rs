@@ -619,7 +619,13 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     };
     let summary = with_threads(threads, || {
         gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
-    })??;
+    })?
+    .map_err(|e| match (&e, &args.resume) {
+        (gpcal_evolve::engine::EngineError::Resume(_), Some(path)) => {
+            anyhow::anyhow!("{}: {e}", path.display())
+        }
+        _ => e.into(),
+    })?;
     progress.finish();
 
     let model = Model {
