@@ -20,7 +20,8 @@ pub fn run_settings<T: Real + Into<f64>>(
     target: &[T],
 ) -> Vec<(String, String)> {
     let set = &config.set;
-    let entries: [(&str, String); 18] = [
+    let entries: [(&str, String); 19] = [
+        ("precision", std::any::type_name::<T>().to_string()),
         ("functions", format!("{:?}", set.functions)),
         ("variables", set.num_vars.to_string()),
         ("constant_range", format!("{:?}", set.constant_range)),
