@@ -1,12 +1,13 @@
-//! The property the operator fuzz target checks, as a plain function (replayed
-//! from `fuzz/corpus/operators` by an ordinary test, so CI covers it).
+//! The properties the engine's fuzz targets check, as plain functions
+//! (replayed from `fuzz/corpus/operators` and `fuzz/corpus/checkpoint` by
+//! ordinary tests, so CI covers them).
 
 use gpcal_vm::structure::depth;
 use gpcal_vm::{Op, Program};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
-use crate::{Limits, PrimitiveSet, creator, crossover, mutation};
+use crate::{Config, Limits, PrimitiveSet, checkpoint, creator, crossover, mutation};
 
 /// Derive limits, a function set and a random seed from `bytes`, then check
 /// that every operator's children are valid and within the limits. Panics on a
@@ -82,4 +83,50 @@ pub fn operators_keep_validity(bytes: &[u8]) {
             "constant perturbation",
         );
     }
+}
+
+/// The small run [`checkpoint_decode_and_resume`] resumes on: its
+/// checkpoints (with this population size and seed) resume in full, so the
+/// corpus starts from them.
+pub fn checkpoint_fixture() -> (Config, gpcal_vm::Dataset<f64>, Vec<f64>) {
+    let x: Vec<f64> = (0..24).map(|i| i as f64 / 8.0 - 1.5).collect();
+    let z: Vec<f64> = x.iter().map(|v| v.cos()).collect();
+    let y: Vec<f64> = x.iter().zip(&z).map(|(a, b)| a * a - b).collect();
+    let data = gpcal_vm::Dataset::from_columns(vec!["x".into(), "z".into()], vec![x, z])
+        .expect("two columns of equal length");
+    let mut config = Config::new(
+        PrimitiveSet {
+            weighted_variables: true,
+            ..PrimitiveSet::new(&[Op::Add, Op::Sub, Op::Mul, Op::Div, Op::Sin], 2)
+        },
+        Limits {
+            max_length: 40,
+            max_depth: 10,
+        },
+    );
+    config.population_size = 12;
+    config.generations = 3;
+    (config, data, y)
+}
+
+/// Decode arbitrary bytes as a checkpoint and, when they decode, resume a
+/// generation from them on a small dataset: an error or a result, never a
+/// panic; and the re-encoded state decodes to the same bytes again.
+pub fn checkpoint_decode_and_resume(bytes: &[u8]) {
+    let Ok(state) = checkpoint::decode(bytes) else {
+        return;
+    };
+    let encoded = checkpoint::encode(&state);
+    let again = checkpoint::decode(&encoded).expect("a re-encoded checkpoint decodes");
+    assert_eq!(
+        checkpoint::encode(&again),
+        encoded,
+        "re-encoding is not stable"
+    );
+
+    let (mut config, data, y) = checkpoint_fixture();
+    config.population_size = state.population.len().max(1);
+    config.seed = state.seed;
+    config.generations = state.generation.saturating_add(1);
+    let _ = crate::run_resumable(&config, &data, &y, Some(state), &mut |_| Ok(()));
 }

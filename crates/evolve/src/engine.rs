@@ -281,6 +281,31 @@ pub fn run_resumable<T: Real + Into<f64>>(
                     changed.join("; ")
                 )));
             }
+            // The settings are the file's word; the programs must also fit the
+            // data and the limits, or a damaged file would reach the operators.
+            let members = state.population.iter().chain(state.front.members());
+            for (i, member) in members.enumerate() {
+                let program = &member.program;
+                let fits = program
+                    .validate(data.num_vars())
+                    .map_err(|e| e.to_string())
+                    .and_then(|_| {
+                        let (length, depth) =
+                            (program.len(), gpcal_vm::structure::depth(&program.code));
+                        if length > config.limits.max_length || depth > config.limits.max_depth {
+                            Err(format!(
+                                "length {length} and depth {depth} exceed the run's limits"
+                            ))
+                        } else {
+                            Ok(())
+                        }
+                    });
+                if let Err(reason) = fits {
+                    return Err(EngineError::Resume(format!(
+                        "checkpoint program {i}: {reason}"
+                    )));
+                }
+            }
             evaluator.evaluations = state.evaluations;
             evaluator.node_evals = state.node_evals;
             search.node_evals = state.node_evals_local_search;
@@ -349,7 +374,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
         let reached = config.target_fitness.is_some_and(|t| best.fitness <= t);
         let out_of_evaluations = config
             .max_evaluations
-            .is_some_and(|budget| evaluator.evaluations + n as u64 > budget);
+            .is_some_and(|budget| evaluator.evaluations.saturating_add(n as u64) > budget);
         let out_of_time = config
             .time_limit
             .is_some_and(|limit| started.elapsed() >= limit);
@@ -601,7 +626,10 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
                 Ok((found.program, found.node_evals))
             })
             .collect::<Result<_, EngineError>>()?;
-        self.node_evals += results.iter().map(|(_, n)| n).sum::<u64>();
+        // Saturating: a resumed checkpoint's counters are the file's word.
+        self.node_evals = self
+            .node_evals
+            .saturating_add(results.iter().map(|(_, n)| n).sum::<u64>());
         Ok(results.into_iter().map(|(p, _)| p).collect())
     }
 }
@@ -733,8 +761,10 @@ impl<T: Real + Into<f64>> Evaluator<T> {
                 )
             },
         )?;
-        self.evaluations += valid.len() as u64;
-        self.node_evals += valid.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;
+        // Saturating: a resumed checkpoint's counters are the file's word.
+        self.evaluations = self.evaluations.saturating_add(valid.len() as u64);
+        let nodes = valid.iter().map(|p| p.len() as u64).sum::<u64>() * data.rows() as u64;
+        self.node_evals = self.node_evals.saturating_add(nodes);
         Ok(valid
             .into_iter()
             .zip(scores)

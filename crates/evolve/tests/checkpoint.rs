@@ -157,3 +157,21 @@ fn version_1_checkpoints_still_resume() {
     let resumed = run_resumable(&config, &data, &y, Some(old), &mut |_| Ok(())).unwrap();
     assert_eq!(resumed.best, run(&config, &data, &y).unwrap().best);
 }
+
+#[test]
+fn an_unchecked_checkpoint_whose_programs_do_not_fit_the_data_is_refused() {
+    // A version 1 file carries no settings; its programs are still checked
+    // against the data before any operator sees them.
+    let (config, _, _) = gpcal_evolve::checks::checkpoint_fixture();
+    let v1 = std::fs::read(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fuzz/corpus/checkpoint/v1-generation-1"),
+    )
+    .unwrap();
+    let state = decode(&v1).unwrap();
+    let (_, one_column, y) = problem();
+    let error = run_resumable(&config, &one_column, &y, Some(state), &mut |_| Ok(()))
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("checkpoint program"), "{error}");
+}
