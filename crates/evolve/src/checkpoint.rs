@@ -31,6 +31,8 @@ pub enum CheckpointError {
     Truncated(usize),
     #[error("checkpoint text at byte {0} is not UTF-8")]
     Text(usize),
+    #[error("checkpoint has {extra} byte(s) after its end at byte {end}")]
+    Trailing { end: usize, extra: usize },
     #[error("checkpoint program {index}: {reason}")]
     Program { index: usize, reason: String },
 }
@@ -171,6 +173,12 @@ pub fn decode(bytes: &[u8]) -> Result<RunState, CheckpointError> {
         for _ in 0..r.count(16)? {
             settings.push((r.text()?, r.text()?));
         }
+    }
+    if r.at != bytes.len() {
+        return Err(CheckpointError::Trailing {
+            end: r.at,
+            extra: bytes.len() - r.at,
+        });
     }
     Ok(RunState {
         seed,

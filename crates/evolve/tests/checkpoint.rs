@@ -74,6 +74,15 @@ fn damaged_checkpoints_are_refused() {
     for cut in (0..saved.len()).step_by(97) {
         assert!(decode(&saved[..cut]).is_err(), "cut at {cut}");
     }
+    let mut longer = saved.clone();
+    longer.extend_from_slice(b"more");
+    assert_eq!(
+        decode(&longer).unwrap_err(),
+        CheckpointError::Trailing {
+            end: saved.len(),
+            extra: 4
+        }
+    );
     // Another run's checkpoint does not resume this one.
     let state = decode(&saved).unwrap();
     let mut other = config.clone();
