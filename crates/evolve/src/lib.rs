@@ -21,7 +21,7 @@
 //! rows or a fixed sample of them),
 //! generational, steady-state and keep-best replacement, pole checks (interval
 //! arithmetic over the data's box, or sampling rows and box points), sampled rows, checkpoints with
-//! exact resume, and multi-target runs in parallel (over one dataset, or one
+//! exact resume (refused when the run's settings or data differ), and multi-target runs in parallel (over one dataset, or one
 //! per target when each output reads its own inputs).
 //!
 //! ```
