@@ -33,6 +33,25 @@ fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
 
+/// `gpcal regress` on the demo data with `args`, writing the model to `model`
+/// (which is returned, parsed).
+fn fit_demo(model: &Path, args: &[&str]) -> serde_json::Value {
+    let demo_path = demo();
+    let mut all = vec![
+        "regress",
+        "--data",
+        &demo_path,
+        "--target",
+        "y",
+        "--quiet",
+        "-o",
+        model.to_str().unwrap(),
+    ];
+    all.extend_from_slice(args);
+    gpcal_ok(&all);
+    read_json(model)
+}
+
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("gpcal-regress-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -512,28 +531,19 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
     // Children are then copies of their parents, so keep-best replacement
     // can only keep the best of generation 0: the flags reach the engine.
     let d = dir("no-variation");
-    let demo_path = demo();
     let fit = |generations: &str, extra: &[&str]| {
-        let model = d.join(format!("m{generations}.json"));
-        let mut args = vec![
-            "regress",
-            "--data",
-            &demo_path,
-            "--target",
-            "y",
+        let args = [
             "--population",
             "200",
             "--generations",
             generations,
             "--seed",
             "5",
-            "--quiet",
-            "-o",
-            model.to_str().unwrap(),
         ];
-        args.extend(extra);
-        gpcal_ok(&args);
-        read_json(&model)
+        fit_demo(
+            &d.join(format!("m{generations}.json")),
+            &[&args[..], extra].concat(),
+        )
     };
     let start = fit("0", &[]);
     let frozen = fit(
@@ -564,28 +574,12 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
 #[test]
 fn initial_weights_auto_is_one_with_local_search_and_random_without() {
     let d = dir("initial-weights");
-    let demo_path = demo();
     let fit = |name: &str, extra: &[&str]| {
-        let model = d.join(format!("{name}.json"));
-        let mut args = vec![
-            "regress",
-            "--data",
-            &demo_path,
-            "--target",
-            "y",
-            "--population",
-            "60",
-            "--generations",
-            "2",
-            "--seed",
-            "4",
-            "--quiet",
-            "-o",
-            model.to_str().unwrap(),
-        ];
-        args.extend(extra);
-        gpcal_ok(&args);
-        read_json(&model)
+        let args = ["--population", "60", "--generations", "2", "--seed", "4"];
+        fit_demo(
+            &d.join(format!("{name}.json")),
+            &[&args[..], extra].concat(),
+        )
     };
     let lm = ["--local-search-iterations", "2"];
     let auto_lm = fit("auto-lm", &lm);

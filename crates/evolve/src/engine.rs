@@ -274,37 +274,22 @@ pub fn run_resumable<T: Real + Into<f64>>(
                     config.seed
                 )));
             }
-            let changed = differences(&state.settings, &settings);
-            if !state.settings.is_empty() && !changed.is_empty() {
-                return Err(EngineError::Resume(format!(
-                    "the checkpoint is of a run with other settings or data ({}); resume with those it was started with",
-                    changed.join("; ")
-                )));
+            if !state.settings.is_empty() {
+                let changed = differences(&state.settings, &settings);
+                if !changed.is_empty() {
+                    return Err(EngineError::Resume(format!(
+                        "the checkpoint is of a run with other settings or data ({}); resume with those it was started with",
+                        changed.join("; ")
+                    )));
+                }
             }
             // The settings are the file's word; the programs must also fit the
             // data and the limits, or a damaged file would reach the operators.
             let members = state.population.iter().chain(state.front.members());
             for (i, member) in members.enumerate() {
-                let program = &member.program;
-                let fits = program
-                    .validate(data.num_vars())
-                    .map_err(|e| e.to_string())
-                    .and_then(|_| {
-                        let (length, depth) =
-                            (program.len(), gpcal_vm::structure::depth(&program.code));
-                        if length > config.limits.max_length || depth > config.limits.max_depth {
-                            Err(format!(
-                                "length {length} and depth {depth} exceed the run's limits"
-                            ))
-                        } else {
-                            Ok(())
-                        }
-                    });
-                if let Err(reason) = fits {
-                    return Err(EngineError::Resume(format!(
-                        "checkpoint program {i}: {reason}"
-                    )));
-                }
+                fits_the_run(&member.program, data.num_vars(), &config.limits).map_err(
+                    |reason| EngineError::Resume(format!("checkpoint program {i}: {reason}")),
+                )?;
             }
             evaluator.evaluations = state.evaluations;
             evaluator.node_evals = state.node_evals;
@@ -632,6 +617,19 @@ impl<'a, T: Real + Into<f64>> Search<'a, T> {
             .saturating_add(results.iter().map(|(_, n)| n).sum::<u64>());
         Ok(results.into_iter().map(|(p, _)| p).collect())
     }
+}
+
+/// Whether a program read from a checkpoint is one this run could have made:
+/// valid for `num_vars` inputs and within `limits`.
+fn fits_the_run(program: &Program, num_vars: usize, limits: &Limits) -> Result<(), String> {
+    program.validate(num_vars).map_err(|e| e.to_string())?;
+    let (length, depth) = (program.len(), gpcal_vm::structure::depth(&program.code));
+    if length > limits.max_length || depth > limits.max_depth {
+        return Err(format!(
+            "length {length} and depth {depth} exceed the run's limits"
+        ));
+    }
+    Ok(())
 }
 
 /// One child, from its own random stream.

@@ -147,11 +147,7 @@ pub struct GpArgs {
     init_max_length: usize,
     /// The mutations a mutated child gets one of, drawn uniformly:
     /// subtree, point, hoist, insert, remove, constant.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "subtree,point,hoist,insert,remove,constant"
-    )]
+    #[arg(long, value_delimiter = ',', default_value = super::regress::ALL_MUTATIONS)]
     mutations: Vec<String>,
 }
 

@@ -148,11 +148,7 @@ pub struct RegressArgs {
     mutation_probability: f64,
     /// The mutations a mutated child gets one of, drawn uniformly:
     /// subtree, point, hoist, insert, remove, constant.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "subtree,point,hoist,insert,remove,constant"
-    )]
+    #[arg(long, value_delimiter = ',', default_value = ALL_MUTATIONS)]
     mutations: Vec<String>,
     #[arg(long, value_enum, default_value = "on")]
     linear_scaling: OnOff,
@@ -338,6 +334,9 @@ pub fn functions(names: &[String]) -> Result<Vec<Op>> {
         })
         .collect()
 }
+
+/// `--mutations`'s default (regress and calibrate): every mutation.
+pub const ALL_MUTATIONS: &str = "subtree,point,hoist,insert,remove,constant";
 
 /// `--mutations` as the engine's set (an unknown name is an error naming it).
 pub fn mutations(names: &[String]) -> Result<Vec<gpcal_evolve::Mutation>> {
