@@ -234,6 +234,17 @@ fn bad_regress_input_is_explained() {
         (
             vec![
                 "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--constants".into(),
+                "normal:0,-2".into(),
+            ],
+            "--constants <CONSTANTS>': the standard deviation -2 is negative",
+        ),
+        (
+            vec![
+                "--data".into(),
                 constant.to_str().unwrap().into(),
                 "--target".into(),
                 "y".into(),
@@ -572,7 +583,8 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
 }
 
 #[test]
-fn initial_weights_auto_is_one_with_local_search_and_random_without() {
+fn auto_weights_and_constants_are_one_and_uniform_with_local_search_and_random_and_normal_without()
+{
     let d = dir("initial-weights");
     let fit = |name: &str, extra: &[&str]| {
         let args = ["--population", "60", "--generations", "2", "--seed", "4"];
@@ -583,17 +595,31 @@ fn initial_weights_auto_is_one_with_local_search_and_random_without() {
     };
     let lm = ["--local-search-iterations", "2"];
     let auto_lm = fit("auto-lm", &lm);
-    let one_lm = fit("one-lm", &[&lm[..], &["--initial-weights", "one"]].concat());
+    let one_lm = fit(
+        "one-lm",
+        &[
+            &lm[..],
+            &["--initial-weights", "one", "--constants", "uniform:-1,1"],
+        ]
+        .concat(),
+    );
     let random_lm = fit(
         "random-lm",
         &[&lm[..], &["--initial-weights", "random"]].concat(),
     );
     assert_eq!(auto_lm["settings"]["random_weights"], false);
+    assert_eq!(auto_lm["settings"]["constants"], "uniform:-1,1");
     assert_eq!(auto_lm["bytecode_hex"], one_lm["bytecode_hex"]);
     assert_ne!(auto_lm["bytecode_hex"], random_lm["bytecode_hex"]);
 
     let auto = fit("auto", &[]);
-    let random = fit("random", &["--initial-weights", "random"]);
+    let random = fit(
+        "random",
+        &["--initial-weights", "random", "--constants", "normal:0,1"],
+    );
+    let uniform = fit("uniform", &["--constants", "uniform:-1,1"]);
     assert_eq!(auto["settings"]["random_weights"], true);
+    assert_eq!(auto["settings"]["constants"], "normal:0,1");
     assert_eq!(auto["bytecode_hex"], random["bytecode_hex"]);
+    assert_ne!(auto["bytecode_hex"], uniform["bytecode_hex"]);
 }

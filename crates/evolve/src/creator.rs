@@ -246,7 +246,10 @@ mod tests {
             variable_probability: 1.0,
             weighted_variables: true,
             random_weights: true,
-            constant_range: (-2.0, 3.0),
+            constants: crate::primitives::Constants::Uniform {
+                low: -2.0,
+                high: 3.0,
+            },
             ..PrimitiveSet::new(&[Op::Add], 2)
         };
         let mut rng = Pcg64Mcg::seed_from_u64(6);

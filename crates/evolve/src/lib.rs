@@ -66,4 +66,4 @@ pub use fitness::Metric;
 pub use front::ParetoFront;
 pub use model::{Model, Scores, scores};
 pub use multi::{run_targets, run_targets_each};
-pub use primitives::{Limits, PrimitiveSet};
+pub use primitives::{Constants, Limits, PrimitiveSet};

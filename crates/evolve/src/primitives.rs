@@ -10,13 +10,40 @@ pub struct Limits {
     pub max_depth: usize,
 }
 
+/// The distribution ephemeral random constants are drawn from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Constants {
+    /// Uniformly from `[low, high)` (Koza's R terminal; gplearn's `const_range`).
+    Uniform { low: f64, high: f64 },
+    /// Normally (Operon's coefficient initialiser draws from N(0, 1)): mostly
+    /// small, but now and then a constant several units away, which variation
+    /// alone would take many steps to reach.
+    Normal { mean: f64, sd: f64 },
+}
+
+impl Constants {
+    pub fn draw<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
+        match *self {
+            Constants::Uniform { low, high } if low < high => rng.random_range(low..high),
+            Constants::Uniform { low, .. } => low,
+            Constants::Normal { mean, sd } => {
+                // Box-Muller's cosine half, from two uniforms: `u` in (0, 1]
+                // keeps the logarithm finite.
+                let u = 1.0 - rng.random::<f64>();
+                let v: f64 = rng.random();
+                mean + sd * (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+            }
+        }
+    }
+}
+
 /// The function and terminal sets (Koza's F and T, with the ephemeral random constant R).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PrimitiveSet {
     pub functions: Vec<Op>,
     pub num_vars: usize,
-    /// Ephemeral random constants are drawn uniformly from this range.
-    pub constant_range: (f64, f64),
+    /// How ephemeral random constants (and random weights) are drawn.
+    pub constants: Constants,
     /// Probability that a new terminal is a variable rather than a constant.
     pub variable_probability: f64,
     /// New variables enter as weighted leaves `w * x` with `w = 1` (one
@@ -24,7 +51,7 @@ pub struct PrimitiveSet {
     /// structure search having to find a constant and a product for it.
     pub weighted_variables: bool,
     /// New weighted leaves draw their weight like a constant (from
-    /// `constant_range`) instead of 1, as Operon draws its leaves'
+    /// `constants`) instead of 1, as Operon draws its leaves'
     /// coefficients: without local search, the scale of each input is then
     /// searched from the start rather than only by small perturbations.
     pub random_weights: bool,
@@ -41,7 +68,10 @@ impl PrimitiveSet {
         PrimitiveSet {
             functions,
             num_vars,
-            constant_range: (-1.0, 1.0),
+            constants: Constants::Uniform {
+                low: -1.0,
+                high: 1.0,
+            },
             variable_probability: 0.5,
             weighted_variables: false,
             random_weights: false,
@@ -63,12 +93,7 @@ impl PrimitiveSet {
     }
 
     pub(crate) fn random_constant<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
-        let (lo, hi) = self.constant_range;
-        if lo < hi {
-            rng.random_range(lo..hi)
-        } else {
-            lo
-        }
+        self.constants.draw(rng)
     }
 
     /// Append a random terminal to `program` (one node): a variable
@@ -97,5 +122,55 @@ impl PrimitiveSet {
                 .push(Instr::constant(program.constants.len() as u16));
             program.constants.push(value);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64Mcg;
+
+    fn draws(constants: Constants, seed: u64) -> Vec<f64> {
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        (0..20_000).map(|_| constants.draw(&mut rng)).collect()
+    }
+
+    #[test]
+    fn normal_constants_have_the_asked_mean_spread_and_tails() {
+        let values = draws(Constants::Normal { mean: 2.0, sd: 0.5 }, 3);
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
+        // Standard errors on 20,000 draws: 0.0035 for the mean, 0.0025 for sd.
+        assert!((mean - 2.0).abs() < 0.02, "{mean}");
+        assert!((sd - 0.5).abs() < 0.015, "{sd}");
+        // P(|z| > 2) = 4.55 % for a normal; a uniform of this sd has none.
+        let tails = values.iter().filter(|v| (*v - 2.0).abs() > 1.0).count() as f64 / n;
+        assert!((0.040..0.051).contains(&tails), "{tails}");
+        assert!(values.iter().all(|v| v.is_finite()));
+        assert_eq!(values, draws(Constants::Normal { mean: 2.0, sd: 0.5 }, 3));
+    }
+
+    #[test]
+    fn uniform_constants_stay_in_their_range_and_a_point_range_is_its_value() {
+        let values = draws(
+            Constants::Uniform {
+                low: -1.0,
+                high: 3.0,
+            },
+            4,
+        );
+        assert!(values.iter().all(|v| (-1.0..3.0).contains(v)));
+        let mean = values.iter().sum::<f64>() / values.len() as f64;
+        assert!((mean - 1.0).abs() < 0.03, "{mean}");
+        let point = draws(
+            Constants::Uniform {
+                low: 0.5,
+                high: 0.5,
+            },
+            5,
+        );
+        assert!(point.iter().all(|&v| v == 0.5));
     }
 }

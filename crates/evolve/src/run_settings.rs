@@ -5,6 +5,7 @@
 use gpcal_vm::{Dataset, Real};
 
 use crate::engine::Config;
+use crate::primitives::Constants;
 
 /// Rows of each column the data digest reads: evenly spaced, so the digest
 /// costs the same on ten million rows as on ten thousand.
@@ -24,7 +25,7 @@ pub fn run_settings<T: Real + Into<f64>>(
         ("precision", std::any::type_name::<T>().to_string()),
         ("functions", format!("{:?}", set.functions)),
         ("variables", set.num_vars.to_string()),
-        ("constant_range", format!("{:?}", set.constant_range)),
+        constants_entry(set.constants),
         (
             "variable_probability",
             format!("{:?}", set.variable_probability),
@@ -69,6 +70,15 @@ pub fn run_settings<T: Real + Into<f64>>(
         .into_iter()
         .map(|(name, value)| (name.to_string(), value))
         .collect()
+}
+
+/// Uniform constants keep the name and value checkpoints had before the
+/// distribution was a setting, so those checkpoints still resume.
+fn constants_entry(constants: Constants) -> (&'static str, String) {
+    match constants {
+        Constants::Uniform { low, high } => ("constant_range", format!("{:?}", (low, high))),
+        normal => ("constants", format!("{normal:?}")),
+    }
 }
 
 /// The settings in `checkpoint` that differ from `run`'s, as

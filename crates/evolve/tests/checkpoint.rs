@@ -3,7 +3,7 @@
 
 use gpcal_evolve::checkpoint::{CheckpointError, decode, encode};
 use gpcal_evolve::local_search::LocalSearch;
-use gpcal_evolve::primitives::{Limits, PrimitiveSet};
+use gpcal_evolve::primitives::{Constants, Limits, PrimitiveSet};
 use gpcal_evolve::{Config, run, run_resumable};
 use gpcal_vm::{Dataset, Op};
 
@@ -128,6 +128,20 @@ fn a_checkpoint_resumes_only_the_settings_and_data_it_was_written_with() {
     let error = resume(&other, &data, &y).unwrap_err().to_string();
     assert!(error.contains("local_search: Some("), "{error}");
     assert!(!error.contains("probabilities"), "{error}");
+
+    // Uniform constants keep the entry checkpoints had before the
+    // distribution was a setting; another distribution is named as one.
+    let mut other = config.clone();
+    other.set.constants = Constants::Normal { mean: 0.0, sd: 1.0 };
+    let error = resume(&other, &data, &y).unwrap_err().to_string();
+    assert!(
+        error.contains("constant_range: (-1.0, 1.0) -> (none)"),
+        "{error}"
+    );
+    assert!(
+        error.contains("constants: (none) -> Normal { mean: 0.0, sd: 1.0 }"),
+        "{error}"
+    );
 
     let mut shifted = y.clone();
     shifted[17] += 1.0;

@@ -1,6 +1,7 @@
 pub mod apply;
 pub mod bench;
 pub mod calibrate;
+pub mod constants_arg;
 pub mod eval;
 pub mod export;
 pub mod fk;

@@ -14,6 +14,7 @@ use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
 use super::Precision;
+use super::constants_arg;
 use super::with_threads;
 use crate::output::{csv_field, write_atomic, write_or_print};
 
@@ -156,12 +157,18 @@ pub struct RegressArgs {
     /// Operon's), which local search scales and mutation moves.
     #[arg(long, value_enum, default_value = "on")]
     weighted_variables: OnOff,
-    /// Weight of a new weighted leaf: `random`, drawn from the constant
-    /// range [-1, 1] (README: better medians without local search), `one`
+    /// Weight of a new weighted leaf: `random`, drawn like a constant (see
+    /// --constants; README: better medians without local search), `one`
     /// (better with it), or `auto`: `one` when --local-search-iterations is
     /// above 0, else `random`.
     #[arg(long, value_enum, default_value = "auto")]
     initial_weights: InitialWeights,
+    /// Distribution of random constants and random weights: `normal:MEAN,SD`
+    /// (Operon's is normal:0,1), `uniform:LOW,HIGH` (Koza's range), or `auto`:
+    /// normal:0,1 without local search, uniform:-1,1 with it (README: the
+    /// better medians on the benchmark files for each).
+    #[arg(long, default_value = "auto", value_parser = constants_arg::parse_constants)]
+    constants: constants_arg::ConstantsArg,
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -484,11 +491,11 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             data.retain_rows(&keep);
         }
     }
+    let local_search = args.local_search_iterations > 0 && args.local_search_probability > 0.0;
     let set = PrimitiveSet {
         weighted_variables: args.weighted_variables == OnOff::On,
-        random_weights: args
-            .initial_weights
-            .random(args.local_search_iterations > 0 && args.local_search_probability > 0.0),
+        random_weights: args.initial_weights.random(local_search),
+        constants: args.constants.resolve(local_search),
         ..PrimitiveSet::new(&functions(&args.functions)?, inputs.len())
     };
     if !(2..=gpcal_vm::MAX_LENGTH).contains(&args.max_length) || args.max_depth < 2 {
@@ -698,7 +705,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "crossover_probability": args.crossover_probability, "mutation_probability": args.mutation_probability,
                 "mutations": config.mutations.iter().map(|m| m.name()).collect::<Vec<_>>(),
                 "linear_scaling": config.linear_scaling, "seed": args.seed,
-                "weighted_variables": config.set.weighted_variables, "random_weights": config.set.random_weights, "pole_check": format!("{:?}", args.pole_check).to_lowercase(),
+                "weighted_variables": config.set.weighted_variables, "random_weights": config.set.random_weights, "constants": constants_arg::describe(config.set.constants), "pole_check": format!("{:?}", args.pole_check).to_lowercase(),
                 "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
             }),
             scores: serde_json::json!({
