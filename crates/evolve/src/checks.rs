@@ -7,7 +7,7 @@ use gpcal_vm::{Op, Program};
 use rand::SeedableRng;
 use rand_pcg::Pcg64Mcg;
 
-use crate::{Config, Limits, PrimitiveSet, checkpoint, creator, crossover, mutation};
+use crate::{Config, Constants, Limits, PrimitiveSet, checkpoint, creator, crossover, mutation};
 
 /// Derive limits, a function set and a random seed from `bytes`, then check
 /// that every operator's children are valid and within the limits. Panics on a
@@ -30,6 +30,11 @@ pub fn operators_keep_validity(bytes: &[u8]) {
     let set = PrimitiveSet {
         weighted_variables: bytes[3] & 0x80 != 0,
         random_weights: bytes[3] & 0x40 != 0,
+        constants: if bytes[3] & 0x20 != 0 {
+            Constants::Normal { mean: 0.0, sd: 1.0 }
+        } else {
+            PrimitiveSet::new(&[], 0).constants
+        },
         ..PrimitiveSet::new(&functions, bytes[3] as usize % 6)
     };
     let seed = bytes[4..]

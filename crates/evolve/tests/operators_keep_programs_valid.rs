@@ -1,6 +1,6 @@
 //! Every initialiser and variation operator yields valid programs within the limits.
 
-use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover, mutation};
+use gpcal_evolve::{Constants, Limits, PrimitiveSet, creator, crossover, mutation};
 use gpcal_vm::structure::depth;
 use gpcal_vm::{Op, Program};
 use proptest::prelude::*;
@@ -46,6 +46,12 @@ fn sets() -> Vec<PrimitiveSet> {
             random_weights: true,
             variable_probability: 1.0,
             ..PrimitiveSet::new(&[Op::Sin, Op::Add], 2)
+        },
+        PrimitiveSet {
+            weighted_variables: true,
+            random_weights: true,
+            constants: Constants::Normal { mean: 0.0, sd: 1.0 },
+            ..PrimitiveSet::new(&Op::FUNCTIONS, 3)
         },
     ]
 }
