@@ -31,9 +31,9 @@ pub fn operators_keep_validity(bytes: &[u8]) {
         weighted_variables: bytes[3] & 0x80 != 0,
         random_weights: bytes[3] & 0x40 != 0,
         constants: if bytes[3] & 0x20 != 0 {
-            Constants::Normal { mean: 0.0, sd: 1.0 }
+            Constants::OPERON
         } else {
-            PrimitiveSet::new(&[], 0).constants
+            Constants::KOZA
         },
         ..PrimitiveSet::new(&functions, bytes[3] as usize % 6)
     };

@@ -22,6 +22,14 @@ pub enum Constants {
 }
 
 impl Constants {
+    /// Koza's range, the engine's default.
+    pub const KOZA: Constants = Constants::Uniform {
+        low: -1.0,
+        high: 1.0,
+    };
+    /// Operon's coefficient initialiser.
+    pub const OPERON: Constants = Constants::Normal { mean: 0.0, sd: 1.0 };
+
     pub fn draw<R: Rng + ?Sized>(&self, rng: &mut R) -> f64 {
         match *self {
             Constants::Uniform { low, high } if low < high => rng.random_range(low..high),
@@ -68,10 +76,7 @@ impl PrimitiveSet {
         PrimitiveSet {
             functions,
             num_vars,
-            constants: Constants::Uniform {
-                low: -1.0,
-                high: 1.0,
-            },
+            constants: Constants::KOZA,
             variable_probability: 0.5,
             weighted_variables: false,
             random_weights: false,

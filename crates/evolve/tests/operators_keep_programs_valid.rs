@@ -50,7 +50,7 @@ fn sets() -> Vec<PrimitiveSet> {
         PrimitiveSet {
             weighted_variables: true,
             random_weights: true,
-            constants: Constants::Normal { mean: 0.0, sd: 1.0 },
+            constants: Constants::OPERON,
             ..PrimitiveSet::new(&Op::FUNCTIONS, 3)
         },
     ]

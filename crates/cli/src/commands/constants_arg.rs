@@ -2,14 +2,6 @@
 
 use gpcal_evolve::Constants;
 
-/// Operon's coefficient distribution, the default without local search.
-pub const WITHOUT_LOCAL_SEARCH: Constants = Constants::Normal { mean: 0.0, sd: 1.0 };
-/// Koza's range, the default with local search.
-pub const WITH_LOCAL_SEARCH: Constants = Constants::Uniform {
-    low: -1.0,
-    high: 1.0,
-};
-
 /// The flag's value: a distribution, or `auto`, which picks by whether local
 /// search runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,8 +20,8 @@ impl ConstantsArg {
     pub fn resolve(self, local_search: bool) -> Constants {
         match self {
             ConstantsArg::Given(constants) => constants,
-            ConstantsArg::Auto if local_search => WITH_LOCAL_SEARCH,
-            ConstantsArg::Auto => WITHOUT_LOCAL_SEARCH,
+            ConstantsArg::Auto if local_search => Constants::KOZA,
+            ConstantsArg::Auto => Constants::OPERON,
         }
     }
 }
