@@ -63,11 +63,11 @@ struct RobotFile {
     joint: Vec<JointFile>,
 }
 
-#[derive(Serialize, Deserialize, Clone, Copy)]
+#[derive(Serialize, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 struct FrameFile {
-    xyz: [f64; 3],
-    rpy: [f64; 3],
+    xyz: Vec<f64>,
+    rpy: Vec<f64>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -87,7 +87,7 @@ struct JointFile {
     offset: f64,
     #[serde(default = "plus_one")]
     direction: f64,
-    limits: [f64; 2],
+    limits: Vec<f64>,
 }
 
 fn plus_one() -> f64 {
@@ -126,12 +126,12 @@ struct HayatiFile {
     beta: f64,
 }
 
-#[derive(Serialize, Deserialize, Clone, Copy)]
+#[derive(Serialize, Deserialize, Clone)]
 #[serde(deny_unknown_fields)]
 struct OriginFile {
-    xyz: [f64; 3],
-    rpy: [f64; 3],
-    axis: [f64; 3],
+    xyz: Vec<f64>,
+    rpy: Vec<f64>,
+    axis: Vec<f64>,
 }
 
 /// Rotation from fixed-axis roll, pitch, yaw: `Rz(yaw) Ry(pitch) Rx(roll)`.
@@ -154,18 +154,43 @@ pub fn rpy_from_rotation(r: &DMat3) -> [f64; 3] {
     }
 }
 
-fn frame_to_affine(frame: &FrameFile) -> DAffine3 {
-    DAffine3 {
-        matrix3: rotation_from_rpy(frame.rpy),
-        translation: DVec3::from_array(frame.xyz),
+/// `values` as exactly `N` numbers; `field` names them in the error.
+fn exactly<const N: usize>(field: &str, values: &[f64]) -> Result<[f64; N], String> {
+    <[f64; N]>::try_from(values)
+        .map_err(|_| format!("`{field}` needs {N} numbers, found {}", values.len()))
+}
+
+fn frame_to_affine(which: &str, frame: &FrameFile) -> Result<DAffine3, String> {
+    let xyz = exactly::<3>(&format!("{which}.xyz"), &frame.xyz)?;
+    let rpy = exactly::<3>(&format!("{which}.rpy"), &frame.rpy)?;
+    if let Some(v) = xyz.iter().chain(&rpy).find(|v| !v.is_finite()) {
+        return Err(format!("{which} has {v}, not a finite number"));
     }
+    Ok(DAffine3 {
+        matrix3: rotation_from_rpy(rpy),
+        translation: DVec3::from_array(xyz),
+    })
 }
 
 fn affine_to_frame(t: &DAffine3) -> Option<FrameFile> {
     (*t != DAffine3::IDENTITY).then(|| FrameFile {
-        xyz: t.translation.to_array(),
-        rpy: rpy_from_rotation(&t.matrix3),
+        xyz: t.translation.to_array().to_vec(),
+        rpy: rpy_from_rotation(&t.matrix3).to_vec(),
     })
+}
+
+/// A TOML error on one line: the parser's message and where it points.
+pub fn toml_message(text: &str, error: &toml::de::Error) -> String {
+    let message = error.message().trim().to_string();
+    match error.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
+    }
 }
 
 impl Robot {
@@ -182,7 +207,7 @@ impl Robot {
     pub fn from_toml(text: &str, path: &str) -> Result<Robot, DescriptionError> {
         let file: RobotFile = toml::from_str(text).map_err(|e| DescriptionError::Syntax {
             path: path.to_string(),
-            message: e.to_string(),
+            message: toml_message(text, &e),
         })?;
         let joint_lines = joint_header_lines(text);
         if file.joint.is_empty() {
@@ -201,29 +226,35 @@ impl Robot {
             };
             joints.push(joint_from_file(j).map_err(fail)?);
         }
-        for (which, frame) in [("base", &file.base), ("tool", &file.tool)] {
-            if let Some(f) = frame
-                && f.xyz.iter().chain(&f.rpy).any(|v| !v.is_finite())
-            {
-                return Err(DescriptionError::Robot {
-                    path: path.to_string(),
-                    message: format!("[{which}] has a non-finite number"),
-                });
-            }
-        }
-        Ok(Robot {
-            name: file.name,
-            source: file.source,
+        let frame = |which: &str, f: &Option<FrameFile>| match f {
+            Some(f) => frame_to_affine(which, f).map_err(|message| DescriptionError::Robot {
+                path: path.to_string(),
+                message,
+            }),
+            None => Ok(DAffine3::IDENTITY),
+        };
+        let robot = Robot {
+            name: file.name.clone(),
+            source: file.source.clone(),
             joints,
-            base: file
-                .base
-                .as_ref()
-                .map_or(DAffine3::IDENTITY, frame_to_affine),
-            tool: file
-                .tool
-                .as_ref()
-                .map_or(DAffine3::IDENTITY, frame_to_affine),
-        })
+            base: frame("[base]", &file.base)?,
+            tool: frame("[tool]", &file.tool)?,
+        };
+        robot
+            .check_description()
+            .map_err(|(joint, message)| match joint {
+                0 => DescriptionError::Robot {
+                    path: path.to_string(),
+                    message,
+                },
+                j => DescriptionError::Joint {
+                    path: path.to_string(),
+                    line: joint_lines.get(j - 1).copied().unwrap_or(0),
+                    joint: j,
+                    message,
+                },
+            })?;
+        Ok(robot)
     }
 
     /// The description as TOML text ([`Robot::from_toml`] reads it back).
@@ -270,62 +301,25 @@ fn joint_from_file(j: &JointFile) -> Result<Joint, String> {
     } else if let Some(HayatiFile { d, a, alpha, beta }) = j.hayati {
         Geometry::Hayati { d, a, alpha, beta }
     } else {
-        let o = j.origin.expect("counted above");
-        let axis = DVec3::from_array(o.axis);
+        let o = j.origin.as_ref().expect("counted above");
+        let xyz = exactly::<3>("origin.xyz", &o.xyz)?;
+        let rpy = exactly::<3>("origin.rpy", &o.rpy)?;
+        let axis = DVec3::from_array(exactly::<3>("origin.axis", &o.axis)?);
         if !axis.is_finite() || axis.length() <= 1e-9 {
             return Err("`origin.axis` must be a non-zero vector".into());
         }
+        if let Some(v) = xyz.iter().chain(&rpy).find(|v| !v.is_finite()) {
+            return Err(format!("`origin` has {v}, not a finite number"));
+        }
         Geometry::Origin {
             origin: DAffine3 {
-                matrix3: rotation_from_rpy(o.rpy),
-                translation: DVec3::from_array(o.xyz),
+                matrix3: rotation_from_rpy(rpy),
+                translation: DVec3::from_array(xyz),
             },
             axis: axis.normalize(),
         }
     };
-    let numbers: Vec<(&str, f64)> = match geometry {
-        Geometry::Dh { d, a, alpha } => vec![("dh.d", d), ("dh.a", a), ("dh.alpha", alpha)],
-        Geometry::ModifiedDh { a, alpha, d } => {
-            vec![("mdh.a", a), ("mdh.alpha", alpha), ("mdh.d", d)]
-        }
-        Geometry::Hayati { d, a, alpha, beta } => {
-            vec![
-                ("hayati.d", d),
-                ("hayati.a", a),
-                ("hayati.alpha", alpha),
-                ("hayati.beta", beta),
-            ]
-        }
-        Geometry::Origin { origin, .. } => {
-            let o = j.origin.expect("origin geometry");
-            let mut v = vec![(
-                "origin.xyz",
-                origin.translation.x + origin.translation.y + origin.translation.z,
-            )];
-            v.extend(o.rpy.iter().map(|r| ("origin.rpy", *r)));
-            v
-        }
-    };
-    let numbers = numbers.into_iter().chain([
-        ("offset", j.offset),
-        ("direction", j.direction),
-        ("limits", j.limits[0]),
-        ("limits", j.limits[1]),
-    ]);
-    for (field, value) in numbers {
-        if !value.is_finite() {
-            return Err(format!("`{field}` is {value}, not a finite number"));
-        }
-    }
-    if j.direction != 1.0 && j.direction != -1.0 {
-        return Err(format!("`direction` must be 1 or -1, not {}", j.direction));
-    }
-    if j.limits[0] >= j.limits[1] {
-        return Err(format!(
-            "`limits` reversed or empty: min {} is not below max {}",
-            j.limits[0], j.limits[1]
-        ));
-    }
+    let limits = exactly::<2>("limits", &j.limits)?;
     Ok(Joint {
         name: j.name.clone(),
         kind: match j.kind {
@@ -335,7 +329,7 @@ fn joint_from_file(j: &JointFile) -> Result<Joint, String> {
         geometry,
         offset: j.offset,
         direction: j.direction,
-        limits: (j.limits[0], j.limits[1]),
+        limits: (limits[0], limits[1]),
     })
 }
 
@@ -352,7 +346,7 @@ fn joint_to_file(j: &Joint) -> JointFile {
         origin: None,
         offset: j.offset,
         direction: j.direction,
-        limits: [j.limits.0, j.limits.1],
+        limits: vec![j.limits.0, j.limits.1],
     };
     match j.geometry {
         Geometry::Dh { d, a, alpha } => file.dh = Some(DhFile { d, a, alpha }),
@@ -362,9 +356,9 @@ fn joint_to_file(j: &Joint) -> JointFile {
         }
         Geometry::Origin { origin, axis } => {
             file.origin = Some(OriginFile {
-                xyz: origin.translation.to_array(),
-                rpy: rpy_from_rotation(&origin.matrix3),
-                axis: axis.to_array(),
+                xyz: origin.translation.to_array().to_vec(),
+                rpy: rpy_from_rotation(&origin.matrix3).to_vec(),
+                axis: axis.to_array().to_vec(),
             })
         }
     }
@@ -457,5 +451,29 @@ mod tests {
             msg(&text)
         );
         assert!(msg("name = \"x\"\njoint = []\n").contains("no [[joint]] tables"));
+        // Arrays of the wrong length are refused, never cut or padded.
+        let text = good.replacen("limits = [", "limits = [0.5, ", 1);
+        assert!(
+            msg(&text).contains("(joint 1): `limits` needs 2 numbers, found 3"),
+            "{}",
+            msg(&text)
+        );
+        // Absurd sizes and bad directions, with the joint's line.
+        let text = good.replacen("a = 0.0\n", "a = 1e300\n", 1);
+        assert!(msg(&text).contains("beyond 1000 m"), "{}", msg(&text));
+        let text = good.replacen("direction = 1.0", "direction = 0.5", 1);
+        assert!(
+            msg(&text).contains("(joint 1): `direction` must be 1 or -1, not 0.5"),
+            "{}",
+            msg(&text)
+        );
+        // Every message is one line.
+        for text in [
+            good.replacen("offset = 0.0", "offset = ", 1),
+            "name = [".to_string(),
+        ] {
+            assert!(!msg(&text).contains('\n'), "{}", msg(&text));
+            assert!(msg(&text).contains("line "), "{}", msg(&text));
+        }
     }
 }

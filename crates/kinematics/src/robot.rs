@@ -38,6 +38,11 @@ impl Robot {
         self.joints.len()
     }
 
+    /// Each joint's kind, in order (what its values measure: angles or lengths).
+    pub fn joint_kinds(&self) -> Vec<JointKind> {
+        self.joints.iter().map(|j| j.kind).collect()
+    }
+
     fn check(&self, q: &[f64]) -> Result<(), KinematicsError> {
         if q.len() != self.joints.len() {
             return Err(KinematicsError::JointCount {

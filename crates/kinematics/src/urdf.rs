@@ -34,13 +34,21 @@ impl Robot {
         };
         let urdf = urdf_rs::read_from_string(text).map_err(|e| DescriptionError::Syntax {
             path: path.to_string(),
-            message: e.to_string(),
+            message: e
+                .to_string()
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" "),
         })?;
-        let by_child: HashMap<&str, &urdf_rs::Joint> = urdf
-            .joints
-            .iter()
-            .map(|j| (j.child.link.as_str(), j))
-            .collect();
+        let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for j in &urdf.joints {
+            if let Some(first) = by_child.insert(j.child.link.as_str(), j) {
+                return Err(fail(format!(
+                    "link `{}` is the child of two joints (`{}` and `{}`): not a tree",
+                    j.child.link, first.name, j.name
+                )));
+            }
+        }
         let roots: Vec<&str> = urdf
             .links
             .iter()
@@ -59,7 +67,15 @@ impl Robot {
             Some(tip) => tip.to_string(),
             None => {
                 let mut link = root.to_string();
+                // A walk down a tree meets each joint once; more steps mean a cycle.
+                let mut steps = 0;
                 loop {
+                    steps += 1;
+                    if steps > urdf.joints.len() + 1 {
+                        return Err(fail(format!(
+                            "the joints form a cycle through link `{link}`"
+                        )));
+                    }
                     let children: Vec<&urdf_rs::Joint> = urdf
                         .joints
                         .iter()
@@ -84,6 +100,11 @@ impl Robot {
             let joint = by_child
                 .get(link)
                 .ok_or_else(|| fail(format!("link `{link}` is not connected to `{root}`")))?;
+            if chain.len() > urdf.joints.len() {
+                return Err(fail(format!(
+                    "the joints form a cycle through link `{link}`"
+                )));
+            }
             chain.push(*joint);
             link = joint.parent.link.as_str();
         }
@@ -92,7 +113,9 @@ impl Robot {
         let mut joints = Vec::new();
         let mut pending = DAffine3::IDENTITY;
         for j in chain {
-            let origin = pending * pose(&j.origin);
+            let fail_joint = |message: String| fail(format!("joint `{}`: {message}", j.name));
+            let local = pose(&j.origin).map_err(fail_joint)?;
+            let origin = pending * local;
             let kind = match j.joint_type {
                 urdf_rs::JointType::Fixed => {
                     pending = origin;
@@ -145,19 +168,30 @@ impl Robot {
                 "no movable joints between the root and the tip".into(),
             ));
         }
-        Ok(Robot {
+        let robot = Robot {
             name: urdf.name.clone(),
             source: format!("URDF {path}, chain {root} -> {tip}"),
             joints,
             base: DAffine3::IDENTITY,
             tool: pending,
-        })
+        };
+        robot
+            .check_description()
+            .map_err(|(joint, message)| match joint {
+                0 => fail(message),
+                j => fail(format!("joint `{}`: {message}", robot.joints[j - 1].name)),
+            })?;
+        Ok(robot)
     }
 }
 
-fn pose(p: &urdf_rs::Pose) -> DAffine3 {
-    DAffine3 {
+/// An `<origin>`, refused when a number is not finite.
+fn pose(p: &urdf_rs::Pose) -> Result<DAffine3, String> {
+    if let Some(v) = p.xyz.0.iter().chain(&p.rpy.0).find(|v| !v.is_finite()) {
+        return Err(format!("<origin> has {v}, not a finite number"));
+    }
+    Ok(DAffine3 {
         matrix3: rotation_from_rpy(p.rpy.0),
         translation: DVec3::from_array(p.xyz.0),
-    }
+    })
 }

@@ -138,3 +138,49 @@ fn bad_urdf_is_reported() {
         msg(&reversed)
     );
 }
+
+#[test]
+fn broken_trees_and_numbers_are_refused_by_name() {
+    let msg = |text: &str| {
+        Robot::from_urdf(text, "bad.urdf", None)
+            .unwrap_err()
+            .to_string()
+    };
+    // A cycle below the root: the walk down would never end.
+    let cycle = r#"<robot name="c">
+      <link name="base"/><link name="a"/><link name="b"/>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="j3" type="revolute"><parent link="b"/><child link="a"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    assert!(msg(cycle).contains("child of two joints"), "{}", msg(cycle));
+    let ring = r#"<robot name="r">
+      <link name="base"/><link name="a"/><link name="b"/>
+      <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="b"/><child link="a"/>
+        <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+    </robot>"#;
+    let m = msg(ring);
+    assert!(m.contains("bad.urdf") && !m.is_empty(), "{m}");
+    let nan = PLANAR.replace(r#"xyz="1 0 0""#, r#"xyz="1 nan 0""#);
+    assert!(
+        msg(&nan).contains("joint `elbow`: <origin> has NaN"),
+        "{}",
+        msg(&nan)
+    );
+    let huge = PLANAR.replace(r#"xyz="1 0 0""#, r#"xyz="1e300 0 0""#);
+    assert!(msg(&huge).contains("beyond 1000 m"), "{}", msg(&huge));
+    let reversed = PLANAR.replace(r#"lower="-3" upper="3""#, r#"lower="3" upper="-3""#);
+    assert!(
+        msg(&reversed).contains("joint `shoulder`"),
+        "{}",
+        msg(&reversed)
+    );
+    for m in [msg(cycle), msg(ring), msg(&nan), msg("<robot")] {
+        assert!(!m.contains('\n'), "one line: {m}");
+    }
+}
