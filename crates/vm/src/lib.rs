@@ -39,7 +39,6 @@
 
 mod bounds;
 pub mod checks;
-pub mod csv;
 pub mod dataset;
 pub mod encoding;
 pub mod error;

@@ -39,6 +39,32 @@ proptest! {
         prop_assert_eq!(parsed.constants[0].to_bits(), value.to_bits());
     }
 
+    /// Any column name, plain or not (spaces, operators, quotes, backquotes,
+    /// function names, other scripts), prints so that it reads back as itself.
+    #[test]
+    fn every_name_reads_back_as_the_same_variable(
+        seed in any::<u64>(),
+        raw in proptest::collection::vec("[a-z0-9 _`\"+*/(),^x-]{1,8}|sin|x1|\\PC{1,6}", 3),
+    ) {
+        let mut names: Vec<String> = Vec::new();
+        for (i, name) in raw.into_iter().enumerate() {
+            names.push(if names.contains(&name) { format!("{name}{i}") } else { name });
+        }
+        let p = program(seed, 3, ALL_FUNCTIONS, 32);
+        let text = print(&p, &names);
+        let parsed = parse(&text, &names).map_err(|e| TestCaseError::fail(format!("{text}: {e}")))?;
+        prop_assert_eq!(print(&parsed, &names), text.clone());
+        let data: Dataset<f64> = dataset(seed, 3, 8, 3.0);
+        for r in 0..data.rows() {
+            let row = row(&data, r);
+            prop_assert_eq!(
+                evaluate_row(&p, &row, Kernels::Vm).to_bits(),
+                evaluate_row(&parsed, &row, Kernels::Vm).to_bits(),
+                "{}", text
+            );
+        }
+    }
+
     #[test]
     fn arbitrary_text_never_panics(text in "\\PC{0,60}") {
         let _ = parse(&text, &names());
@@ -101,4 +127,36 @@ fn errors_point_at_the_column() {
         assert_eq!(e.column, column, "{text}: {e}");
         assert!(e.message.contains(fragment), "{text}: {e}");
     }
+    let e = parse("`x-1 + 2", &[]).unwrap_err();
+    assert!(e.message.contains("unclosed quoted name"), "{e}");
+}
+
+#[test]
+fn positions_stand_for_variables_only_without_names() {
+    // With a header, `x1` is the column called x1 or an error, never the second column.
+    let names: Vec<String> = vec!["x".into(), "y".into()];
+    let e = parse("x1 + 1", &names).unwrap_err();
+    assert!(
+        e.message.contains("unknown variable `x1` (known: x, y)"),
+        "{e}"
+    );
+    let names: Vec<String> = vec!["x1".into(), "x2".into(), "y".into()];
+    assert!(parse("x0", &names).is_err());
+    assert_eq!(parse("x2", &names).unwrap().code, [gpcal_vm::Instr::var(1)]);
+    assert_eq!(parse("x2", &[]).unwrap().code, [gpcal_vm::Instr::var(2)]);
+}
+
+#[test]
+fn powers_are_bounded_before_they_are_expanded() {
+    // Nested powers multiply: 14 levels of ^15 would be 15^14 copies of x0.
+    let nested = (0..14).fold("x0".to_string(), |inner, _| format!("({inner})^15"));
+    assert!(nested.len() < 100);
+    let e = parse(&nested, &[]).unwrap_err();
+    assert!(
+        e.message
+            .contains("expands to more than 65535 instructions"),
+        "{e}"
+    );
+    // Up to the limit they still expand: (x0^15)^15 is 15*15 copies and some products.
+    assert!(parse("(x0^15)^15", &[]).is_ok());
 }

@@ -8,10 +8,12 @@
 //! unary := '-' unary | power
 //! power := atom ('^' integer)?
 //! atom  := number | variable | function '(' expr (',' expr)* ')' | '(' expr ')'
+//! variable := identifier | '`' any text, '``' for a backquote '`'
 //! ```
 //!
 //! `/` is the VM's protected division and `aq(a, b)` the analytic quotient.
-//! Variables are the dataset's column names, or `x0`, `x1`, ... by index.
+//! Variables are the dataset's column names (in backquotes when not plain
+//! identifiers: `` `x-1` ``), or `x0`, `x1`, ... by index when there are no names.
 //! The printer puts parentheses only where the grammar needs them and prints
 //! constants in the shortest form that parses back to the same bits, so
 //! `print(parse(print(p))) == print(p)` for every program. A weighted leaf

@@ -19,7 +19,12 @@ const MAX_EXPONENT: u32 = 16;
 /// Deepest nesting of parentheses and unary minus accepted (bounds recursion).
 const MAX_NESTING: usize = 256;
 
-/// Parse infix text. Variables are looked up in `names` first, then as `x<k>`.
+/// Longest program a text may expand to (powers copy their base): the VM's limit.
+const MAX_INSTRUCTIONS: usize = crate::MAX_LENGTH;
+
+/// Parse infix text. Variables are `names` (a name that is not a plain
+/// identifier is written in backquotes, `` `x-1` ``); with no names, `x<k>`
+/// is variable `k`.
 pub fn parse(text: &str, names: &[String]) -> Result<Program, ParseError> {
     let tokens = tokenize(text)?;
     let mut parser = Parser {
@@ -47,6 +52,8 @@ pub fn parse(text: &str, names: &[String]) -> Result<Program, ParseError> {
 enum Kind {
     Number(f64),
     Ident(String),
+    /// A backquoted name: always a variable, never a function.
+    Quoted(String),
     Symbol(char),
 }
 
@@ -54,7 +61,7 @@ impl Kind {
     fn describe(&self) -> String {
         match self {
             Kind::Number(v) => format!("number `{v}`"),
-            Kind::Ident(name) => format!("name `{name}`"),
+            Kind::Ident(name) | Kind::Quoted(name) => format!("name `{name}`"),
             Kind::Symbol(c) => format!("`{c}`"),
         }
     }
@@ -120,6 +127,32 @@ fn tokenize(text: &str) -> Result<Vec<Token>, ParseError> {
                 column,
                 text: name,
             });
+        } else if c == '`' {
+            // A quoted name; a doubled backquote stands for one.
+            let mut name = String::new();
+            i += 1;
+            loop {
+                match chars.get(i) {
+                    None => return Err(error(column, "unclosed quoted name".to_string())),
+                    Some('`') if chars.get(i + 1) == Some(&'`') => {
+                        name.push('`');
+                        i += 2;
+                    }
+                    Some('`') => {
+                        i += 1;
+                        break;
+                    }
+                    Some(&other) => {
+                        name.push(other);
+                        i += 1;
+                    }
+                }
+            }
+            tokens.push(Token {
+                kind: Kind::Quoted(name.clone()),
+                column,
+                text: name,
+            });
         } else if "+-*/^(),".contains(c) {
             tokens.push(Token {
                 kind: Kind::Symbol(c),
@@ -179,7 +212,19 @@ impl Parser<'_> {
         self.program.code.push(Instr::function(op));
     }
 
+    /// Refuse a program that would grow past the VM's limit by `more` instructions.
+    fn room_for(&self, more: usize, column: usize) -> Result<(), ParseError> {
+        if self.program.code.len().saturating_add(more) > MAX_INSTRUCTIONS {
+            return Err(error(
+                column,
+                format!("the expression expands to more than {MAX_INSTRUCTIONS} instructions"),
+            ));
+        }
+        Ok(())
+    }
+
     fn push_constant(&mut self, value: f64) -> Result<(), ParseError> {
+        self.room_for(1, self.column())?;
         let index = u16::try_from(self.program.constants.len())
             .map_err(|_| error(self.column(), "more than 65536 constants".to_string()))?;
         self.program.constants.push(value);
@@ -287,6 +332,11 @@ impl Parser<'_> {
                 "chained `^`: add parentheses".to_string(),
             ));
         }
+        // The expansion copies the base once per set bit and level: bound it
+        // before building it (nested powers multiply).
+        let base_length = self.program.code.len() - base_start;
+        let copies = exponent.count_ones() as usize + exponent.max(1).ilog2() as usize;
+        self.room_for(base_length.saturating_mul(copies + 1), column)?;
         self.expand_power(base_start, exponent);
         Ok(())
     }
@@ -337,6 +387,7 @@ impl Parser<'_> {
             }
             Kind::Ident(name) if self.peek_symbol('(') => self.call(&name, column),
             Kind::Ident(name) => self.variable(&name, column),
+            Kind::Quoted(name) => self.variable(&name, column),
             other => {
                 self.at -= 1;
                 Err(error(
@@ -377,9 +428,13 @@ impl Parser<'_> {
     }
 
     fn variable(&mut self, name: &str, column: usize) -> Result<(), ParseError> {
+        // `x<k>` by position only without names: with a header, `x1` could
+        // mean a column of that name, never silently another one.
         let index = self.names.iter().position(|n| n == name).or_else(|| {
             name.strip_prefix('x')
-                .filter(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()))
+                .filter(|d| {
+                    self.names.is_empty() && !d.is_empty() && d.chars().all(|c| c.is_ascii_digit())
+                })
                 .and_then(|d| d.parse().ok())
         });
         match index.and_then(|i: usize| u16::try_from(i).ok()) {
@@ -398,10 +453,24 @@ impl Parser<'_> {
                 } else {
                     format!(
                         "unknown variable `{name}` (known: {})",
-                        self.names.join(", ")
+                        known_names(self.names)
                     )
                 },
             )),
         }
     }
+}
+
+/// The names for an error message: the first few and a count, each as the printer writes it.
+fn known_names(names: &[String]) -> String {
+    const LISTED: usize = 12;
+    let mut shown: Vec<String> = names
+        .iter()
+        .take(LISTED)
+        .map(|n| super::print::variable_text(n))
+        .collect();
+    if names.len() > LISTED {
+        shown.push(format!("... {} in all", names.len()));
+    }
+    shown.join(", ")
 }

@@ -11,7 +11,8 @@ const POWER: u8 = 4;
 const ATOM: u8 = 5;
 
 /// Infix text of a program whose code is well-formed (as a validated program's is).
-/// Variable `k` prints as `names[k]`, or `xk` past the end of `names`.
+/// Variable `k` prints as `names[k]` (in backquotes when it is not a plain
+/// identifier), or `xk` past the end of `names`.
 pub fn print(program: &Program, names: &[String]) -> String {
     // Built bottom-up with an explicit stack: no recursion, so any depth is fine.
     let mut stack: Vec<(String, u8)> = Vec::with_capacity(16);
@@ -63,10 +64,23 @@ pub fn print(program: &Program, names: &[String]) -> String {
 }
 
 fn variable_name(index: usize, names: &[String]) -> String {
-    names
-        .get(index)
-        .cloned()
-        .unwrap_or_else(|| format!("x{index}"))
+    match names.get(index) {
+        Some(name) => variable_text(name),
+        None => format!("x{index}"),
+    }
+}
+
+/// A name as infix text: plain when the tokenizer reads it back as one name,
+/// else in backquotes with backquotes doubled.
+pub(crate) fn variable_text(name: &str) -> String {
+    let mut chars = name.chars();
+    let plain = chars.next().is_some_and(|c| c.is_alphabetic() || c == '_')
+        && chars.all(|c| c.is_alphanumeric() || c == '_');
+    if plain {
+        name.to_string()
+    } else {
+        format!("`{}`", name.replace('`', "``"))
+    }
 }
 
 fn wrap((text, level): (String, u8), needed: u8) -> String {
