@@ -91,6 +91,71 @@ impl Config {
     }
 }
 
+/// A setting that cannot make a run: which (by its parameter name, as the
+/// command line and the Python package spell it, `max_length`) and why.
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+#[error("{field}: {message}")]
+pub struct ConfigError {
+    pub field: &'static str,
+    pub message: String,
+}
+
+impl Config {
+    /// Whether the settings make a run that can do what they say; else what is wrong.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let fail = |field: &'static str, message: String| Err(ConfigError { field, message });
+        let n = self.population_size;
+        if n == 0 {
+            return fail("population", "must be at least 1".into());
+        }
+        if self.tournament_size == 0 {
+            return fail("tournament", "must be at least 1".into());
+        }
+        for (field, p) in [
+            ("crossover_probability", self.crossover_probability),
+            ("mutation_probability", self.mutation_probability),
+        ] {
+            if !(0.0..=1.0).contains(&p) {
+                return fail(field, format!("must be in [0, 1], got {p}"));
+            }
+        }
+        if let Some(search) = &self.local_search
+            && !(0.0..=1.0).contains(&search.probability)
+        {
+            return fail(
+                "local_search_probability",
+                format!("must be in [0, 1], got {}", search.probability),
+            );
+        }
+        if !(1..=gpcal_vm::MAX_LENGTH).contains(&self.limits.max_length) {
+            return fail(
+                "max_length",
+                format!("must be 1 to {}", gpcal_vm::MAX_LENGTH),
+            );
+        }
+        if self.limits.max_depth == 0 {
+            return fail("max_depth", "must be at least 1".into());
+        }
+        if let Some(budget) = self.max_evaluations
+            && budget < n as u64
+        {
+            return fail(
+                "max_evaluations",
+                format!(
+                    "{budget} is below the population size {n}: generation 0 alone evaluates every individual"
+                ),
+            );
+        }
+        if self.sample_rows == Some(0) {
+            return fail("sample_rows", "must be at least 1".into());
+        }
+        if self.target_fitness.is_some_and(f64::is_nan) {
+            return fail("target_fitness", "is NaN".into());
+        }
+        Ok(())
+    }
+}
+
 /// A mutation operator ([`crate::mutation`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Mutation {
@@ -185,6 +250,8 @@ pub struct RunSummary {
 pub enum EngineError {
     #[error("population size must be at least 1")]
     EmptyPopulation,
+    #[error(transparent)]
+    Config(#[from] ConfigError),
     #[error("the target has {target} values but the dataset has {rows} rows")]
     TargetLength { target: usize, rows: usize },
     #[error("the dataset has no rows")]
@@ -241,6 +308,7 @@ pub fn run_resumable<T: Real + Into<f64>>(
     if config.population_size == 0 {
         return Err(EngineError::EmptyPopulation);
     }
+    config.validate()?;
     if data.rows() == 0 {
         return Err(EngineError::NoRows);
     }

@@ -48,6 +48,7 @@ pub mod front;
 pub mod intervals;
 pub mod local_search;
 pub mod model;
+pub mod model_file;
 pub mod multi;
 pub mod mutation;
 mod normal_equations;
@@ -60,7 +61,8 @@ pub mod streams;
 
 pub use creator::Initialisation;
 pub use engine::{
-    Config, Individual, Mutation, PoleCheck, Replacement, RunState, RunSummary, run, run_resumable,
+    Config, ConfigError, Individual, Mutation, PoleCheck, Replacement, RunState, RunSummary, run,
+    run_resumable,
 };
 pub use fitness::Metric;
 pub use front::ParetoFront;
