@@ -7,7 +7,7 @@ use thiserror::Error;
 #[derive(Debug, Error)]
 pub enum CalibrateError {
     #[error(transparent)]
-    Csv(#[from] gpcal_vm::csv::CsvError),
+    Table(#[from] gpcal_table::TableError),
     #[error("cannot read {path}: {reason}")]
     Io {
         path: PathBuf,

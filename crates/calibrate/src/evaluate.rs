@@ -287,6 +287,7 @@ mod tests {
         };
         let set = MeasurementSet {
             extra_names: Vec::new(),
+            unreadable: Vec::new(),
             measurements: vec![
                 // The stretched zero pose: elbow and wrist singular at once.
                 pose(vec![0.0, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0]),

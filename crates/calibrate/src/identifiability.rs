@@ -45,7 +45,10 @@ pub fn analyse(jacobian: &DMatrix<f64>, poses: usize) -> Identifiability {
                 observability_o1: 0.0,
             };
         }
-        let svd = scaled.svd(false, true);
+        let Some(svd) = scaled.try_svd(false, true, crate::SVD_EPSILON, crate::SVD_ITERATIONS)
+        else {
+            break;
+        };
         let singular = &svd.singular_values;
         let (min_index, min) = singular
             .iter()
@@ -92,6 +95,21 @@ fn scaled_columns(jacobian: &DMatrix<f64>, active: &[usize], norms: &[f64]) -> D
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn overflowing_jacobians_end_instead_of_spinning() {
+        // Values near f64's end overflow inside the SVD's sweeps; the bound on
+        // them makes the analysis end, calling nothing identifiable it cannot show.
+        let j = DMatrix::from_fn(12, 4, |r, c| if (r + c) % 3 == 0 { 1e300 } else { -1e-300 });
+        let result = analyse(&j, 4);
+        assert_eq!(result.active.len() + result.fixed.len(), 4);
+        let registered = crate::registration::kabsch(
+            &[DVec3::new(1e300, 0.0, 0.0), DVec3::Y, DVec3::Z],
+            &[DVec3::new(-1e300, 1.0, 0.0), DVec3::X, DVec3::Z],
+        );
+        let _ = registered;
+    }
 
     #[test]
     fn a_duplicated_column_is_fixed_and_the_rest_kept() {

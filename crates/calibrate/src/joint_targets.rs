@@ -51,11 +51,14 @@ impl JointTargets {
             .map(|(rows, dq)| {
                 let a = DMatrix::from_fn(rows.len(), dof, |r, c| rows[r][c]);
                 let b = &a * DVector::from_column_slice(dq);
-                let svd = a.clone().svd(true, true);
-                let largest = svd.singular_values.max();
-                let pinv = svd
-                    .pseudo_inverse(largest * RANK_TOLERANCE)
-                    .unwrap_or_else(|_| DMatrix::zeros(dof, rows.len()));
+                let pinv = a
+                    .clone()
+                    .try_svd(true, true, crate::SVD_EPSILON, crate::SVD_ITERATIONS)
+                    .and_then(|svd| {
+                        let largest = svd.singular_values.max();
+                        svd.pseudo_inverse(largest * RANK_TOLERANCE).ok()
+                    })
+                    .unwrap_or_else(|| DMatrix::zeros(dof, rows.len()));
                 PoseConstraint {
                     seen: &pinv * &a,
                     least: &pinv * &b,

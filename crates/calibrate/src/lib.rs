@@ -36,6 +36,7 @@
 //! assert!(fit.rms_position_m < 5e-5);
 //! ```
 
+pub mod data;
 pub mod error;
 pub mod evaluate;
 pub mod export;
@@ -45,12 +46,9 @@ pub mod gp_forward;
 pub mod gp_inverse;
 pub mod gravity;
 pub mod identifiability;
-pub mod ipa;
 pub mod joint_errors;
 pub mod joint_targets;
 pub mod lm;
-pub mod measurement;
-pub mod measurement_csv;
 pub mod methods;
 pub mod model_file;
 pub mod parametric;
@@ -59,8 +57,15 @@ pub mod registration;
 pub mod sensitivity;
 pub mod simulate;
 pub mod singularity;
-pub mod split;
 pub mod truth;
 
+/// Most sweeps an SVD may take: it converges in a few dozen on any finite
+/// input, and an overflowed one must end instead of spinning.
+pub const SVD_ITERATIONS: usize = 10_000;
+/// The SVDs' convergence tolerance: nalgebra's own default, so bounding the
+/// sweeps changes no result.
+pub const SVD_EPSILON: f64 = 5.0 * f64::EPSILON;
+
+pub use data::{ipa, measurement, measurement_csv, pose_table, split, units};
 pub use error::CalibrateError;
 pub use measurement::{Measurement, MeasurementSet};

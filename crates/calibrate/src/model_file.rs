@@ -196,13 +196,75 @@ impl CalibrationModel {
                 "format is `{format}`, expected `{MODEL_FORMAT}` (a model from `gpcal calibrate -o`)"
             )));
         }
-        let version = value.get("version").and_then(|v| v.as_u64()).unwrap_or(0);
-        if version != u64::from(MODEL_VERSION) {
+        if value.get("version").and_then(|v| v.as_u64()) != Some(u64::from(MODEL_VERSION)) {
             return Err(bad(format!(
-                "version {version} is not supported (this gpcal reads version {MODEL_VERSION}; refit with `gpcal calibrate -o`)"
+                "`version` is {}; this gpcal reads version {MODEL_VERSION} (refit with `gpcal calibrate -o`)",
+                value
+                    .get("version")
+                    .map_or("missing".to_string(), |v| v.to_string())
             )));
         }
-        serde_json::from_value(value).map_err(|e| bad(e.to_string()))
+        let model: CalibrationModel =
+            serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+        model.check(path)?;
+        Ok(model)
+    }
+
+    /// Whether the parts agree with each other and every number is usable:
+    /// both robots load and have the same joints, the registration is finite
+    /// and plausible, and the evolved layer builds.
+    fn check(&self, path: &str) -> Result<(), CalibrateError> {
+        let bad = |message: String| CalibrateError::BadFile {
+            path: path.into(),
+            message,
+        };
+        let nominal = self.nominal_robot(path)?;
+        let robot = self.calibrated_robot(path)?;
+        if nominal.joint_kinds() != robot.joint_kinds() {
+            return Err(bad(format!(
+                "the calibrated robot has {} joints ({:?}) but the nominal one {} ({:?}): the parts of the file disagree",
+                robot.dof(),
+                robot.joint_kinds(),
+                nominal.dof(),
+                nominal.joint_kinds()
+            )));
+        }
+        let base = self.registration.base;
+        let finite = base
+            .xyz
+            .iter()
+            .chain(&base.rpy)
+            .chain(&self.registration.marker_m);
+        if let Some(v) = finite.clone().find(|v| !v.is_finite()) {
+            return Err(bad(format!(
+                "`registration` holds {v}, not a finite number"
+            )));
+        }
+        if base
+            .xyz
+            .iter()
+            .any(|v| v.abs() > crate::measurement_csv::MAX_POSITION_M)
+            || self.registration.marker_m.iter().any(|v| v.abs() > 10.0)
+        {
+            return Err(bad(
+                "`registration` puts the robot or marker beyond any measurement's reach".into(),
+            ));
+        }
+        for p in &self.parameters {
+            if ![p.nominal, p.delta, p.sigma].iter().all(|v| v.is_finite()) {
+                return Err(bad(format!("parameter `{}` is not finite", p.name)));
+            }
+        }
+        self.pose_model(path)?;
+        Ok(())
+    }
+
+    /// The nominal robot the calibration started from.
+    pub fn nominal_robot(&self, path: &str) -> Result<Robot, CalibrateError> {
+        Ok(Robot::from_toml(
+            &self.nominal,
+            &format!("{path} (nominal)"),
+        )?)
     }
 
     /// The calibrated robot.

@@ -23,8 +23,9 @@ pub fn kabsch(from: &[DVec3], to: &[DVec3]) -> DAffine3 {
             }
         }
     }
-    let svd = h.svd(true, true);
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+    // Bounded: absurd inputs (already refused when read) must not spin forever.
+    let svd = h.try_svd(true, true, crate::SVD_EPSILON, crate::SVD_ITERATIONS);
+    let Some((Some(u), Some(v_t))) = svd.map(|s| (s.u, s.v_t)) else {
         return DAffine3::from_translation(centre_to - centre_from);
     };
     let v = v_t.transpose();
@@ -127,6 +128,7 @@ mod tests {
         let marker = DVec3::new(0.02, -0.03, 0.15);
         let set = MeasurementSet {
             extra_names: vec![],
+            unreadable: Vec::new(),
             measurements: (0..30)
                 .map(|i| {
                     let t = i as f64;

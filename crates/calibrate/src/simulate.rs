@@ -393,6 +393,7 @@ impl Simulator {
         }
         Ok(MeasurementSet {
             extra_names: vec![crate::evaluate::TEMPERATURE_COLUMN.into()],
+            unreadable: Vec::new(),
             measurements,
         })
     }

@@ -101,7 +101,13 @@ impl Truth {
             path: path.into(),
             message,
         };
-        let truth: Truth = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+        let tree: toml::Value = toml::from_str(text)
+            .map_err(|e| bad(gpcal_kinematics::description::toml_message(text, &e)))?;
+        if let Some(key) = first_non_finite(&tree, String::new()) {
+            return Err(bad(format!("`{key}` is not a finite number")));
+        }
+        let truth: Truth = toml::from_str(text)
+            .map_err(|e| bad(gpcal_kinematics::description::toml_message(text, &e)))?;
         if truth.format != TRUTH_FORMAT {
             return Err(bad(format!(
                 "format is `{}`, expected `{TRUTH_FORMAT}`",
@@ -114,10 +120,74 @@ impl Truth {
                 truth.version
             )));
         }
+        truth.check_sizes().map_err(bad)?;
         Ok(truth)
+    }
+
+    /// Refuse errors no real robot has: they are typos, and absurd sizes
+    /// overflow the simulation (a 1e300 m noise spins any solver).
+    pub fn check_sizes(&self) -> Result<(), String> {
+        let within = |what: &str, v: f64, limit: f64, unit: &str| {
+            if v.abs() > limit {
+                Err(format!(
+                    "`{what}` is {} {unit}, beyond {limit} {unit}",
+                    gpcal_kinematics::checks::shown_number(v)
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let max_position = crate::measurement_csv::MAX_POSITION_M;
+        for (what, frame) in [("base", &self.base), ("nominal_tool", &self.nominal_tool)] {
+            for v in frame.xyz {
+                within(&format!("{what}.xyz"), v, max_position, "m")?;
+            }
+        }
+        for (name, &v) in &self.geometric {
+            within(&format!("geometric.{name}"), v, 1.0, "(m or rad)")?;
+        }
+        for h in &self.gear {
+            within("gear.amplitude_rad", h.amplitude_rad, 0.5, "rad")?;
+            within("gear.order", h.order, 1000.0, "")?;
+        }
+        if let Some(t) = &self.thermal {
+            within("thermal.expansion_per_k", t.expansion_per_k, 1e-3, "per K")?;
+            within("thermal.reference_c", t.reference_c, 1000.0, "C")?;
+        }
+        within("noise.position_m", self.noise.position_m, 0.1, "m")?;
+        within(
+            "noise.orientation_rad",
+            self.noise.orientation_rad,
+            0.1,
+            "rad",
+        )?;
+        if self.noise.position_m < 0.0 || self.noise.orientation_rad < 0.0 {
+            return Err("noise must not be negative".into());
+        }
+        Ok(())
     }
 
     pub fn nominal_robot(&self, path: &str) -> Result<Robot, CalibrateError> {
         Ok(Robot::from_toml(&self.nominal, path)?)
+    }
+}
+
+/// The key path of the first NaN or infinite number in a TOML tree.
+fn first_non_finite(value: &toml::Value, at: String) -> Option<String> {
+    match value {
+        toml::Value::Float(v) if !v.is_finite() => Some(at),
+        toml::Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| first_non_finite(v, format!("{at}[{i}]"))),
+        toml::Value::Table(table) => table.iter().find_map(|(k, v)| {
+            let key = if at.is_empty() {
+                k.clone()
+            } else {
+                format!("{at}.{k}")
+            };
+            first_non_finite(v, key)
+        }),
+        _ => None,
     }
 }

@@ -309,7 +309,7 @@ fn damaged_model_files_name_the_problem() {
         error(&|m| m.correction.as_mut().unwrap().form = "sideways".into())
             .contains("unknown correction form")
     );
-    assert!(error(&|m| m.version = 7).contains("version 7"));
+    assert!(error(&|m| m.version = 7).contains("`version` is 7"));
     assert!(
         CalibrationModel::from_json("{", "m.json")
             .unwrap_err()

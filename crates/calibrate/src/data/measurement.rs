@@ -22,6 +22,9 @@ pub struct Measurement {
 pub struct MeasurementSet {
     /// Names of the extra input columns, with their units (e.g. `temperature_c`).
     pub extra_names: Vec<String>,
+    /// Columns of the file that could not be extra inputs (text, empty or
+    /// non-finite cells), with the reason: said if a model asks for one.
+    pub unreadable: Vec<(String, String)>,
     pub measurements: Vec<Measurement>,
 }
 
@@ -58,26 +61,12 @@ impl MeasurementSet {
     pub fn select(&self, indices: &[usize]) -> MeasurementSet {
         MeasurementSet {
             extra_names: self.extra_names.clone(),
+            unreadable: self.unreadable.clone(),
             measurements: indices
                 .iter()
                 .map(|&i| self.measurements[i].clone())
                 .collect(),
         }
-    }
-}
-
-impl MeasurementSet {
-    /// The first commanded joint outside `robot`'s limits, as (pose index, joint
-    /// index, value): the model's limits are then not the controller's.
-    pub fn outside_limits(&self, robot: &gpcal_kinematics::Robot) -> Option<(usize, usize, f64)> {
-        self.measurements.iter().enumerate().find_map(|(row, m)| {
-            robot
-                .joints
-                .iter()
-                .zip(&m.q)
-                .position(|(j, &v)| v < j.limits.0 || v > j.limits.1)
-                .map(|k| (row, k, m.q[k]))
-        })
     }
 }
 
@@ -89,12 +78,20 @@ impl MeasurementSet {
             .iter()
             .map(|n| {
                 self.extra_index(n).ok_or_else(|| {
-                    format!("the model reads column `{n}`, which the measurements lack")
+                    match self.unreadable.iter().find(|(name, _)| name == n) {
+                        Some((_, reason)) => {
+                            format!("the model reads column `{n}`, which is unreadable: {reason}")
+                        }
+                        None => {
+                            format!("the model reads column `{n}`, which the measurements lack")
+                        }
+                    }
                 })
             })
             .collect::<Result<_, _>>()?;
         Ok(MeasurementSet {
             extra_names: names.to_vec(),
+            unreadable: self.unreadable.clone(),
             measurements: self
                 .measurements
                 .iter()

@@ -59,6 +59,8 @@ pub fn read_ipa(path: &Path) -> Result<IpaImport, CalibrateError> {
 
 /// Parses IPA text; `path` labels errors.
 pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
+    // Lines may end in \n, \r\n or a lone \r.
+    let text = text.replace("\r\n", "\n").replace('\r', "\n");
     let mut lines = text.lines().enumerate();
     let header = lines
         .next()
@@ -118,14 +120,14 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
                         path: path.to_owned(),
                         line: line_number,
                         column: names[k].to_string(),
-                        message: format!("`{cell}` is not a number"),
+                        message: format!("{} is not a number", gpcal_table::error::shown(cell)),
                     })?;
             if !parsed.is_finite() {
                 return Err(CalibrateError::BadCell {
                     path: path.to_owned(),
                     line: line_number,
                     column: names[k].to_string(),
-                    message: format!("`{cell}` is not finite"),
+                    message: format!("{} is not finite", gpcal_table::error::shown(cell)),
                 });
             }
             Ok(Some(parsed))
@@ -150,6 +152,34 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
             }
         }
         let mm = |k: usize| values[k] * 1e-3;
+        let bad_cell = |k: usize, message: String| CalibrateError::BadCell {
+            path: path.to_owned(),
+            line: line_number,
+            column: names[wanted[k]].to_string(),
+            message,
+        };
+        use crate::measurement_csv::{MAX_POSITION_M, MAX_STD_M};
+        if let Some(k) = (6..9).find(|&k| mm(k).abs() > MAX_POSITION_M) {
+            return Err(bad_cell(
+                k,
+                format!(
+                    "{} mm is beyond {MAX_POSITION_M} m from the tracker",
+                    gpcal_kinematics::checks::shown_number(values[k])
+                ),
+            ));
+        }
+        if std_columns.is_some()
+            && let Some(k) = (10..13).find(|&k| !(mm(k) > 0.0 && mm(k) <= MAX_STD_M))
+        {
+            return Err(bad_cell(
+                k,
+                format!(
+                    "standard deviation {} mm must be positive and at most {} mm",
+                    values[k],
+                    MAX_STD_M * 1e3
+                ),
+            ));
+        }
         measurements.push(Measurement {
             q: values[..6].to_vec(),
             position: DVec3::new(mm(6), mm(7), mm(8)),
@@ -169,6 +199,7 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
     Ok(IpaImport {
         set: MeasurementSet {
             extra_names: vec![TEMPERATURE_COLUMN.into()],
+            unreadable: Vec::new(),
             measurements,
         },
         skipped,
@@ -227,6 +258,27 @@ mod tests {
         assert!(
             error.contains("line 2, column `elbow_joint`: `x` is not a number"),
             "{error}"
+        );
+        let std_header = format!("{HEADER};measurement_std_x;measurement_std_y;measurement_std_z");
+        for (std, expected) in [
+            (
+                "0;0,1;0,1",
+                "measurement_std_x`: standard deviation 0 mm must be positive",
+            ),
+            ("0,1;-1;0,1", "measurement_std_y`: standard deviation -1 mm"),
+        ] {
+            let text = format!("{std_header}\r1;0;0,1;0;0;0;0;0;20;1;2;3;{std}\r");
+            let error = bad(&text);
+            assert!(
+                error.contains(&format!("line 2, column `{expected}")),
+                "{error}"
+            );
+        }
+        let text = format!("{HEADER}\n1;0;0,1;0;0;0;0;0;20;1;2;3e300\n");
+        assert!(
+            bad(&text).contains("column `measurement_z`: 3e300 mm is beyond"),
+            "{}",
+            bad(&text)
         );
     }
 

@@ -1,0 +1,490 @@
+//! The measurement CSV format: read and written by gpcal.
+//!
+//! One row per pose; columns in any order, each name ending in its unit:
+//!
+//! | columns | meaning |
+//! |---|---|
+//! | `q1_rad .. qN_rad` (or `_deg`; `_m`/`_mm` for prismatic joints) | commanded joints |
+//! | `x_m, y_m, z_m` (or `_mm`) | measured tool-point position, measurement frame |
+//! | `roll_rad, pitch_rad, yaw_rad` (or `_deg`), optional | measured orientation, fixed axes `Rz(yaw) Ry(pitch) Rx(roll)` |
+//! | `std_x_m, std_y_m, std_z_m` (or `_mm`), optional | per-axis standard deviation of the position |
+//! | anything else, e.g. `temperature_c` | extra inputs, kept by name |
+//!
+//! Units are read from each header, so files in mm and degrees load as they are;
+//! [`Units`] chooses the units gpcal writes.
+
+use std::path::Path;
+
+use glam::DVec3;
+use gpcal_kinematics::{JointKind, Robot, rotation_from_rpy, rpy_from_rotation};
+use gpcal_table::units::{Quantity, Unit, find_quantity, split_unit};
+use gpcal_table::{Cells, Table};
+
+use super::units::Units;
+use crate::error::CalibrateError;
+use crate::measurement::{Measurement, MeasurementSet};
+
+/// Largest position magnitude a measurement may have (m): laser trackers reach
+/// tens of metres, so anything beyond is a unit or export error, and would
+/// drown every solver downstream in overflow.
+pub const MAX_POSITION_M: f64 = 1000.0;
+/// Largest standard deviation a position may carry (m).
+pub const MAX_STD_M: f64 = 1.0;
+
+/// Reads a measurement file. `robot` checks the joint columns (count and
+/// units) and every commanded joint against its limits.
+pub fn read_measurements(
+    path: &Path,
+    robot: Option<&Robot>,
+) -> Result<MeasurementSet, CalibrateError> {
+    let table = gpcal_table::read_table::<f64>(path)?;
+    from_table(&table, robot)
+}
+
+/// Reads measurements from CSV text; `path` only labels errors.
+pub fn parse_measurements(
+    text: &str,
+    path: &Path,
+    robot: Option<&Robot>,
+) -> Result<MeasurementSet, CalibrateError> {
+    let table = gpcal_table::read_table_from::<f64, _>(text.as_bytes(), path)?;
+    from_table(&table, robot)
+}
+
+struct Located {
+    index: usize,
+    factor: f64,
+}
+
+fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSet, CalibrateError> {
+    let path = table.path();
+    let names = table.names();
+    let bad_header = |message: String| CalibrateError::BadHeader {
+        path: path.to_owned(),
+        message,
+    };
+    if names.len() == 1 && names[0].contains(';') {
+        return Err(bad_header(
+            "the header is separated by `;`: gpcal reads comma-separated files \
+             (convert IPA laser-tracker files with `gpcal import ipa`)"
+                .into(),
+        ));
+    }
+    let mut used = vec![false; names.len()];
+    // A quantity's column, which must carry a unit of the right kind.
+    let mut find =
+        |base: &str, quantity: Option<Quantity>| -> Result<Option<Located>, CalibrateError> {
+            let Some((index, unit)) = find_quantity(names, base).map_err(bad_header)? else {
+                return Ok(None);
+            };
+            used[index] = true;
+            let unit: Unit = unit.ok_or_else(|| {
+                bad_header(format!(
+                    "column `{base}` has no unit: name it `{base}_{}`",
+                    match quantity {
+                        Some(Quantity::Angle) => "rad` or `".to_string() + base + "_deg",
+                        Some(Quantity::Length) => "m` or `".to_string() + base + "_mm",
+                        None =>
+                            "rad`, `".to_string()
+                                + base
+                                + "_deg`, `"
+                                + base
+                                + "_m` or `"
+                                + base
+                                + "_mm",
+                    }
+                ))
+            })?;
+            if let Some(q) = quantity
+                && unit.quantity != q
+            {
+                return Err(bad_header(format!(
+                    "column `{}` is in {}, but `{base}` is {}",
+                    names[index],
+                    if unit.quantity == Quantity::Angle {
+                        "an angle unit"
+                    } else {
+                        "a length unit"
+                    },
+                    if q == Quantity::Angle {
+                        "an angle"
+                    } else {
+                        "a length"
+                    },
+                )));
+            }
+            Ok(Some(Located {
+                index,
+                factor: unit.to_si,
+            }))
+        };
+    let require = |found: Option<Located>, base: &str| -> Result<Located, CalibrateError> {
+        found.ok_or_else(|| CalibrateError::MissingColumn {
+            path: path.to_owned(),
+            column: format!("{base}_m"),
+        })
+    };
+
+    // Joint columns: every `q<k>` in the header, which must be q1 .. qN.
+    let highest = names
+        .iter()
+        .filter_map(|n| {
+            let base = split_unit(n).map_or(n.as_str(), |(b, _)| b);
+            base.strip_prefix('q')
+                .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+                .and_then(|d| d.parse::<usize>().ok())
+        })
+        .max()
+        .unwrap_or(0);
+    let expected = robot.map(Robot::dof);
+    let count = expected.unwrap_or(highest).max(1);
+    if let (Some(robot), true) = (robot, highest > count) {
+        return Err(CalibrateError::JointCount {
+            path: path.to_owned(),
+            robot: robot.name.clone(),
+            found: highest,
+            expected: count,
+        });
+    }
+    let mut joints = Vec::with_capacity(count);
+    for i in 1..=count {
+        let quantity = robot.map(|r| match r.joints[i - 1].kind {
+            JointKind::Revolute => Quantity::Angle,
+            JointKind::Prismatic => Quantity::Length,
+        });
+        match find(&format!("q{i}"), quantity)? {
+            Some(located) => joints.push(located),
+            None => {
+                let (si, other) = if quantity == Some(Quantity::Length) {
+                    ("m", "mm")
+                } else {
+                    ("rad", "deg")
+                };
+                return Err(bad_header(format!(
+                    "no column for joint {i} of {count} (`q{i}_{si}` or `q{i}_{other}`)"
+                )));
+            }
+        }
+    }
+    let x = find("x", Some(Quantity::Length))?;
+    let x = require(x, "x")?;
+    let y = find("y", Some(Quantity::Length))?;
+    let y = require(y, "y")?;
+    let z = find("z", Some(Quantity::Length))?;
+    let z = require(z, "z")?;
+    let orientation = [
+        find("roll", Some(Quantity::Angle))?,
+        find("pitch", Some(Quantity::Angle))?,
+        find("yaw", Some(Quantity::Angle))?,
+    ];
+    let orientation = match orientation {
+        [Some(r), Some(p), Some(w)] => Some([r, p, w]),
+        [None, None, None] => None,
+        _ => {
+            return Err(bad_header(
+                "orientation needs all of roll, pitch and yaw columns".into(),
+            ));
+        }
+    };
+    let std = [
+        find("std_x", Some(Quantity::Length))?,
+        find("std_y", Some(Quantity::Length))?,
+        find("std_z", Some(Quantity::Length))?,
+    ];
+    let std = match std {
+        [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+        [None, None, None] => None,
+        _ => {
+            return Err(bad_header(
+                "standard deviations need all of std_x, std_y and std_z columns".into(),
+            ));
+        }
+    };
+    // Every other column is an extra input, kept by name if it holds numbers.
+    let (extra, unreadable): (Vec<usize>, Vec<usize>) = (0..names.len())
+        .filter(|&i| !used[i])
+        .partition(|&i| table.check(i, Cells::Finite).is_ok());
+    let column = |l: &Located| table.column(l.index, Cells::Finite);
+    let joint_values: Vec<&[f64]> = joints.iter().map(column).collect::<Result<_, _>>()?;
+    let position_values = [column(&x)?, column(&y)?, column(&z)?];
+    let orientation_values = match &orientation {
+        Some(o) => Some([column(&o[0])?, column(&o[1])?, column(&o[2])?]),
+        None => None,
+    };
+    let std_values = match &std {
+        Some(s) => Some([column(&s[0])?, column(&s[1])?, column(&s[2])?]),
+        None => None,
+    };
+    let extra_values: Vec<&[f64]> = extra
+        .iter()
+        .map(|&i| table.column(i, Cells::Finite))
+        .collect::<Result<_, _>>()?;
+    let bad_cell = |row: usize, index: usize, message: String| CalibrateError::BadCell {
+        path: path.to_owned(),
+        line: table.line_of(row),
+        column: names[index].clone(),
+        message,
+    };
+
+    let mut measurements = Vec::with_capacity(table.rows());
+    for row in 0..table.rows() {
+        let position_std = match (&std, &std_values) {
+            (Some(s), Some(v)) => {
+                let v = DVec3::new(
+                    v[0][row] * s[0].factor,
+                    v[1][row] * s[1].factor,
+                    v[2][row] * s[2].factor,
+                );
+                if let Some(axis) = (0..3).find(|&k| !(v[k] > 0.0 && v[k] <= MAX_STD_M)) {
+                    return Err(bad_cell(
+                        row,
+                        s[axis].index,
+                        format!(
+                            "standard deviation {} m must be positive and at most {MAX_STD_M} m",
+                            gpcal_kinematics::checks::shown_number(v[axis])
+                        ),
+                    ));
+                }
+                Some(v)
+            }
+            _ => None,
+        };
+        let located = [&x, &y, &z];
+        let position = DVec3::new(
+            position_values[0][row] * x.factor,
+            position_values[1][row] * y.factor,
+            position_values[2][row] * z.factor,
+        );
+        if let Some(axis) = (0..3).find(|&k| position[k].abs() > MAX_POSITION_M) {
+            return Err(bad_cell(
+                row,
+                located[axis].index,
+                format!(
+                    "position {} m is beyond {MAX_POSITION_M} m from the measurement frame (a unit error?)",
+                    gpcal_kinematics::checks::shown_number(position[axis])
+                ),
+            ));
+        }
+        let q: Vec<f64> = joint_values
+            .iter()
+            .zip(&joints)
+            .map(|(v, l)| v[row] * l.factor)
+            .collect();
+        if let Some(robot) = robot
+            && let Some(k) = (0..q.len()).find(|&k| {
+                let (lo, hi) = robot.joints[k].limits;
+                !(lo..=hi).contains(&q[k])
+            })
+        {
+            let (lo, hi) = robot.joints[k].limits;
+            return Err(CalibrateError::BadFile {
+                path: path.to_owned(),
+                message: format!(
+                    "line {}: joint {} = {} is outside {}'s limits [{lo}, {hi}]; \
+                     give a robot description with the controller's limits",
+                    table.line_of(row),
+                    k + 1,
+                    q[k],
+                    robot.name
+                ),
+            });
+        }
+        measurements.push(Measurement {
+            q,
+            position,
+            orientation: orientation_values
+                .as_ref()
+                .zip(orientation.as_ref())
+                .map(|(v, o)| {
+                    rotation_from_rpy([
+                        v[0][row] * o[0].factor,
+                        v[1][row] * o[1].factor,
+                        v[2][row] * o[2].factor,
+                    ])
+                }),
+            position_std,
+            extra: extra_values.iter().map(|v| v[row]).collect(),
+        });
+    }
+    Ok(MeasurementSet {
+        extra_names: extra.iter().map(|&i| names[i].clone()).collect(),
+        unreadable: unreadable
+            .iter()
+            .map(|&i| {
+                let reason = table
+                    .check(i, Cells::Finite)
+                    .expect_err("partitioned as unreadable")
+                    .to_string();
+                (names[i].clone(), reason)
+            })
+            .collect(),
+        measurements,
+    })
+}
+
+/// The set as CSV text in `units`. `kinds` gives each joint's kind (prismatic
+/// joints are lengths); missing entries count as revolute.
+pub fn write_measurements(set: &MeasurementSet, kinds: &[JointKind], units: Units) -> String {
+    let angle = if units.degrees { "deg" } else { "rad" };
+    let length = if units.mm { "mm" } else { "m" };
+    let to_angle = |v: f64| if units.degrees { v.to_degrees() } else { v };
+    let to_length = |v: f64| if units.mm { v * 1e3 } else { v };
+    let prismatic = |i: usize| kinds.get(i) == Some(&JointKind::Prismatic);
+
+    let mut header: Vec<String> = (0..set.dof())
+        .map(|i| format!("q{}_{}", i + 1, if prismatic(i) { length } else { angle }))
+        .collect();
+    header.extend(["x", "y", "z"].map(|a| format!("{a}_{length}")));
+    if set.has_orientation() {
+        header.extend(["roll", "pitch", "yaw"].map(|a| format!("{a}_{angle}")));
+    }
+    if set.has_std() {
+        header.extend(["std_x", "std_y", "std_z"].map(|a| format!("{a}_{length}")));
+    }
+    header.extend(set.extra_names.iter().cloned());
+
+    let mut out = gpcal_table::write::header_line(&header);
+    out.push('\n');
+    let mut cells: Vec<f64> = Vec::new();
+    for m in &set.measurements {
+        cells.clear();
+        cells.extend(m.q.iter().enumerate().map(|(i, &v)| {
+            if prismatic(i) {
+                to_length(v)
+            } else {
+                to_angle(v)
+            }
+        }));
+        cells.extend(m.position.to_array().map(to_length));
+        if let (true, Some(r)) = (set.has_orientation(), &m.orientation) {
+            cells.extend(rpy_from_rotation(r).map(to_angle));
+        }
+        if let (true, Some(s)) = (set.has_std(), &m.position_std) {
+            cells.extend(s.to_array().map(to_length));
+        }
+        cells.extend(&m.extra);
+        let line: Vec<String> = cells.iter().map(|v| v.to_string()).collect();
+        out.push_str(&line.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SAMPLE: &str =
+        "q1_deg,q2_deg,x_mm,y_mm,z_mm,temperature_c\n90,0,1000,2,3,21.5\n0,45,10,20,30,22\n";
+
+    #[test]
+    fn units_come_from_headers() {
+        let two = gpcal_kinematics::Robot {
+            joints: gpcal_kinematics::builtin("puma560").unwrap().joints[..2].to_vec(),
+            ..gpcal_kinematics::builtin("puma560").unwrap()
+        };
+        let set = parse_measurements(SAMPLE, Path::new("s.csv"), Some(&two)).unwrap();
+        assert_eq!(set.len(), 2);
+        assert!((set.measurements[0].q[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!((set.measurements[0].position.x - 1.0).abs() < 1e-15);
+        assert_eq!(set.extra_names, ["temperature_c"]);
+        assert_eq!(set.measurements[1].extra, [22.0]);
+    }
+
+    #[test]
+    fn write_then_read_round_trips() {
+        let set = parse_measurements(SAMPLE, Path::new("s.csv"), None).unwrap();
+        for units in [
+            Units::default(),
+            Units {
+                degrees: true,
+                mm: true,
+            },
+        ] {
+            let text = write_measurements(&set, &[], units);
+            let back = parse_measurements(&text, Path::new("w.csv"), None).unwrap();
+            for (a, b) in set.measurements.iter().zip(&back.measurements) {
+                assert!((a.position - b.position).length() < 1e-15);
+                assert!(a.q.iter().zip(&b.q).all(|(x, y)| (x - y).abs() < 1e-15));
+                assert_eq!(a.extra, b.extra);
+            }
+        }
+    }
+
+    #[test]
+    fn bad_files_name_the_problem() {
+        let path = Path::new("bad.csv");
+        let cases = [
+            ("q1_rad;q2_rad;x_m\n1;2;3\n", "separated by `;`"),
+            ("q1_rad,x_m,y_m\n1,2,3\n", "missing column `z_m`"),
+            (
+                "x_m,y_m,z_m\n1,2,3\n",
+                "no column for joint 1 of 1 (`q1_rad` or `q1_deg`)",
+            ),
+            (
+                "q1_rad,q3_rad,x_m,y_m,z_m\n1,2,3,4,5\n",
+                "no column for joint 2 of 3",
+            ),
+            (
+                "q1_rad,x,y_m,z_m\n1,2,3,4\n",
+                "column `x` has no unit: name it `x_m` or `x_mm`",
+            ),
+            (
+                "q1_rad,x_deg,y_m,z_m\n1,2,3,4\n",
+                "`x_deg` is in an angle unit, but `x` is a length",
+            ),
+            (
+                "q1_rad,x_m,y_m,z_m\n1,2,3,1e300\n",
+                "line 2, column `z_m`: position 1e300 m is beyond",
+            ),
+            (
+                "q1_rad,x_m,y_m,z_m\n1,2,3,4\n\n1,2,3,1e9\n",
+                "line 4, column `z_m`",
+            ),
+            ("q1_rad,x_m,y_m,z_m\n1,2,oops,3\n", "line 2, column `y_m`"),
+            ("q1_rad,x_m,y_m,z_m\n1,2,NaN,3\n", "line 2, column `y_m`"),
+            (
+                "q1_rad,x_m,y_m,z_m,roll_rad\n1,2,3,4,5\n",
+                "roll, pitch and yaw",
+            ),
+            ("q1_rad,x_m,x_mm,y_m,z_m\n1,2,3,4,5\n", "appears twice"),
+            (
+                "q1_rad,x_m,y_m,z_m,std_x_m,std_y_m,std_z_m\n1,2,3,4,0,1,1\n",
+                "must be positive",
+            ),
+        ];
+        for (text, expected) in cases {
+            let error = parse_measurements(text, path, None)
+                .unwrap_err()
+                .to_string();
+            assert!(error.contains(expected), "{text:?}: {error}");
+            assert!(error.contains("bad.csv"), "{error}");
+        }
+        let puma = gpcal_kinematics::builtin("puma560").unwrap();
+        let error = parse_measurements(SAMPLE, path, Some(&puma))
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("no column for joint 3 of 6"), "{error}");
+        let seven =
+            "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_m,y_m,z_m\n0,0,0,0,0,0,0,1,2,3\n";
+        let error = parse_measurements(seven, path, Some(&puma))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("7 joint columns but robot `Puma 560` has 6"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn text_columns_are_kept_out_of_the_extras_and_named_when_asked_for() {
+        let text = "id,q1_rad,x_m,y_m,z_m,temperature_c\nP1,0,1,2,3,oops\nP2,0.1,1,2,3,20\n";
+        let set = parse_measurements(text, Path::new("m.csv"), None).unwrap();
+        assert!(set.extra_names.is_empty());
+        let error = set.with_extras(&["temperature_c".into()]).unwrap_err();
+        assert!(
+            error.contains("line 2, column `temperature_c`: `oops` is not a number"),
+            "{error}"
+        );
+    }
+}
