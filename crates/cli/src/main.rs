@@ -1,8 +1,9 @@
 //! `gpcal`: the command-line front end. It parses flags, reads and writes
 //! files, and calls the library crates; it holds no algorithms of its own.
 
-mod commands;
+#[macro_use]
 mod output;
+mod commands;
 
 use std::process::ExitCode;
 
@@ -53,7 +54,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
     let result = match cli.command {
         Command::Eval(args) => commands::eval::run(args),
         Command::Regress(args) => commands::regress::run_regress(*args),
@@ -72,8 +76,44 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            note!("error: {}", one_line(&error));
             ExitCode::FAILURE
         }
     }
+}
+
+/// Help, version and usage errors, written as everything else is: a closed
+/// pipe ends quietly, a full disk is an error.
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    let text = e.render().to_string();
+    if e.use_stderr() {
+        use std::io::Write as _;
+        let _ = write!(std::io::stderr(), "{text}");
+        return ExitCode::from(2);
+    }
+    match output::print(&text) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            note!("error: {}", one_line(&error));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes on one line, each cause said once: library errors
+/// often repeat their cause in their own message.
+fn one_line(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let part = cause.to_string();
+        let part = part.split_whitespace().collect::<Vec<_>>().join(" ");
+        if part.is_empty() || text.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }

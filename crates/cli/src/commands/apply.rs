@@ -8,12 +8,13 @@ use clap::{Args, ValueEnum};
 use glam::DAffine3;
 use gpcal_calibrate::Measurement;
 use gpcal_calibrate::model_file::CalibrationModel;
-use gpcal_vm::csv::read_csv;
+use gpcal_calibrate::pose_table::read_poses;
+use gpcal_table::write::{csv_field, header_line, number_line};
 use rayon::prelude::*;
 
-use super::pose_io::{Units, csv_line, parse_list};
+use super::pose_io::{UnitFlags, parse_list};
 use super::with_threads;
-use crate::output::write_atomic;
+use crate::output::Outputs;
 
 /// The frame targets are given in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -29,8 +30,9 @@ pub struct ApplyArgs {
     /// A model written by `gpcal calibrate -o`.
     #[arg(long)]
     model: PathBuf,
-    /// CSV of targets: x, y, z, roll, pitch, yaw (the first six columns), plus
-    /// any extra inputs the model reads, by name (e.g. `temperature_c`).
+    /// CSV of targets: x, y, z, roll, pitch, yaw by name, each in the unit its
+    /// name ends in (`x_mm`, `yaw_deg`; --mm/--degrees for names without one),
+    /// plus any extra inputs the model reads (e.g. `temperature_c`).
     #[arg(long)]
     targets: PathBuf,
     #[arg(long, value_enum, default_value = "robot")]
@@ -41,48 +43,42 @@ pub struct ApplyArgs {
     #[arg(long, default_value_t = 0)]
     threads: usize,
     #[command(flatten)]
-    units: Units,
+    units: UnitFlags,
     /// Joint commands CSV to write.
     #[arg(short = 'o', long)]
     output: PathBuf,
 }
 
 pub fn run(args: ApplyArgs) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--model", &args.model)
+        .input("--targets", &args.targets)
+        .output("--output", &args.output)?;
     let label = args.model.display().to_string();
     let text =
         std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
     let model = CalibrationModel::from_json(&text, &label)?;
     let robot = model.calibrated_robot(&label)?;
+    let kinds = robot.joint_kinds();
     let nominal = model.registered_nominal(&label)?;
     let pose_model = model.pose_model(&label)?;
-    let data = read_csv::<f64>(&args.targets)?;
-    if data.num_vars() < 6 {
-        bail!(
-            "{}: {} columns, but a target needs 6 (x, y, z, roll, pitch, yaw)",
-            args.targets.display(),
-            data.num_vars()
-        );
-    }
-    let extra_columns: Vec<usize> = model
+    let units = args.units.units();
+    let table = gpcal_table::read_table::<f64>(&args.targets)?;
+    let targets = read_poses(&table, units)?;
+    let extras: Vec<&[f64]> = model
         .extra_inputs()
         .iter()
         .map(|name| {
-            data.index_of(name).with_context(|| {
-                format!(
-                    "{}: the model reads column `{name}`, which the targets lack",
-                    args.targets.display()
-                )
-            })
+            table
+                .named(name)
+                .with_context(|| format!("{label} reads column `{name}`"))
         })
         .collect::<Result<_>>()?;
     let seed: Vec<f64> = match &args.seed {
-        Some(text) => parse_list(text, robot.dof(), "--seed")?
-            .into_iter()
-            .map(|v| args.units.angle_to_rad(v))
-            .collect(),
+        Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--seed")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
-    let units = args.units;
     let to_measurement = match args.frame {
         TargetFrame::Robot => robot.base,
         TargetFrame::Measurement => DAffine3::IDENTITY,
@@ -91,11 +87,10 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         // The nominal model's closed form picks the configuration (and, where
         // it finds none, says why); the calibrated model and its layer refine
         // from there.
-        let prepared: Vec<((DAffine3, Measurement), Option<String>)> = (0..data.rows())
+        let prepared: Vec<((DAffine3, Measurement), Option<String>)> = (0..targets.len())
             .into_par_iter()
             .map(|row| {
-                let values: Vec<f64> = (0..6).map(|k| data.column(k)[row]).collect();
-                let target = to_measurement * units.pose(&values);
+                let target = to_measurement * targets[row];
                 let (near, why) = match nominal.ik(&target, &seed) {
                     Ok(s) => (s.q.into_vec(), None),
                     Err(e) => (seed.clone(), Some(format!("nominal model: {e}"))),
@@ -105,7 +100,7 @@ pub fn run(args: ApplyArgs) -> Result<()> {
                     position: target.translation,
                     orientation: Some(target.matrix3),
                     position_std: None,
-                    extra: extra_columns.iter().map(|&k| data.column(k)[row]).collect(),
+                    extra: extras.iter().map(|column| column[row]).collect(),
                 };
                 ((target, m), why)
             })
@@ -122,33 +117,43 @@ pub fn run(args: ApplyArgs) -> Result<()> {
             })
             .collect()
     })?;
-    let mut out = format!(
-        "row,{},{},error\n",
-        units.pose_header(),
-        units.joint_header(robot.dof())
-    );
+    let mut header = vec!["row".to_string()];
+    header.extend(units.pose_header());
+    header.extend(units.joint_header(&kinds));
+    header.push("error".to_string());
+    let mut out = header_line(&header) + "\n";
     let empty = vec![""; robot.dof()].join(",");
     let mut failures = 0;
     for (row, result) in rows.iter().enumerate() {
-        let values: Vec<f64> = (0..6).map(|k| data.column(k)[row]).collect();
+        let pose_cells = number_line(&units.pose_values(&targets[row]));
         match result {
             Ok(q) => {
-                let q: Vec<f64> = q.iter().map(|&v| units.angle_from_rad(v)).collect();
                 out.push_str(&format!(
-                    "{},{},{},\n",
+                    "{},{pose_cells},{},\n",
                     row + 1,
-                    csv_line(&values),
-                    csv_line(&q)
+                    number_line(&units.joints_from_si(q, &kinds))
                 ));
             }
             Err(e) => {
                 failures += 1;
-                out.push_str(&format!("{},{},{empty},{e}\n", row + 1, csv_line(&values)));
+                out.push_str(&format!(
+                    "{},{pose_cells},{empty},{}\n",
+                    row + 1,
+                    csv_field(e)
+                ));
             }
         }
     }
-    write_atomic(&args.output, out.as_bytes())?;
-    eprintln!(
+    if failures == rows.len() {
+        bail!(
+            "no target of {} has a joint command (the first: {})",
+            args.targets.display(),
+            rows[0].as_ref().err().map_or("", |e| e.as_str())
+        );
+    }
+    outputs.stage(&args.output, out);
+    outputs.commit()?;
+    note!(
         "{} targets -> {} ({failures} without a solution, see the `error` column)",
         rows.len(),
         args.output.display()

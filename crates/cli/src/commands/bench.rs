@@ -2,17 +2,16 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use gpcal_vm::csv::read_csv;
 use gpcal_vm::interpreter::default_simd_level;
 use gpcal_vm::throughput::{measure, random_dataset, random_programs};
 use gpcal_vm::{Dataset, Op, Real, ValidProgram, infix};
 use serde::Serialize;
 
-use super::{Precision, with_threads};
-use crate::commands::eval::read_programs;
-use crate::output::{dataset_csv, write_atomic};
+use super::{Precision, check_fits, thread_count, with_threads};
+use crate::commands::eval::{dataset_for, read_programs};
+use crate::output::Outputs;
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
@@ -99,14 +98,39 @@ const OPERON_SHARED: [Op; 11] = [
 
 pub fn run(command: BenchCommand) -> Result<()> {
     let BenchCommand::Vm(args) = command;
+    let mut outputs = Outputs::new();
+    outputs
+        .input_opt("--programs", args.programs.as_deref())
+        .input_opt("--data", args.data.as_deref())
+        .output_opt("--save-programs", args.save_programs.as_deref())?
+        .output_opt("--save-data", args.save_data.as_deref())?;
+    if args.programs.is_none() {
+        for (flag, value) in [
+            ("--rows", args.rows),
+            ("--vars", args.vars),
+            ("--count", args.count),
+            ("--max-length", args.max_length),
+        ] {
+            if value == 0 {
+                bail!("{flag} must be at least 1");
+            }
+        }
+        if args.max_length > gpcal_vm::MAX_LENGTH {
+            bail!("--max-length must be at most {}", gpcal_vm::MAX_LENGTH);
+        }
+    }
+    if args.repeats == 0 {
+        bail!("--repeats must be at least 1");
+    }
     let report = match args.precision {
-        Precision::F32 => bench::<f32>(&args)?,
-        Precision::F64 => bench::<f64>(&args)?,
+        Precision::F32 => bench::<f32>(&args, &mut outputs)?,
+        Precision::F64 => bench::<f64>(&args, &mut outputs)?,
     };
+    outputs.commit()?;
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        say!("{}", serde_json::to_string(&report)?);
     } else {
-        println!(
+        say!(
             "{:.2} GPops/s  ({} programs, mean length {:.1}, {} rows, {} thread(s), {}, {} set, {}, best pass {:.4} s)",
             report.gpops,
             report.programs,
@@ -122,11 +146,13 @@ pub fn run(command: BenchCommand) -> Result<()> {
     Ok(())
 }
 
-fn bench<T: Real>(args: &VmArgs) -> Result<Report> {
+fn bench<T: Real>(args: &VmArgs, outputs: &mut Outputs) -> Result<Report> {
+    let threads = thread_count(args.threads)?;
     let (programs, data): (Vec<ValidProgram>, Dataset<T>) = match (&args.programs, &args.data) {
         (Some(programs), Some(data)) => {
-            let data = read_csv(data)?;
-            let (_, programs) = read_programs(programs, &data)?;
+            let table = gpcal_table::read_table(data)?;
+            let (_, programs) = read_programs(programs, table.names())?;
+            let data = dataset_for(&table, &programs)?;
             (programs, data)
         }
         _ => {
@@ -135,6 +161,15 @@ fn bench<T: Real>(args: &VmArgs) -> Result<Report> {
                 FunctionSet::Full => &Op::FUNCTIONS,
                 FunctionSet::Operon => &OPERON_SHARED,
             };
+            let value = std::mem::size_of::<T>() as u128;
+            check_fits(
+                &format!("--rows {} x --vars {}", args.rows, args.vars),
+                args.rows as u128 * (args.vars as u128 + threads as u128) * value,
+            )?;
+            check_fits(
+                &format!("--count {} x --max-length {}", args.count, args.max_length),
+                args.count as u128 * args.max_length as u128 * 16,
+            )?;
             let programs =
                 random_programs(args.count, args.vars, functions, args.max_length, args.seed);
             (
@@ -149,16 +184,11 @@ fn bench<T: Real>(args: &VmArgs) -> Result<Report> {
             text.push_str(&infix::print(program.program(), data.names()));
             text.push('\n');
         }
-        write_atomic(path, text.as_bytes())?;
+        outputs.stage(path, text);
     }
     if let Some(path) = &args.save_data {
-        write_atomic(path, dataset_csv(&data).as_bytes())?;
+        outputs.stage(path, gpcal_table::write::dataset_csv(&data));
     }
-    let threads = if args.threads == 0 {
-        rayon::current_num_threads()
-    } else {
-        args.threads
-    };
     let throughput = with_threads(threads, || measure(&programs, &data, args.repeats))?;
     let set = match (&args.programs, args.set) {
         (Some(_), _) => "given",

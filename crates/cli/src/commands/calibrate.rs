@@ -24,7 +24,7 @@ use serde_json::json;
 use super::pose_io::parse_list;
 use super::robot::load_robot;
 use super::with_threads;
-use crate::output::write_atomic;
+use crate::output::Outputs;
 
 #[derive(Args)]
 pub struct CalibrateArgs {
@@ -159,13 +159,7 @@ impl GpArgs {
         if self.max_length == 0 || self.max_depth == 0 {
             bail!("--max-length and --max-depth must be at least 1");
         }
-        let time_limit = match self.time_limit {
-            Some(s) if !(s.is_finite() && s > 0.0) => {
-                bail!("--time-limit must be a positive number of seconds, got {s}")
-            }
-            Some(s) => Some(std::time::Duration::from_secs_f64(s)),
-            None => None,
-        };
+        let time_limit = super::time_limit("--time-limit", self.time_limit)?;
         Ok(GpSettings {
             population: self.population,
             generations: self.generations,
@@ -223,29 +217,40 @@ pub struct EvaluateArgs {
 }
 
 fn load_measurements(path: &Path, robot: &Robot) -> Result<MeasurementSet> {
-    let set = read_measurements(path, Some((&robot.name, robot.dof())))?;
-    if let Some((row, joint, value)) = set.outside_limits(robot) {
-        let (lo, hi) = robot.joints[joint].limits;
-        bail!(
-            "{}, line {}: joint {} = {value} is outside {}'s limits [{lo}, {hi}]; \
-             give a robot description with the controller's limits",
-            path.display(),
-            row + 2,
-            joint + 1,
-            robot.name
-        );
-    }
-    Ok(set)
+    Ok(read_measurements(path, Some(robot))?)
 }
 
-fn load_twin(path: &Path) -> Result<Simulator> {
+/// The simulated twin of a truth file, which must be a twin of `nominal`.
+fn load_twin(path: &Path, nominal: &Robot) -> Result<Simulator> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let label = path.display().to_string();
-    Ok(Simulator::from_truth(
-        Truth::from_toml(&text, &label)?,
-        &label,
-    )?)
+    let twin = Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?;
+    let of = twin.nominal();
+    if of.joints != nominal.joints || of.base != nominal.base || of.tool != nominal.tool {
+        bail!(
+            "{label} is a twin of `{}`, not of the robot given (`{}`): its compensation would mean nothing",
+            of.name,
+            nominal.name
+        );
+    }
+    Ok(twin)
+}
+
+/// Refuse measurements that cannot calibrate anything: too few distinct poses.
+fn check_poses(set: &MeasurementSet, what: &str) -> Result<()> {
+    const MIN_DISTINCT: usize = 10;
+    let mut distinct: Vec<&[f64]> = set.measurements.iter().map(|m| m.q.as_slice()).collect();
+    distinct.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+    distinct.dedup();
+    if distinct.len() < MIN_DISTINCT {
+        bail!(
+            "{what}: {} distinct joint configuration(s) among {} poses; a calibration needs at least {MIN_DISTINCT}",
+            distinct.len(),
+            set.len()
+        );
+    }
+    Ok(())
 }
 
 fn stats_json(s: &Stats) -> serde_json::Value {
@@ -262,19 +267,45 @@ struct Scored {
 }
 
 pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
-    let nominal = load_robot(&args.robot)?;
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--robot", args.robot.as_ref())
+        .input("--data", &args.data)
+        .input_opt("--validate", args.validate.as_deref())
+        .input_opt("--truth", args.truth.as_deref())
+        .output_opt("--output", args.output.as_deref())?
+        .output_opt("--robot-out", args.robot_out.as_deref())?
+        .output_opt("--report", args.report.as_deref())?;
     let methods = Method::parse_list(&args.method)?;
+    if let Some(dir) = &args.plots {
+        let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+        for file in super::plots::planned_files(dir, &names) {
+            outputs.output("--plots", &file)?;
+        }
+    }
+    let nominal = load_robot(&args.robot)?;
     if !(0.0..1.0).contains(&args.holdout) {
         bail!("--holdout must be in [0, 1), got {}", args.holdout);
     }
     let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
+    if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
+        bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
+    }
+    let gp = args.gp.settings()?;
     let data = load_measurements(&args.data, &nominal)?;
     let (fit_set, validation_set, split) = match &args.validate {
-        Some(path) => (
-            data,
-            load_measurements(path, &nominal)?,
-            format!("validation file {}", path.display()),
-        ),
+        Some(path) => {
+            // The corrections may read the data's extra columns: the validation
+            // poses must have them too, in the same order.
+            let validation = load_measurements(path, &nominal)?
+                .with_extras(&data.extra_names)
+                .map_err(|e| anyhow::anyhow!("{}: {e} (--data has it)", path.display()))?;
+            (
+                data,
+                validation,
+                format!("validation file {}", path.display()),
+            )
+        }
         None => {
             let (fit_rows, validation_rows) = holdout(data.len(), args.holdout, args.split_seed);
             (
@@ -290,10 +321,21 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         }
     };
     if validation_set.is_empty() {
-        bail!("no validation poses: give --validate FILE or a --holdout above 0");
+        bail!(
+            "--holdout {} of {} poses holds out none: give a larger --holdout or --validate FILE",
+            args.holdout,
+            fit_set.len()
+        );
     }
-    let twin = args.truth.as_deref().map(load_twin).transpose()?;
-    let gp = args.gp.settings()?;
+    check_poses(
+        &fit_set,
+        &format!("{} (fitting poses)", args.data.display()),
+    )?;
+    let twin = args
+        .truth
+        .as_deref()
+        .map(|p| load_twin(p, &nominal))
+        .transpose()?;
     let options = ParametricOptions {
         use_orientation: !args.no_orientation,
         tool_guess: DVec3::from_slice(&marker) * 1e-3,
@@ -333,20 +375,29 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         Some(_) => Reality::Simulated(twin.as_ref().expect("twin")).describe(),
         None => "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position",
     };
-    println!(
+    say!(
         "{}: {} fitting poses, {} validation poses ({split})",
         nominal.name,
         fit_set.len(),
         validation_set.len()
     );
-    println!("compensation: {basis}");
-    println!(
+    say!("compensation: {basis}");
+    say!(
         "{:<11} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
-        "method", "val mean", "rms", "p95", "max", "comp mean", "rms", "p95", "train mean", "fit s"
+        "method",
+        "val mean",
+        "rms",
+        "p95",
+        "max",
+        "comp mean",
+        "rms",
+        "p95",
+        "train mean",
+        "fit s"
     );
     for s in &scored {
         let (v, c) = (&s.validation.forward, &s.validation.compensation);
-        println!(
+        say!(
             "{:<11} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
             s.fitted.method.name(),
             v.mean,
@@ -360,13 +411,13 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             s.fitted.fit_s
         );
     }
-    println!("(mm; validation = forward accuracy on held-out poses)");
+    say!("(mm; validation = forward accuracy on held-out poses)");
     for s in scored
         .iter()
         .filter(|s| s.fitted.method == Method::Parametric)
     {
         let c = &s.fitted.calibration;
-        println!(
+        say!(
             "parametric: fixed as unidentifiable: {}; condition number {:.3e}, O1 {:.4}, {} iterations",
             if c.fixed_names().is_empty() {
                 "none".to_string()
@@ -385,7 +436,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 .take(4)
                 .map(|(joint, term, v)| format!("j{joint} {term} {:.3} mrad", v * 1e3))
                 .collect();
-            println!(
+            say!(
                 "{}: geometry identified with a joint error model (largest terms: {})",
                 s.fitted.method.name(),
                 largest.join(", ")
@@ -395,7 +446,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     for s in &scored {
         if let Some(correction) = &s.fitted.correction {
             for p in correction.programs() {
-                println!(
+                say!(
                     "{} {} (length {}): {} * ({}) + {}",
                     s.fitted.method.name(),
                     p.output,
@@ -410,7 +461,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     if let Some(s) = scored.first()
         && s.validation.singular > 0
     {
-        eprintln!(
+        note!(
             "note: {} validation pose(s) at a singularity left out of every score (every method)",
             s.validation.singular
         );
@@ -419,21 +470,21 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         if let Some(Correction::Inverse(layer)) = &s.fitted.correction
             && layer.skipped > 0
         {
-            eprintln!(
+            note!(
                 "note: {}: {} fitting pose(s) left out (base IK unreachable, in another configuration or near a singularity)",
                 s.fitted.method.name(),
                 layer.skipped
             );
         }
         if s.validation.unreachable > 0 {
-            eprintln!(
+            note!(
                 "warning: {}: no joints within limits for {} validation target(s) (left out of compensation)",
                 s.fitted.method.name(),
                 s.validation.unreachable
             );
         }
         if s.validation.unpredicted > 0 {
-            eprintln!(
+            note!(
                 "warning: {}: no forward prediction for {} validation pose(s) (left out of val)",
                 s.fitted.method.name(),
                 s.validation.unpredicted
@@ -450,6 +501,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 .total_cmp(&b.validation.forward.rms)
         })
         .expect("at least one method");
+    let mut saved = None;
     if let Some(path) = &args.output {
         let model = CalibrationModel::new(
             &best.fitted,
@@ -457,12 +509,12 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             fit_set.len(),
             Some(&best.validation),
         );
-        write_atomic(path, model.to_json().as_bytes())?;
-        eprintln!(
+        outputs.stage(path, model.to_json());
+        saved = Some(format!(
             "saved the {} model -> {}",
             best.fitted.method.name(),
             path.display()
-        );
+        ));
     }
     if let Some(path) = &args.robot_out {
         let robot = &best.fitted.calibration.robot;
@@ -474,14 +526,14 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         } else {
             robot.to_toml()
         };
-        write_atomic(path, text.as_bytes())?;
+        outputs.stage(path, text);
     }
     if let Some(dir) = &args.plots {
         let series: Vec<(&str, &[f64])> = scored
             .iter()
             .map(|s| (s.fitted.method.name(), s.validation_errors_m.as_slice()))
             .collect();
-        super::plots::write_plots(dir, &series)?;
+        super::plots::write_plots(&mut outputs, dir, &series)?;
         for s in &scored {
             if let Some(correction) = &s.fitted.correction {
                 let curves: Vec<(&str, &[f64])> = correction
@@ -490,7 +542,12 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                     .map(|p| (p.output.as_str(), p.convergence.as_slice()))
                     .collect();
                 let file = dir.join(format!("convergence_{}.svg", s.fitted.method.name()));
-                super::plots::write_convergence(&file, s.fitted.method.name(), &curves)?;
+                super::plots::write_convergence(
+                    &mut outputs,
+                    &file,
+                    s.fitted.method.name(),
+                    &curves,
+                )?;
             }
         }
     }
@@ -555,12 +612,22 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         });
         let mut text = serde_json::to_string_pretty(&report)?;
         text.push('\n');
-        write_atomic(path, text.as_bytes())?;
+        outputs.stage(path, text);
+    }
+    outputs.commit()?;
+    if let Some(saved) = saved {
+        note!("{saved}");
     }
     Ok(())
 }
 
 pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--model", &args.model)
+        .input("--data", &args.data)
+        .input_opt("--truth", args.truth.as_deref())
+        .output_opt("--report", args.report.as_deref())?;
     let label = args.model.display().to_string();
     let text =
         std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
@@ -570,7 +637,10 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         .with_extras(model.extra_inputs())
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.data.display()))?;
     let pose_model = model.pose_model(&label)?;
-    let twin = args.truth.as_deref().map(load_twin).transpose()?;
+    let twin = match &args.truth {
+        Some(path) => Some(load_twin(path, &model.nominal_robot(&label)?)?),
+        None => None,
+    };
     let registered = model.registered_nominal(&label)?;
     let reality = match &twin {
         Some(t) => Reality::Simulated(t),
@@ -578,25 +648,53 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
     };
     let scores = accuracy(pose_model.as_ref(), &set, &reality);
     let (f, c) = (&scores.forward, &scores.compensation);
-    println!(
+    if f.count == 0 {
+        bail!(
+            "{label}: none of the {} poses of {} could be scored",
+            set.len(),
+            args.data.display()
+        );
+    }
+    if c.count == 0 {
+        bail!(
+            "{label}: no pose of {} could be commanded ({} unreachable, {} at a singularity)",
+            args.data.display(),
+            scores.unreachable,
+            scores.singular
+        );
+    }
+    if ![f.mean, f.rms, f.max, c.mean, c.rms, c.max]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        bail!("{label}: the scores are not finite numbers (the model's values overflow)");
+    }
+    say!(
         "{} model on {} poses of {}",
         model.method,
         set.len(),
         args.data.display()
     );
-    println!("compensation: {}", reality.describe());
-    println!(
+    say!("compensation: {}", reality.describe());
+    say!(
         "forward      mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
-        f.mean, f.rms, f.p95, f.max
+        f.mean,
+        f.rms,
+        f.p95,
+        f.max
     );
-    println!(
+    say!(
         "compensation mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
-        c.mean, c.rms, c.p95, c.max
+        c.mean,
+        c.rms,
+        c.p95,
+        c.max
     );
     if scores.singular > 0 || scores.unreachable > 0 {
-        eprintln!(
+        note!(
             "note: left out: {} pose(s) at a singularity, {} unreachable (of compensation)",
-            scores.singular, scores.unreachable
+            scores.singular,
+            scores.unreachable
         );
     }
     if let Some(path) = &args.report {
@@ -613,7 +711,7 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         });
         let mut text = serde_json::to_string_pretty(&report)?;
         text.push('\n');
-        write_atomic(path, text.as_bytes())?;
+        outputs.stage(path, text);
     }
-    Ok(())
+    outputs.commit()
 }

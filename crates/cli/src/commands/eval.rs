@@ -5,11 +5,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use gpcal_vm::csv::read_csv;
-use gpcal_vm::{Dataset, Real, Scratch, ValidProgram, infix};
+use gpcal_table::write::header_line;
+use gpcal_table::{Cells, Table};
+use gpcal_vm::{Dataset, Op, Real, Scratch, ValidProgram, infix};
 
 use super::Precision;
-use crate::output::{csv_field, write_or_print};
+use crate::output::{Outputs, stage_or_print};
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -27,15 +28,23 @@ pub struct EvalArgs {
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    match args.precision {
-        Precision::F32 => evaluate::<f32>(&args),
-        Precision::F64 => evaluate::<f64>(&args),
-    }
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--programs", &args.programs)
+        .input("--data", &args.data)
+        .output_opt("--output", args.output.as_deref())?;
+    let csv = match args.precision {
+        Precision::F32 => evaluate::<f32>(&args)?,
+        Precision::F64 => evaluate::<f64>(&args)?,
+    };
+    stage_or_print(&mut outputs, args.output.as_deref(), csv)?;
+    outputs.commit()
 }
 
-fn evaluate<T: Real + std::fmt::Display>(args: &EvalArgs) -> Result<()> {
-    let data: Dataset<T> = read_csv(&args.data)?;
-    let (texts, programs) = read_programs(&args.programs, &data)?;
+fn evaluate<T: Real + std::fmt::Display>(args: &EvalArgs) -> Result<String> {
+    let table: Table<T> = gpcal_table::read_table(&args.data)?;
+    let (texts, programs) = read_programs(&args.programs, table.names())?;
+    let data = dataset_for(&table, &programs)?;
     let mut columns = Vec::with_capacity(programs.len());
     let mut scratch = Scratch::new();
     for program in &programs {
@@ -44,8 +53,7 @@ fn evaluate<T: Real + std::fmt::Display>(args: &EvalArgs) -> Result<()> {
         columns.push(out);
     }
     let mut csv = String::with_capacity(data.rows() * programs.len() * 12);
-    let header: Vec<String> = texts.iter().map(|t| csv_field(t)).collect();
-    csv.push_str(&header.join(","));
+    csv.push_str(&header_line(&texts));
     csv.push('\n');
     for row in 0..data.rows() {
         for (k, column) in columns.iter().enumerate() {
@@ -56,16 +64,42 @@ fn evaluate<T: Real + std::fmt::Display>(args: &EvalArgs) -> Result<()> {
         }
         csv.push('\n');
     }
-    write_or_print(args.output.as_deref(), csv.as_bytes())
+    Ok(csv)
+}
+
+/// The table as the programs' dataset: every column they read must be finite
+/// numbers; a column none reads (an `id`, a comment) may hold anything and is
+/// passed as zeros.
+pub fn dataset_for<T: Real>(table: &Table<T>, programs: &[ValidProgram]) -> Result<Dataset<T>> {
+    let mut read = vec![false; table.names().len()];
+    for program in programs {
+        for instr in program.code() {
+            if matches!(instr.op, Op::Var | Op::Weighted) {
+                read[instr.arg as usize] = true;
+            }
+        }
+    }
+    let mut columns = Vec::with_capacity(read.len());
+    for (k, &used) in read.iter().enumerate() {
+        columns.push(if used {
+            table.column(k, Cells::Finite)?.to_vec()
+        } else {
+            vec![T::ZERO; table.rows()]
+        });
+    }
+    Ok(Dataset::from_columns(table.names().to_vec(), columns)?)
 }
 
 /// Parse and validate every program line; errors name the file, line and column.
-pub fn read_programs<T: Real>(
-    path: &Path,
-    data: &Dataset<T>,
-) -> Result<(Vec<String>, Vec<ValidProgram>)> {
+pub fn read_programs(path: &Path, names: &[String]) -> Result<(Vec<String>, Vec<ValidProgram>)> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    // Any line end (\n, \r\n, a lone \r) and no byte-order mark.
+    let text = text
+        .strip_prefix('\u{feff}')
+        .unwrap_or(&text)
+        .replace("\r\n", "\n")
+        .replace('\r', "\n");
     let mut texts = Vec::new();
     let mut programs = Vec::new();
     for (index, line) in text.lines().enumerate() {
@@ -74,8 +108,8 @@ pub fn read_programs<T: Real>(
             continue;
         }
         let where_ = || format!("{}, line {}", path.display(), index + 1);
-        let program = infix::parse(line, data.names()).with_context(where_)?;
-        let program = program.validate(data.num_vars()).with_context(where_)?;
+        let program = infix::parse(line, names).with_context(where_)?;
+        let program = program.validate(names.len()).with_context(where_)?;
         texts.push(line.to_string());
         programs.push(program);
     }

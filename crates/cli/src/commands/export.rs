@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_vm::export::Language;
 
-use crate::output::write_or_print;
+use crate::output::{Outputs, stage_or_print};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Lang {
@@ -29,6 +29,10 @@ pub struct ExportArgs {
 }
 
 pub fn run(args: ExportArgs) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--model", &args.model)
+        .output_opt("--output", args.output.as_deref())?;
     let label = args.model.display().to_string();
     let text =
         std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
@@ -39,5 +43,6 @@ pub fn run(args: ExportArgs) -> Result<()> {
         Lang::Python => Language::Python,
     };
     let source = gpcal_calibrate::export::export(&model, language, &label)?;
-    write_or_print(args.output.as_deref(), source.as_bytes())
+    stage_or_print(&mut outputs, args.output.as_deref(), source)?;
+    outputs.commit()
 }

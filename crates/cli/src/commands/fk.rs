@@ -2,20 +2,21 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Args;
-use gpcal_vm::csv::read_csv;
+use gpcal_calibrate::pose_table::read_joints;
+use gpcal_table::write::{header_line, number_line};
 
-use super::pose_io::{Units, csv_line, parse_list};
+use super::pose_io::{UnitFlags, parse_list};
 use super::robot::load_robot;
-use crate::output::write_or_print;
+use crate::output::{Outputs, stage_or_print};
 
 #[derive(Args)]
 pub struct FkArgs {
     /// Built-in robot name or description file.
     #[arg(long)]
     robot: String,
-    /// One joint vector: "q1,...,qn".
+    /// One joint vector: "q1,...,qn" (in --degrees/--mm units).
     #[arg(
         long,
         conflicts_with = "data",
@@ -23,51 +24,44 @@ pub struct FkArgs {
         allow_hyphen_values = true
     )]
     joints: Option<String>,
-    /// CSV with one joint vector per row (the first `dof` columns).
+    /// CSV with one joint vector per row: columns `q1 .. qN` by name, each in
+    /// the unit its name ends in (`_rad`, `_deg`, `_m`, `_mm`; --degrees/--mm
+    /// for names without one); the first N columns when none is named so.
     #[arg(long)]
     data: Option<PathBuf>,
     #[command(flatten)]
-    units: Units,
+    units: UnitFlags,
     /// Output CSV (standard output when omitted).
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
 }
 
 pub fn run(args: FkArgs) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--robot", args.robot.as_ref())
+        .input_opt("--data", args.data.as_deref())
+        .output_opt("--output", args.output.as_deref())?;
     let robot = load_robot(&args.robot)?;
-    let units = args.units;
-    let joint_rows: Vec<Vec<f64>> = match (&args.joints, &args.data) {
-        (Some(text), _) => vec![parse_list(text, robot.dof(), "--joints")?],
-        (None, Some(path)) => {
-            let data = read_csv::<f64>(path)?;
-            if data.num_vars() < robot.dof() {
-                bail!(
-                    "{}: {} columns, but `{}` has {} joints",
-                    path.display(),
-                    data.num_vars(),
-                    robot.name,
-                    robot.dof()
-                );
-            }
-            (0..data.rows())
-                .map(|r| (0..robot.dof()).map(|k| data.column(k)[r]).collect())
-                .collect()
+    let kinds = robot.joint_kinds();
+    let units = args.units.units();
+    let joints: Vec<Vec<f64>> = match (&args.joints, &args.data) {
+        (Some(text), _) => {
+            vec![units.joints_to_si(&parse_list(text, robot.dof(), "--joints")?, &kinds)]
         }
-        (None, None) => bail!("give --joints or --data"),
+        (None, Some(path)) => read_joints(&gpcal_table::read_table(path)?, &kinds, units)?,
+        (None, None) => unreachable!("clap requires --joints or --data"),
     };
-    let mut out = format!(
-        "{},{}\n",
-        units.joint_header(robot.dof()),
-        units.pose_header()
-    );
-    for q in &joint_rows {
-        let q_rad: Vec<f64> = q.iter().map(|&v| units.angle_to_rad(v)).collect();
-        let pose = robot.fk(&q_rad)?;
-        out.push_str(&format!(
-            "{},{}\n",
-            csv_line(q),
-            csv_line(&units.pose_values(&pose))
-        ));
+    let mut header = units.joint_header(&kinds);
+    header.extend(units.pose_header());
+    let mut out = header_line(&header) + "\n";
+    for q in &joints {
+        let pose = robot.fk(q)?;
+        let mut values = units.joints_from_si(q, &kinds);
+        values.extend(units.pose_values(&pose));
+        out.push_str(&number_line(&values));
+        out.push('\n');
     }
-    write_or_print(args.output.as_deref(), out.as_bytes())
+    stage_or_print(&mut outputs, args.output.as_deref(), out)?;
+    outputs.commit()
 }

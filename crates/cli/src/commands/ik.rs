@@ -4,18 +4,19 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use gpcal_vm::csv::read_csv;
+use gpcal_calibrate::pose_table::read_poses;
+use gpcal_table::write::{csv_field, header_line, number_line};
 
-use super::pose_io::{Units, csv_line, parse_list};
+use super::pose_io::{UnitFlags, parse_list, parse_pose};
 use super::robot::load_robot;
-use crate::output::write_or_print;
+use crate::output::{Outputs, stage_or_print};
 
 #[derive(Args)]
 pub struct IkArgs {
     /// Built-in robot name or description file.
     #[arg(long)]
     robot: String,
-    /// One pose: "x,y,z,roll,pitch,yaw" (fixed-axis roll-pitch-yaw).
+    /// One pose: "x,y,z,roll,pitch,yaw" (fixed-axis roll-pitch-yaw, in --degrees/--mm units).
     #[arg(
         long,
         conflicts_with = "data",
@@ -23,7 +24,9 @@ pub struct IkArgs {
         allow_hyphen_values = true
     )]
     pose: Option<String>,
-    /// CSV with one pose per row: x, y, z, roll, pitch, yaw (the first six columns).
+    /// CSV with one pose per row: columns x, y, z, roll, pitch, yaw by name,
+    /// each in the unit its name ends in (`x_mm`, `yaw_deg`; --degrees/--mm for
+    /// names without one); the first six columns when none is named so.
     #[arg(long)]
     data: Option<PathBuf>,
     /// Every closed-form solution, with its configuration, instead of the one nearest the seed.
@@ -33,82 +36,88 @@ pub struct IkArgs {
     #[arg(long, allow_hyphen_values = true)]
     seed: Option<String>,
     #[command(flatten)]
-    units: Units,
+    units: UnitFlags,
     /// Output CSV (standard output when omitted).
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
 }
 
 pub fn run(args: IkArgs) -> Result<()> {
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--robot", args.robot.as_ref())
+        .input_opt("--data", args.data.as_deref())
+        .output_opt("--output", args.output.as_deref())?;
     let robot = load_robot(&args.robot)?;
-    let units = args.units;
-    let poses: Vec<Vec<f64>> = match (&args.pose, &args.data) {
-        (Some(text), _) => vec![parse_list(text, 6, "--pose")?],
-        (None, Some(path)) => {
-            let data = read_csv::<f64>(path)?;
-            if data.num_vars() < 6 {
-                bail!(
-                    "{}: {} columns, but a pose needs 6 (x, y, z, roll, pitch, yaw)",
-                    path.display(),
-                    data.num_vars()
-                );
-            }
-            (0..data.rows())
-                .map(|r| (0..6).map(|k| data.column(k)[r]).collect())
-                .collect()
-        }
-        (None, None) => bail!("give --pose or --data"),
+    let kinds = robot.joint_kinds();
+    let units = args.units.units();
+    let poses = match (&args.pose, &args.data) {
+        (Some(text), _) => vec![units.pose(&parse_pose(text, "--pose")?)],
+        (None, Some(path)) => read_poses(&gpcal_table::read_table(path)?, units)?,
+        (None, None) => unreachable!("clap requires --pose or --data"),
     };
     let seed: Vec<f64> = match &args.seed {
-        Some(text) => parse_list(text, robot.dof(), "--seed")?
-            .into_iter()
-            .map(|v| units.angle_to_rad(v))
-            .collect(),
+        Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--seed")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
-    let mut out = format!(
-        "row,{},{},configuration,error\n",
-        units.pose_header(),
-        units.joint_header(robot.dof())
-    );
+    let mut header = vec!["row".to_string()];
+    header.extend(units.pose_header());
+    header.extend(units.joint_header(&kinds));
+    header.extend(["configuration".to_string(), "error".to_string()]);
+    let mut out = header_line(&header) + "\n";
     let empty = vec![""; robot.dof()].join(",");
-    let mut failures = 0;
-    for (row, values) in poses.iter().enumerate() {
-        let target = units.pose(values);
+    let mut failures = Vec::new();
+    for (row, target) in poses.iter().enumerate() {
+        let pose_cells = number_line(&units.pose_values(target));
         let solutions = if args.all {
-            robot.ik_all(&target)
+            robot.ik_all(target)
         } else {
-            robot.ik(&target, &seed).map(|s| vec![s])
+            robot.ik(target, &seed).map(|s| vec![s])
         };
         match solutions {
             Ok(solutions) => {
                 for s in solutions {
-                    let q: Vec<f64> = s.q.iter().map(|&v| units.angle_from_rad(v)).collect();
+                    let q = units.joints_from_si(&s.q, &kinds);
                     let label =
                         s.configuration.label() + if s.singular { " (singular)" } else { "" };
                     out.push_str(&format!(
-                        "{},{},{},{label},\n",
+                        "{},{pose_cells},{},{},\n",
                         row + 1,
-                        csv_line(values),
-                        csv_line(&q)
+                        number_line(&q),
+                        csv_field(&label)
                     ));
                 }
             }
             Err(e) => {
-                failures += 1;
                 out.push_str(&format!(
-                    "{},{},{empty},,{}\n",
+                    "{},{pose_cells},{empty},,{}\n",
                     row + 1,
-                    csv_line(values),
-                    e.to_string().replace(',', ";")
+                    csv_field(&e.to_string())
                 ));
+                failures.push((row, e));
             }
         }
     }
-    write_or_print(args.output.as_deref(), out.as_bytes())?;
-    if failures > 0 {
-        eprintln!(
-            "warning: {failures} of {} pose(s) had no solution (see the `error` column)",
+    if args.pose.is_some()
+        && let Some((_, e)) = failures.first()
+    {
+        bail!("--pose: no solution: {e}");
+    }
+    if failures.len() == poses.len() {
+        bail!(
+            "no pose of {} has a solution (the first: {})",
+            args.data
+                .as_ref()
+                .map_or("--data".into(), |p| p.display().to_string()),
+            failures[0].1
+        );
+    }
+    stage_or_print(&mut outputs, args.output.as_deref(), out)?;
+    outputs.commit()?;
+    if !failures.is_empty() {
+        note!(
+            "warning: {} of {} pose(s) had no solution (see the `error` column)",
+            failures.len(),
             poses.len()
         );
     }

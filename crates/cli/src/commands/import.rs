@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use gpcal_calibrate::ipa::read_ipa;
-use gpcal_calibrate::measurement_csv::{CsvUnits, write_measurements};
+use gpcal_calibrate::measurement_csv::write_measurements;
 
-use super::pose_io::Units;
-use crate::output::write_atomic;
+use super::pose_io::UnitFlags;
+use crate::output::Outputs;
 
 #[derive(Subcommand)]
 pub enum ImportCommand {
@@ -22,7 +22,7 @@ pub struct IpaArgs {
     /// An IPA `measurements_*.csv` file.
     file: PathBuf,
     #[command(flatten)]
-    units: Units,
+    units: UnitFlags,
     /// Measurement CSV to write.
     #[arg(short = 'o', long)]
     output: PathBuf,
@@ -31,24 +31,25 @@ pub struct IpaArgs {
 pub fn run(command: ImportCommand) -> Result<()> {
     match command {
         ImportCommand::Ipa(args) => {
+            let mut outputs = Outputs::new();
+            outputs
+                .input("the IPA file", &args.file)
+                .output("--output", &args.output)?;
             let import = read_ipa(&args.file)?;
             for skipped in &import.skipped {
-                eprintln!(
+                note!(
                     "skipped {}, line {}: no value in column `{}`",
                     args.file.display(),
                     skipped.line,
                     skipped.column
                 );
             }
-            let units = CsvUnits {
-                degrees: args.units.degrees,
-                mm: args.units.mm,
-            };
-            write_atomic(
+            outputs.stage(
                 &args.output,
-                write_measurements(&import.set, &[], units).as_bytes(),
-            )?;
-            eprintln!(
+                write_measurements(&import.set, &[], args.units.units()),
+            );
+            outputs.commit()?;
+            note!(
                 "imported {} poses ({} skipped) -> {}",
                 import.set.len(),
                 import.skipped.len(),

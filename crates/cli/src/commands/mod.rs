@@ -14,6 +14,7 @@ pub mod regress;
 pub mod robot;
 pub mod simulate;
 
+use anyhow::{Result, bail};
 use clap::ValueEnum;
 
 /// Floating-point type used for evaluation.
@@ -23,10 +24,63 @@ pub enum Precision {
     F64,
 }
 
+/// Most threads `--threads` accepts per core: beyond, threads only queue, and
+/// a typo (an extra zero or three) would spawn without end.
+const THREADS_PER_CORE: usize = 16;
+
+/// The thread count `--threads` asks for (0 = one per core), refused far beyond the cores.
+pub fn thread_count(threads: usize) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let limit = (cores * THREADS_PER_CORE).max(64);
+    if threads > limit {
+        bail!("--threads {threads} is far beyond this machine's {cores} core(s) (at most {limit})");
+    }
+    Ok(if threads == 0 { cores } else { threads })
+}
+
 /// Run `f` on a rayon pool of `threads` threads (0 = one per core).
-pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> anyhow::Result<R> {
+pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> Result<R> {
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(thread_count(threads)?)
         .build()?;
     Ok(pool.install(f))
+}
+
+/// This machine's physical memory in bytes (Linux), if it can be read.
+fn physical_memory() -> Option<u128> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemTotal:"))?;
+    let kib: u128 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuse a request whose memory (`bytes`, from `what`) cannot fit on this
+/// machine, before trying to allocate it.
+pub fn check_fits(what: &str, bytes: u128) -> Result<()> {
+    let available = physical_memory().unwrap_or(1 << 40);
+    if bytes > available {
+        bail!(
+            "{what} needs {:.1} GiB of memory; this machine has {:.1} GiB",
+            bytes as f64 / (1u64 << 30) as f64,
+            available as f64 / (1u64 << 30) as f64
+        );
+    }
+    Ok(())
+}
+
+/// A time budget in seconds as a duration; refused unless positive and
+/// within what a clock can count (`zero_ok` allows 0).
+pub fn time_limit(flag: &str, seconds: Option<f64>) -> Result<Option<std::time::Duration>> {
+    let Some(s) = seconds else { return Ok(None) };
+    if !(s.is_finite() && s >= 0.0) {
+        bail!("{flag} must be a number of seconds above 0, got {s}");
+    }
+    match std::time::Duration::try_from_secs_f64(s) {
+        Ok(d) if !d.is_zero() => Ok(Some(d)),
+        Ok(_) => bail!("{flag} must be a number of seconds above 0, got {s}"),
+        Err(_) => bail!(
+            "{flag} {} s is beyond what a clock can count",
+            gpcal_kinematics::checks::shown_number(s)
+        ),
+    }
 }

@@ -4,10 +4,10 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use plotters::prelude::*;
 
-use crate::output::write_atomic;
+use crate::output::Outputs;
 
 const COLOURS: [RGBColor; 6] = [
     RGBColor(200, 60, 50),
@@ -18,9 +18,20 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
-/// Writes `histogram.svg` and `per_pose.svg` into `dir` for `(method, errors in m)`.
-pub fn write_plots(dir: &Path, series: &[(&str, &[f64])]) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+/// Every file the plots of `methods` may write into `dir`.
+pub fn planned_files(dir: &Path, methods: &[&str]) -> Vec<std::path::PathBuf> {
+    let mut files = vec![dir.join("histogram.svg"), dir.join("per_pose.svg")];
+    files.extend(
+        methods
+            .iter()
+            .map(|m| dir.join(format!("convergence_{m}.svg"))),
+    );
+    files
+}
+
+/// Stages `histogram.svg` and `per_pose.svg` in `dir` for `(method, errors in m)`.
+pub fn write_plots(outputs: &mut Outputs, dir: &Path, series: &[(&str, &[f64])]) -> Result<()> {
+    outputs.directory(dir);
     let mm: Vec<(&str, Vec<f64>)> = series
         .iter()
         .map(|(name, e)| {
@@ -39,8 +50,8 @@ pub fn write_plots(dir: &Path, series: &[(&str, &[f64])]) -> Result<()> {
         .fold(0.0f64, f64::max)
         .max(1e-6)
         * 1.05;
-    write_atomic(&dir.join("histogram.svg"), histogram(&mm, top)?.as_bytes())?;
-    write_atomic(&dir.join("per_pose.svg"), per_pose(&mm, top)?.as_bytes())?;
+    outputs.stage(&dir.join("histogram.svg"), histogram(&mm, top)?);
+    outputs.stage(&dir.join("per_pose.svg"), per_pose(&mm, top)?);
     Ok(())
 }
 
@@ -148,7 +159,12 @@ fn per_pose(series: &[(&str, Vec<f64>)], top: f64) -> Result<String> {
 }
 
 /// Best training fitness per generation of each output (log scale), one line each.
-pub fn write_convergence(path: &Path, method: &str, curves: &[(&str, &[f64])]) -> Result<()> {
+pub fn write_convergence(
+    outputs: &mut Outputs,
+    path: &Path,
+    method: &str,
+    curves: &[(&str, &[f64])],
+) -> Result<()> {
     let generations = curves
         .iter()
         .map(|(_, c)| c.len())
@@ -208,5 +224,6 @@ pub fn write_convergence(path: &Path, method: &str, curves: &[(&str, &[f64])]) -
             .draw()?;
         root.present()?;
     }
-    write_atomic(path, svg.as_bytes())
+    outputs.stage(path, svg);
+    Ok(())
 }

@@ -42,15 +42,16 @@ impl Progress {
             state.node_evals as f64 / elapsed / 1e9
         );
         if self.terminal {
-            eprint!("\r{line}\x1b[K");
+            use std::io::Write as _;
+            let _ = write!(std::io::stderr(), "\r{line}\x1b[K");
         } else {
-            eprintln!("{line}");
+            note!("{line}");
         }
     }
 
     pub fn finish(&self) {
         if self.enabled && self.terminal {
-            eprintln!();
+            note!();
         }
     }
 }

@@ -6,17 +6,19 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use gpcal_evolve::local_search::LocalSearch;
+use gpcal_evolve::model_file::ModelFile;
 use gpcal_evolve::{Config, Limits, Metric, Model, PrimitiveSet};
-use gpcal_vm::csv::read_csv;
-use gpcal_vm::{Op, Program, infix};
+use gpcal_vm::{Op, infix};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use super::Precision;
 use super::constants_arg;
 use super::with_threads;
-use crate::output::{csv_field, write_atomic, write_or_print};
+use crate::output::{Outputs, stage_or_print, write_now};
+use gpcal_table::Cells;
+use gpcal_table::write::csv_field;
 
 /// Languages `--export` writes the best model in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -248,25 +250,6 @@ pub struct RegressArgs {
     report: Option<PathBuf>,
 }
 
-/// The model file: versioned, self-describing.
-#[derive(Serialize, Deserialize)]
-struct ModelFile {
-    format: String,
-    version: u32,
-    target: String,
-    inputs: Vec<String>,
-    infix: String,
-    /// The program's binary encoding (see gpcal-vm's `encoding`), hex.
-    bytecode_hex: String,
-    slope: f64,
-    intercept: f64,
-    settings: serde_json::Value,
-    scores: serde_json::Value,
-}
-
-const MODEL_FORMAT: &str = "gpcal-model";
-const MODEL_VERSION: u32 = 1;
-
 #[derive(Serialize)]
 struct Report {
     wall_s: f64,
@@ -379,7 +362,15 @@ impl Split {
                 (_, Some(t), _) => {
                     let test = parse_range(t, rows, "--test-rows")?;
                     let train: Vec<usize> = match &args.train_rows {
-                        Some(r) => parse_range(r, rows, "--train-rows")?.collect(),
+                        Some(r) => {
+                            let train = parse_range(r, rows, "--train-rows")?;
+                            if train.start < test.end && test.start < train.end {
+                                bail!(
+                                    "--train-rows {r} and --test-rows {t} overlap: a test on training rows says nothing"
+                                );
+                            }
+                            train.collect()
+                        }
                         None => (0..rows).filter(|r| !test.contains(r)).collect(),
                     };
                     Split {
@@ -397,6 +388,12 @@ impl Split {
                     };
                     order.shuffle(&mut rand_pcg::Pcg64Mcg::seed_from_u64(args.seed ^ 0x7e57));
                     let n_test = (order.len() as f64 * f).round() as usize;
+                    if f > 0.0 && n_test == 0 {
+                        bail!(
+                            "--test-fraction {f} of {} rows holds out no row; give a larger fraction",
+                            order.len()
+                        );
+                    }
                     let test = order.split_off(order.len() - n_test);
                     Split { train: order, test }
                 }
@@ -432,19 +429,33 @@ fn split_column<T: Copy>(column: Vec<T>, split: &Split, identity: bool) -> (Vec<
 
 fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     let started = Instant::now();
-    let mut data = gpcal_vm::csv::read_csv_with::<T>(&args.data, args.drop_invalid)?;
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--data", &args.data)
+        .output_opt("--checkpoint", args.checkpoint.as_deref())?
+        // Resuming from the checkpoint the run goes on writing is the usual case.
+        .input_opt("--resume", args.resume.as_deref())
+        .output_opt("--output", args.output.as_deref())?
+        .output_opt("--report", args.report.as_deref())?;
+    let mut table = gpcal_table::read_table::<T>(&args.data)?;
     let where_ = args.data.display();
-    let target_index = data
-        .index_of(&args.target)
-        .with_context(|| format!("{where_}: no column `{}`", args.target))?;
+    let target_index = table.find(&args.target)?;
     let inputs: Vec<String> = match &args.inputs {
         Some(list) => list.iter().map(|s| s.trim().to_string()).collect(),
-        None => data
-            .names()
-            .iter()
-            .filter(|n| **n != args.target)
-            .cloned()
-            .collect(),
+        None => {
+            // Every numeric column but the target; text columns (ids, notes) are left out.
+            let (numeric, text): (Vec<usize>, Vec<usize>) = (0..table.names().len())
+                .filter(|&k| k != target_index)
+                .partition(|&k| table.is_numeric(k));
+            if !text.is_empty() {
+                let names: Vec<&str> = text.iter().map(|&k| table.names()[k].as_str()).collect();
+                note!(
+                    "note: {where_}: left out of the inputs, not numbers: {}",
+                    names.join(", ")
+                );
+            }
+            numeric.iter().map(|&k| table.names()[k].clone()).collect()
+        }
     };
     let mut input_indices = Vec::with_capacity(inputs.len());
     for (i, name) in inputs.iter().enumerate() {
@@ -454,41 +465,39 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         if *name == args.target {
             bail!("--inputs includes the target `{name}`");
         }
-        input_indices.push(
-            data.index_of(name)
-                .with_context(|| format!("{where_}: no column `{name}`"))?,
-        );
+        input_indices.push(table.find(name)?);
     }
     if inputs.is_empty() {
         bail!("{where_}: no input columns besides the target");
     }
-    if args.drop_invalid {
-        let used: Vec<usize> = input_indices
+    let used: Vec<usize> = input_indices
+        .iter()
+        .copied()
+        .chain([target_index])
+        .collect();
+    let cells = if args.drop_invalid {
+        Cells::AllowInvalid
+    } else {
+        Cells::Finite
+    };
+    table.check_all(&used, cells)?;
+    // Rows the fit keeps: all, or with --drop-invalid those finite in every used column.
+    let keep: Vec<bool> = table.finite_rows(&used);
+    let dropped: Vec<usize> = (0..table.rows()).filter(|&r| !keep[r]).collect();
+    if !dropped.is_empty() {
+        let lines: Vec<String> = dropped
             .iter()
-            .copied()
-            .chain([target_index])
+            .take(5)
+            .map(|&r| table.line_of(r).to_string())
             .collect();
-        let keep: Vec<bool> = (0..data.rows())
-            .map(|r| used.iter().all(|&c| data.column(c)[r].is_finite()))
-            .collect();
-        let dropped = keep.iter().filter(|&&k| !k).count();
-        if dropped > 0 {
-            let lines: Vec<String> = (0..data.rows())
-                .filter(|&r| !keep[r])
-                .take(5)
-                .map(|r| (r + 2).to_string())
-                .collect();
-            eprintln!(
-                "dropped {dropped} row(s) with NaN or infinite cells (lines {}{})",
-                lines.join(", "),
-                if dropped > 5 { ", ..." } else { "" }
-            );
-        }
-        if dropped == data.rows() {
-            bail!("{where_}: every row has a NaN or infinite cell");
-        }
-        if dropped > 0 {
-            data.retain_rows(&keep);
+        note!(
+            "dropped {} row(s) with an empty, NaN, infinite or out-of-range cell (lines {}{})",
+            dropped.len(),
+            lines.join(", "),
+            if dropped.len() > 5 { ", ..." } else { "" }
+        );
+        if dropped.len() == table.rows() {
+            bail!("{where_}: every row has an empty, NaN, infinite or out-of-range cell");
         }
     }
     let local_search = args.local_search_iterations > 0 && args.local_search_probability > 0.0;
@@ -505,26 +514,32 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         );
     }
 
-    let rows = data.rows();
+    let rows = keep.iter().filter(|&&k| k).count();
     let column_bytes = (rows * (inputs.len() + 1) * std::mem::size_of::<T>()) as u64;
     let split = Split::new(&args, rows)?;
     if split.train.is_empty() {
         bail!("no training rows");
     }
-    // Move the used columns out of the file's dataset and split each in turn.
-    let identity = split.is_identity(rows);
-    let (names, columns) = data.into_parts();
-    let mut columns: Vec<Option<Vec<T>>> = columns.into_iter().map(Some).collect();
-    let mut take = |k: usize| {
-        let column = columns[k]
-            .take()
-            .expect("input and target columns are distinct");
-        split_column(column, &split, identity)
+    // Move the used columns out of the table and split each in turn.
+    let identity = split.is_identity(rows) && dropped.is_empty();
+    let names = table.names().to_vec();
+    let mut take = |k: usize| -> Result<(Vec<T>, Vec<T>)> {
+        let mut column = table.take_column(k, cells)?;
+        if !dropped.is_empty() {
+            let mut flags = keep.iter();
+            column.retain(|_| *flags.next().unwrap_or(&false));
+        }
+        Ok(split_column(column, &split, identity))
     };
-    let (train_y, test_y) = take(target_index);
-    let (train_columns, test_columns): (Vec<Vec<T>>, Vec<Vec<T>>) =
-        input_indices.iter().map(|&k| take(k)).unzip();
-    drop(columns);
+    let (train_y, test_y) = take(target_index)?;
+    let mut train_columns = Vec::with_capacity(input_indices.len());
+    let mut test_columns = Vec::with_capacity(input_indices.len());
+    for &k in &input_indices {
+        let (train, test) = take(k)?;
+        train_columns.push(train);
+        test_columns.push(test);
+    }
+    drop(table);
     let input_names: Vec<String> = input_indices.iter().map(|&k| names[k].clone()).collect();
     let train_data = gpcal_vm::Dataset::from_columns(input_names.clone(), train_columns)?;
     let test_data = (!split.test.is_empty())
@@ -548,14 +563,6 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     config.population_size = args.population;
     config.generations = args.generations;
     config.tournament_size = args.tournament;
-    for (flag, p) in [
-        ("--crossover-probability", args.crossover_probability),
-        ("--mutation-probability", args.mutation_probability),
-    ] {
-        if !(0.0..=1.0).contains(&p) {
-            bail!("{flag} must be in [0, 1], got {p}");
-        }
-    }
     config.crossover_probability = args.crossover_probability;
     config.mutation_probability = args.mutation_probability;
     config.mutations = mutations(&args.mutations)?;
@@ -564,9 +571,6 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     config.seed = args.seed;
     config.max_evaluations = args.max_evaluations;
     config.target_fitness = args.target_fitness;
-    if args.sample_rows == Some(0) {
-        bail!("--sample-rows must be at least 1");
-    }
     config.sample_rows = args.sample_rows;
     config.initialisation = initialisation(args.init, args.init_max_length)?;
     config.pole_check = match args.pole_check {
@@ -579,27 +583,22 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         ReplacementArg::SteadyState => gpcal_evolve::Replacement::SteadyState,
         ReplacementArg::KeepBest => gpcal_evolve::Replacement::KeepBest,
     };
+    config.local_search = (args.local_search_iterations > 0).then_some(LocalSearch {
+        iterations: args.local_search_iterations,
+        probability: args.local_search_probability,
+        jacobian_rows: (args.local_search_rows > 0).then_some(args.local_search_rows),
+    });
+    config.time_limit = super::time_limit("--time-limit", args.time_limit)?;
     if !(0.0..=1.0).contains(&args.local_search_probability) {
         bail!(
             "--local-search-probability must be in [0, 1], got {}",
             args.local_search_probability
         );
     }
-    config.local_search = (args.local_search_iterations > 0).then_some(LocalSearch {
-        iterations: args.local_search_iterations,
-        probability: args.local_search_probability,
-        jacobian_rows: (args.local_search_rows > 0).then_some(args.local_search_rows),
-    });
-    config.time_limit = match args.time_limit {
-        Some(s) if s.is_finite() && s >= 0.0 => Some(std::time::Duration::from_secs_f64(s)),
-        Some(s) => bail!("--time-limit must be a non-negative number of seconds, got {s}"),
-        None => None,
-    };
-    let threads = if args.threads == 0 {
-        rayon::current_num_threads()
-    } else {
-        args.threads
-    };
+    config
+        .validate()
+        .map_err(|e| anyhow::anyhow!("--{}: {}", e.field.replace('_', "-"), e.message))?;
+    let threads = super::thread_count(args.threads)?;
     let resume = match &args.resume {
         Some(path) => {
             let bytes =
@@ -618,7 +617,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         if let Some(path) = &args.checkpoint
             && state.generation.is_multiple_of(every)
         {
-            write_atomic(path, &gpcal_evolve::checkpoint::encode(state))
+            write_now(path, &gpcal_evolve::checkpoint::encode(state))
                 .map_err(|e| format!("{e:#}"))?;
         }
         Ok(())
@@ -645,22 +644,24 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         .transpose()?;
     let text = infix::print(&model.program, &inputs);
     let wall = started.elapsed().as_secs_f64();
-    println!(
+    say!(
         "model: {} * ({text}) + {}",
-        model.scaling.0, model.scaling.1
+        model.scaling.0,
+        model.scaling.1
     );
-    println!(
+    say!(
         "length {}, {} generations, {} evaluations",
         model.program.len(),
         summary.generations,
         summary.evaluations
     );
-    println!(
+    say!(
         "train: R2 {:.6}  RMSE {:.6e}",
-        train_scores.r2, train_scores.rmse
+        train_scores.r2,
+        train_scores.rmse
     );
     if let Some(s) = test_scores {
-        println!("test:  R2 {:.6}  RMSE {:.6e}", s.r2, s.rmse);
+        say!("test:  R2 {:.6}  RMSE {:.6e}", s.r2, s.rmse);
     }
     let front: Vec<FrontEntry> = summary
         .front
@@ -672,34 +673,31 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             model: infix::print(&m.program, &inputs),
         })
         .collect();
-    println!("pareto front (length, train MSE, model):");
+    say!("pareto front (length, train MSE, model):");
     for entry in &front {
-        println!(
+        say!(
             "  {:>4}  {:.6e}  {}",
-            entry.length, entry.mse_train, entry.model
+            entry.length,
+            entry.mse_train,
+            entry.model
         );
     }
     if let Some(export) = args.export {
         let language = export.language();
-        println!("export ({export:?}, inputs {}):", inputs.join(", "));
-        print!("{}", gpcal_vm::export::helpers(language));
-        println!(
+        say!("export ({export:?}, inputs {}):", inputs.join(", "));
+        crate::output::print(gpcal_vm::export::helpers(language))?;
+        say!(
             "{}",
             gpcal_vm::export::function(&model.program, &inputs, language, "model", model.scaling)
         );
     }
 
     if let Some(path) = &args.output {
-        let file = ModelFile {
-            format: MODEL_FORMAT.into(),
-            version: MODEL_VERSION,
-            target: args.target.clone(),
-            inputs: inputs.clone(),
-            infix: text.clone(),
-            bytecode_hex: gpcal_vm::encoding::to_hex(&model.program.encode()),
-            slope: model.scaling.0,
-            intercept: model.scaling.1,
-            settings: serde_json::json!({
+        let file = ModelFile::new(
+            &args.target,
+            &inputs,
+            &model,
+            serde_json::json!({
                 "population": args.population, "generations": args.generations, "max_length": args.max_length,
                 "max_depth": args.max_depth, "local_search_iterations": args.local_search_iterations, "local_search_rows": args.local_search_rows, "functions": args.functions, "tournament": args.tournament,
                 "crossover_probability": args.crossover_probability, "mutation_probability": args.mutation_probability,
@@ -708,15 +706,12 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
                 "weighted_variables": config.set.weighted_variables, "random_weights": config.set.random_weights, "constants": constants_arg::describe(config.set.constants), "pole_check": format!("{:?}", args.pole_check).to_lowercase(),
                 "init": format!("{:?}", args.init).to_lowercase(), "init_max_length": args.init_max_length,
             }),
-            scores: serde_json::json!({
+            serde_json::json!({
                 "r2_train": train_scores.r2, "rmse_train": train_scores.rmse,
                 "r2_test": test_scores.map(|s| s.r2), "rmse_test": test_scores.map(|s| s.rmse),
             }),
-        };
-        write_atomic(
-            path,
-            (serde_json::to_string_pretty(&file)? + "\n").as_bytes(),
-        )?;
+        );
+        outputs.stage(path, file.to_json());
     }
     if let Some(path) = &args.report {
         let report = Report {
@@ -738,12 +733,9 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             column_bytes,
             front,
         };
-        write_atomic(
-            path,
-            (serde_json::to_string_pretty(&report)? + "\n").as_bytes(),
-        )?;
+        outputs.stage(path, serde_json::to_string_pretty(&report)? + "\n");
     }
-    Ok(())
+    outputs.commit()
 }
 
 #[derive(Args)]
@@ -760,43 +752,40 @@ pub struct PredictArgs {
 }
 
 pub fn run_predict(args: PredictArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&args.model)
-        .with_context(|| format!("cannot read {}", args.model.display()))?;
-    let file: ModelFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a gpcal model file", args.model.display()))?;
-    if file.format != MODEL_FORMAT || file.version != MODEL_VERSION {
-        bail!(
-            "{}: format `{}` version {} (this build reads `{MODEL_FORMAT}` version {MODEL_VERSION})",
-            args.model.display(),
-            file.format,
-            file.version
-        );
-    }
-    let bytes = gpcal_vm::encoding::from_hex(&file.bytecode_hex)
-        .with_context(|| format!("{}: bytecode_hex is not hex", args.model.display()))?;
-    let program =
-        Program::decode(&bytes).with_context(|| format!("{}: bytecode", args.model.display()))?;
-    let data = read_csv::<f64>(&args.data)?;
+    let mut outputs = Outputs::new();
+    outputs
+        .input("--model", &args.model)
+        .input("--data", &args.data)
+        .output_opt("--output", args.output.as_deref())?;
+    let label = args.model.display().to_string();
+    let text =
+        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let (file, model) = ModelFile::load(&text, &label)?;
+    let table = gpcal_table::read_table::<f64>(&args.data)?;
     let indices: Vec<usize> = file
         .inputs
         .iter()
         .map(|name| {
-            data.index_of(name).with_context(|| {
-                format!(
-                    "{}: no column `{name}` (the model's input)",
-                    args.data.display()
-                )
-            })
+            table
+                .find(name)
+                .with_context(|| format!("{label} reads column `{name}`"))
         })
         .collect::<Result<_>>()?;
-    let model = Model {
-        program,
-        scaling: (file.slope, file.intercept),
-    };
-    let predictions = model.predict(&data.select_columns(&indices))?;
+    let data = table
+        .dataset(&indices, Cells::Finite)
+        .with_context(|| format!("{label} reads these columns"))?;
+    let predictions = model.predict(&data)?;
+    if let Some(row) = predictions.iter().position(|p| !p.is_finite()) {
+        bail!(
+            "{}, line {}: {label}'s prediction is not finite (its scaling overflows)",
+            args.data.display(),
+            table.line_of(row)
+        );
+    }
     let mut out = csv_field(&format!("{}_predicted", file.target)) + "\n";
     for p in predictions {
         out.push_str(&format!("{p}\n"));
     }
-    write_or_print(args.output.as_deref(), out.as_bytes())
+    stage_or_print(&mut outputs, args.output.as_deref(), out)?;
+    outputs.commit()
 }

@@ -45,8 +45,8 @@ pub fn load_robot(spec: &str) -> Result<Robot> {
 pub fn run(command: RobotCommand) -> Result<()> {
     match command {
         RobotCommand::List => {
-            println!(
-                "{:<9} {:<20} {:<4} {:<16} source",
+            let mut text = format!(
+                "{:<9} {:<20} {:<4} {:<16} source\n",
                 "name", "robot", "dof", "closed-form ik"
             );
             for name in BUILTIN_NAMES {
@@ -56,24 +56,22 @@ pub fn run(command: RobotCommand) -> Result<()> {
                     Some(gpcal_kinematics::AnalyticClass::Ur) => "UR",
                     None => "numeric only",
                 };
-                println!(
-                    "{name:<9} {:<20} {:<4} {class:<16} {}",
+                text.push_str(&format!(
+                    "{name:<9} {:<20} {:<4} {class:<16} {}\n",
                     robot.name,
                     robot.dof(),
                     robot.source
-                );
+                ));
             }
+            crate::output::print(&text)?;
         }
         RobotCommand::Show { robot, urdf } => {
             let robot = load_robot(&robot)?;
-            print!(
-                "{}",
-                if urdf {
-                    robot.to_urdf()
-                } else {
-                    robot.to_toml()
-                }
-            );
+            crate::output::print(&if urdf {
+                robot.to_urdf()
+            } else {
+                robot.to_toml()
+            })?;
         }
     }
     Ok(())

@@ -2,20 +2,18 @@
 
 use std::path::PathBuf;
 
+use super::pose_io::{UnitFlags, parse_list};
+use super::robot::load_robot;
+use crate::output::Outputs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use glam::{DAffine3, DVec3};
-use gpcal_calibrate::measurement_csv::{CsvUnits, write_measurements};
+use gpcal_calibrate::measurement_csv::write_measurements;
+use gpcal_calibrate::pose_table::read_poses;
 use gpcal_calibrate::simulate::{
     ErrorKinds, SimulationOptions, Simulator, sample_joints, stream, temperature_profile,
 };
 use gpcal_calibrate::truth::Truth;
-use gpcal_kinematics::JointKind;
-use gpcal_vm::csv::read_csv;
-
-use super::pose_io::{Units, parse_list};
-use super::robot::load_robot;
-use crate::output::write_atomic;
 
 #[derive(Args)]
 pub struct SimulateArgs {
@@ -32,7 +30,8 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 100, conflicts_with = "targets")]
     poses: usize,
     /// Poses to command instead of random ones: CSV of x, y, z, roll, pitch, yaw in the
-    /// robot base frame (first six columns, units per --mm/--degrees), reached by nominal IK.
+    /// robot base frame (by name, in the units the names end in; --mm/--degrees
+    /// for names without one), reached by nominal IK.
     #[arg(long)]
     targets: Option<PathBuf>,
     /// Measurement noise, standard deviation per axis (mm).
@@ -68,25 +67,46 @@ pub struct SimulateArgs {
     #[arg(long)]
     save_truth: Option<PathBuf>,
     #[command(flatten)]
-    units: Units,
+    units: UnitFlags,
     /// Measurement CSV to write.
     #[arg(short = 'o', long)]
     output: PathBuf,
 }
 
+/// Bytes of memory per simulated pose, generously (joints, pose, CSV text).
+const BYTES_PER_POSE: u128 = 1024;
+
 pub fn run(args: SimulateArgs) -> Result<()> {
-    for (name, value) in [
-        ("--noise-mm", args.noise_mm),
-        ("--noise-deg", args.noise_deg),
-        ("--length-sigma-mm", args.length_sigma_mm),
-        ("--angle-sigma-deg", args.angle_sigma_deg),
-        ("--compliance-mrad", args.compliance_mrad),
-        ("--gear-deg", args.gear_deg),
-        ("--payload-kg", args.payload_kg),
+    let mut outputs = Outputs::new();
+    outputs
+        .input_opt("--robot", args.robot.as_deref().map(std::path::Path::new))
+        .input_opt("--truth", args.truth.as_deref())
+        .input_opt("--targets", args.targets.as_deref())
+        .output("--output", &args.output)?
+        .output_opt("--save-truth", args.save_truth.as_deref())?;
+    // Upper bounds far above any real robot's errors: beyond them a value is a
+    // typo, and the simulation (or a calibration of it) would overflow.
+    for (name, value, most) in [
+        ("--noise-mm", args.noise_mm, 100.0),
+        ("--noise-deg", args.noise_deg, 5.0),
+        ("--length-sigma-mm", args.length_sigma_mm, 100.0),
+        ("--angle-sigma-deg", args.angle_sigma_deg, 5.0),
+        ("--compliance-mrad", args.compliance_mrad, 100.0),
+        ("--gear-deg", args.gear_deg, 5.0),
+        ("--payload-kg", args.payload_kg, 10_000.0),
     ] {
-        if !(value.is_finite() && value >= 0.0) {
-            bail!("{name} must be a finite number >= 0, got {value}");
+        if !(value.is_finite() && (0.0..=most).contains(&value)) {
+            bail!("{name} must be a number from 0 to {most}, got {value}");
         }
+    }
+    if args.targets.is_none() {
+        if args.poses == 0 {
+            bail!("--poses must be at least 1");
+        }
+        super::check_fits(
+            &format!("--poses {}", args.poses),
+            args.poses as u128 * BYTES_PER_POSE,
+        )?;
     }
     let twin = match &args.truth {
         Some(path) => {
@@ -98,6 +118,9 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         None => {
             let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
             let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
+            if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
+                bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
+            }
             let mut options = SimulationOptions {
                 errors: ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?,
                 length_sigma_m: args.length_sigma_mm * 1e-3,
@@ -115,9 +138,12 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             Simulator::new(&robot, &options)
         }
     };
+    twin.truth()
+        .check_sizes()
+        .map_err(|e| anyhow::anyhow!("the twin drawn from these settings: {e}"))?;
     let nominal = twin.nominal();
     let joints = match &args.targets {
-        Some(path) => joints_for_targets(nominal, path, &args.units)?,
+        Some(path) => joints_for_targets(nominal, path, args.units.units())?,
         None => sample_joints(nominal, args.poses, &mut stream(args.seed, 100))?,
     };
     let thermal = twin.truth().thermal;
@@ -128,19 +154,16 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         args.seed,
     );
     let set = twin.measure(&joints, &temperatures, args.seed)?;
-    let kinds: Vec<JointKind> = nominal.joints.iter().map(|j| j.kind).collect();
-    let units = CsvUnits {
-        degrees: args.units.degrees,
-        mm: args.units.mm,
-    };
-    write_atomic(
+    let kinds = nominal.joint_kinds();
+    outputs.stage(
         &args.output,
-        write_measurements(&set, &kinds, units).as_bytes(),
-    )?;
+        write_measurements(&set, &kinds, args.units.units()),
+    );
     if let Some(path) = &args.save_truth {
-        write_atomic(path, twin.truth().to_toml().as_bytes())?;
+        outputs.stage(path, twin.truth().to_toml());
     }
-    eprintln!(
+    outputs.commit()?;
+    note!(
         "simulated {} poses of a twin of {} -> {}",
         set.len(),
         nominal.name,
@@ -153,23 +176,19 @@ pub fn run(args: SimulateArgs) -> Result<()> {
 fn joints_for_targets(
     robot: &gpcal_kinematics::Robot,
     path: &std::path::Path,
-    units: &Units,
+    units: gpcal_calibrate::units::Units,
 ) -> Result<Vec<Vec<f64>>> {
-    let data = read_csv::<f64>(path)?;
-    if data.num_vars() < 6 {
-        bail!(
-            "{}: {} columns, but a target needs 6 (x, y, z, roll, pitch, yaw)",
-            path.display(),
-            data.num_vars()
-        );
-    }
+    let table = gpcal_table::read_table::<f64>(path)?;
+    let targets = read_poses(&table, units)?;
     let mut near = vec![0.0; robot.dof()];
-    let mut out = Vec::with_capacity(data.rows());
-    for row in 0..data.rows() {
-        let values: Vec<f64> = (0..6).map(|k| data.column(k)[row]).collect();
-        let target = units.pose(&values);
-        let solution = robot.ik(&target, &near).with_context(|| {
-            format!("{}, line {}: target not reachable", path.display(), row + 2)
+    let mut out = Vec::with_capacity(targets.len());
+    for (row, target) in targets.iter().enumerate() {
+        let solution = robot.ik(target, &near).with_context(|| {
+            format!(
+                "{}, line {}: target not reachable",
+                path.display(),
+                table.line_of(row)
+            )
         })?;
         near = solution.q.into_vec();
         out.push(near.clone());

@@ -1,28 +1,12 @@
 //! The `gpcal` binary as a user runs it.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn gpcal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gpcal"))
-        .args(args)
-        .output()
-        .expect("gpcal runs")
-}
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gpcal-cli-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use super::common::*;
 
 #[test]
 fn eval_writes_one_column_per_program() {
-    let dir = scratch_dir("eval");
+    let dir = scratch("eval");
     let out = dir.join("out.csv");
     let data = workspace().join("data/koza1.csv");
     let programs = workspace().join("data/koza1-programs.txt");
@@ -61,7 +45,7 @@ fn eval_writes_one_column_per_program() {
 
 #[test]
 fn bad_input_fails_with_a_message_naming_the_place() {
-    let dir = scratch_dir("bad");
+    let dir = scratch("bad");
     let data = dir.join("d.csv");
     std::fs::write(&data, "a,b\n1,2\n3,oops\n").unwrap();
     let programs = dir.join("p.txt");

@@ -1,19 +1,8 @@
 //! `gpcal robot`, `gpcal fk` and `gpcal ik` as a user runs them.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn gpcal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gpcal"))
-        .args(args)
-        .output()
-        .expect("gpcal runs")
-}
-
-fn stdout(o: &Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
+use super::common::*;
 
 fn reference_row(stem: &str) -> Vec<f64> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -33,7 +22,7 @@ fn fk_reproduces_the_reference_toolbox() {
     for stem in ["puma560", "ur10", "kr5"] {
         let row = reference_row(stem);
         let joints: Vec<String> = row[..6].iter().map(|v| v.to_string()).collect();
-        let out = stdout(&gpcal(&[
+        let out = ok(&gpcal(&[
             "fk",
             "--robot",
             stem,
@@ -59,7 +48,7 @@ fn fk_reproduces_the_reference_toolbox() {
 
 #[test]
 fn ik_all_returns_poses_that_fk_confirms() {
-    let fk = stdout(&gpcal(&[
+    let fk = ok(&gpcal(&[
         "fk",
         "--robot",
         "irb140",
@@ -76,7 +65,7 @@ fn ik_all_returns_poses_that_fk_confirms() {
         .skip(6)
         .collect::<Vec<_>>()
         .join(",");
-    let ik = stdout(&gpcal(&[
+    let ik = ok(&gpcal(&[
         "ik",
         "--robot",
         "irb140",
@@ -97,7 +86,7 @@ fn ik_all_returns_poses_that_fk_confirms() {
             .iter()
             .zip([10.0, 20.0, -30.0, 40.0, 50.0, 60.0])
             .all(|(a, b)| (a - b).abs() < 1e-6);
-        let back = stdout(&gpcal(&[
+        let back = ok(&gpcal(&[
             "fk",
             "--robot",
             "irb140",
@@ -132,7 +121,7 @@ fn unreachable_poses_get_an_error_row_and_others_still_solve() {
         "x,y,z,roll,pitch,yaw\n5,0,0,0,0,0\n0.4,0.1,0.5,3.1,0.2,0.1\n",
     )
     .unwrap();
-    let out = stdout(&gpcal(&[
+    let out = ok(&gpcal(&[
         "ik",
         "--robot",
         "puma560",
@@ -157,20 +146,17 @@ fn robot_files_round_trip_and_bad_ones_name_the_line() {
     let dir = std::env::temp_dir().join(format!("gpcal-robot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("ur5.toml");
-    let text = stdout(&gpcal(&["robot", "show", "ur5"]));
+    let text = ok(&gpcal(&["robot", "show", "ur5"]));
     std::fs::write(&file, &text).unwrap();
-    assert_eq!(
-        stdout(&gpcal(&["robot", "show", file.to_str().unwrap()])),
-        text
-    );
-    let a = stdout(&gpcal(&[
+    assert_eq!(ok(&gpcal(&["robot", "show", file.to_str().unwrap()])), text);
+    let a = ok(&gpcal(&[
         "fk",
         "--robot",
         "ur5",
         "--joints",
         "0.1,0.2,0.3,0.4,0.5,0.6",
     ]));
-    let b = stdout(&gpcal(&[
+    let b = ok(&gpcal(&[
         "fk",
         "--robot",
         file.to_str().unwrap(),

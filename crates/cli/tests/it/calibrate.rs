@@ -1,38 +1,11 @@
 //! `gpcal simulate`, `import`, `calibrate` and `evaluate` as a user runs them.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 
-fn gpcal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gpcal"))
-        .args(args)
-        .output()
-        .expect("gpcal runs")
-}
-
-fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn fails(o: &Output) -> String {
-    assert!(!o.status.success(), "expected failure");
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("gpcal-calibrate-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use super::common::*;
 
 fn rms_of(method: &serde_json::Value) -> f64 {
     method["val_rms_mm"].as_f64().unwrap()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
@@ -234,7 +207,7 @@ fn bad_inputs_are_named_and_nothing_is_written() {
         s(&short),
     ]));
     assert!(
-        error.contains("2 joint columns but robot `Puma 560` has 6"),
+        error.contains("no column for joint 3 of 6 (`q3_rad` or `q3_deg`)"),
         "{error}"
     );
 

@@ -1,25 +1,8 @@
 //! `gpcal regress` and `gpcal predict` as a user runs them.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn gpcal(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gpcal"))
-        .args(args)
-        .output()
-        .expect("gpcal runs")
-}
-
-/// `gpcal`, asserting it succeeded (its standard error is the message otherwise).
-fn gpcal_ok(args: &[&str]) -> Output {
-    let run = gpcal(args);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    run
-}
+use super::common::*;
 
 fn demo() -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -52,15 +35,9 @@ fn fit_demo(model: &Path, args: &[&str]) -> serde_json::Value {
     read_json(model)
 }
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gpcal-regress-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 #[test]
 fn regress_fits_koza1_and_predict_reproduces_the_model() {
-    let d = dir("fit");
+    let d = scratch("fit");
     let (model, report) = (d.join("m.json"), d.join("r.json"));
     gpcal_ok(&[
         "regress",
@@ -158,7 +135,7 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
 
 #[test]
 fn bad_regress_input_is_explained() {
-    let d = dir("bad");
+    let d = scratch("bad");
     let constant = d.join("c.csv");
     std::fs::write(&constant, "x,y\n1,5\n2,5\n3,5\n").unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
@@ -208,7 +185,7 @@ fn bad_regress_input_is_explained() {
                 "--crossover-probability".into(),
                 "1.5".into(),
             ],
-            "--crossover-probability must be in [0, 1], got 1.5",
+            "--crossover-probability: must be in [0, 1], got 1.5",
         ),
         (
             vec![
@@ -218,7 +195,7 @@ fn bad_regress_input_is_explained() {
                 "y".into(),
                 "--mutation-probability=-0.1".into(),
             ],
-            "--mutation-probability must be in [0, 1], got -0.1",
+            "--mutation-probability: must be in [0, 1], got -0.1",
         ),
         (
             vec![
@@ -309,7 +286,7 @@ fn export_prints_the_best_model_as_source() {
 /// generations ends; a damaged checkpoint, or one of other settings, is refused.
 #[test]
 fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
-    let dir = dir("checkpoint");
+    let dir = scratch("checkpoint");
     let (checkpoint, whole, resumed) = (
         dir.join("run.gpck"),
         dir.join("whole.json"),
@@ -403,7 +380,7 @@ fn checkpoint_and_resume_end_where_the_uninterrupted_run_ends() {
 /// NaN and infinite cells are refused with their place, or dropped and counted.
 #[test]
 fn invalid_cells_are_refused_or_dropped_on_request() {
-    let d = dir("nan");
+    let d = scratch("nan");
     let file = d.join("nan.csv");
     std::fs::write(&file, "x,y\n1,2\n2,NaN\n3,6\ninf,1\n4,8\n5,10\n6,12\n").unwrap();
     let base = [
@@ -425,10 +402,9 @@ fn invalid_cells_are_refused_or_dropped_on_request() {
             .contains("line 3, column `y`: `NaN` is not finite")
     );
     let dropped = gpcal_ok(&[&base[..], &["--drop-invalid"]].concat());
-    assert!(
-        String::from_utf8_lossy(&dropped.stderr)
-            .contains("dropped 2 row(s) with NaN or infinite cells (lines 3, 5)")
-    );
+    assert!(String::from_utf8_lossy(&dropped.stderr).contains(
+        "dropped 2 row(s) with an empty, NaN, infinite or out-of-range cell (lines 3, 5)"
+    ));
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -437,7 +413,7 @@ fn invalid_cells_are_refused_or_dropped_on_request() {
 #[test]
 fn a_large_file_fits_in_less_than_twice_its_column_memory() {
     use std::io::Write;
-    let d = dir("large");
+    let d = scratch("large");
     let (data, report) = (d.join("big.csv"), d.join("r.json"));
     let rows = 2_000_000;
     let mut out = std::io::BufWriter::new(std::fs::File::create(&data).unwrap());
@@ -495,7 +471,7 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
 /// them, and not with either.
 #[test]
 fn pole_check_refuses_division_by_a_range_holding_zero() {
-    let d = dir("poles");
+    let d = scratch("poles");
     let csv = d.join("reciprocal.csv");
     let mut text = String::from("x,y\n");
     for i in 0..26 {
@@ -541,7 +517,7 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
 fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
     // Children are then copies of their parents, so keep-best replacement
     // can only keep the best of generation 0: the flags reach the engine.
-    let d = dir("no-variation");
+    let d = scratch("no-variation");
     let fit = |generations: &str, extra: &[&str]| {
         let args = [
             "--population",
@@ -585,7 +561,7 @@ fn without_crossover_or_mutation_a_run_keeps_generation_zeros_best() {
 #[test]
 fn auto_weights_and_constants_are_one_and_uniform_with_local_search_and_random_and_normal_without()
 {
-    let d = dir("initial-weights");
+    let d = scratch("initial-weights");
     let fit = |name: &str, extra: &[&str]| {
         let args = ["--population", "60", "--generations", "2", "--seed", "4"];
         fit_demo(

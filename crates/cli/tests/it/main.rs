@@ -1,0 +1,10 @@
+//! The `gpcal` binary as a user runs it: one test binary (one link, one
+//! optimised build), a module per family of commands.
+
+mod bad_input;
+mod calibrate;
+mod common;
+mod eval_and_bench;
+mod kinematics;
+mod output;
+mod regress;
