@@ -75,6 +75,65 @@ impl Default for GpSettings {
     }
 }
 
+/// Most coupling rounds: each refits every output; the targets settle in a few.
+pub const MAX_COUPLING_ROUNDS: usize = 100;
+
+impl GpSettings {
+    /// The engine's configuration for one search: `functions` over `inputs`
+    /// variables for `generations`.
+    pub fn config(&self, functions: &[Op], generations: usize, inputs: usize) -> Config {
+        let mut config = Config::new(
+            PrimitiveSet {
+                weighted_variables: self.weighted_variables,
+                ..PrimitiveSet::new(functions, inputs)
+            },
+            Limits {
+                max_length: self.max_length,
+                max_depth: self.max_depth,
+            },
+        );
+        config.population_size = self.population;
+        config.generations = generations;
+        config.tournament_size = self.tournament;
+        config.seed = self.seed;
+        config.time_limit = self.time_limit;
+        config.initialisation = self.initialisation;
+        config.mutations = self.mutations.clone();
+        config.local_search = (self.local_search_iterations > 0).then_some(LocalSearch {
+            iterations: self.local_search_iterations,
+            probability: self.local_search_probability,
+            jacobian_rows: None,
+        });
+        config
+    }
+
+    /// Whether the settings make runs the engine accepts, checked before any
+    /// fitting starts; with the memory a run's population takes.
+    pub fn validate(&self) -> Result<u128, gpcal_evolve::ConfigError> {
+        let fail = |field: &'static str, message: String| {
+            Err(gpcal_evolve::ConfigError { field, message })
+        };
+        if !(1..=MAX_COUPLING_ROUNDS).contains(&self.coupling_rounds) {
+            return fail(
+                "coupling_rounds",
+                format!(
+                    "must be 1 to {MAX_COUPLING_ROUNDS}, got {}",
+                    self.coupling_rounds
+                ),
+            );
+        }
+        if !(0.0..0.9).contains(&self.selection_fraction) {
+            return fail(
+                "selection_fraction",
+                format!("must be in [0, 0.9), got {}", self.selection_fraction),
+            );
+        }
+        let probe = self.config(&[Op::Add], self.generations.unwrap_or(1), 1);
+        probe.validate()?;
+        Ok(probe.population_bytes())
+    }
+}
+
 /// One evolutionary run per output: its functions and generations.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Search {
@@ -220,28 +279,7 @@ pub fn fit_outputs(
 
     let mut runs_per_search = Vec::new();
     for (functions, generations) in budget.resolve(settings) {
-        let mut config = Config::new(
-            PrimitiveSet {
-                weighted_variables: settings.weighted_variables,
-                ..PrimitiveSet::new(&functions, names.len())
-            },
-            Limits {
-                max_length: settings.max_length,
-                max_depth: settings.max_depth,
-            },
-        );
-        config.population_size = settings.population;
-        config.generations = generations;
-        config.tournament_size = settings.tournament;
-        config.seed = settings.seed;
-        config.time_limit = settings.time_limit;
-        config.initialisation = settings.initialisation;
-        config.mutations = settings.mutations.clone();
-        config.local_search = (settings.local_search_iterations > 0).then_some(LocalSearch {
-            iterations: settings.local_search_iterations,
-            probability: settings.local_search_probability,
-            jacobian_rows: None,
-        });
+        let config = settings.config(&functions, generations, names.len());
         let runs = if train.len() == 1 {
             run_targets(&config, &train[0], &train_targets)
         } else {

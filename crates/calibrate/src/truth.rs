@@ -131,7 +131,7 @@ impl Truth {
             if v.abs() > limit {
                 Err(format!(
                     "`{what}` is {} {unit}, beyond {limit} {unit}",
-                    gpcal_kinematics::checks::shown_number(v)
+                    gpcal_kinematics::validity::shown_number(v)
                 ))
             } else {
                 Ok(())

@@ -91,6 +91,11 @@ impl Config {
     }
 }
 
+/// Most Levenberg-Marquardt iterations per program: they converge in tens,
+/// and each iteration costs a pass over the rows for every new individual,
+/// so more only stalls the run.
+pub const MAX_LOCAL_SEARCH_ITERATIONS: usize = 10_000;
+
 /// A setting that cannot make a run: which (by its parameter name, as the
 /// command line and the Python package spell it, `max_length`) and why.
 #[derive(Clone, Debug, PartialEq, Eq, Error)]
@@ -101,6 +106,14 @@ pub struct ConfigError {
 }
 
 impl Config {
+    /// Memory the population takes at most (bytes): parents and children at
+    /// their longest, with their constants and scores. For refusing a run that
+    /// cannot fit before it starts.
+    pub fn population_bytes(&self) -> u128 {
+        let program = self.limits.max_length as u128 * (6 + 8) + 128;
+        2 * self.population_size as u128 * program
+    }
+
     /// Whether the settings make a run that can do what they say; else what is wrong.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let fail = |field: &'static str, message: String| Err(ConfigError { field, message });
@@ -108,8 +121,14 @@ impl Config {
         if n == 0 {
             return fail("population", "must be at least 1".into());
         }
-        if self.tournament_size == 0 {
-            return fail("tournament", "must be at least 1".into());
+        if !(1..=n).contains(&self.tournament_size) {
+            return fail(
+                "tournament",
+                format!(
+                    "must be 1 to the population size {n}, got {}",
+                    self.tournament_size
+                ),
+            );
         }
         for (field, p) in [
             ("crossover_probability", self.crossover_probability),
@@ -118,6 +137,17 @@ impl Config {
             if !(0.0..=1.0).contains(&p) {
                 return fail(field, format!("must be in [0, 1], got {p}"));
             }
+        }
+        if let Some(search) = &self.local_search
+            && search.iterations > MAX_LOCAL_SEARCH_ITERATIONS
+        {
+            return fail(
+                "local_search_iterations",
+                format!(
+                    "must be at most {MAX_LOCAL_SEARCH_ITERATIONS}, got {}",
+                    search.iterations
+                ),
+            );
         }
         if let Some(search) = &self.local_search
             && !(0.0..=1.0).contains(&search.probability)
@@ -133,8 +163,16 @@ impl Config {
                 format!("must be 1 to {}", gpcal_vm::MAX_LENGTH),
             );
         }
-        if self.limits.max_depth == 0 {
-            return fail("max_depth", "must be at least 1".into());
+        // A program's stack is never deeper than its tree, so this bound is what
+        // lets every program the operators make pass the VM's validation.
+        if !(1..=gpcal_vm::MAX_STACK_DEPTH).contains(&self.limits.max_depth) {
+            return fail(
+                "max_depth",
+                format!(
+                    "must be 1 to {} (the VM's stack)",
+                    gpcal_vm::MAX_STACK_DEPTH
+                ),
+            );
         }
         if let Some(budget) = self.max_evaluations
             && budget < n as u64
@@ -388,7 +426,8 @@ pub fn run_resumable<T: Real + Into<f64>>(
                 population,
                 0,
                 ParetoFront::new(),
-                Vec::with_capacity(config.generations + 1),
+                // Grown as the run goes: a huge generation count is a budget, not a size.
+                Vec::with_capacity(config.generations.min(1 << 16) + 1),
             )
         }
     };

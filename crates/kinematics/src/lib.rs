@@ -21,7 +21,6 @@
 //! ```
 
 pub mod builtin;
-pub mod checks;
 pub mod description;
 pub mod error;
 pub mod ik;
@@ -30,6 +29,7 @@ pub mod robot;
 pub mod trig;
 pub mod urdf;
 mod urdf_export;
+pub mod validity;
 
 pub use builtin::{BUILTIN_NAMES, builtin};
 pub use description::{DescriptionError, rotation_from_rpy, rpy_from_rotation};

@@ -164,7 +164,7 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
                 k,
                 format!(
                     "{} mm is beyond {MAX_POSITION_M} m from the tracker",
-                    gpcal_kinematics::checks::shown_number(values[k])
+                    gpcal_kinematics::validity::shown_number(values[k])
                 ),
             ));
         }

@@ -241,7 +241,7 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
                         s[axis].index,
                         format!(
                             "standard deviation {} m must be positive and at most {MAX_STD_M} m",
-                            gpcal_kinematics::checks::shown_number(v[axis])
+                            gpcal_kinematics::validity::shown_number(v[axis])
                         ),
                     ));
                 }
@@ -261,7 +261,7 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
                 located[axis].index,
                 format!(
                     "position {} m is beyond {MAX_POSITION_M} m from the measurement frame (a unit error?)",
-                    gpcal_kinematics::checks::shown_number(position[axis])
+                    gpcal_kinematics::validity::shown_number(position[axis])
                 ),
             ));
         }

@@ -119,8 +119,8 @@ pub fn run(command: BenchCommand) -> Result<()> {
             bail!("--max-length must be at most {}", gpcal_vm::MAX_LENGTH);
         }
     }
-    if args.repeats == 0 {
-        bail!("--repeats must be at least 1");
+    if !(1..=1000).contains(&args.repeats) {
+        bail!("--repeats must be 1 to 1000, got {}", args.repeats);
     }
     let report = match args.precision {
         Precision::F32 => bench::<f32>(&args, &mut outputs)?,

@@ -153,12 +153,19 @@ pub struct GpArgs {
 
 impl GpArgs {
     fn settings(&self) -> Result<GpSettings> {
-        if self.population == 0 {
-            bail!("--population must be at least 1");
-        }
-        if self.max_length == 0 || self.max_depth == 0 {
-            bail!("--max-length and --max-depth must be at least 1");
-        }
+        let settings = self.unchecked_settings()?;
+        let bytes = settings.validate().map_err(super::flag_error)?;
+        super::check_fits(
+            &format!(
+                "--population {} x --max-length {}",
+                self.population, self.max_length
+            ),
+            bytes,
+        )?;
+        Ok(settings)
+    }
+
+    fn unchecked_settings(&self) -> Result<GpSettings> {
         let time_limit = super::time_limit("--time-limit", self.time_limit)?;
         Ok(GpSettings {
             population: self.population,
@@ -169,31 +176,14 @@ impl GpArgs {
             },
             max_length: self.max_length,
             max_depth: self.max_depth,
-            tournament: self.tournament.max(1),
+            tournament: self.tournament,
             seed: self.seed,
             time_limit,
             inputs: FeatureSpec::parse(&self.gp_inputs)?,
             local_search_iterations: self.local_search_iterations,
-            local_search_probability: if (0.0..=1.0).contains(&self.local_search_probability) {
-                self.local_search_probability
-            } else {
-                bail!(
-                    "--local-search-probability must be in [0, 1], got {}",
-                    self.local_search_probability
-                )
-            },
-            selection_fraction: if (0.0..0.9).contains(&self.selection_fraction) {
-                self.selection_fraction
-            } else {
-                bail!(
-                    "--selection-fraction must be in [0, 0.9), got {}",
-                    self.selection_fraction
-                )
-            },
-            coupling_rounds: match self.coupling_rounds {
-                0 => bail!("--coupling-rounds must be at least 1"),
-                n => n,
-            },
+            local_search_probability: self.local_search_probability,
+            selection_fraction: self.selection_fraction,
+            coupling_rounds: self.coupling_rounds,
             weighted_variables: self.weighted_variables == super::regress::OnOff::On,
             initialisation: super::regress::initialisation(self.init, self.init_max_length)?,
             mutations: super::regress::mutations(&self.mutations)?,

@@ -46,6 +46,11 @@ pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> Re
     Ok(pool.install(f))
 }
 
+/// The engine's complaint about a setting, said with the flag that set it.
+pub fn flag_error(e: gpcal_evolve::ConfigError) -> anyhow::Error {
+    anyhow::anyhow!("--{}: {}", e.field.replace('_', "-"), e.message)
+}
+
 /// This machine's physical memory in bytes (Linux), if it can be read.
 fn physical_memory() -> Option<u128> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
@@ -80,7 +85,7 @@ pub fn time_limit(flag: &str, seconds: Option<f64>) -> Result<Option<std::time::
         Ok(_) => bail!("{flag} must be a number of seconds above 0, got {s}"),
         Err(_) => bail!(
             "{flag} {} s is beyond what a clock can count",
-            gpcal_kinematics::checks::shown_number(s)
+            gpcal_kinematics::validity::shown_number(s)
         ),
     }
 }

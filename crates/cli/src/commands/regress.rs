@@ -595,9 +595,14 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             args.local_search_probability
         );
     }
-    config
-        .validate()
-        .map_err(|e| anyhow::anyhow!("--{}: {}", e.field.replace('_', "-"), e.message))?;
+    config.validate().map_err(super::flag_error)?;
+    super::check_fits(
+        &format!(
+            "--population {} x --max-length {}",
+            args.population, args.max_length
+        ),
+        config.population_bytes(),
+    )?;
     let threads = super::thread_count(args.threads)?;
     let resume = match &args.resume {
         Some(path) => {

@@ -599,3 +599,16 @@ fn auto_weights_and_constants_are_one_and_uniform_with_local_search_and_random_a
     assert_eq!(auto["bytecode_hex"], random["bytecode_hex"]);
     assert_ne!(auto["bytecode_hex"], uniform["bytecode_hex"]);
 }
+
+/// A generation count is a budget: a huge one with a time limit runs until
+/// the limit, instead of reserving memory for every generation up front.
+#[test]
+fn a_huge_generation_count_is_a_budget_not_an_allocation() {
+    let d = scratch("huge-generations");
+    let model = d.join("m.json");
+    let m = fit_demo(
+        &model,
+        &["--generations", "99999999999", "--time-limit", "0.5", "--population", "20"],
+    );
+    assert_eq!(m["format"], "gpcal-model");
+}
