@@ -36,6 +36,7 @@
 //! assert!(fit.rms_position_m < 5e-5);
 //! ```
 
+pub mod checks;
 pub mod data;
 pub mod error;
 pub mod evaluate;

@@ -135,3 +135,31 @@ pub fn checkpoint_decode_and_resume(bytes: &[u8]) {
     config.generations = state.generation.saturating_add(1);
     let _ = crate::run_resumable(&config, &data, &y, Some(state), &mut |_| Ok(()));
 }
+
+/// Arbitrary bytes as a regression model file: never panics; a file that
+/// loads writes back to itself, and its model predicts numbers on the fuzz data.
+pub fn regression_model(bytes: &[u8]) {
+    use crate::model_file::ModelFile;
+    let text = String::from_utf8_lossy(bytes);
+    let Ok((file, model)) = ModelFile::load(&text, "fuzz.json") else {
+        return;
+    };
+    let written = file.to_json();
+    let (back, again) = ModelFile::load(&written, "back.json")
+        .unwrap_or_else(|e| panic!("written model does not read back: {e}\n{written}"));
+    assert_eq!(back, file);
+    assert_eq!(again, model);
+    let columns: Vec<Vec<f64>> = (0..file.inputs.len())
+        .map(|k| {
+            (0..50)
+                .map(|r| (r as f64 - 25.0) * 0.1 * (k as f64 + 1.0))
+                .collect()
+        })
+        .collect();
+    let data =
+        gpcal_vm::Dataset::from_columns(file.inputs.clone(), columns).expect("distinct inputs");
+    // The VM's output is finite on finite data and the scaling is finite, so
+    // a prediction may overflow to an infinity but is never NaN.
+    let predictions = model.predict(&data).expect("validated for its inputs");
+    assert!(predictions.iter().all(|p| !p.is_nan()), "{}", file.infix);
+}

@@ -21,6 +21,11 @@ fn operators_corpus() {
 }
 
 #[test]
+fn regression_model_corpus() {
+    replay("regression_model", gpcal_evolve::checks::regression_model);
+}
+
+#[test]
 fn checkpoint_corpus() {
     replay(
         "checkpoint",

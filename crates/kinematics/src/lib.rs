@@ -21,6 +21,7 @@
 //! ```
 
 pub mod builtin;
+pub mod checks;
 pub mod description;
 pub mod error;
 pub mod ik;

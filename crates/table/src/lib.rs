@@ -23,6 +23,7 @@
 //! assert_eq!(data.names(), ["x_mm", "y"]);
 //! ```
 
+pub mod checks;
 pub mod error;
 mod fields;
 mod number;

@@ -608,7 +608,14 @@ fn a_huge_generation_count_is_a_budget_not_an_allocation() {
     let model = d.join("m.json");
     let m = fit_demo(
         &model,
-        &["--generations", "99999999999", "--time-limit", "0.5", "--population", "20"],
+        &[
+            "--generations",
+            "99999999999",
+            "--time-limit",
+            "0.5",
+            "--population",
+            "20",
+        ],
     );
     assert_eq!(m["format"], "gpcal-model");
 }
