@@ -316,7 +316,12 @@ fn joint_from_file(j: &JointFile) -> Result<Joint, String> {
                 matrix3: rotation_from_rpy(rpy),
                 translation: DVec3::from_array(xyz),
             },
-            axis: axis.normalize(),
+            // A unit axis keeps its bits, so a written description reads back unchanged.
+            axis: if (axis.length() - 1.0).abs() < 1e-12 {
+                axis
+            } else {
+                axis.normalize()
+            },
         }
     };
     let limits = exactly::<2>("limits", &j.limits)?;

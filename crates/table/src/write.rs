@@ -1,11 +1,13 @@
 //! Writing CSV that gpcal's reader (and a spreadsheet) reads back unchanged.
 
 /// A CSV field, quoted when it holds a comma, quote, line end or surrounding
-/// spaces (which the reader would otherwise trim).
+/// spaces (which the reader would otherwise trim), or starts with a byte-order
+/// mark (which the reader would take for the file's).
 pub fn csv_field(text: &str) -> String {
     let needs_quotes = text.contains([',', '"', '\n', '\r'])
         || text.starts_with(char::is_whitespace)
-        || text.ends_with(char::is_whitespace);
+        || text.ends_with(char::is_whitespace)
+        || text.starts_with('\u{feff}');
     if needs_quotes {
         format!("\"{}\"", text.replace('"', "\"\""))
     } else {

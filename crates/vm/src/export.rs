@@ -37,6 +37,146 @@ pub fn identifier(name: &str) -> String {
     out
 }
 
+/// Words no identifier may be in any target language: keywords, the
+/// exported function's own parameter `x`, and the helpers' prefixes.
+const RESERVED: &[&str] = &[
+    // C
+    "auto",
+    "break",
+    "case",
+    "char",
+    "const",
+    "continue",
+    "default",
+    "do",
+    "double",
+    "else",
+    "enum",
+    "extern",
+    "float",
+    "for",
+    "goto",
+    "if",
+    "inline",
+    "int",
+    "long",
+    "register",
+    "restrict",
+    "return",
+    "short",
+    "signed",
+    "sizeof",
+    "static",
+    "struct",
+    "switch",
+    "typedef",
+    "union",
+    "unsigned",
+    "void",
+    "volatile",
+    "while",
+    // Rust
+    "as",
+    "async",
+    "await",
+    "crate",
+    "dyn",
+    "false",
+    "fn",
+    "impl",
+    "in",
+    "let",
+    "loop",
+    "match",
+    "mod",
+    "move",
+    "mut",
+    "pub",
+    "ref",
+    "self",
+    "Self",
+    "super",
+    "trait",
+    "true",
+    "type",
+    "unsafe",
+    "use",
+    "where",
+    "abstract",
+    "become",
+    "box",
+    "final",
+    "gen",
+    "macro",
+    "override",
+    "priv",
+    "try",
+    "typeof",
+    "unsized",
+    "virtual",
+    "yield",
+    "f64",
+    "gp",
+    // Python and SymPy
+    "and",
+    "assert",
+    "class",
+    "def",
+    "del",
+    "elif",
+    "except",
+    "finally",
+    "from",
+    "global",
+    "import",
+    "is",
+    "lambda",
+    "nonlocal",
+    "not",
+    "or",
+    "pass",
+    "raise",
+    "with",
+    "None",
+    "True",
+    "False",
+    "math",
+    "sin",
+    "cos",
+    "tanh",
+    "exp",
+    "log",
+    "sqrt",
+    "Abs",
+    "Piecewise",
+];
+
+/// The parameter the exported C, Rust and Python functions read their inputs from.
+const PARAMETER: &str = "x";
+
+/// One identifier per name, all distinct and none reserved: `identifier`'s
+/// spelling, with `_<k>` added where two names would meet (`x-1` and `x_1`)
+/// or a name is a keyword (or, in a function, its parameter `x`), so the
+/// code computes what the program does.
+pub fn identifiers(names: &[String], language: Language) -> Vec<String> {
+    let mut out: Vec<String> = Vec::with_capacity(names.len());
+    for (k, name) in names.iter().enumerate() {
+        let mut id = identifier(name);
+        let taken = RESERVED.contains(&id.as_str())
+            || (language != Language::Sympy && id == PARAMETER)
+            || id.starts_with("gp_")
+            || out.contains(&id);
+        if taken {
+            id = format!("{id}_{k}");
+            while out.contains(&id) {
+                id.push('_');
+            }
+        }
+        out.push(id);
+    }
+    out
+}
+
 /// The helper functions C and Rust expressions call (`gp_add`, `gp_div`, ...),
 /// each the VM's definition of the operation in `op.rs`.
 pub fn helpers(language: Language) -> &'static str {
@@ -113,7 +253,12 @@ def gp_sqrt(a): return math.sqrt(abs(a))
 
 /// The program (which must be valid) as an expression over variables `names`.
 pub fn expression(program: &Program, names: &[String], language: Language) -> String {
-    node(program, program.code.len() - 1, names, language)
+    node(
+        program,
+        program.code.len() - 1,
+        &identifiers(names, language),
+        language,
+    )
 }
 
 fn constant(value: f64, language: Language) -> String {
@@ -126,18 +271,19 @@ fn constant(value: f64, language: Language) -> String {
     }
 }
 
-fn node(program: &Program, at: usize, names: &[String], language: Language) -> String {
+/// `ids` are the variables' identifiers (see [`identifiers`]).
+fn node(program: &Program, at: usize, ids: &[String], language: Language) -> String {
     let instr = program.code[at];
     let call = |name: &str, args: &[String]| match language {
         Language::Rust => format!("gp::{name}({})", args.join(", ")),
         _ => format!("gp_{name}({})", args.join(", ")),
     };
     match instr.op {
-        Op::Var => identifier(&names[instr.arg as usize]),
+        Op::Var => ids[instr.arg as usize].clone(),
         Op::Const => constant(program.constants[instr.arg as usize], language),
         Op::Weighted => {
             let weight = constant(program.constants[instr.weight as usize], language);
-            let variable = identifier(&names[instr.arg as usize]);
+            let variable = ids[instr.arg as usize].clone();
             match language {
                 Language::Sympy => format!("({weight}*{variable})"),
                 _ => call(Op::Mul.name(), &[weight, variable]),
@@ -145,8 +291,8 @@ fn node(program: &Program, at: usize, names: &[String], language: Language) -> S
         }
         op if op.arity() == 2 => {
             let b_start = subtree_start(&program.code, at - 1);
-            let a = node(program, b_start - 1, names, language);
-            let b = node(program, at - 1, names, language);
+            let a = node(program, b_start - 1, ids, language);
+            let b = node(program, at - 1, ids, language);
             if language == Language::Sympy {
                 return match op {
                     Op::Add => format!("({a} + {b})"),
@@ -159,7 +305,7 @@ fn node(program: &Program, at: usize, names: &[String], language: Language) -> S
             call(op.name(), &[a, b])
         }
         op => {
-            let a = node(program, at - 1, names, language);
+            let a = node(program, at - 1, ids, language);
             if language == Language::Sympy {
                 return match op {
                     Op::Neg => format!("(-{a})"),
@@ -197,12 +343,12 @@ pub fn function(
             used[instr.arg as usize] = true;
         }
     }
+    let ids = identifiers(names, language);
     let bindings = |prefix: &str, suffix: &str| -> String {
-        names
-            .iter()
+        ids.iter()
             .enumerate()
             .filter(|(k, _)| used[*k])
-            .map(|(k, n)| format!("    {prefix}{} = x[{k}]{suffix};\n", identifier(n)))
+            .map(|(k, id)| format!("    {prefix}{id} = x[{k}]{suffix};\n"))
             .collect()
     };
     match language {
@@ -232,6 +378,26 @@ mod tests {
         assert_eq!(identifier("temperature_c"), "temperature_c");
         assert_eq!(identifier("x [mm]"), "x__mm_");
         assert_eq!(identifier("2x"), "v2x");
+    }
+
+    #[test]
+    fn names_that_meet_or_are_keywords_get_distinct_identifiers() {
+        let names: Vec<String> = ["x-1", "x_1", "int", "x", "gp_add", "y"]
+            .map(String::from)
+            .to_vec();
+        let ids = identifiers(&names, Language::C);
+        assert_eq!(ids, ["x_1", "x_1_1", "int_2", "x_3", "gp_add_4", "y"]);
+        assert_eq!(identifiers(&names, Language::Sympy)[3], "x");
+        let program = parse("`x-1` - x_1 + int * x + gp_add", &names).unwrap();
+        let c = function(&program, &names, Language::C, "f", (1.0, 0.0));
+        assert!(
+            c.contains("const double x_1 = x[0];") && c.contains("const double x_1_1 = x[1];"),
+            "{c}"
+        );
+        assert!(
+            c.contains("const double int_2 = x[2];") && c.contains("const double x_3 = x[3];"),
+            "{c}"
+        );
     }
 
     #[test]
