@@ -496,3 +496,75 @@ fn apply_turns_targets_into_joints_the_model_reaches() {
     assert!(error.contains("no evolved layer"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Targets are read in the units their header names: a file in millimetres
+/// and degrees gives the same joint commands as one in metres and radians.
+#[test]
+fn apply_reads_targets_in_their_units() {
+    let dir = scratch("apply-units");
+    let fit = dir.join("fit.csv");
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "irb120",
+        "--poses",
+        "40",
+        "--seed",
+        "5",
+        "-o",
+        s(&fit),
+    ]));
+    let model = dir.join("model.json");
+    ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "irb120",
+        "--data",
+        s(&fit),
+        "--method",
+        "parametric",
+        "-o",
+        s(&model),
+    ]));
+    let (si, mm) = (dir.join("si.csv"), dir.join("mm.csv"));
+    std::fs::write(
+        &si,
+        "x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad\n0.35,0.05,0.45,3.0,0.2,0.1\n",
+    )
+    .unwrap();
+    let (r, p, w) = (
+        3.0f64.to_degrees(),
+        0.2f64.to_degrees(),
+        0.1f64.to_degrees(),
+    );
+    std::fs::write(
+        &mm,
+        format!("yaw_deg,x_mm,y_mm,z_mm,roll_deg,pitch_deg\n{w},350,50,450,{r},{p}\n"),
+    )
+    .unwrap();
+    let command = |targets: &std::path::Path, out: &str| {
+        let path = dir.join(out);
+        ok(&gpcal(&[
+            "apply",
+            "--model",
+            s(&model),
+            "--targets",
+            s(targets),
+            "-o",
+            s(&path),
+        ]));
+        let text = std::fs::read_to_string(path).unwrap();
+        let cells: Vec<f64> = text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .filter_map(|c| c.parse().ok())
+            .collect();
+        cells[7..13].to_vec()
+    };
+    let (a, b) = (command(&si, "a.csv"), command(&mm, "b.csv"));
+    for k in 0..6 {
+        assert!((a[k] - b[k]).abs() < 1e-9, "{a:?} vs {b:?}");
+    }
+}

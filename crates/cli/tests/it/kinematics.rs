@@ -186,3 +186,114 @@ fn robot_files_round_trip_and_bad_ones_name_the_line() {
             .contains("--joints needs 6 comma-separated numbers, got 3")
     );
 }
+
+fn numbers(line: &str) -> Vec<f64> {
+    line.split(',').filter_map(|c| c.parse().ok()).collect()
+}
+
+/// Units come from the header: a file in degrees and millimetres gives the
+/// same poses as one in radians and metres, whatever the flags say, and each
+/// command reads what the other wrote.
+#[test]
+fn files_are_read_in_the_units_their_headers_name() {
+    let dir = scratch("units");
+    let write = |name: &str, text: &str| std::fs::write(dir.join(name), text).unwrap();
+    write(
+        "rad.csv",
+        "q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad\n0.5,0.3,-0.2,0.1,0.6,-0.4\n",
+    );
+    let d = |v: f64| v.to_degrees().to_string();
+    write(
+        "deg.csv",
+        &format!(
+            "q6_deg,q5_deg,q4_deg,q3_deg,q2_deg,q1_deg\n{},{},{},{},{},{}\n",
+            d(-0.4),
+            d(0.6),
+            d(0.1),
+            d(-0.2),
+            d(0.3),
+            d(0.5)
+        ),
+    );
+    let fk = |file: &str, flags: &[&str]| {
+        let path = dir.join(file);
+        let mut args = vec!["fk", "--robot", "puma560", "--data", s(&path)];
+        args.extend_from_slice(flags);
+        ok(&gpcal(&args))
+    };
+    let rad = numbers(fk("rad.csv", &[]).lines().nth(1).unwrap());
+    // The degrees file read without --degrees (its header says so) and with it.
+    for flags in [&[][..], &["--degrees"][..]] {
+        let out = fk("deg.csv", flags);
+        let values = numbers(out.lines().nth(1).unwrap());
+        let scale = if flags.is_empty() {
+            1.0
+        } else {
+            180.0 / std::f64::consts::PI
+        };
+        for k in 0..6 {
+            assert!((values[k] - rad[k] * scale).abs() < 1e-9, "{out}");
+            assert!(
+                (values[6 + k] - rad[6 + k] * if k < 3 { 1.0 } else { scale }).abs() < 1e-9,
+                "{out}"
+            );
+        }
+    }
+    // fk's output (joints and pose, with units) is ik's input as it is.
+    write("poses.csv", &fk("rad.csv", &["--mm", "--degrees"]));
+    let ik = ok(&gpcal(&[
+        "ik",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&dir.join("poses.csv")),
+        "--seed",
+        "0.5,0.3,-0.2,0.1,0.6,-0.4",
+    ]));
+    let solved = numbers(ik.lines().nth(1).unwrap());
+    for k in 0..6 {
+        assert!((solved[7 + k] - rad[k]).abs() < 1e-9, "{ik}");
+    }
+    // And ik's output (a text column included) is fk's input.
+    write("solved.csv", &ik);
+    let again = numbers(fk("solved.csv", &[]).lines().nth(1).unwrap());
+    for k in 0..12 {
+        assert!((again[k] - rad[k]).abs() < 1e-9);
+    }
+}
+
+/// Prismatic joints are lengths: --mm scales them, --degrees does not.
+#[test]
+fn prismatic_joints_take_length_units() {
+    let dir = scratch("prismatic");
+    let robot = dir.join("slide.toml");
+    std::fs::write(
+        &robot,
+        "name = \"slide\"\n[[joint]]\nname = \"z\"\ntype = \"prismatic\"\noffset = 0.0\nlimits = [0.0, 0.5]\n\
+         origin = { xyz = [0.0, 0.0, 0.1], rpy = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 1.0] }\n\
+         [[joint]]\nname = \"r\"\ntype = \"revolute\"\noffset = 0.0\nlimits = [-3.0, 3.0]\n\
+         dh = { d = 0.0, a = 0.3, alpha = 0.0 }\n",
+    )
+    .unwrap();
+    let z = |flags: &[&str], joints: &str| {
+        let mut args = vec!["fk", "--robot", s(&robot), "--joints", joints];
+        args.extend_from_slice(flags);
+        let out = ok(&gpcal(&args));
+        (
+            out.lines().next().unwrap().to_string(),
+            numbers(out.lines().nth(1).unwrap()),
+        )
+    };
+    let (header, v) = z(&["--mm", "--degrees"], "250,90");
+    assert_eq!(
+        header,
+        "q1_mm,q2_deg,x_mm,y_mm,z_mm,roll_deg,pitch_deg,yaw_deg"
+    );
+    assert!(
+        (v[4] - 350.0).abs() < 1e-9 && (v[3] - 300.0).abs() < 1e-9,
+        "{v:?}"
+    );
+    let (header, v) = z(&["--degrees"], "0.25,90");
+    assert!(header.starts_with("q1_m,q2_deg"), "{header}");
+    assert!((v[4] - 0.35).abs() < 1e-12, "{v:?}");
+}
