@@ -152,7 +152,7 @@ fn bench<T: Real>(args: &VmArgs, outputs: &mut Outputs) -> Result<Report> {
         (Some(programs), Some(data)) => {
             let table = gpcal_table::read_table(data)?;
             let (_, programs) = read_programs(programs, table.names())?;
-            let data = dataset_for(&table, &programs)?;
+            let data = dataset_for(table, &programs)?;
             (programs, data)
         }
         _ => {

@@ -44,7 +44,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
 fn evaluate<T: Real + std::fmt::Display>(args: &EvalArgs) -> Result<String> {
     let table: Table<T> = gpcal_table::read_table(&args.data)?;
     let (texts, programs) = read_programs(&args.programs, table.names())?;
-    let data = dataset_for(&table, &programs)?;
+    let data = dataset_for(table, &programs)?;
     let mut columns = Vec::with_capacity(programs.len());
     let mut scratch = Scratch::new();
     for program in &programs {
@@ -67,10 +67,10 @@ fn evaluate<T: Real + std::fmt::Display>(args: &EvalArgs) -> Result<String> {
     Ok(csv)
 }
 
-/// The table as the programs' dataset: every column they read must be finite
-/// numbers; a column none reads (an `id`, a comment) may hold anything and is
-/// passed as zeros.
-pub fn dataset_for<T: Real>(table: &Table<T>, programs: &[ValidProgram]) -> Result<Dataset<T>> {
+/// The table as the programs' dataset (its columns moved, not copied): every
+/// column they read must be finite numbers; a column none reads (an `id`, a
+/// comment) may hold anything and is passed as zeros.
+pub fn dataset_for<T: Real>(mut table: Table<T>, programs: &[ValidProgram]) -> Result<Dataset<T>> {
     let mut read = vec![false; table.names().len()];
     for program in programs {
         for instr in program.code() {
@@ -79,12 +79,14 @@ pub fn dataset_for<T: Real>(table: &Table<T>, programs: &[ValidProgram]) -> Resu
             }
         }
     }
+    let used: Vec<usize> = (0..read.len()).filter(|&k| read[k]).collect();
+    table.check_all(&used, Cells::Finite)?;
     let mut columns = Vec::with_capacity(read.len());
-    for (k, &used) in read.iter().enumerate() {
-        columns.push(if used {
-            table.column(k, Cells::Finite)?.to_vec()
-        } else {
-            vec![T::ZERO; table.rows()]
+    for k in 0..read.len() {
+        // Columns are moved out; only those that cannot be numbers become zeros.
+        columns.push(match table.take_column(k, Cells::Finite) {
+            Ok(column) => column,
+            Err(_) => vec![T::ZERO; table.rows()],
         });
     }
     Ok(Dataset::from_columns(table.names().to_vec(), columns)?)
