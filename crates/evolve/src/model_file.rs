@@ -93,10 +93,9 @@ impl ModelFile {
         if file.inputs.is_empty() {
             return Err(fail("`inputs` is empty".into()));
         }
-        for (i, name) in file.inputs.iter().enumerate() {
-            if file.inputs[..i].contains(name) {
-                return Err(fail(format!("`inputs` names `{name}` twice")));
-            }
+        let mut seen = std::collections::HashSet::with_capacity(file.inputs.len());
+        if let Some(name) = file.inputs.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(fail(format!("`inputs` names `{name}` twice")));
         }
         for (field, v) in [("slope", file.slope), ("intercept", file.intercept)] {
             if !v.is_finite() {

@@ -21,6 +21,8 @@ use crate::number::parse_number;
 pub struct Table<T> {
     path: PathBuf,
     names: Vec<String>,
+    /// Each name's position (lookups by name stay constant-time on wide files).
+    positions: HashMap<String, usize>,
     columns: Vec<Column<T>>,
     rows: usize,
     /// File lines (1-based) of blank lines between data rows, in order.
@@ -64,7 +66,7 @@ impl<T: Real> Table<T> {
 
     /// Position of the column called `name`.
     pub fn index_of(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
+        self.positions.get(name).copied()
     }
 
     /// Position of the column called `name`, or an error listing the columns.
@@ -340,8 +342,14 @@ fn read_in_chunks<T: Real, R: Read>(
             path: path.to_owned(),
         });
     }
+    let positions = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.clone(), i))
+        .collect();
     Ok(Table {
         path: path.to_owned(),
+        positions,
         names,
         columns,
         rows,
@@ -701,6 +709,9 @@ mod tests {
         text.push('\n');
         let t = table(&text);
         assert_eq!(t.names().len(), 200_000);
+        assert_eq!(t.find("c199998").unwrap(), 199_998);
+        let data = t.into_dataset().unwrap();
+        assert_eq!(data.num_vars(), 200_000);
         let dup = text.replacen("c199999", "c7", 1);
         let msg = read(&dup).unwrap_err().to_string();
         assert!(

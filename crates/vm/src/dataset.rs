@@ -57,10 +57,10 @@ impl<T: Real> Dataset<T> {
                 columns: columns.len(),
             });
         }
-        for (i, name) in names.iter().enumerate() {
-            if names[..i].contains(name) {
-                return Err(DatasetError::DuplicateName(name.clone()));
-            }
+        // A set, not a scan per name: headers of 10^5 columns exist.
+        let mut seen = std::collections::HashSet::with_capacity(names.len());
+        if let Some(name) = names.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(DatasetError::DuplicateName(name.clone()));
         }
         let rows = columns.first().map_or(0, Vec::len);
         for (name, column) in names.iter().zip(&columns) {

@@ -74,10 +74,16 @@ impl MeasurementSet {
     /// The set with its extra inputs reordered to `names` (what a model reads);
     /// columns it does not need are dropped.
     pub fn with_extras(&self, names: &[String]) -> Result<MeasurementSet, String> {
+        let positions: std::collections::HashMap<&str, usize> = self
+            .extra_names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.as_str(), i))
+            .collect();
         let indices: Vec<usize> = names
             .iter()
             .map(|n| {
-                self.extra_index(n).ok_or_else(|| {
+                positions.get(n.as_str()).copied().ok_or_else(|| {
                     match self.unreadable.iter().find(|(name, _)| name == n) {
                         Some((_, reason)) => {
                             format!("the model reads column `{n}`, which is unreadable: {reason}")

@@ -126,7 +126,7 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
     };
 
     // Joint columns: every `q<k>` in the header, which must be q1 .. qN.
-    let highest = names
+    let present: std::collections::HashSet<usize> = names
         .iter()
         .filter_map(|n| {
             let base = split_unit(n).map_or(n.as_str(), |(b, _)| b);
@@ -134,8 +134,8 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
                 .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
                 .and_then(|d| d.parse::<usize>().ok())
         })
-        .max()
-        .unwrap_or(0);
+        .collect();
+    let highest = present.iter().copied().max().unwrap_or(0);
     let expected = robot.map(Robot::dof);
     let count = expected.unwrap_or(highest).max(1);
     if let (Some(robot), true) = (robot, highest > count) {
@@ -146,25 +146,30 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
             expected: count,
         });
     }
+    // The first joint without a column (found in as many steps as there are
+    // columns, whatever index a header names).
+    let no_column = |i: usize| {
+        let prismatic = robot.is_some_and(|r| r.joints[i - 1].kind == JointKind::Prismatic);
+        let (si, other) = if prismatic {
+            ("m", "mm")
+        } else {
+            ("rad", "deg")
+        };
+        bad_header(format!(
+            "no column for joint {i} of {count} (`q{i}_{si}` or `q{i}_{other}`)"
+        ))
+    };
+    if let Some(i) = (1..=count).find(|i| !present.contains(i)) {
+        return Err(no_column(i));
+    }
     let mut joints = Vec::with_capacity(count);
     for i in 1..=count {
         let quantity = robot.map(|r| match r.joints[i - 1].kind {
             JointKind::Revolute => Quantity::Angle,
             JointKind::Prismatic => Quantity::Length,
         });
-        match find(&format!("q{i}"), quantity)? {
-            Some(located) => joints.push(located),
-            None => {
-                let (si, other) = if quantity == Some(Quantity::Length) {
-                    ("m", "mm")
-                } else {
-                    ("rad", "deg")
-                };
-                return Err(bad_header(format!(
-                    "no column for joint {i} of {count} (`q{i}_{si}` or `q{i}_{other}`)"
-                )));
-            }
-        }
+        // `q01` counts as present above but is not `q1`'s name.
+        joints.push(find(&format!("q{i}"), quantity)?.ok_or_else(|| no_column(i))?);
     }
     let x = find("x", Some(Quantity::Length))?;
     let x = require(x, "x")?;

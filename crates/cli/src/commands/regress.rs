@@ -458,8 +458,9 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         }
     };
     let mut input_indices = Vec::with_capacity(inputs.len());
-    for (i, name) in inputs.iter().enumerate() {
-        if inputs[..i].contains(name) {
+    let mut seen = std::collections::HashSet::with_capacity(inputs.len());
+    for name in &inputs {
+        if !seen.insert(name.as_str()) {
             bail!("--inputs names `{name}` twice");
         }
         if *name == args.target {
