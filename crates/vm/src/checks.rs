@@ -12,6 +12,20 @@ use crate::reference::{Kernels, evaluate_row};
 use crate::structure::depth;
 use crate::validate::ValidProgram;
 
+/// Run `check` on every file of a fuzz corpus folder (at least one must be
+/// there): how each crate's `tests/fuzz_corpus.rs` replays its targets.
+pub fn replay_corpus(dir: &std::path::Path, check: fn(&[u8])) {
+    let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let mut count = 0;
+    for entry in entries {
+        let path = entry.expect("a corpus entry").path();
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        check(&bytes);
+        count += 1;
+    }
+    assert!(count > 0, "no corpus files in {}", dir.display());
+}
+
 /// Variables the fuzz datasets have.
 pub const FUZZ_VARS: usize = 3;
 /// The reference evaluator recurses; deeper programs are checked by the VM alone.

@@ -1,22 +1,13 @@
 //! Replays every committed fuzz corpus file through the fuzz targets' checks,
 //! so CI exercises them on the stable toolchain.
 
-use std::fs;
 use std::path::Path;
 
 use gpcal_vm::checks;
 
 fn replay(target: &str, check: fn(&[u8])) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fuzz/corpus")
-        .join(target);
-    let mut count = 0;
-    for entry in fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
-        let path = entry.unwrap().path();
-        check(&fs::read(&path).unwrap());
-        count += 1;
-    }
-    assert!(count > 0, "no corpus files in {}", dir.display());
+    let corpus = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus");
+    gpcal_vm::checks::replay_corpus(&corpus.join(target), check);
 }
 
 #[test]

@@ -13,6 +13,26 @@ fn command(args: &[&str]) -> Command {
     c
 }
 
+/// Runs `command` with its standard output a pipe that `read` reads from and
+/// then closes; the exit status and standard error.
+fn with_reader(
+    mut command: Command,
+    read: impl FnOnce(&mut std::process::ChildStdout),
+) -> (std::process::ExitStatus, String) {
+    let mut child = command
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut out = child.stdout.take().unwrap();
+    read(&mut out);
+    drop(out);
+    let mut stderr = String::new();
+    let mut err = child.stderr.take().unwrap();
+    err.read_to_string(&mut stderr).unwrap();
+    (child.wait().unwrap(), stderr)
+}
+
 #[test]
 fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
     for args in [
@@ -31,20 +51,7 @@ fn a_closed_pipe_ends_quietly_and_a_full_disk_is_an_error() {
         vec!["fk", "--robot", "puma560", "--joints", "0,0,0,0,0,0"],
     ] {
         // Reader gone before gpcal writes: exit 0 (or SIGPIPE), nothing on stderr.
-        let mut child = command(&args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        drop(child.stdout.take());
-        let mut stderr = String::new();
-        child
-            .stderr
-            .take()
-            .unwrap()
-            .read_to_string(&mut stderr)
-            .unwrap();
-        let status = child.wait().unwrap();
+        let (status, stderr) = with_reader(command(&args), |_| {});
         assert!(
             status.success() || status.code().is_none(),
             "{args:?}: {status:?} {stderr}"
@@ -75,27 +82,13 @@ fn large_output_into_a_short_reader_ends_quietly() {
         rows.push_str(&format!("{},0,0,0,0,0\n", i as f64 * 1e-4));
     }
     std::fs::write(dir.join("q.csv"), rows).unwrap();
-    let mut child = command(&["fk", "--robot", "puma560", "--data", s(&dir.join("q.csv"))])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut first = [0u8; 16];
-    child
-        .stdout
-        .as_mut()
-        .unwrap()
-        .read_exact(&mut first)
-        .unwrap();
-    drop(child.stdout.take());
-    let mut stderr = String::new();
-    child
-        .stderr
-        .take()
-        .unwrap()
-        .read_to_string(&mut stderr)
-        .unwrap();
-    let status = child.wait().unwrap();
+    let (status, stderr) = with_reader(
+        command(&["fk", "--robot", "puma560", "--data", s(&dir.join("q.csv"))]),
+        |out| {
+            let mut first = [0u8; 16];
+            out.read_exact(&mut first).unwrap();
+        },
+    );
     assert!(
         status.success() || status.code().is_none(),
         "{status:?} {stderr}"
