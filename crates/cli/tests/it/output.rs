@@ -96,6 +96,20 @@ fn large_output_into_a_short_reader_ends_quietly() {
     assert!(stderr.is_empty(), "{stderr}");
 }
 
+/// `gpcal fk` of the Puma's zero pose, written to `out` (relative to `dir`).
+fn fk_into(dir: &std::path::Path, out: &str) {
+    let args = [
+        "fk",
+        "--robot",
+        "puma560",
+        "--joints",
+        "0,0,0,0,0,0",
+        "-o",
+        out,
+    ];
+    ok(&gpcal_in(dir, &args));
+}
+
 #[test]
 fn devices_and_symlinks_are_written_through_never_replaced() {
     use std::os::unix::fs::FileTypeExt;
@@ -103,18 +117,7 @@ fn devices_and_symlinks_are_written_through_never_replaced() {
     // A symlink to a file: the target gets the bytes, the link stays a link.
     std::fs::write(dir.join("target.csv"), "old").unwrap();
     std::os::unix::fs::symlink("target.csv", dir.join("link.csv")).unwrap();
-    ok(&gpcal_in(
-        &dir,
-        &[
-            "fk",
-            "--robot",
-            "puma560",
-            "--joints",
-            "0,0,0,0,0,0",
-            "-o",
-            "link.csv",
-        ],
-    ));
+    fk_into(&dir, "link.csv");
     assert!(
         std::fs::symlink_metadata(dir.join("link.csv"))
             .unwrap()
@@ -128,33 +131,14 @@ fn devices_and_symlinks_are_written_through_never_replaced() {
     );
     // A dangling symlink: the file is created where it points.
     std::os::unix::fs::symlink("new.csv", dir.join("dangling.csv")).unwrap();
-    ok(&gpcal_in(
-        &dir,
-        &[
-            "fk",
-            "--robot",
-            "puma560",
-            "--joints",
-            "0,0,0,0,0,0",
-            "-o",
-            "dangling.csv",
-        ],
-    ));
+    fk_into(&dir, "dangling.csv");
     assert!(
         std::fs::read_to_string(dir.join("new.csv"))
             .unwrap()
             .starts_with("q1_rad,")
     );
     // A device: written into, and still the device afterwards (tests may run as root).
-    ok(&gpcal(&[
-        "fk",
-        "--robot",
-        "puma560",
-        "--joints",
-        "0,0,0,0,0,0",
-        "-o",
-        "/dev/null",
-    ]));
+    fk_into(&dir, "/dev/null");
     assert!(
         std::fs::metadata("/dev/null")
             .unwrap()
