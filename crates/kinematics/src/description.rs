@@ -196,10 +196,7 @@ pub fn toml_message(text: &str, error: &toml::de::Error) -> String {
 impl Robot {
     /// Read a description file.
     pub fn from_file(path: &Path) -> Result<Robot, DescriptionError> {
-        let text = std::fs::read_to_string(path).map_err(|reason| DescriptionError::Io {
-            path: path.display().to_string(),
-            reason,
-        })?;
+        let text = read_description(path)?;
         Robot::from_toml(&text, &path.display().to_string())
     }
 
@@ -268,6 +265,40 @@ impl Robot {
         };
         toml::to_string(&file).expect("descriptions always serialise")
     }
+}
+
+/// Largest description file read: far beyond any robot, and a bound for a
+/// device that never ends.
+const DESCRIPTION_LIMIT: u64 = 64 << 20;
+
+/// A description file's text, read with a bound on its size.
+pub(crate) fn read_description(path: &Path) -> Result<String, DescriptionError> {
+    use std::io::Read;
+    let fail = |reason: std::io::Error| DescriptionError::Io {
+        path: path.display().to_string(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(fail)?;
+    let mut bytes = Vec::new();
+    file.take(DESCRIPTION_LIMIT + 1)
+        .read_to_end(&mut bytes)
+        .map_err(fail)?;
+    if bytes.len() as u64 > DESCRIPTION_LIMIT {
+        return Err(fail(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {DESCRIPTION_LIMIT} bytes, more than a description holds"),
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        fail(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        ))
+    })?;
+    // Editors on some systems save a byte-order mark; TOML and XML readers refuse it.
+    Ok(text
+        .strip_prefix('\u{feff}')
+        .map_or(text.clone(), str::to_string))
 }
 
 /// 1-based line of each `[[joint]]` header, in order.

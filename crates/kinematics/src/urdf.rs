@@ -19,10 +19,7 @@ impl Robot {
     /// Read a URDF file as a serial chain from its root link to its single leaf
     /// (or to `tip` when the tree branches).
     pub fn from_urdf_file(path: &Path, tip: Option<&str>) -> Result<Robot, DescriptionError> {
-        let text = std::fs::read_to_string(path).map_err(|reason| DescriptionError::Io {
-            path: path.display().to_string(),
-            reason,
-        })?;
+        let text = crate::description::read_description(path)?;
         Robot::from_urdf(&text, &path.display().to_string(), tip)
     }
 

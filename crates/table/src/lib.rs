@@ -26,6 +26,7 @@
 pub mod checks;
 pub mod error;
 mod fields;
+pub mod files;
 mod number;
 mod read;
 pub mod units;

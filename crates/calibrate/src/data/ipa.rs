@@ -49,10 +49,12 @@ pub struct IpaImport {
 
 /// Reads an IPA measurement file.
 pub fn read_ipa(path: &Path) -> Result<IpaImport, CalibrateError> {
-    let bytes = std::fs::read(path).map_err(|reason| CalibrateError::Io {
-        path: path.to_owned(),
-        reason,
-    })?;
+    // Bounded: a tracker series is megabytes, a device may never end.
+    let bytes =
+        gpcal_table::files::read_bytes(path, 1 << 32).map_err(|reason| CalibrateError::Io {
+            path: path.to_owned(),
+            reason,
+        })?;
     let text = String::from_utf8_lossy(&bytes);
     parse_ipa(&text, path)
 }

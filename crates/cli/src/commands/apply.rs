@@ -56,8 +56,7 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         .input("--targets", &args.targets)
         .output("--output", &args.output)?;
     let label = args.model.display().to_string();
-    let text =
-        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let text = super::read_text(&args.model)?;
     let model = CalibrationModel::from_json(&text, &label)?;
     let robot = model.calibrated_robot(&label)?;
     let kinds = robot.joint_kinds();

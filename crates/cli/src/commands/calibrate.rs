@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Args;
 use glam::DVec3;
 use gpcal_calibrate::MeasurementSet;
@@ -212,8 +212,7 @@ fn load_measurements(path: &Path, robot: &Robot) -> Result<MeasurementSet> {
 
 /// The simulated twin of a truth file, which must be a twin of `nominal`.
 fn load_twin(path: &Path, nominal: &Robot) -> Result<Simulator> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = super::read_text(path)?;
     let label = path.display().to_string();
     let twin = Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?;
     let of = twin.nominal();
@@ -619,8 +618,7 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         .input_opt("--truth", args.truth.as_deref())
         .output_opt("--report", args.report.as_deref())?;
     let label = args.model.display().to_string();
-    let text =
-        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let text = super::read_text(&args.model)?;
     let model = CalibrationModel::from_json(&text, &label)?;
     let robot = model.calibrated_robot(&label)?;
     let set = load_measurements(&args.data, &robot)?

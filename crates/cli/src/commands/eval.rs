@@ -94,8 +94,7 @@ pub fn dataset_for<T: Real>(mut table: Table<T>, programs: &[ValidProgram]) -> R
 
 /// Parse and validate every program line; errors name the file, line and column.
 pub fn read_programs(path: &Path, names: &[String]) -> Result<(Vec<String>, Vec<ValidProgram>)> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = super::read_text(path)?;
     // Any line end (\n, \r\n, a lone \r) and no byte-order mark.
     let text = text
         .strip_prefix('\u{feff}')

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_vm::export::Language;
@@ -34,8 +34,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
         .input("--model", &args.model)
         .output_opt("--output", args.output.as_deref())?;
     let label = args.model.display().to_string();
-    let text =
-        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let text = super::read_text(&args.model)?;
     let model = CalibrationModel::from_json(&text, &label)?;
     let language = match args.lang {
         Lang::C => Language::C,

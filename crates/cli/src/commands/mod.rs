@@ -46,6 +46,16 @@ pub fn with_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> Re
     Ok(pool.install(f))
 }
 
+/// Largest model, truth or program file read: far beyond any real one, and a
+/// bound for a device that never ends.
+const TEXT_LIMIT: u64 = 256 << 20;
+
+/// A text file (a model, a truth file, programs), with a bound on its size.
+pub fn read_text(path: &std::path::Path) -> Result<String> {
+    gpcal_table::files::read_text(path, TEXT_LIMIT)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))
+}
+
 /// The engine's complaint about a setting, said with the flag that set it.
 pub fn flag_error(e: gpcal_evolve::ConfigError) -> anyhow::Error {
     anyhow::anyhow!("--{}: {}", e.field.replace('_', "-"), e.message)

@@ -607,8 +607,8 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     let threads = super::thread_count(args.threads)?;
     let resume = match &args.resume {
         Some(path) => {
-            let bytes =
-                std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+            let bytes = gpcal_table::files::read_bytes(path, 1 << 34)
+                .with_context(|| format!("cannot read {}", path.display()))?;
             Some(
                 gpcal_evolve::checkpoint::decode(&bytes)
                     .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?,
@@ -764,8 +764,7 @@ pub fn run_predict(args: PredictArgs) -> Result<()> {
         .input("--data", &args.data)
         .output_opt("--output", args.output.as_deref())?;
     let label = args.model.display().to_string();
-    let text =
-        std::fs::read_to_string(&args.model).with_context(|| format!("cannot read {label}"))?;
+    let text = super::read_text(&args.model)?;
     let (file, model) = ModelFile::load(&text, &label)?;
     let table = gpcal_table::read_table::<f64>(&args.data)?;
     let indices: Vec<usize> = file

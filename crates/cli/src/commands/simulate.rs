@@ -110,8 +110,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
     }
     let twin = match &args.truth {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
+            let text = super::read_text(path)?;
             let label = path.display().to_string();
             Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?
         }

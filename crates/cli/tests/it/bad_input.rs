@@ -375,7 +375,8 @@ fn columns_are_read_by_name_and_unit_never_silently_by_position() {
         case("positional-x1-with-header", &[("d.csv", b"x,y\n1,2\n"), ("p.txt", b"x1 + 1\n")], "eval --programs p.txt --data d.csv", "unknown variable `x1` (known: x, y)"),
         case("positional-x0-with-header", &[("d.csv", b"x1,x2,y\n1,2,3\n"), ("p.txt", b"x0\n")], "eval --programs p.txt --data d.csv", "unknown variable `x0`"),
         case("text-column-read", &[("d.csv", b"id,x\nA,1\nB,2\n"), ("p.txt", b"id + x\n")], "eval --programs p.txt --data d.csv", "line 2, column `id`: `A` is not a number"),
-        case("measurement-bare-unit", &[("m.csv", b"q1,x_m,y_m,z_m\n1,2,3,4\n")], "calibrate --robot puma560 --data m.csv", "column `q1` has no unit"),
+        case("measurement-bare-unit", &[("m.csv", b"q1,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,x_m,y_m,z_m\n0,0,0,0,0,0,2,3,4\n")], "calibrate --robot puma560 --data m.csv", "column `q1` has no unit"),
+        case("measurement-missing-joint", &[("m.csv", b"q1_rad,x_m,y_m,z_m\n1,2,3,4\n")], "calibrate --robot puma560 --data m.csv", "no column for joint 2 of 6 (`q2_rad` or `q2_deg`)"),
         case("measurement-q7", &[("m.csv", b"q1_rad,q2_rad,q3_rad,q4_rad,q5_rad,q6_rad,q7_rad,x_m,y_m,z_m\n0,0,0,0,0,0,0,1,2,3\n")], "calibrate --robot puma560 --data m.csv", "7 joint columns but robot `Puma 560` has 6"),
     ]);
 }

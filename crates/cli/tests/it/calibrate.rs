@@ -179,7 +179,7 @@ fn simulate_calibrate_evaluate_round_trip() {
 
 #[test]
 fn bad_inputs_are_named_and_nothing_is_written() {
-    let dir = scratch("bad");
+    let dir = scratch("calibrate-bad");
     let out = dir.join("out.json");
     let semicolons = dir.join("semi.csv");
     std::fs::write(&semicolons, "q1_rad;q2_rad\n1;2\n").unwrap();

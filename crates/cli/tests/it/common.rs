@@ -44,8 +44,15 @@ pub fn fails(o: &Output) -> String {
     String::from_utf8(o.stderr.clone()).unwrap()
 }
 
-/// A fresh, empty folder for one test.
+/// A fresh, empty folder for one test. Tests of every module share one
+/// process, so `name` must be unique across the binary (it is checked).
 pub fn scratch(name: &str) -> PathBuf {
+    use std::sync::Mutex;
+    static TAKEN: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let mut taken = TAKEN.lock().unwrap_or_else(|e| e.into_inner());
+    assert!(!taken.iter().any(|t| t == name), "scratch folder `{name}` taken twice");
+    taken.push(name.to_string());
+    drop(taken);
     let dir = std::env::temp_dir().join(format!("gpcal-it-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

@@ -45,7 +45,7 @@ fn eval_writes_one_column_per_program() {
 
 #[test]
 fn bad_input_fails_with_a_message_naming_the_place() {
-    let dir = scratch("bad");
+    let dir = scratch("eval-bad");
     let data = dir.join("d.csv");
     std::fs::write(&data, "a,b\n1,2\n3,oops\n").unwrap();
     let programs = dir.join("p.txt");

@@ -135,7 +135,7 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
 
 #[test]
 fn bad_regress_input_is_explained() {
-    let d = scratch("bad");
+    let d = scratch("regress-bad");
     let constant = d.join("c.csv");
     std::fs::write(&constant, "x,y\n1,5\n2,5\n3,5\n").unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
