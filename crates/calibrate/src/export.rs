@@ -57,10 +57,14 @@ pub fn export(
         programs.push((p, program));
     }
     let mut out = String::new();
-    let comment = |text: &str| match language {
-        Language::C => format!("/* {text} */\n"),
-        Language::Rust => format!("// {text}\n"),
-        _ => format!("# {text}\n"),
+    // Names come from users' files: on one line, and never closing a C comment.
+    let comment = |text: &str| {
+        let text = text.replace(['\n', '\r'], " ");
+        match language {
+            Language::C => format!("/* {} */\n", text.replace("*/", "* /")),
+            Language::Rust => format!("// {text}\n"),
+            _ => format!("# {text}\n"),
+        }
     };
     out += &comment(&format!(
         "gpcal {} correction layer ({} form) for {}; written by `gpcal export`.",
@@ -89,7 +93,28 @@ pub fn export(
     }
     let own = features.sensitivities.as_ref().map_or(0, |s| s.len());
     out += &correction_code(record, language, names.len(), own);
+    refuse_non_finite(&out, path)?;
     Ok(out)
+}
+
+/// Source holding a `NaN` or an infinity would not compute (or compile): the
+/// model's numbers overflowed somewhere on the way, so say so instead.
+fn refuse_non_finite(source: &str, path: &str) -> Result<(), CalibrateError> {
+    let word = |w: &str| {
+        source.match_indices(w).any(|(i, _)| {
+            let before = source[..i].chars().next_back();
+            let after = source[i + w.len()..].chars().next();
+            let part = |c: Option<char>| c.is_some_and(|c| c.is_alphanumeric() || c == '_');
+            !part(before) && !part(after)
+        })
+    };
+    if word("NaN") || word("inf") {
+        return Err(CalibrateError::BadFile {
+            path: path.into(),
+            message: "the exported code would hold a number that is not finite: the model's values overflow".into(),
+        });
+    }
+    Ok(())
 }
 
 /// `gpcal_correction`: every program on the shared features, each joint's
@@ -512,4 +537,17 @@ fn torque_code(features: &Features, language: Language) -> String {
         ),
     };
     format!("{head}{body}{tail}{jacobian_head}{body}{jacobian_tail}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn source_with_a_non_finite_number_is_refused() {
+        assert!(refuse_non_finite("x = gp_mul(NaN, y);", "m.json").is_err());
+        assert!(refuse_non_finite("x = -inf;", "m.json").is_err());
+        // Words that merely hold the letters are fine.
+        assert!(refuse_non_finite("/* information */ let infix = NaNa;", "m.json").is_ok());
+    }
 }

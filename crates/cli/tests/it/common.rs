@@ -50,7 +50,10 @@ pub fn scratch(name: &str) -> PathBuf {
     use std::sync::Mutex;
     static TAKEN: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let mut taken = TAKEN.lock().unwrap_or_else(|e| e.into_inner());
-    assert!(!taken.iter().any(|t| t == name), "scratch folder `{name}` taken twice");
+    assert!(
+        !taken.iter().any(|t| t == name),
+        "scratch folder `{name}` taken twice"
+    );
     taken.push(name.to_string());
     drop(taken);
     let dir = std::env::temp_dir().join(format!("gpcal-it-{name}-{}", std::process::id()));
