@@ -164,7 +164,7 @@ impl<T: Real> Table<T> {
         line
     }
 
-    /// The rows where every column at `indices` is finite; the count of others.
+    /// Per row, whether every column at `indices` is finite there.
     pub fn finite_rows(&self, indices: &[usize]) -> Vec<bool> {
         (0..self.rows)
             .map(|r| {

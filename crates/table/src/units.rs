@@ -10,6 +10,33 @@ pub enum Quantity {
     Length,
 }
 
+impl Quantity {
+    /// The quantity in a sentence: "an angle", "a length".
+    pub fn noun(self) -> &'static str {
+        match self {
+            Quantity::Angle => "an angle",
+            Quantity::Length => "a length",
+        }
+    }
+
+    /// The suffixes of its units, SI first: `rad, deg` or `m, mm`.
+    pub fn suffixes(self) -> [&'static str; 2] {
+        match self {
+            Quantity::Angle => ["rad", "deg"],
+            Quantity::Length => ["m", "mm"],
+        }
+    }
+}
+
+/// Why `column`, in `unit`, cannot hold `what`, which is `expected`.
+pub fn wrong_unit(column: &str, unit: Unit, expected: Quantity, what: &str) -> String {
+    format!(
+        "column `{column}` is in {} unit, but {what} is {}",
+        unit.quantity.noun(),
+        expected.noun()
+    )
+}
+
 /// A unit gpcal reads: its suffix, what it measures and its factor to SI (rad, m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Unit {

@@ -17,6 +17,10 @@ pub struct Measurement {
     pub extra: Vec<f64>,
 }
 
+/// Fewest distinct joint configurations a calibration accepts: fewer cannot
+/// separate the base, the marker and the joints' errors.
+pub const MIN_DISTINCT_POSES: usize = 10;
+
 /// Measurements of one robot in one measurement frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeasurementSet {
@@ -50,6 +54,27 @@ impl MeasurementSet {
     /// Whether every pose carries position standard deviations.
     pub fn has_std(&self) -> bool {
         !self.is_empty() && self.measurements.iter().all(|m| m.position_std.is_some())
+    }
+
+    /// How many different commanded joint vectors the set holds.
+    pub fn distinct_configurations(&self) -> usize {
+        let mut joints: Vec<&[f64]> = self.measurements.iter().map(|m| m.q.as_slice()).collect();
+        joints.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        joints.dedup();
+        joints.len()
+    }
+
+    /// Refuse a set no calibration can learn from: fewer than
+    /// [`MIN_DISTINCT_POSES`] distinct joint configurations. `what` names it.
+    pub fn check_calibratable(&self, what: &str) -> Result<(), String> {
+        let distinct = self.distinct_configurations();
+        if distinct < MIN_DISTINCT_POSES {
+            return Err(format!(
+                "{what}: {distinct} distinct joint configuration(s) among {} poses; a calibration needs at least {MIN_DISTINCT_POSES}",
+                self.len()
+            ));
+        }
+        Ok(())
     }
 
     /// Index of an extra input column by name.

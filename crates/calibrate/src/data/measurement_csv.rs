@@ -17,7 +17,7 @@ use std::path::Path;
 
 use glam::DVec3;
 use gpcal_kinematics::{JointKind, Robot, rotation_from_rpy, rpy_from_rotation};
-use gpcal_table::units::{Quantity, Unit, find_quantity, split_unit};
+use gpcal_table::units::{Quantity, Unit, find_quantity, split_unit, wrong_unit};
 use gpcal_table::{Cells, Table};
 
 use super::units::Units;
@@ -72,52 +72,43 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
     }
     let mut used = vec![false; names.len()];
     // A quantity's column, which must carry a unit of the right kind.
-    let mut find =
-        |base: &str, quantity: Option<Quantity>| -> Result<Option<Located>, CalibrateError> {
-            let Some((index, unit)) = find_quantity(names, base).map_err(bad_header)? else {
-                return Ok(None);
-            };
-            used[index] = true;
-            let unit: Unit = unit.ok_or_else(|| {
-                bad_header(format!(
-                    "column `{base}` has no unit: name it `{base}_{}`",
-                    match quantity {
-                        Some(Quantity::Angle) => "rad` or `".to_string() + base + "_deg",
-                        Some(Quantity::Length) => "m` or `".to_string() + base + "_mm",
-                        None =>
-                            "rad`, `".to_string()
-                                + base
-                                + "_deg`, `"
-                                + base
-                                + "_m` or `"
-                                + base
-                                + "_mm",
-                    }
-                ))
-            })?;
-            if let Some(q) = quantity
-                && unit.quantity != q
-            {
-                return Err(bad_header(format!(
-                    "column `{}` is in {}, but `{base}` is {}",
-                    names[index],
-                    if unit.quantity == Quantity::Angle {
-                        "an angle unit"
-                    } else {
-                        "a length unit"
-                    },
-                    if q == Quantity::Angle {
-                        "an angle"
-                    } else {
-                        "a length"
-                    },
-                )));
-            }
-            Ok(Some(Located {
-                index,
-                factor: unit.to_si,
-            }))
+    let mut find = |base: &str,
+                    quantity: Option<Quantity>|
+     -> Result<Option<Located>, CalibrateError> {
+        let Some((index, unit)) = find_quantity(names, base).map_err(bad_header)? else {
+            return Ok(None);
         };
+        used[index] = true;
+        let unit: Unit = unit.ok_or_else(|| {
+            let suffixes: Vec<&str> = match quantity {
+                Some(q) => q.suffixes().to_vec(),
+                None => [Quantity::Angle, Quantity::Length]
+                    .iter()
+                    .flat_map(|q| q.suffixes())
+                    .collect(),
+            };
+            let choices: Vec<String> = suffixes.iter().map(|s| format!("`{base}_{s}`")).collect();
+            let (last, rest) = choices.split_last().expect("units have suffixes");
+            bad_header(format!(
+                "column `{base}` has no unit: name it {} or {last}",
+                rest.join(", ")
+            ))
+        })?;
+        if let Some(q) = quantity
+            && unit.quantity != q
+        {
+            return Err(bad_header(wrong_unit(
+                &names[index],
+                unit,
+                q,
+                &format!("`{base}`"),
+            )));
+        }
+        Ok(Some(Located {
+            index,
+            factor: unit.to_si,
+        }))
+    };
     let require = |found: Option<Located>, base: &str| -> Result<Located, CalibrateError> {
         found.ok_or_else(|| CalibrateError::MissingColumn {
             path: path.to_owned(),

@@ -8,7 +8,7 @@
 
 use glam::DAffine3;
 use gpcal_kinematics::JointKind;
-use gpcal_table::units::{Quantity, Unit, find_quantity, split_unit};
+use gpcal_table::units::{Quantity, Unit, find_quantity, split_unit, wrong_unit};
 use gpcal_table::{Cells, Table};
 
 use super::units::Units;
@@ -63,20 +63,9 @@ fn factor(
     match unit {
         None => Ok(default),
         Some(u) if u.quantity == quantity => Ok(u.to_si),
-        Some(_) => Err(bad_header(
+        Some(u) => Err(bad_header(
             table,
-            format!(
-                "column `{}` is in {}, but {what} is {}",
-                table.names()[index],
-                match quantity {
-                    Quantity::Angle => "a length unit",
-                    Quantity::Length => "an angle unit",
-                },
-                match quantity {
-                    Quantity::Angle => "an angle",
-                    Quantity::Length => "a length",
-                }
-            ),
+            wrong_unit(&table.names()[index], u, quantity, what),
         )),
     }
 }

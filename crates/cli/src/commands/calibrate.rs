@@ -226,22 +226,6 @@ fn load_twin(path: &Path, nominal: &Robot) -> Result<Simulator> {
     Ok(twin)
 }
 
-/// Refuse measurements that cannot calibrate anything: too few distinct poses.
-fn check_poses(set: &MeasurementSet, what: &str) -> Result<()> {
-    const MIN_DISTINCT: usize = 10;
-    let mut distinct: Vec<&[f64]> = set.measurements.iter().map(|m| m.q.as_slice()).collect();
-    distinct.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
-    distinct.dedup();
-    if distinct.len() < MIN_DISTINCT {
-        bail!(
-            "{what}: {} distinct joint configuration(s) among {} poses; a calibration needs at least {MIN_DISTINCT}",
-            distinct.len(),
-            set.len()
-        );
-    }
-    Ok(())
-}
-
 fn stats_json(s: &Stats) -> serde_json::Value {
     json!({"mean": s.mean, "rms": s.rms, "p95": s.p95, "max": s.max, "poses": s.count})
 }
@@ -316,10 +300,9 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             fit_set.len()
         );
     }
-    check_poses(
-        &fit_set,
-        &format!("{} (fitting poses)", args.data.display()),
-    )?;
+    fit_set
+        .check_calibratable(&format!("{} (fitting poses)", args.data.display()))
+        .map_err(anyhow::Error::msg)?;
     let twin = args
         .truth
         .as_deref()

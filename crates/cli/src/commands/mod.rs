@@ -84,7 +84,7 @@ pub fn check_fits(what: &str, bytes: u128) -> Result<()> {
 }
 
 /// A time budget in seconds as a duration; refused unless positive and
-/// within what a clock can count (`zero_ok` allows 0).
+/// within what a clock can count.
 pub fn time_limit(flag: &str, seconds: Option<f64>) -> Result<Option<std::time::Duration>> {
     let Some(s) = seconds else { return Ok(None) };
     if !(s.is_finite() && s >= 0.0) {

@@ -32,11 +32,18 @@ enum Identity {
     Planned(PathBuf),
 }
 
-fn identity(path: &Path) -> Option<Identity> {
+/// An existing file's identity (none for a path with no file).
+fn file_identity(path: &Path) -> Option<Identity> {
     use std::os::unix::fs::MetadataExt;
-    match fs::metadata(path) {
-        Ok(m) => Some(Identity::File(m.dev(), m.ino())),
-        Err(_) => {
+    fs::metadata(path)
+        .ok()
+        .map(|m| Identity::File(m.dev(), m.ino()))
+}
+
+fn identity(path: &Path) -> Option<Identity> {
+    match file_identity(path) {
+        Some(id) => Some(id),
+        None => {
             let target = resolve_links(path);
             let parent = match target.parent() {
                 Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
