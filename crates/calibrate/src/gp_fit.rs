@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use gpcal_evolve::engine::Config;
+use gpcal_evolve::Config;
 use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
@@ -243,7 +243,7 @@ pub fn fit_outputs(
     outputs: &[&str],
     targets: &[Vec<f64>],
 ) -> Result<Vec<EvolvedProgram>, CalibrateError> {
-    let engine = |e: gpcal_evolve::engine::EngineError| CalibrateError::Options(format!("GP: {e}"));
+    let engine = |e: gpcal_evolve::EngineError| CalibrateError::Options(format!("GP: {e}"));
     if !(tables.len() == 1 || tables.len() == targets.len()) {
         return Err(CalibrateError::Options(format!(
             "GP inputs: {} input tables for {} outputs",

@@ -2,7 +2,7 @@
 //! (like PySR's hall of fame): for each length, the best program seen, as long
 //! as no shorter program is at least as accurate.
 
-use crate::engine::Individual;
+use crate::individual::Individual;
 
 /// Improvements smaller than this fraction of the fitness do not earn a place.
 const RELATIVE_GAIN: f64 = 1e-9;

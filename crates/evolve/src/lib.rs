@@ -38,34 +38,31 @@
 //! assert!(child.validate(2).is_ok() && child.len() <= 30);
 //! ```
 
-pub mod checkpoint;
+mod algorithm;
+mod breeding;
 pub mod checks;
-pub mod creator;
-pub mod crossover;
-pub mod engine;
-pub mod fitness;
+pub mod config;
+pub mod evaluation;
 pub mod front;
-pub mod intervals;
+mod individual;
 pub mod local_search;
 pub mod model;
-pub mod model_file;
 pub mod multi;
-pub mod mutation;
-mod normal_equations;
+pub mod operators;
+pub mod persistence;
 pub mod primitives;
-pub mod run_settings;
-pub mod sampled_poles;
-pub mod selection;
-mod splice;
+mod reinsertion;
 pub mod streams;
 
-pub use creator::Initialisation;
-pub use engine::{
-    Config, ConfigError, Individual, Mutation, PoleCheck, Replacement, RunState, RunSummary, run,
-    run_resumable,
-};
-pub use fitness::Metric;
+pub use algorithm::{EngineError, GenerationStats, RunState, RunSummary, run, run_resumable};
+pub use config::{Config, ConfigError, MAX_LOCAL_SEARCH_ITERATIONS, PoleCheck, Replacement};
+pub use evaluation::{Metric, fitness, intervals, sampled_poles};
 pub use front::ParetoFront;
+pub use individual::Individual;
 pub use model::{Model, Scores, scores};
 pub use multi::{run_targets, run_targets_each};
+pub use operators::creator::Initialisation;
+pub use operators::mutation::Mutation;
+pub use operators::{creator, crossover, mutation, selection};
+pub use persistence::{checkpoint, model_file, run_settings};
 pub use primitives::{Constants, Limits, PrimitiveSet};

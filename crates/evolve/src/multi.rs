@@ -6,7 +6,8 @@
 use gpcal_vm::{Dataset, Real};
 use rayon::prelude::*;
 
-use crate::engine::{Config, EngineError, RunSummary, run};
+use crate::algorithm::{EngineError, RunSummary, run};
+use crate::config::Config;
 use crate::streams::target_seed;
 
 /// Runs `config` once per target (all over the same inputs), in parallel.

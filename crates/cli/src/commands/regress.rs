@@ -632,7 +632,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         gpcal_evolve::run_resumable(&config, &train_data, &train_y, resume, &mut observer)
     })?
     .map_err(|e| match (&e, &args.resume) {
-        (gpcal_evolve::engine::EngineError::Resume(_), Some(path)) => {
+        (gpcal_evolve::EngineError::Resume(_), Some(path)) => {
             anyhow::anyhow!("{}: {e}", path.display())
         }
         _ => e.into(),

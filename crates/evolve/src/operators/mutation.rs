@@ -4,10 +4,85 @@
 use gpcal_vm::{Instr, Op, Program};
 use rand::{Rng, RngExt};
 
-use crate::creator;
-use crate::crossover::{pick_node, shape};
+use super::creator;
+use super::crossover::{pick_node, shape};
+use super::splice::{compact_constants, replace_subtree};
 use crate::primitives::{Limits, PrimitiveSet};
-use crate::splice::{compact_constants, replace_subtree};
+
+/// A mutation operator (the functions of this module).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Mutation {
+    /// A random subtree replaced by a new one.
+    Subtree,
+    /// One node changed in place.
+    Point,
+    /// The program becomes one of its subtrees.
+    Hoist,
+    /// A function placed above a subtree.
+    Insert,
+    /// A function node gives way to one of its arguments.
+    Remove,
+    /// Every constant perturbed by up to 10 % (+0.1).
+    Constant,
+}
+
+impl Mutation {
+    pub const ALL: [Mutation; 6] = [
+        Mutation::Subtree,
+        Mutation::Point,
+        Mutation::Hoist,
+        Mutation::Insert,
+        Mutation::Remove,
+        Mutation::Constant,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mutation::Subtree => "subtree",
+            Mutation::Point => "point",
+            Mutation::Hoist => "hoist",
+            Mutation::Insert => "insert",
+            Mutation::Remove => "remove",
+            Mutation::Constant => "constant",
+        }
+    }
+
+    /// The mutation called `name` ([`Mutation::name`]).
+    pub fn parse(name: &str) -> Option<Mutation> {
+        Mutation::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// `names` as a set in [`Mutation::ALL`]'s order, or the first unknown name.
+    pub fn parse_set<'a>(
+        names: impl IntoIterator<Item = &'a str>,
+    ) -> Result<Vec<Mutation>, String> {
+        let mut set = Vec::new();
+        for name in names {
+            set.push(Mutation::parse(name).ok_or_else(|| name.to_string())?);
+        }
+        set.sort();
+        set.dedup();
+        Ok(set)
+    }
+
+    /// `program` after this mutation, drawn from `rng`.
+    pub fn apply<R: Rng + ?Sized>(
+        self,
+        rng: &mut R,
+        program: &Program,
+        set: &PrimitiveSet,
+        limits: &Limits,
+    ) -> Program {
+        match self {
+            Mutation::Subtree => subtree(rng, program, set, limits),
+            Mutation::Point => point(rng, program, set),
+            Mutation::Hoist => hoist(rng, program),
+            Mutation::Insert => insert(rng, program, set, limits),
+            Mutation::Remove => remove(rng, program),
+            Mutation::Constant => perturb_constants(rng, program, 0.1),
+        }
+    }
+}
 
 /// Replace a random subtree by a freshly grown one that keeps the program within `limits`.
 pub fn subtree<R: Rng + ?Sized>(

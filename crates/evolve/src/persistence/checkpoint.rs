@@ -13,8 +13,9 @@
 use gpcal_vm::Program;
 use thiserror::Error;
 
-use crate::engine::{GenerationStats, Individual, RunState};
+use crate::algorithm::{GenerationStats, RunState};
 use crate::front::ParetoFront;
+use crate::individual::Individual;
 
 const MAGIC: &[u8; 4] = b"GPCK";
 pub const CHECKPOINT_VERSION: u32 = 2;

@@ -4,8 +4,8 @@ use gpcal_vm::Program;
 use gpcal_vm::structure::{node_levels, subtree_heights, subtree_lengths};
 use rand::{Rng, RngExt};
 
+use super::splice::replace_subtree;
 use crate::primitives::Limits;
-use crate::splice::replace_subtree;
 
 /// Probability of picking a function node (Koza's 90/10 rule) where one exists.
 const FUNCTION_BIAS: f64 = 0.9;

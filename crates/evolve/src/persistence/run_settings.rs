@@ -4,7 +4,7 @@
 
 use gpcal_vm::{Dataset, Real};
 
-use crate::engine::Config;
+use crate::config::Config;
 use crate::primitives::Constants;
 
 /// Rows of each column the data digest reads: evenly spaced, so the digest

@@ -3,8 +3,11 @@
 //! derivatives. The improved constants are written back into the program
 //! (Lamarckian learning): children inherit them.
 
-use crate::normal_equations::{NormalScratch, jacobian_normal_equations};
+mod normal_equations;
+pub(crate) mod stage;
+
 use gpcal_vm::{Dataset, Program, Real, ValidProgram};
+use normal_equations::{NormalScratch, jacobian_normal_equations};
 
 /// How much local search a run does.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -18,7 +18,7 @@ use gpcal_vm::structure::subtree_lengths;
 use gpcal_vm::{Dataset, Op, Program, Real, ValidProgram};
 use rand::RngExt;
 
-use crate::intervals::column_ranges;
+use super::intervals::column_ranges;
 use crate::streams::individual_rng;
 
 /// At most this many training rows are checked (evenly spaced), so the check
@@ -154,10 +154,10 @@ mod tests {
         let xs = [0.5, 0.75, 1.0];
         assert!(check("1 / (x - 0.5 * x)", &xs));
         assert!(check("log(x * x + 1) / (y + 5)", &xs));
-        let ranges = crate::intervals::column_ranges(&[xs.to_vec()]);
+        let ranges = super::super::intervals::column_ranges(&[xs.to_vec()]);
         let names: Vec<String> = vec!["x".into()];
         let program = gpcal_vm::infix::parse("1 / (x - 0.5 * x)", &names).expect("parses");
-        assert!(!crate::intervals::free_of_poles(
+        assert!(!super::super::intervals::free_of_poles(
             &program,
             &ranges,
             &mut Vec::new()

@@ -1,0 +1,10 @@
+//! Scoring programs: the fitness metrics with linear scaling, the
+//! generation evaluator, and the two pole checks it can apply (interval
+//! arithmetic over the data's box, sampled rows and box points).
+
+pub(crate) mod evaluator;
+pub mod fitness;
+pub mod intervals;
+pub mod sampled_poles;
+
+pub use fitness::Metric;

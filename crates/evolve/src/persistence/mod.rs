@@ -1,0 +1,6 @@
+//! What a run leaves on disk: checkpoints (exact resume), the settings a
+//! checkpoint must agree with, and the regression model file.
+
+pub mod checkpoint;
+pub mod model_file;
+pub mod run_settings;
