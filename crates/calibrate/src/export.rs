@@ -44,16 +44,13 @@ pub fn export(
     let dof = nominal.dof();
     let mut programs = Vec::new();
     for p in &record.programs {
-        let bytes = gpcal_vm::encoding::from_hex(&p.bytecode_hex).ok_or_else(|| {
-            CalibrateError::BadFile {
-                path: path.into(),
-                message: format!("{}: bytecode_hex is not hex", p.output),
-            }
-        })?;
-        let program = gpcal_vm::Program::decode(&bytes).map_err(|e| CalibrateError::BadFile {
-            path: path.into(),
-            message: format!("{}: {e}", p.output),
-        })?;
+        let program =
+            gpcal_vm::encoding::program_from_hex(&p.bytecode_hex, names.len()).map_err(|e| {
+                CalibrateError::BadFile {
+                    path: path.into(),
+                    message: format!("{}: bytecode_hex: {e}", p.output),
+                }
+            })?;
         programs.push((p, program));
     }
     let mut out = String::new();

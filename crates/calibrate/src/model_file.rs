@@ -317,18 +317,14 @@ impl CalibrationModel {
         }
         let mut programs = Vec::new();
         for (k, p) in record.programs.iter().enumerate() {
-            let bytes = gpcal_vm::encoding::from_hex(&p.bytecode_hex).ok_or_else(|| {
-                bad(format!(
-                    "program {} ({}): bytecode_hex is not hex",
-                    k + 1,
-                    p.output
-                ))
-            })?;
-            let program = gpcal_vm::Program::decode(&bytes)
-                .map_err(|e| bad(format!("program {} ({}): {e}", k + 1, p.output)))?;
-            program
-                .validate(names.len())
-                .map_err(|e| bad(format!("program {} ({}): {e}", k + 1, p.output)))?;
+            let program = gpcal_vm::encoding::program_from_hex(&p.bytecode_hex, names.len())
+                .map_err(|e| {
+                    bad(format!(
+                        "program {} ({}): bytecode_hex: {e}",
+                        k + 1,
+                        p.output
+                    ))
+                })?;
             if !(p.slope.is_finite()
                 && p.intercept.is_finite()
                 && p.clamp.iter().all(|c| c.is_finite())

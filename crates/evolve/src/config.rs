@@ -79,6 +79,35 @@ impl Config {
     }
 }
 
+impl Config {
+    /// The profile `gpcal regress` runs (and [`crate::regression`]'s
+    /// defaults): lengths to 50 and depths to 12, generation 0 by PTC2 up to
+    /// 20 nodes, keep-best replacement, programs with a sampled pole refused.
+    /// These gave the best medians on the symbolic-regression benchmarks.
+    pub fn regression(set: PrimitiveSet) -> Self {
+        Config {
+            replacement: Replacement::KeepBest,
+            pole_check: PoleCheck::Sample,
+            initialisation: Initialisation::Ptc2 { max_length: 20 },
+            ..Config::new(
+                set,
+                Limits {
+                    max_length: 50,
+                    max_depth: 12,
+                },
+            )
+        }
+    }
+
+    /// The profile the calibration layers run: [`Config::new`]'s
+    /// generational loop from ramped half-and-half without a pole check.
+    /// Their inputs are bounded joint features and their programs are chosen
+    /// on held-out poses, which is what the calibration figures were measured with.
+    pub fn calibration(set: PrimitiveSet, limits: Limits) -> Self {
+        Config::new(set, limits)
+    }
+}
+
 /// Most Levenberg-Marquardt iterations per program: they converge in tens,
 /// and each iteration costs a pass over the rows for every new individual,
 /// so more only stalls the run.
@@ -172,6 +201,9 @@ impl Config {
                 ),
             );
         }
+        if self.initialisation == (Initialisation::Ptc2 { max_length: 0 }) {
+            return fail("init_max_length", "must be at least 1".into());
+        }
         if self.sample_rows == Some(0) {
             return fail("sample_rows", "must be at least 1".into());
         }
@@ -185,6 +217,7 @@ impl Config {
 /// Which programs are refused for a pole between the training rows (where
 /// protected division and log answer with constants no row checked).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum PoleCheck {
     Off,
     /// A denominator or log argument whose interval over the box the data
@@ -200,6 +233,7 @@ pub enum PoleCheck {
 
 /// How children enter the population.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Replacement {
     /// Children replace the whole population (but the elites).
     Generational,

@@ -51,6 +51,7 @@ pub mod multi;
 pub mod operators;
 pub mod persistence;
 pub mod primitives;
+pub mod regression;
 mod reinsertion;
 pub mod streams;
 

@@ -21,6 +21,46 @@ pub enum Constants {
     Normal { mean: f64, sd: f64 },
 }
 
+impl std::str::FromStr for Constants {
+    type Err = String;
+
+    /// `normal:MEAN,SD` or `uniform:LOW,HIGH` (what [`Constants`]' `Display` writes).
+    fn from_str(text: &str) -> Result<Constants, String> {
+        let (kind, numbers) = text
+            .split_once(':')
+            .ok_or("expected normal:MEAN,SD or uniform:LOW,HIGH")?;
+        let (a, b) = numbers
+            .split_once(',')
+            .ok_or_else(|| format!("`{numbers}`: expected two numbers, A,B"))?;
+        let number = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("`{s}` is not a finite number"))
+        };
+        let (a, b) = (number(a)?, number(b)?);
+        match kind.trim() {
+            "normal" if b >= 0.0 => Ok(Constants::Normal { mean: a, sd: b }),
+            "normal" => Err(format!("the standard deviation {b} is negative")),
+            "uniform" if a <= b => Ok(Constants::Uniform { low: a, high: b }),
+            "uniform" => Err(format!("the range {a},{b} runs backwards")),
+            other => Err(format!(
+                "unknown distribution `{other}` (normal or uniform)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Constants {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Constants::Normal { mean, sd } => write!(f, "normal:{mean},{sd}"),
+            Constants::Uniform { low, high } => write!(f, "uniform:{low},{high}"),
+        }
+    }
+}
+
 impl Constants {
     /// Koza's range, the engine's default.
     pub const KOZA: Constants = Constants::Uniform {

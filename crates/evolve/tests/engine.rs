@@ -392,7 +392,7 @@ fn a_mutation_set_is_parsed_as_a_set_in_the_engines_order() {
     );
     assert_eq!(
         Mutation::parse_set(["point", "swap"]),
-        Err("swap".to_string())
+        Err("unknown mutation `swap` (known: subtree,point,hoist,insert,remove,constant)".into())
     );
     let names: Vec<&str> = Mutation::ALL.iter().map(|m| m.name()).collect();
     assert_eq!(Mutation::parse_set(names), Ok(Mutation::ALL.to_vec()));

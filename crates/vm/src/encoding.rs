@@ -320,6 +320,16 @@ pub fn from_hex(text: &str) -> Option<Vec<u8>> {
         .collect()
 }
 
+/// The program a hex string encodes, checked to read at most `num_vars`
+/// inputs: the one decode every saved model goes through. The error says
+/// what is wrong (`not hex`, or the decoder's or validator's reason).
+pub fn program_from_hex(text: &str, num_vars: usize) -> Result<Program, String> {
+    let bytes = from_hex(text).ok_or("not hex")?;
+    let program = Program::decode(&bytes).map_err(|e| e.to_string())?;
+    program.validate(num_vars).map_err(|e| e.to_string())?;
+    Ok(program)
+}
+
 #[cfg(test)]
 mod hex_tests {
     use super::*;
@@ -330,5 +340,19 @@ mod hex_tests {
         assert_eq!(from_hex(&to_hex(&bytes)).unwrap(), bytes);
         assert_eq!(from_hex("abc"), None);
         assert_eq!(from_hex("zz"), None);
+    }
+
+    #[test]
+    fn hex_programs_decode_once_with_their_inputs_checked() {
+        let program = crate::infix::parse("x0 * 2 + x1", &[]).unwrap();
+        let hex = to_hex(&program.encode());
+        assert_eq!(program_from_hex(&hex, 2).unwrap(), program);
+        assert_eq!(program_from_hex("zz", 2).unwrap_err(), "not hex");
+        assert!(
+            program_from_hex(&hex[..6], 2)
+                .unwrap_err()
+                .contains("truncated")
+        );
+        assert!(program_from_hex(&hex, 1).is_err());
     }
 }

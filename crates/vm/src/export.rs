@@ -10,6 +10,7 @@ use crate::structure::subtree_start;
 
 /// A target language.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Language {
     C,
     Rust,

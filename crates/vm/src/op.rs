@@ -147,6 +147,24 @@ impl Op {
     pub fn from_name(name: &str) -> Option<Op> {
         Op::ALL.iter().copied().find(|op| op.name() == name)
     }
+
+    /// Function names (a function set as users write it), each trimmed; an
+    /// unknown name or a leaf is an error that lists the known functions.
+    pub fn parse_functions<'a>(
+        names: impl IntoIterator<Item = &'a str>,
+    ) -> Result<Vec<Op>, String> {
+        names
+            .into_iter()
+            .map(|n| {
+                Op::from_name(n.trim())
+                    .filter(|op| !op.is_leaf())
+                    .ok_or_else(|| {
+                        let known: Vec<&str> = Op::FUNCTIONS.iter().map(|o| o.name()).collect();
+                        format!("unknown function `{n}` (known: {})", known.join(","))
+                    })
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -161,6 +179,15 @@ mod tests {
         }
         assert_eq!(Op::from_code(17), None);
         assert_eq!(Op::from_name("pow"), None);
+        assert_eq!(
+            Op::parse_functions([" sin", "add"]),
+            Ok(vec![Op::Sin, Op::Add])
+        );
+        let error = Op::parse_functions(["x0"]).unwrap_err();
+        assert!(
+            error.starts_with("unknown function `x0` (known: add,"),
+            "{error}"
+        );
     }
 
     #[test]

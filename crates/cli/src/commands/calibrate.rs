@@ -137,17 +137,17 @@ pub struct GpArgs {
     /// New variables enter the programs as weighted leaves `w * x` (w = 1,
     /// one node), weights the local search then fits.
     #[arg(long, value_enum, default_value = "on")]
-    weighted_variables: super::regress::OnOff,
+    weighted_variables: super::gp_flags::OnOff,
     /// How generation 0 is built: ramped (Koza's ramped half-and-half) or
     /// ptc2 (lengths uniform from 1 to --init-max-length).
     #[arg(long, value_enum, default_value = "ramped")]
-    init: super::regress::InitArg,
+    init: gpcal_evolve::regression::Init,
     /// Longest program of generation 0 with --init ptc2.
     #[arg(long, default_value_t = 20)]
     init_max_length: usize,
     /// The mutations a mutated child gets one of, drawn uniformly:
     /// subtree, point, hoist, insert, remove, constant.
-    #[arg(long, value_delimiter = ',', default_value = super::regress::ALL_MUTATIONS)]
+    #[arg(long, value_delimiter = ',', default_value = super::gp_flags::ALL_MUTATIONS)]
     mutations: Vec<String>,
 }
 
@@ -171,7 +171,7 @@ impl GpArgs {
             population: self.population,
             generations: self.generations,
             functions: match &self.functions {
-                Some(names) => Some(super::regress::functions(names)?),
+                Some(names) => Some(super::gp_flags::functions(names)?),
                 None => None,
             },
             max_length: self.max_length,
@@ -184,9 +184,9 @@ impl GpArgs {
             local_search_probability: self.local_search_probability,
             selection_fraction: self.selection_fraction,
             coupling_rounds: self.coupling_rounds,
-            weighted_variables: self.weighted_variables == super::regress::OnOff::On,
-            initialisation: super::regress::initialisation(self.init, self.init_max_length)?,
-            mutations: super::regress::mutations(&self.mutations)?,
+            weighted_variables: self.weighted_variables.on(),
+            initialisation: self.init.initialisation(self.init_max_length),
+            mutations: super::gp_flags::mutations(&self.mutations)?,
         })
     }
 }

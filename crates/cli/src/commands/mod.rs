@@ -1,10 +1,10 @@
 pub mod apply;
 pub mod bench;
 pub mod calibrate;
-pub mod constants_arg;
 pub mod eval;
 pub mod export;
 pub mod fk;
+pub mod gp_flags;
 pub mod ik;
 pub mod import;
 pub mod plots;

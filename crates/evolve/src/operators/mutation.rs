@@ -52,13 +52,17 @@ impl Mutation {
         Mutation::ALL.into_iter().find(|m| m.name() == name)
     }
 
-    /// `names` as a set in [`Mutation::ALL`]'s order, or the first unknown name.
+    /// `names` (each trimmed) as a set in [`Mutation::ALL`]'s order; an
+    /// unknown name is an error that lists the known ones.
     pub fn parse_set<'a>(
         names: impl IntoIterator<Item = &'a str>,
     ) -> Result<Vec<Mutation>, String> {
         let mut set = Vec::new();
         for name in names {
-            set.push(Mutation::parse(name).ok_or_else(|| name.to_string())?);
+            set.push(Mutation::parse(name.trim()).ok_or_else(|| {
+                let known: Vec<&str> = Mutation::ALL.iter().map(|m| m.name()).collect();
+                format!("unknown mutation `{name}` (known: {})", known.join(","))
+            })?);
         }
         set.sort();
         set.dedup();

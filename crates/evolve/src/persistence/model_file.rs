@@ -21,8 +21,58 @@ pub struct ModelFile {
     pub bytecode_hex: String,
     pub slope: f64,
     pub intercept: f64,
-    pub settings: serde_json::Value,
-    pub scores: serde_json::Value,
+    pub settings: ModelSettings,
+    pub scores: ModelScores,
+}
+
+/// The settings of the run that made a model, as `gpcal regress` names them
+/// (fields in alphabetical order, the order version 1 files have them in).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelSettings {
+    /// The constants' distribution (`normal:0,1`, `uniform:-1,1`).
+    pub constants: String,
+    pub crossover_probability: f64,
+    pub functions: Vec<String>,
+    pub generations: usize,
+    /// `ptc2` or `ramped`.
+    pub init: String,
+    pub init_max_length: usize,
+    pub linear_scaling: bool,
+    pub local_search_iterations: usize,
+    pub local_search_rows: usize,
+    pub max_depth: usize,
+    pub max_length: usize,
+    pub mutation_probability: f64,
+    pub mutations: Vec<String>,
+    /// `off`, `box` or `sample`.
+    pub pole_check: String,
+    pub population: usize,
+    pub random_weights: bool,
+    pub seed: u64,
+    pub tournament: usize,
+    pub weighted_variables: bool,
+}
+
+/// How well the model fits (absent: no test rows, or not a number).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModelScores {
+    pub r2_test: Option<f64>,
+    pub r2_train: Option<f64>,
+    pub rmse_test: Option<f64>,
+    pub rmse_train: Option<f64>,
+}
+
+impl ModelScores {
+    /// Scores as the file keeps them: a NaN (R^2 of a constant target) as absent.
+    pub fn new(train: crate::Scores, test: Option<crate::Scores>) -> ModelScores {
+        let finite = |v: f64| v.is_finite().then_some(v);
+        ModelScores {
+            r2_test: test.and_then(|s| finite(s.r2)),
+            r2_train: finite(train.r2),
+            rmse_test: test.and_then(|s| finite(s.rmse)),
+            rmse_train: finite(train.rmse),
+        }
+    }
 }
 
 /// A model file that cannot be used, with the file's name.
@@ -39,8 +89,8 @@ impl ModelFile {
         target: &str,
         inputs: &[String],
         model: &Model,
-        settings: serde_json::Value,
-        scores: serde_json::Value,
+        settings: ModelSettings,
+        scores: ModelScores,
     ) -> ModelFile {
         ModelFile {
             format: MODEL_FORMAT.into(),
@@ -58,7 +108,6 @@ impl ModelFile {
 
     /// The file as JSON text (what [`ModelFile::load`] reads).
     pub fn to_json(&self) -> String {
-        // Plain data; non-finite scores are written as null by serde_json.
         serde_json::to_string_pretty(self).expect("model files serialise") + "\n"
     }
 
@@ -102,10 +151,7 @@ impl ModelFile {
                 return Err(fail(format!("`{field}` is {v}, not a finite number")));
             }
         }
-        let bytes = gpcal_vm::encoding::from_hex(&file.bytecode_hex)
-            .ok_or_else(|| fail("`bytecode_hex` is not hex".into()))?;
-        let program = gpcal_vm::Program::decode(&bytes)
-            .and_then(|p| p.validate(file.inputs.len()).map(|v| v.program().clone()))
+        let program = gpcal_vm::encoding::program_from_hex(&file.bytecode_hex, file.inputs.len())
             .map_err(|e| fail(format!("`bytecode_hex`: {e}")))?;
         let model = Model {
             program,
@@ -126,13 +172,35 @@ mod tests {
             program,
             scaling: (2.0, -1.0),
         };
-        ModelFile::new(
-            "y",
-            &inputs,
-            &model,
-            serde_json::json!({"seed": 1}),
-            serde_json::json!({}),
-        )
+        let settings = ModelSettings {
+            constants: "uniform:-1,1".into(),
+            crossover_probability: 0.9,
+            functions: vec!["add".into(), "sin".into()],
+            generations: 3,
+            init: "ptc2".into(),
+            init_max_length: 20,
+            linear_scaling: true,
+            local_search_iterations: 0,
+            local_search_rows: 5000,
+            max_depth: 12,
+            max_length: 50,
+            mutation_probability: 0.25,
+            mutations: vec!["point".into()],
+            pole_check: "sample".into(),
+            population: 10,
+            random_weights: true,
+            seed: 1,
+            tournament: 5,
+            weighted_variables: true,
+        };
+        let scores = ModelScores::new(
+            crate::Scores { r2: 0.5, rmse: 1.0 },
+            Some(crate::Scores {
+                r2: f64::NAN,
+                rmse: 2.0,
+            }),
+        );
+        ModelFile::new("y", &inputs, &model, settings, scores)
     }
 
     #[test]
@@ -140,6 +208,7 @@ mod tests {
         let file = example();
         let (back, model) = ModelFile::load(&file.to_json(), "m.json").unwrap();
         assert_eq!(back, file);
+        assert_eq!(back.scores.r2_test, None);
         assert_eq!(model.scaling, (2.0, -1.0));
         assert_eq!(
             gpcal_vm::infix::print(&model.program, &back.inputs),
@@ -159,7 +228,7 @@ mod tests {
         assert!(msg(&good.replace("gpcal-model", "other")).contains("`format` is \"other\""));
         assert!(msg(&good.replace("\"my var\"", "\"x\"")).contains("names `x` twice"));
         let hex = &example().bytecode_hex;
-        assert!(msg(&good.replace(hex.as_str(), "zz")).contains("not hex"));
+        assert!(msg(&good.replace(hex.as_str(), "zz")).contains("`bytecode_hex`: not hex"));
         assert!(msg(&good.replace(hex.as_str(), &hex[..10])).contains("`bytecode_hex`: truncated"));
         assert!(msg(&good.replace("\"slope\": 2.0", "\"slope\": 1e999")).contains("JSON"));
     }

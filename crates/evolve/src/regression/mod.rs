@@ -1,0 +1,94 @@
+//! Symbolic regression as an application: a [`Problem`] from a table (inputs
+//! and target by name, invalid rows, the train/test split), the run's
+//! [`RegressionSettings`] and their `auto` policies, [`fit`], and what a run
+//! leaves: the model file and the report. `gpcal regress` and the Python
+//! package are thin callers of this module.
+//!
+//! ```
+//! use gpcal_evolve::regression::{Problem, ProblemSpec, RegressionSettings, fit};
+//!
+//! let csv = "x,y\n".to_string()
+//!     + &(0..40).map(|i| format!("{i},{}\n", i * i)).collect::<String>();
+//! let table = gpcal_table::read_table_from::<f64, _>(csv.as_bytes(), "xy.csv".as_ref()).unwrap();
+//! let spec = ProblemSpec { target: "y".into(), ..ProblemSpec::default() };
+//! let problem = Problem::from_table(table, &spec).unwrap();
+//! let settings = RegressionSettings { population: 50, generations: 5, ..RegressionSettings::default() };
+//! let config = settings.config(problem.inputs.len()).unwrap();
+//! let result = fit(&problem, &config, None, &mut |_| Ok(())).unwrap();
+//! assert!(result.train_scores.r2 > 0.99);
+//! ```
+
+mod fit;
+mod problem;
+mod report;
+mod settings;
+mod split;
+
+pub use fit::{FitError, FrontEntry, Regression, fit};
+pub use problem::{Problem, ProblemSpec};
+pub use report::{RegressionReport, peak_memory_bytes};
+pub use settings::{ConstantsChoice, Init, InitialWeights, RegressionSettings};
+pub use split::{RowRange, RowSplit, Split};
+
+use crate::config::{Config, ConfigError};
+use crate::model_file::{ModelFile, ModelScores, ModelSettings};
+
+/// Why a table does not make a regression problem.
+#[derive(Debug, thiserror::Error)]
+pub enum ProblemError {
+    #[error(transparent)]
+    Table(#[from] gpcal_table::TableError),
+    /// A setting (`inputs`, `train_rows`...) that does not fit the table.
+    #[error(transparent)]
+    Setting(#[from] ConfigError),
+    /// The data cannot be fitted (a constant target, no inputs); the message names the file.
+    #[error("{0}")]
+    Data(String),
+}
+
+impl ProblemError {
+    fn new(field: &'static str, message: String) -> ProblemError {
+        ProblemError::Setting(ConfigError { field, message })
+    }
+}
+
+impl Regression {
+    /// The model file (`gpcal regress -o`) of this fit of `problem` under
+    /// `settings`, which made `config`.
+    pub fn model_file(
+        &self,
+        problem_target: &str,
+        inputs: &[String],
+        settings: &RegressionSettings,
+        config: &Config,
+    ) -> ModelFile {
+        let names = |v: &mut dyn Iterator<Item = &'static str>| v.map(String::from).collect();
+        let record = ModelSettings {
+            constants: config.set.constants.to_string(),
+            crossover_probability: settings.crossover_probability,
+            functions: names(&mut settings.functions.iter().map(|op| op.name())),
+            generations: settings.generations,
+            init: match settings.init {
+                Init::Ptc2 => "ptc2",
+                Init::Ramped => "ramped",
+            }
+            .into(),
+            init_max_length: settings.init_max_length,
+            linear_scaling: config.linear_scaling,
+            local_search_iterations: settings.local_search_iterations,
+            local_search_rows: settings.local_search_rows,
+            max_depth: settings.max_depth,
+            max_length: settings.max_length,
+            mutation_probability: settings.mutation_probability,
+            mutations: names(&mut config.mutations.iter().map(|m| m.name())),
+            pole_check: format!("{:?}", settings.pole_check).to_lowercase(),
+            population: settings.population,
+            random_weights: config.set.random_weights,
+            seed: settings.seed,
+            tournament: settings.tournament,
+            weighted_variables: config.set.weighted_variables,
+        };
+        let scores = ModelScores::new(self.train_scores, self.test_scores);
+        ModelFile::new(problem_target, inputs, &self.model, record, scores)
+    }
+}

@@ -1,0 +1,169 @@
+//! A regression problem from a table: the inputs and target by name, rows
+//! with invalid cells refused or dropped, and the split into training and
+//! test rows. Columns are moved out of the table one at a time, so the peak
+//! memory is the data plus one column.
+
+use gpcal_table::{Cells, Table};
+use gpcal_vm::{Dataset, Real};
+
+use super::ProblemError;
+use super::split::{RowSplit, Split};
+
+/// What to fit, in a table's terms.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ProblemSpec {
+    /// The column to predict.
+    pub target: String,
+    /// Input columns by name (`None`: every numeric column but the target).
+    pub inputs: Option<Vec<String>>,
+    pub split: RowSplit,
+    /// Drop rows with an empty, NaN, infinite or out-of-range cell in a used
+    /// column instead of refusing the table.
+    pub drop_invalid: bool,
+}
+
+/// Training (and test) data ready for the engine.
+#[derive(Clone, Debug)]
+pub struct Problem<T> {
+    pub target: String,
+    /// Input names in the order of the dataset's columns.
+    pub inputs: Vec<String>,
+    pub train: Dataset<T>,
+    pub train_target: Vec<T>,
+    /// The held-out rows and their target, when there are any.
+    pub test: Option<(Dataset<T>, Vec<T>)>,
+    /// Text columns left out of the default inputs.
+    pub text_columns: Vec<String>,
+    /// File lines of the rows dropped for invalid cells.
+    pub dropped_lines: Vec<usize>,
+    /// Bytes of the used columns over the kept rows, in this precision.
+    pub column_bytes: u64,
+}
+
+impl<T: Real> Problem<T> {
+    /// The problem `spec` describes in `table` (whose columns it takes).
+    pub fn from_table(mut table: Table<T>, spec: &ProblemSpec) -> Result<Problem<T>, ProblemError> {
+        let where_ = table.path().display().to_string();
+        let target_index = table.find(&spec.target)?;
+        let (inputs, text_columns) = input_names(&table, spec, target_index)?;
+        if inputs.is_empty() {
+            return Err(ProblemError::new(
+                "inputs",
+                format!("{where_}: no input columns besides the target"),
+            ));
+        }
+        let input_indices: Vec<usize> = inputs
+            .iter()
+            .map(|n| table.find(n))
+            .collect::<Result<_, _>>()?;
+        let used: Vec<usize> = input_indices
+            .iter()
+            .copied()
+            .chain([target_index])
+            .collect();
+        let cells = if spec.drop_invalid {
+            Cells::AllowInvalid
+        } else {
+            Cells::Finite
+        };
+        table.check_all(&used, cells)?;
+        // Rows the fit keeps: all, or with drop_invalid those finite in every used column.
+        let keep: Vec<bool> = table.finite_rows(&used);
+        let dropped: Vec<usize> = (0..table.rows()).filter(|&r| !keep[r]).collect();
+        if !dropped.is_empty() && dropped.len() == table.rows() {
+            return Err(ProblemError::new(
+                "drop_invalid",
+                format!("{where_}: every row has an empty, NaN, infinite or out-of-range cell"),
+            ));
+        }
+        let dropped_lines = dropped.iter().map(|&r| table.line_of(r)).collect();
+        let rows = keep.iter().filter(|&&k| k).count();
+        let split = spec.split.split(rows)?;
+        let identity = split.is_identity(rows) && dropped.is_empty();
+        let mut take = |k: usize| -> Result<(Vec<T>, Vec<T>), ProblemError> {
+            let mut column = table.take_column(k, cells)?;
+            if !dropped.is_empty() {
+                let mut flags = keep.iter();
+                column.retain(|_| *flags.next().unwrap_or(&false));
+            }
+            Ok(split_column(column, &split, identity))
+        };
+        let (train_target, test_target) = take(target_index)?;
+        let mut train_columns = Vec::with_capacity(inputs.len());
+        let mut test_columns = Vec::with_capacity(inputs.len());
+        for &k in &input_indices {
+            let (train, test) = take(k)?;
+            train_columns.push(train);
+            test_columns.push(test);
+        }
+        drop(table);
+        if train_target.iter().all(|v| *v == train_target[0]) {
+            return Err(ProblemError::new(
+                "target",
+                format!(
+                    "{where_}: the target `{}` is constant on the training rows; there is nothing to fit",
+                    spec.target
+                ),
+            ));
+        }
+        let dataset = |columns| {
+            Dataset::from_columns(inputs.clone(), columns)
+                .expect("distinct input names and equal columns")
+        };
+        let test = (!split.test.is_empty()).then(|| (dataset(test_columns), test_target));
+        Ok(Problem {
+            target: spec.target.clone(),
+            train: dataset(train_columns),
+            train_target,
+            test,
+            column_bytes: (rows * (inputs.len() + 1) * std::mem::size_of::<T>()) as u64,
+            inputs,
+            text_columns,
+            dropped_lines,
+        })
+    }
+}
+
+/// The input names `spec` asks for (checked: distinct, not the target), and
+/// the text columns the default set leaves out.
+fn input_names<T: Real>(
+    table: &Table<T>,
+    spec: &ProblemSpec,
+    target_index: usize,
+) -> Result<(Vec<String>, Vec<String>), ProblemError> {
+    let Some(list) = &spec.inputs else {
+        // Every numeric column but the target; text columns (ids, notes) are left out.
+        let (numeric, text): (Vec<usize>, Vec<usize>) = (0..table.names().len())
+            .filter(|&k| k != target_index)
+            .partition(|&k| table.is_numeric(k));
+        let name = |k: &usize| table.names()[*k].clone();
+        return Ok((
+            numeric.iter().map(name).collect(),
+            text.iter().map(name).collect(),
+        ));
+    };
+    let inputs: Vec<String> = list.iter().map(|s| s.trim().to_string()).collect();
+    let mut seen = std::collections::HashSet::with_capacity(inputs.len());
+    for name in &inputs {
+        if !seen.insert(name.as_str()) {
+            return Err(ProblemError::new("inputs", format!("names `{name}` twice")));
+        }
+        if *name == spec.target {
+            return Err(ProblemError::new(
+                "inputs",
+                format!("includes the target `{name}`"),
+            ));
+        }
+    }
+    Ok((inputs, Vec::new()))
+}
+
+/// A column's train and test parts; the whole column is freed before the
+/// next one is split.
+fn split_column<T: Copy>(column: Vec<T>, split: &Split, identity: bool) -> (Vec<T>, Vec<T>) {
+    if identity {
+        return (column, Vec::new());
+    }
+    let pick = |rows: &[usize]| rows.iter().map(|&r| column[r]).collect::<Vec<T>>();
+    (pick(&split.train), pick(&split.test))
+}
