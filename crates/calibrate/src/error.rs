@@ -41,4 +41,14 @@ pub enum CalibrateError {
     Description(#[from] gpcal_kinematics::DescriptionError),
     #[error("{0}")]
     Options(String),
+    /// A setting that cannot make a run, by its parameter name.
+    #[error(transparent)]
+    Setting(#[from] gpcal_evolve::ConfigError),
+}
+
+impl CalibrateError {
+    /// A setting called `field` that cannot be used, and why.
+    pub fn setting(field: &'static str, message: String) -> CalibrateError {
+        CalibrateError::Setting(gpcal_evolve::ConfigError { field, message })
+    }
 }

@@ -82,7 +82,7 @@ impl GpSettings {
     /// The engine's configuration for one search: `functions` over `inputs`
     /// variables for `generations`.
     pub fn config(&self, functions: &[Op], generations: usize, inputs: usize) -> Config {
-        let mut config = Config::new(
+        let mut config = Config::calibration(
             PrimitiveSet {
                 weighted_variables: self.weighted_variables,
                 ..PrimitiveSet::new(functions, inputs)

@@ -37,6 +37,7 @@
 //! ```
 
 pub mod checks;
+pub mod comparison;
 pub mod data;
 pub mod error;
 pub mod evaluate;

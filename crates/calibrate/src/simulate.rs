@@ -137,6 +137,22 @@ fn normal(rng: &mut impl Rng) -> f64 {
 }
 
 impl Simulator {
+    /// Whether this twin is of `nominal` (the same joints, base and tool):
+    /// compensation judged on another robot's twin would mean nothing.
+    /// `label` names the truth file in the error.
+    pub fn check_twin_of(&self, nominal: &Robot, label: &str) -> Result<(), CalibrateError> {
+        let of = self.nominal();
+        if of.joints != nominal.joints || of.base != nominal.base || of.tool != nominal.tool {
+            return Err(CalibrateError::Options(format!(
+                "{label} is a twin of `{}`, not of the robot given (`{}`): its compensation would mean nothing",
+                of.name, nominal.name
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl Simulator {
     /// Draws a twin of `nominal` with the errors `options` asks for.
     pub fn new(nominal: &Robot, options: &SimulationOptions) -> Simulator {
         let mut rng = stream(options.seed, 1);

@@ -6,18 +6,20 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::Args;
 use glam::DVec3;
-use gpcal_calibrate::MeasurementSet;
-use gpcal_calibrate::evaluate::{Accuracy, Reality, Stats, accuracy};
+use gpcal_calibrate::comparison::{
+    CompareOptions, Comparison, ComparisonReport, Poses, StatsReport, Validation, compare,
+};
+use gpcal_calibrate::evaluate::{Reality, accuracy};
 use gpcal_calibrate::features::FeatureSpec;
 use gpcal_calibrate::gp_fit::GpSettings;
 use gpcal_calibrate::joint_errors;
 use gpcal_calibrate::measurement_csv::read_measurements;
-use gpcal_calibrate::methods::{Correction, Fitted, Method, fit_all};
+use gpcal_calibrate::methods::{Correction, Method};
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::parametric::ParametricOptions;
 use gpcal_calibrate::simulate::Simulator;
-use gpcal_calibrate::split::holdout;
 use gpcal_calibrate::truth::Truth;
+use gpcal_calibrate::{CalibrateError, MeasurementSet};
 use gpcal_kinematics::Robot;
 use serde_json::json;
 
@@ -215,145 +217,163 @@ fn load_twin(path: &Path, nominal: &Robot) -> Result<Simulator> {
     let text = super::read_text(path)?;
     let label = path.display().to_string();
     let twin = Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?;
-    let of = twin.nominal();
-    if of.joints != nominal.joints || of.base != nominal.base || of.tool != nominal.tool {
-        bail!(
-            "{label} is a twin of `{}`, not of the robot given (`{}`): its compensation would mean nothing",
-            of.name,
-            nominal.name
-        );
-    }
+    twin.check_twin_of(nominal, &label)?;
     Ok(twin)
 }
 
-fn stats_json(s: &Stats) -> serde_json::Value {
-    json!({"mean": s.mean, "rms": s.rms, "p95": s.p95, "max": s.max, "poses": s.count})
+/// A library error, a setting said with its flag.
+fn calibrate_error(e: CalibrateError) -> anyhow::Error {
+    match e {
+        CalibrateError::Setting(e) => super::flag_error(e),
+        other => other.into(),
+    }
 }
 
-struct Scored {
-    fitted: Fitted,
-    train: Accuracy,
-    validation: Accuracy,
-    validation_errors_m: Vec<f64>,
-    /// Wall time of scoring the fit and validation poses (s).
-    scoring_s: f64,
+impl CalibrateArgs {
+    /// Every file the run reads and writes, planned before any work.
+    fn outputs(&self, methods: &[Method]) -> Result<Outputs> {
+        let mut outputs = Outputs::new();
+        outputs
+            .input("--robot", self.robot.as_ref())
+            .input("--data", &self.data)
+            .input_opt("--validate", self.validate.as_deref())
+            .input_opt("--truth", self.truth.as_deref())
+            .output_opt("--output", self.output.as_deref())?
+            .output_opt("--robot-out", self.robot_out.as_deref())?
+            .output_opt("--report", self.report.as_deref())?;
+        if let Some(dir) = &self.plots {
+            let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+            for file in super::plots::planned_files(dir, &names) {
+                outputs.output("--plots", &file)?;
+            }
+        }
+        Ok(outputs)
+    }
+
+    fn options(&self) -> Result<CompareOptions> {
+        let marker = parse_list(&self.marker_mm, 3, "--marker-mm")?;
+        if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
+            bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
+        }
+        Ok(CompareOptions {
+            parametric: ParametricOptions {
+                use_orientation: !self.no_orientation,
+                tool_guess: DVec3::from_slice(&marker) * 1e-3,
+                ..ParametricOptions::default()
+            },
+            gp: self.gp.settings()?,
+        })
+    }
+
+    /// The fitting and validation poses.
+    fn poses(&self, nominal: &Robot) -> Result<Poses> {
+        let data = load_measurements(&self.data, nominal)?;
+        let validation = match &self.validate {
+            Some(path) => Validation::Poses {
+                set: load_measurements(path, nominal)?,
+                label: path.display().to_string(),
+            },
+            None => Validation::Holdout {
+                fraction: self.holdout,
+                seed: self.split_seed,
+            },
+        };
+        Poses::new(data, &self.data.display().to_string(), validation).map_err(calibrate_error)
+    }
 }
 
 pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
-    let mut outputs = Outputs::new();
-    outputs
-        .input("--robot", args.robot.as_ref())
-        .input("--data", &args.data)
-        .input_opt("--validate", args.validate.as_deref())
-        .input_opt("--truth", args.truth.as_deref())
-        .output_opt("--output", args.output.as_deref())?
-        .output_opt("--robot-out", args.robot_out.as_deref())?
-        .output_opt("--report", args.report.as_deref())?;
     let methods = Method::parse_list(&args.method)?;
-    if let Some(dir) = &args.plots {
-        let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
-        for file in super::plots::planned_files(dir, &names) {
-            outputs.output("--plots", &file)?;
-        }
-    }
+    let mut outputs = args.outputs(&methods)?;
     let nominal = load_robot(&args.robot)?;
-    if !(0.0..1.0).contains(&args.holdout) {
-        bail!("--holdout must be in [0, 1), got {}", args.holdout);
-    }
-    let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
-    if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
-        bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
-    }
-    let gp = args.gp.settings()?;
-    let data = load_measurements(&args.data, &nominal)?;
-    let (fit_set, validation_set, split) = match &args.validate {
-        Some(path) => {
-            // The corrections may read the data's extra columns: the validation
-            // poses must have them too, in the same order.
-            let validation = load_measurements(path, &nominal)?
-                .with_extras(&data.extra_names)
-                .map_err(|e| anyhow::anyhow!("{}: {e} (--data has it)", path.display()))?;
-            (
-                data,
-                validation,
-                format!("validation file {}", path.display()),
-            )
-        }
-        None => {
-            let (fit_rows, validation_rows) = holdout(data.len(), args.holdout, args.split_seed);
-            (
-                data.select(&fit_rows),
-                data.select(&validation_rows),
-                format!(
-                    "holdout {} of {}, split seed {}",
-                    args.holdout,
-                    args.data.display(),
-                    args.split_seed
-                ),
-            )
-        }
-    };
-    if validation_set.is_empty() {
-        bail!(
-            "--holdout {} of {} poses holds out none: give a larger --holdout or --validate FILE",
-            args.holdout,
-            fit_set.len()
-        );
-    }
-    fit_set
-        .check_calibratable(&format!("{} (fitting poses)", args.data.display()))
-        .map_err(anyhow::Error::msg)?;
+    let options = args.options()?;
+    let poses = args.poses(&nominal)?;
     let twin = args
         .truth
         .as_deref()
         .map(|p| load_twin(p, &nominal))
         .transpose()?;
-    let options = ParametricOptions {
-        use_orientation: !args.no_orientation,
-        tool_guess: DVec3::from_slice(&marker) * 1e-3,
-        ..ParametricOptions::default()
-    };
-
-    let scored: Vec<Scored> = with_threads(args.threads, || -> Result<Vec<Scored>> {
-        let mut out = Vec::new();
-        let mut first_order: Option<Robot> = None;
-        for fitted in fit_all(&methods, &nominal, &fit_set, &options, &gp)? {
-            // First-order compensation uses the registered nominal robot's Jacobian.
-            let jacobian_robot =
-                first_order.get_or_insert_with(|| fitted.calibration.registered.clone());
-            let reality = match &twin {
-                Some(t) => Reality::Simulated(t),
-                None => Reality::FirstOrder(jacobian_robot),
-            };
-            let scoring = std::time::Instant::now();
-            let model = fitted.model();
-            let train = accuracy(model.as_ref(), &fit_set, &reality);
-            let validation = accuracy(model.as_ref(), &validation_set, &reality);
-            let validation_errors_m =
-                gpcal_calibrate::evaluate::forward_errors(model.as_ref(), &validation_set);
-            drop(model);
-            out.push(Scored {
-                fitted,
-                train,
-                validation,
-                validation_errors_m,
-                scoring_s: scoring.elapsed().as_secs_f64(),
-            });
-        }
-        Ok(out)
+    let comparison = with_threads(args.threads, || {
+        compare(&methods, &nominal, &poses, &options, twin.as_ref())
     })??;
+    print_comparison(&comparison, &nominal, &poses)?;
+    let best = comparison.best();
+    if let Some(path) = &args.output {
+        let model = CalibrationModel::new(
+            &best.fitted,
+            &nominal,
+            poses.fit.len(),
+            Some(&best.validation),
+        );
+        outputs.stage(path, model.to_json());
+    }
+    if let Some(path) = &args.robot_out {
+        let robot = &best.fitted.calibration.robot;
+        let is_urdf = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        outputs.stage(
+            path,
+            if is_urdf {
+                robot.to_urdf()
+            } else {
+                robot.to_toml()
+            },
+        );
+    }
+    if let Some(dir) = &args.plots {
+        write_plots(&mut outputs, dir, &comparison)?;
+    }
+    if let Some(path) = &args.report {
+        let data = args.data.display().to_string();
+        let report = ComparisonReport::new(&comparison, &nominal.name, &data, &poses);
+        outputs.stage(path, report.to_json());
+    }
+    outputs.commit()?;
+    if let Some(path) = &args.output {
+        note!(
+            "saved the {} model -> {}",
+            best.fitted.method.name(),
+            path.display()
+        );
+    }
+    Ok(())
+}
 
-    let basis = match &twin {
-        Some(_) => Reality::Simulated(twin.as_ref().expect("twin")).describe(),
-        None => "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position",
-    };
+/// Error histograms and per-pose errors of every method, and each GP
+/// method's convergence per output.
+fn write_plots(outputs: &mut Outputs, dir: &Path, comparison: &Comparison) -> Result<()> {
+    let series: Vec<(&str, &[f64])> = comparison
+        .methods
+        .iter()
+        .map(|s| (s.fitted.method.name(), s.validation_errors_m.as_slice()))
+        .collect();
+    super::plots::write_plots(outputs, dir, &series)?;
+    for s in &comparison.methods {
+        if let Some(correction) = &s.fitted.correction {
+            let curves: Vec<(&str, &[f64])> = correction
+                .programs()
+                .iter()
+                .map(|p| (p.output.as_str(), p.convergence.as_slice()))
+                .collect();
+            let name = s.fitted.method.name();
+            let file = dir.join(format!("convergence_{name}.svg"));
+            super::plots::write_convergence(outputs, &file, name, &curves)?;
+        }
+    }
+    Ok(())
+}
+
+/// The comparison table, then what each method identified and evolved.
+fn print_comparison(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<()> {
     say!(
-        "{}: {} fitting poses, {} validation poses ({split})",
+        "{}: {} fitting poses, {} validation poses ({})",
         nominal.name,
-        fit_set.len(),
-        validation_set.len()
+        poses.fit.len(),
+        poses.validation.len(),
+        poses.split
     );
-    say!("compensation: {basis}");
+    say!("compensation: {}", comparison.compensation_basis);
     say!(
         "{:<11} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
         "method",
@@ -367,7 +387,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         "train mean",
         "fit s"
     );
-    for s in &scored {
+    for s in &comparison.methods {
         let (v, c) = (&s.validation.forward, &s.validation.compensation);
         say!(
             "{:<11} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
@@ -384,24 +404,31 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         );
     }
     say!("(mm; validation = forward accuracy on held-out poses)");
-    for s in scored
-        .iter()
-        .filter(|s| s.fitted.method == Method::Parametric)
-    {
+    print_identified(comparison)?;
+    print_left_out(comparison)
+}
+
+/// The parametric fit's conditioning, joint error terms and evolved programs.
+fn print_identified(comparison: &Comparison) -> Result<()> {
+    for s in &comparison.methods {
         let c = &s.fitted.calibration;
+        if s.fitted.method != Method::Parametric {
+            continue;
+        }
+        let fixed = c.fixed_names();
         say!(
             "parametric: fixed as unidentifiable: {}; condition number {:.3e}, O1 {:.4}, {} iterations",
-            if c.fixed_names().is_empty() {
+            if fixed.is_empty() {
                 "none".to_string()
             } else {
-                c.fixed_names().join(", ")
+                fixed.join(", ")
             },
             c.identifiability.condition_number,
             c.identifiability.observability_o1,
             c.iterations
         );
     }
-    for s in &scored {
+    for s in &comparison.methods {
         if let Some(coefficients) = &s.fitted.calibration.joint_error_coefficients {
             let largest: Vec<String> = joint_errors::terms(coefficients)
                 .into_iter()
@@ -415,22 +442,25 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             );
         }
     }
-    for s in &scored {
-        if let Some(correction) = &s.fitted.correction {
-            for p in correction.programs() {
-                say!(
-                    "{} {} (length {}): {} * ({}) + {}",
-                    s.fitted.method.name(),
-                    p.output,
-                    p.length(),
-                    p.model.scaling.0,
-                    p.infix,
-                    p.model.scaling.1
-                );
-            }
+    for s in &comparison.methods {
+        for p in s.fitted.correction.iter().flat_map(|c| c.programs()) {
+            say!(
+                "{} {} (length {}): {} * ({}) + {}",
+                s.fitted.method.name(),
+                p.output,
+                p.length(),
+                p.model.scaling.0,
+                p.infix,
+                p.model.scaling.1
+            );
         }
     }
-    if let Some(s) = scored.first()
+    Ok(())
+}
+
+/// Poses a score left out, and why.
+fn print_left_out(comparison: &Comparison) -> Result<()> {
+    if let Some(s) = comparison.methods.first()
         && s.validation.singular > 0
     {
         note!(
@@ -438,157 +468,28 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             s.validation.singular
         );
     }
-    for s in &scored {
+    for s in &comparison.methods {
+        let name = s.fitted.method.name();
         if let Some(Correction::Inverse(layer)) = &s.fitted.correction
             && layer.skipped > 0
         {
             note!(
-                "note: {}: {} fitting pose(s) left out (base IK unreachable, in another configuration or near a singularity)",
-                s.fitted.method.name(),
+                "note: {name}: {} fitting pose(s) left out (base IK unreachable, in another configuration or near a singularity)",
                 layer.skipped
             );
         }
         if s.validation.unreachable > 0 {
             note!(
-                "warning: {}: no joints within limits for {} validation target(s) (left out of compensation)",
-                s.fitted.method.name(),
+                "warning: {name}: no joints within limits for {} validation target(s) (left out of compensation)",
                 s.validation.unreachable
             );
         }
         if s.validation.unpredicted > 0 {
             note!(
-                "warning: {}: no forward prediction for {} validation pose(s) (left out of val)",
-                s.fitted.method.name(),
+                "warning: {name}: no forward prediction for {} validation pose(s) (left out of val)",
                 s.validation.unpredicted
             );
         }
-    }
-
-    let best = scored
-        .iter()
-        .min_by(|a, b| {
-            a.validation
-                .forward
-                .rms
-                .total_cmp(&b.validation.forward.rms)
-        })
-        .expect("at least one method");
-    let mut saved = None;
-    if let Some(path) = &args.output {
-        let model = CalibrationModel::new(
-            &best.fitted,
-            &nominal,
-            fit_set.len(),
-            Some(&best.validation),
-        );
-        outputs.stage(path, model.to_json());
-        saved = Some(format!(
-            "saved the {} model -> {}",
-            best.fitted.method.name(),
-            path.display()
-        ));
-    }
-    if let Some(path) = &args.robot_out {
-        let robot = &best.fitted.calibration.robot;
-        let is_urdf = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        let text = if is_urdf {
-            robot.to_urdf()
-        } else {
-            robot.to_toml()
-        };
-        outputs.stage(path, text);
-    }
-    if let Some(dir) = &args.plots {
-        let series: Vec<(&str, &[f64])> = scored
-            .iter()
-            .map(|s| (s.fitted.method.name(), s.validation_errors_m.as_slice()))
-            .collect();
-        super::plots::write_plots(&mut outputs, dir, &series)?;
-        for s in &scored {
-            if let Some(correction) = &s.fitted.correction {
-                let curves: Vec<(&str, &[f64])> = correction
-                    .programs()
-                    .iter()
-                    .map(|p| (p.output.as_str(), p.convergence.as_slice()))
-                    .collect();
-                let file = dir.join(format!("convergence_{}.svg", s.fitted.method.name()));
-                super::plots::write_convergence(
-                    &mut outputs,
-                    &file,
-                    s.fitted.method.name(),
-                    &curves,
-                )?;
-            }
-        }
-    }
-    if let Some(path) = &args.report {
-        let methods_json: Vec<serde_json::Value> = scored
-            .iter()
-            .map(|s| {
-                let c = &s.fitted.calibration;
-                let v = &s.validation.forward;
-                json!({
-                    "method": s.fitted.method.name(),
-                    "val_mean_mm": v.mean,
-                    "val_rms_mm": v.rms,
-                    "val_p95_mm": v.p95,
-                    "val_max_mm": v.max,
-                    "train_mean_mm": s.train.forward.mean,
-                    "train_rms_mm": s.train.forward.rms,
-                    "fit_s": s.fitted.fit_s,
-                    "time_s": {
-                        "base": s.fitted.base_s,
-                        "layer": s.fitted.layer_s,
-                        "scoring": s.scoring_s,
-                    },
-                    "compensation_mm": stats_json(&s.validation.compensation),
-                    "unreachable": s.validation.unreachable,
-                    "singular": s.validation.singular,
-                    "unpredicted": s.validation.unpredicted,
-                    "orientation_deg": s.validation.orientation_deg.as_ref().map(stats_json),
-                    "fixed": c.fixed_names(),
-                    "condition_number": c.identifiability.condition_number.is_finite().then_some(c.identifiability.condition_number),
-                    "observability_o1": c.identifiability.observability_o1,
-                    "iterations": c.iterations,
-                    "programs": s.fitted.correction.as_ref().map(|k| json!({
-                        "form": k.form(),
-                        "inputs": k.names(),
-                        "outputs": k.programs().iter().map(|p| json!({
-                            "output": p.output, "infix": p.infix, "length": p.length(),
-                            "slope": p.model.scaling.0, "intercept": p.model.scaling.1,
-                            "convergence": p.convergence,
-                        })).collect::<Vec<_>>(),
-                    })),
-                    "joint_errors_rad": c.joint_error_coefficients.as_ref().map(|k| {
-                        joint_errors::terms(k).into_iter().map(|(joint, term, v)| json!({
-                            "joint": joint, "term": term, "value": v,
-                        })).collect::<Vec<_>>()
-                    }),
-                    "parameters": c.estimates.iter().map(|e| json!({
-                        "name": e.parameter.to_string(), "nominal": e.nominal,
-                        "delta": e.delta, "sigma": e.sigma, "fixed": e.fixed,
-                    })).collect::<Vec<_>>(),
-                })
-            })
-            .collect();
-        let report = json!({
-            "robot": nominal.name,
-            "data": args.data.display().to_string(),
-            "fit_poses": fit_set.len(),
-            "validation_poses": validation_set.len(),
-            "split": split,
-            "compensation_basis": basis,
-            "methods": methods_json,
-        });
-        let mut text = serde_json::to_string_pretty(&report)?;
-        text.push('\n');
-        outputs.stage(path, text);
-    }
-    outputs.commit()?;
-    if let Some(saved) = saved {
-        note!("{saved}");
     }
     Ok(())
 }
@@ -676,7 +577,7 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
             "poses": set.len(),
             "compensation_basis": reality.describe(),
             "val_mean_mm": f.mean, "val_rms_mm": f.rms, "val_p95_mm": f.p95, "val_max_mm": f.max,
-            "compensation_mm": stats_json(c),
+            "compensation_mm": StatsReport::from(c),
             "unreachable": scores.unreachable,
             "singular": scores.singular,
         });

@@ -338,7 +338,7 @@ fn degenerate_data_is_refused_with_the_reason() {
             "holdout-too-small",
             &[("m.csv", &demo("puma560-measurements.csv"))],
             "calibrate --robot puma560 --data m.csv --holdout 0.001",
-            "--holdout 0.001 of 300 poses holds out none",
+            "--holdout: 0.001 of 300 poses holds out none",
         ),
         case(
             "constant-target",

@@ -1,6 +1,6 @@
 //! Infix printing and parsing read each other exactly.
 
-mod common;
+use crate::common;
 
 use common::*;
 use gpcal_vm::infix::{parse, print};

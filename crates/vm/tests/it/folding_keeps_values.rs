@@ -2,7 +2,7 @@
 //! folded program is valid, no longer, free of constant subtrees, and has the
 //! original's f64 value on every row, bit for bit.
 
-mod common;
+use crate::common;
 
 use common::*;
 use gpcal_vm::reference::{Kernels, evaluate_row};

@@ -1,6 +1,6 @@
 //! Parallel population evaluation gives the same bits for any thread count.
 
-mod common;
+use crate::common;
 
 use common::*;
 use gpcal_vm::population::{PopulationScratch, evaluate_population, evaluate_population_with};

@@ -1,6 +1,6 @@
 //! The batched SIMD interpreter against the plain recursive evaluator.
 
-mod common;
+use crate::common;
 
 use common::*;
 use gpcal_vm::reference::{Kernels, evaluate_row};

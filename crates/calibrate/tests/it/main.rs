@@ -1,0 +1,10 @@
+//! gpcal-calibrate's integration tests, one binary (each file a module: one link, one run).
+
+mod comparison;
+mod corrections;
+mod export;
+mod fuzz_corpus;
+mod ipa_ur10;
+mod parametric;
+mod round_trip;
+mod simulate;

@@ -1,0 +1,6 @@
+//! gpcal-evolve's integration tests, one binary (each file a module: one link, one run).
+
+mod checkpoint;
+mod engine;
+mod fuzz_corpus;
+mod operators_keep_programs_valid;
