@@ -37,6 +37,7 @@
 //! ```
 
 pub mod checks;
+pub mod commands;
 pub mod comparison;
 pub mod data;
 pub mod error;

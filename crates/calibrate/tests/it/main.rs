@@ -8,3 +8,4 @@ mod ipa_ur10;
 mod parametric;
 mod round_trip;
 mod simulate;
+mod commands;

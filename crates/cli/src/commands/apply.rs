@@ -4,26 +4,15 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
-use glam::DAffine3;
-use gpcal_calibrate::Measurement;
+use clap::Args;
+use gpcal_calibrate::commands::TargetFrame;
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::pose_table::read_poses;
 use gpcal_table::write::{csv_field, header_line, number_line};
-use rayon::prelude::*;
 
 use super::pose_io::{UnitFlags, parse_list};
 use super::with_threads;
 use crate::output::Outputs;
-
-/// The frame targets are given in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum TargetFrame {
-    /// The calibrated robot's base frame (where offline programs live).
-    Robot,
-    /// The measurement device's frame the model was calibrated in.
-    Measurement,
-}
 
 #[derive(Args)]
 pub struct ApplyArgs {
@@ -57,15 +46,13 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         .output("--output", &args.output)?;
     let label = args.model.display().to_string();
     let text = super::read_text(&args.model)?;
-    let model = CalibrationModel::from_json(&text, &label)?;
-    let robot = model.calibrated_robot(&label)?;
+    let commander = CalibrationModel::from_json(&text, &label)?.commander(&label)?;
+    let robot = commander.robot();
     let kinds = robot.joint_kinds();
-    let nominal = model.registered_nominal(&label)?;
-    let pose_model = model.pose_model(&label)?;
     let units = args.units.units();
     let table = gpcal_table::read_table::<f64>(&args.targets)?;
     let targets = read_poses(&table, units)?;
-    let extras: Vec<&[f64]> = model
+    let extras: Vec<&[f64]> = commander
         .extra_inputs()
         .iter()
         .map(|name| {
@@ -78,44 +65,9 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--seed")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
-    let to_measurement = match args.frame {
-        TargetFrame::Robot => robot.base,
-        TargetFrame::Measurement => DAffine3::IDENTITY,
-    };
-    let rows: Vec<Result<Vec<f64>, String>> = with_threads(args.threads, || {
-        // The nominal model's closed form picks the configuration (and, where
-        // it finds none, says why); the calibrated model and its layer refine
-        // from there.
-        let prepared: Vec<((DAffine3, Measurement), Option<String>)> = (0..targets.len())
-            .into_par_iter()
-            .map(|row| {
-                let target = to_measurement * targets[row];
-                let (near, why) = match nominal.ik(&target, &seed) {
-                    Ok(s) => (s.q.into_vec(), None),
-                    Err(e) => (seed.clone(), Some(format!("nominal model: {e}"))),
-                };
-                let m = Measurement {
-                    q: near,
-                    position: target.translation,
-                    orientation: Some(target.matrix3),
-                    position_std: None,
-                    extra: extras.iter().map(|column| column[row]).collect(),
-                };
-                ((target, m), why)
-            })
-            .collect();
-        let (jobs, why): (Vec<_>, Vec<_>) = prepared.into_iter().unzip();
-        pose_model
-            .commands(&jobs)
-            .into_iter()
-            .zip(why)
-            .map(|(q, why)| {
-                q.filter(|q| robot.within_limits(q)).ok_or_else(|| {
-                    why.unwrap_or_else(|| "no joints within limits reach this target".to_string())
-                })
-            })
-            .collect()
-    })?;
+    let rows = with_threads(args.threads, || {
+        commander.commands(&targets, args.frame, &extras, &seed)
+    })??;
     let mut header = vec!["row".to_string()];
     header.extend(units.pose_header());
     header.extend(units.joint_header(&kinds));
