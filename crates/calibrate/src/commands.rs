@@ -13,9 +13,9 @@ use gpcal_kinematics::Robot;
 use rayon::prelude::*;
 
 use crate::error::CalibrateError;
-use crate::evaluate::PoseModel;
 use crate::measurement::Measurement;
 use crate::model_file::CalibrationModel;
+use crate::pose_model::PoseModel;
 
 /// The frame targets are given in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -13,6 +13,10 @@
 //! is scored the same way on held-out poses; models are saved, reloaded,
 //! applied and exported.
 //!
+//! Start reading at [`comparison`] (the experiment `gpcal calibrate` runs:
+//! [`comparison::compare`]) and [`commands`] (a saved model turning targets
+//! into joint commands); `docs/architecture.md` maps the data's whole path.
+//!
 //! ```text
 //! measurements.csv ─▶ MeasurementSet ─▶ registration ─▶ parametric LM ─▶ base Robot
 //!                                          (+ joint error model for the hybrid)
@@ -43,24 +47,14 @@ pub mod data;
 pub mod error;
 pub mod evaluate;
 pub mod export;
-pub mod features;
-pub mod gp_fit;
-pub mod gp_forward;
-pub mod gp_inverse;
+pub mod geometric;
 pub mod gravity;
-pub mod identifiability;
-pub mod joint_errors;
-pub mod joint_targets;
-pub mod lm;
+pub mod layers;
 pub mod methods;
 pub mod model_file;
-pub mod parametric;
-pub mod params;
-pub mod registration;
-pub mod sensitivity;
-pub mod simulate;
-pub mod singularity;
-pub mod truth;
+pub mod pose_model;
+pub mod simulator;
+mod streams;
 
 /// Most sweeps an SVD may take: it converges in a few dozen on any finite
 /// input, and an overflowed one must end instead of spinning.
@@ -71,4 +65,11 @@ pub const SVD_EPSILON: f64 = 5.0 * f64::EPSILON;
 
 pub use data::{ipa, measurement, measurement_csv, pose_table, split, units};
 pub use error::CalibrateError;
+pub use geometric::{
+    identifiability, joint_errors, lm, parametric, params, registration, singularity,
+};
+pub use layers::{features, gp_fit, gp_forward, gp_inverse, joint_targets, sensitivity};
 pub use measurement::{Measurement, MeasurementSet};
+/// The simulator under its old name, `gpcal_calibrate::simulate`.
+pub use simulator as simulate;
+pub use simulator::truth;

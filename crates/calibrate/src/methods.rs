@@ -5,13 +5,13 @@ use std::time::Instant;
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
-use crate::evaluate::PoseModel;
 use crate::features::FeatureSpec;
 use crate::gp_fit::{EvolvedProgram, GpSettings};
 use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
 use crate::measurement::MeasurementSet;
 use crate::parametric::{ParametricCalibration, ParametricOptions, calibrate};
+use crate::pose_model::PoseModel;
 
 /// A way of building a model of the real robot from measurements.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,12 +6,13 @@ use gpcal_kinematics::Robot;
 use serde::{Deserialize, Serialize};
 
 use crate::error::CalibrateError;
-use crate::evaluate::{Accuracy, PoseModel};
+use crate::evaluate::Accuracy;
 use crate::features::{FeatureSpec, Features, measured_chain};
 use crate::gp_fit::EvolvedProgram;
 use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
 use crate::methods::{Correction, Fitted};
+use crate::pose_model::PoseModel;
 use crate::truth::Frame;
 
 pub const MODEL_FORMAT: &str = "gpcal-calibration";

@@ -10,19 +10,11 @@
 //! parents ──crossover / mutation──▶ children (always valid, within Limits)
 //! ```
 //!
-//! Status: initialisation (grow, full, ramped half-and-half, PTC2; generation
-//! 0 by ramped half-and-half or by PTC2 with uniform lengths), variation
-//! operators (subtree crossover; subtree, point, hoist, insert, remove and
-//! constant mutation), fitness (MSE, RMSE, MAE, NMSE, R^2, linear scaling), tournament
-//! selection with parsimony, a generational loop with elitism and budgets that
-//! is reproducible for any thread count, a Pareto front of accuracy against
-//! length, weighted leaves (`w * x`, one node) for the local search to scale,
-//! Levenberg-Marquardt local search on constants (exact VM Jacobians, on all
-//! rows or a fixed sample of them),
-//! generational, steady-state and keep-best replacement, pole checks (interval
-//! arithmetic over the data's box, or sampling rows and box points), sampled rows, checkpoints with
-//! exact resume (refused when the run's settings or data differ), and multi-target runs in parallel (over one dataset, or one
-//! per target when each output reads its own inputs).
+//! Start reading at [`regression`] (symbolic regression as an application:
+//! a problem from a table, settings, [`regression::fit`]) or at the loop in
+//! `algorithm.rs` ([`run`], [`run_resumable`]); `docs/architecture.md` maps
+//! every file. Runs are reproducible for any thread count: every random draw
+//! comes from a stream named by (seed, generation, index) ([`streams`]).
 //!
 //! ```
 //! use gpcal_evolve::{Limits, PrimitiveSet, creator, crossover};

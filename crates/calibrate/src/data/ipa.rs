@@ -14,7 +14,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use crate::error::CalibrateError;
-use crate::evaluate::TEMPERATURE_COLUMN;
+use crate::measurement::TEMPERATURE_COLUMN;
 use crate::measurement::{Measurement, MeasurementSet};
 
 const JOINTS: [&str; 6] = [

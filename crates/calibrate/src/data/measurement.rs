@@ -21,6 +21,9 @@ pub struct Measurement {
 /// separate the base, the marker and the joints' errors.
 pub const MIN_DISTINCT_POSES: usize = 10;
 
+/// The extra input the simulator reads as the robot's temperature (deg C).
+pub const TEMPERATURE_COLUMN: &str = "temperature_c";
+
 /// Measurements of one robot in one measurement frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeasurementSet {

@@ -1,6 +1,6 @@
 //! Held-out validation: which poses fit and which only judge.
 
-use crate::simulate::stream;
+use crate::streams::stream;
 use rand::seq::SliceRandom;
 
 /// Splits `0..n` into (fitting, validation) indices with a `fraction` of the

@@ -15,7 +15,14 @@ fn commands_reach_the_calibrated_robots_own_poses() {
     let joints = sample_joints(&nominal, 60, &mut stream(2, 100)).unwrap();
     let set = twin.measure(&joints, &vec![20.0; 60], 2).unwrap();
     let options = ParametricOptions::default();
-    let fitted = fit(Method::Parametric, &nominal, &set, &options, &GpSettings::default()).unwrap();
+    let fitted = fit(
+        Method::Parametric,
+        &nominal,
+        &set,
+        &options,
+        &GpSettings::default(),
+    )
+    .unwrap();
     let saved = CalibrationModel::new(&fitted, &nominal, set.len(), None).to_json();
     let model = CalibrationModel::from_json(&saved, "m.json").unwrap();
     let commander = model.commander("m.json").unwrap();
@@ -43,9 +50,15 @@ fn commands_reach_the_calibrated_robots_own_poses() {
         .unwrap();
     assert!(answer[0].is_err());
     // The seed and extra inputs must fit the model.
-    assert!(commander.commands(&[far], TargetFrame::Robot, &[], &[0.0; 5]).is_err());
+    assert!(
+        commander
+            .commands(&[far], TargetFrame::Robot, &[], &[0.0; 5])
+            .is_err()
+    );
     let extra = [0.0];
-    assert!(commander
-        .commands(&[far], TargetFrame::Robot, &[&extra[..]], &[0.0; 6])
-        .is_err());
+    assert!(
+        commander
+            .commands(&[far], TargetFrame::Robot, &[&extra[..]], &[0.0; 6])
+            .is_err()
+    );
 }

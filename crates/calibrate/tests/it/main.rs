@@ -1,5 +1,6 @@
 //! gpcal-calibrate's integration tests, one binary (each file a module: one link, one run).
 
+mod commands;
 mod comparison;
 mod corrections;
 mod export;
@@ -8,4 +9,3 @@ mod ipa_ur10;
 mod parametric;
 mod round_trip;
 mod simulate;
-mod commands;

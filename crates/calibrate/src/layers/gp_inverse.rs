@@ -15,7 +15,6 @@ use gpcal_kinematics::ik::numeric::{Options, solve};
 use rayon::prelude::*;
 
 use crate::error::CalibrateError;
-use crate::evaluate::PoseModel;
 use crate::features::{Features, PoseInputs, measured_chain};
 use crate::gp_fit::{
     EvolvedProgram, GpSettings, LayerBudget, fit_outputs, predict_columns, predict_row,
@@ -23,7 +22,8 @@ use crate::gp_fit::{
 use crate::joint_errors::{JointErrorBasis, OFFSET_PRIOR_RAD, PRIOR_RAD, TERMS};
 use crate::joint_targets::JointTargets;
 use crate::measurement::{Measurement, MeasurementSet};
-use crate::simulate::MIN_CONDITIONING;
+use crate::pose_model::PoseModel;
+use crate::singularity::MIN_CONDITIONING;
 use crate::singularity::conditioning;
 
 /// A pose whose base-model IK lands further than this from the commanded joints

@@ -8,11 +8,11 @@ use glam::{DAffine3, DVec3};
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
-use crate::evaluate::PoseModel;
 use crate::features::{Features, measured_chain};
 use crate::gp_fit::{EvolvedProgram, GpSettings, LayerBudget, fit_outputs, predict_row};
 use crate::gp_inverse::base_ik;
 use crate::measurement::{Measurement, MeasurementSet};
+use crate::pose_model::PoseModel;
 
 /// A base model plus evolved position corrections of its forward kinematics.
 #[derive(Clone, Debug)]

@@ -10,9 +10,11 @@ use std::collections::BTreeMap;
 
 use glam::{DAffine3, DMat3, DVec3};
 use gpcal_kinematics::{Geometry, Robot};
-use rand::{Rng, RngExt, SeedableRng};
+use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 use rand_pcg::Pcg64Mcg;
+
+pub mod truth;
 
 use crate::error::CalibrateError;
 use crate::gravity::MassModel;
@@ -127,10 +129,7 @@ pub struct Simulator {
     geometric: Robot,
 }
 
-/// Independent random streams for the parts of a simulation, from one seed.
-pub fn stream(seed: u64, purpose: u64) -> Pcg64Mcg {
-    Pcg64Mcg::seed_from_u64(seed ^ purpose.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-}
+pub use crate::streams::stream;
 
 fn normal(rng: &mut impl Rng) -> f64 {
     rng.sample(StandardNormal)
@@ -408,15 +407,14 @@ impl Simulator {
             });
         }
         Ok(MeasurementSet {
-            extra_names: vec![crate::evaluate::TEMPERATURE_COLUMN.into()],
+            extra_names: vec![crate::measurement::TEMPERATURE_COLUMN.into()],
             unreadable: Vec::new(),
             measurements,
         })
     }
 }
 
-/// Smallest scaled singular value a sampled pose must keep (away from singularities).
-pub const MIN_CONDITIONING: f64 = 0.05;
+pub use crate::singularity::MIN_CONDITIONING;
 
 /// `n` random commanded joint vectors within the limits (angles within one turn),
 /// with the tool above the base plane and away from singularities.

@@ -40,3 +40,7 @@ pub fn reach(robot: &Robot) -> f64 {
         .sum::<f64>()
         + robot.tool.translation.length()
 }
+
+/// Smallest scaled singular value a sampled pose must keep (away from
+/// singularities), and a pose an inverse layer fits on.
+pub const MIN_CONDITIONING: f64 = 0.05;

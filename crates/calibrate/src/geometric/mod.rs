@@ -1,0 +1,12 @@
+//! Geometric calibration: the parameters a chain can be wrong in, the
+//! registration of the measurement frame, Levenberg-Marquardt on the
+//! parameters with their identifiability, the joint error model the hybrid's
+//! geometry is identified beside, and the conditioning that marks singular poses.
+
+pub mod identifiability;
+pub mod joint_errors;
+pub mod lm;
+pub mod parametric;
+pub mod params;
+pub mod registration;
+pub mod singularity;
