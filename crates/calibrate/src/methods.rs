@@ -59,23 +59,16 @@ impl Method {
 
     /// Parses a comma-separated list of method names, or `all`.
     pub fn parse_list(text: &str) -> Result<Vec<Method>, CalibrateError> {
+        let mut known: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        known.push("all");
         let mut out = Vec::new();
-        for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
-            let found: Vec<Method> = if word == "all" {
-                Method::ALL.to_vec()
-            } else {
-                match Method::ALL.iter().find(|m| m.name() == word) {
-                    Some(m) => vec![*m],
-                    None => {
-                        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-                        return Err(CalibrateError::Options(format!(
-                            "unknown method `{word}` (choose from {}, all)",
-                            names.join(", ")
-                        )));
-                    }
-                }
-            };
-            for m in found {
+        for word in
+            gpcal_table::lists::choices(text, &known, "method").map_err(CalibrateError::Options)?
+        {
+            let found = Method::ALL
+                .iter()
+                .filter(|m| word == "all" || m.name() == word);
+            for &m in found {
                 if !out.contains(&m) {
                     out.push(m);
                 }

@@ -27,6 +27,7 @@ pub mod checks;
 pub mod error;
 mod fields;
 pub mod files;
+pub mod lists;
 mod number;
 mod read;
 pub mod units;

@@ -38,6 +38,7 @@
 //! ```
 
 mod bounds;
+#[cfg(any(test, feature = "testing"))]
 pub mod checks;
 pub mod dataset;
 pub mod encoding;
@@ -51,10 +52,13 @@ pub mod math;
 pub mod op;
 pub mod population;
 pub mod program;
+#[cfg(any(test, feature = "testing"))]
 pub mod random;
 pub mod real;
+#[cfg(any(test, feature = "testing"))]
 pub mod reference;
 pub mod structure;
+#[cfg(any(test, feature = "testing"))]
 pub mod throughput;
 pub mod validate;
 

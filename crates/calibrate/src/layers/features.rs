@@ -54,19 +54,24 @@ impl FeatureSpec {
             sensitivity: false,
             extra: false,
         };
-        for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+        const KNOWN: [&str; 6] = [
+            "joints",
+            "trig",
+            "torque",
+            "deflection",
+            "sensitivity",
+            "extra",
+        ];
+        let chosen = gpcal_table::lists::choices(text, &KNOWN, "GP input")
+            .map_err(CalibrateError::Options)?;
+        for word in chosen {
             match word {
                 "joints" => spec.joints = true,
                 "trig" => spec.trig = true,
                 "torque" => spec.torque = true,
                 "deflection" => spec.deflection = true,
                 "sensitivity" => spec.sensitivity = true,
-                "extra" => spec.extra = true,
-                other => {
-                    return Err(CalibrateError::Options(format!(
-                        "unknown GP input `{other}` (choose from joints, trig, torque, deflection, sensitivity, extra)"
-                    )));
-                }
+                _ => spec.extra = true,
             }
         }
         if !(spec.joints

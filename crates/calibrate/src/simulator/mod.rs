@@ -50,19 +50,17 @@ impl ErrorKinds {
             gear: false,
             thermal: false,
         };
-        for word in text.split(',').map(str::trim).filter(|w| !w.is_empty()) {
+        const KNOWN: [&str; 6] = ["geometric", "compliance", "gear", "thermal", "all", "none"];
+        let chosen = gpcal_table::lists::choices(text, &KNOWN, "error kind")
+            .map_err(CalibrateError::Options)?;
+        for word in chosen {
             match word {
                 "geometric" => kinds.geometric = true,
                 "compliance" => kinds.compliance = true,
                 "gear" => kinds.gear = true,
                 "thermal" => kinds.thermal = true,
                 "all" => kinds = ErrorKinds::ALL,
-                "none" => {}
-                other => {
-                    return Err(CalibrateError::Options(format!(
-                        "unknown error kind `{other}` (choose from geometric, compliance, gear, thermal, all, none)"
-                    )));
-                }
+                _ => {}
             }
         }
         Ok(kinds)

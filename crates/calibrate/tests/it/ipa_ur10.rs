@@ -30,8 +30,11 @@ fn parametric_ur10_reaches_the_published_accuracy() {
             continue;
         };
         let set = read_ipa(&file).unwrap().set;
+        // Series A's 11,910 poses give the same mean on every split (0.393 to
+        // 0.400 mm over five): two splits tell; Series D's 632 vary more.
+        let splits = if name == "Series_A" { 2 } else { 5 };
         let mut means = Vec::new();
-        for seed in 1..=5 {
+        for seed in 1..=splits {
             let (fit, validation) = holdout(set.len(), 0.5, seed);
             let (fit, validation) = (set.select(&fit), set.select(&validation));
             let registered = calibrate(
@@ -74,16 +77,17 @@ fn parametric_ur10_reaches_the_published_accuracy() {
             means.push(after.forward.mean);
         }
         let mean = means.iter().sum::<f64>() / means.len() as f64;
-        eprintln!("{name}: parametric validation mean over 5 seeds {mean:.3} mm");
+        eprintln!("{name}: parametric validation mean over {splits} splits {mean:.3} mm");
         assert!(mean <= 0.45, "{name}: {mean}");
     }
 }
 
 /// The hybrid (geometry with a joint error model, then evolved per-joint
 /// corrections) against parametric calibration on the real UR10's Series D,
-/// five random 50/50 splits, default settings. The target is a mean
-/// of 0.25 mm (measured: 0.248 against parametric's 0.397); this asserts the
-/// clear gain, which does not hang on the evolution's last digits.
+/// random 50/50 splits, default settings. Over five splits the hybrid's mean
+/// is 0.248 mm against parametric's 0.397; two splits show the same clear
+/// gain (this asserts it, not the evolution's last digits) at two fifths of
+/// the cost.
 #[test]
 fn hybrid_ur10_beats_parametric_on_held_out_poses() {
     let nominal = builtin("ur10").unwrap();
@@ -93,7 +97,8 @@ fn hybrid_ur10_beats_parametric_on_held_out_poses() {
     };
     let set = read_ipa(&file).unwrap().set;
     let (mut parametric, mut hybrid) = (0.0, 0.0);
-    for seed in 1..=5 {
+    const SPLITS: u64 = 2;
+    for seed in 1..=SPLITS {
         let (fit, validation) = holdout(set.len(), 0.5, seed);
         let (fit, validation) = (set.select(&fit), set.select(&validation));
         let fitted = fit_all(
@@ -111,10 +116,12 @@ fn hybrid_ur10_beats_parametric_on_held_out_poses() {
             "Series_D seed {seed}: parametric mean {:.3} | hybrid mean {:.3} comp {:.3}",
             p.forward.mean, h.forward.mean, h.compensation.mean
         );
-        parametric += p.forward.mean / 5.0;
-        hybrid += h.forward.mean / 5.0;
+        parametric += p.forward.mean / SPLITS as f64;
+        hybrid += h.forward.mean / SPLITS as f64;
     }
-    eprintln!("Series_D over 5 seeds: parametric {parametric:.3} mm, hybrid {hybrid:.3} mm");
+    eprintln!(
+        "Series_D over {SPLITS} splits: parametric {parametric:.3} mm, hybrid {hybrid:.3} mm"
+    );
     assert!(
         hybrid <= 0.8 * parametric,
         "parametric {parametric}, hybrid {hybrid}"
