@@ -8,8 +8,10 @@
 //! fit ──methods::fit_all──▶ Fitted ──evaluate::accuracy──▶ Scored ──▶ Comparison
 //! ```
 
+mod evaluation;
 mod report;
 
+pub use evaluation::{Evaluation, EvaluationReport};
 pub use report::{ComparisonReport, MethodReport, StatsReport};
 
 use gpcal_kinematics::Robot;

@@ -51,34 +51,49 @@ pub fn parse_measurements(
     from_table(&table, robot)
 }
 
+/// Where the measurement columns are in a table's header, and the factor
+/// to SI of each.
+struct Layout {
+    joints: Vec<Located>,
+    position: [Located; 3],
+    orientation: Option<[Located; 3]>,
+    std: Option<[Located; 3]>,
+    /// Other columns holding numbers: extra inputs, kept by name.
+    extra: Vec<usize>,
+    /// Other columns that do not (notes, ids): left out, with the reason.
+    unreadable: Vec<usize>,
+}
+
 struct Located {
     index: usize,
     factor: f64,
 }
 
-fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSet, CalibrateError> {
-    let path = table.path();
-    let names = table.names();
-    let bad_header = |message: String| CalibrateError::BadHeader {
-        path: path.to_owned(),
-        message,
-    };
-    if names.len() == 1 && names[0].contains(';') {
-        return Err(bad_header(
-            "the header is separated by `;`: gpcal reads comma-separated files \
-             (convert IPA laser-tracker files with `gpcal import ipa`)"
-                .into(),
-        ));
+/// The header as the layout is read from it: names, and which are taken.
+struct Header<'a> {
+    path: &'a Path,
+    names: &'a [String],
+    used: Vec<bool>,
+}
+
+impl Header<'_> {
+    fn bad(&self, message: String) -> CalibrateError {
+        CalibrateError::BadHeader {
+            path: self.path.to_owned(),
+            message,
+        }
     }
-    let mut used = vec![false; names.len()];
-    // A quantity's column, which must carry a unit of the right kind.
-    let mut find = |base: &str,
-                    quantity: Option<Quantity>|
-     -> Result<Option<Located>, CalibrateError> {
-        let Some((index, unit)) = find_quantity(names, base).map_err(bad_header)? else {
+
+    /// A quantity's column, which must carry a unit of the right kind.
+    fn find(
+        &mut self,
+        base: &str,
+        quantity: Option<Quantity>,
+    ) -> Result<Option<Located>, CalibrateError> {
+        let Some((index, unit)) = find_quantity(self.names, base).map_err(|m| self.bad(m))? else {
             return Ok(None);
         };
-        used[index] = true;
+        self.used[index] = true;
         let unit: Unit = unit.ok_or_else(|| {
             let suffixes: Vec<&str> = match quantity {
                 Some(q) => q.suffixes().to_vec(),
@@ -89,7 +104,7 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
             };
             let choices: Vec<String> = suffixes.iter().map(|s| format!("`{base}_{s}`")).collect();
             let (last, rest) = choices.split_last().expect("units have suffixes");
-            bad_header(format!(
+            self.bad(format!(
                 "column `{base}` has no unit: name it {} or {last}",
                 rest.join(", ")
             ))
@@ -97,214 +112,272 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
         if let Some(q) = quantity
             && unit.quantity != q
         {
-            return Err(bad_header(wrong_unit(
-                &names[index],
-                unit,
-                q,
-                &format!("`{base}`"),
-            )));
+            let message = wrong_unit(&self.names[index], unit, q, &format!("`{base}`"));
+            return Err(self.bad(message));
         }
         Ok(Some(Located {
             index,
             factor: unit.to_si,
         }))
-    };
-    let require = |found: Option<Located>, base: &str| -> Result<Located, CalibrateError> {
-        found.ok_or_else(|| CalibrateError::MissingColumn {
-            path: path.to_owned(),
-            column: format!("{base}_m"),
-        })
-    };
-
-    // Joint columns: every `q<k>` in the header, which must be q1 .. qN.
-    let present: std::collections::HashSet<usize> = names
-        .iter()
-        .filter_map(|n| {
-            let base = split_unit(n).map_or(n.as_str(), |(b, _)| b);
-            base.strip_prefix('q')
-                .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
-                .and_then(|d| d.parse::<usize>().ok())
-        })
-        .collect();
-    let highest = present.iter().copied().max().unwrap_or(0);
-    let expected = robot.map(Robot::dof);
-    let count = expected.unwrap_or(highest).max(1);
-    if let (Some(robot), true) = (robot, highest > count) {
-        return Err(CalibrateError::JointCount {
-            path: path.to_owned(),
-            robot: robot.name.clone(),
-            found: highest,
-            expected: count,
-        });
     }
-    // The first joint without a column (found in as many steps as there are
-    // columns, whatever index a header names).
-    let no_column = |i: usize| {
-        let prismatic = robot.is_some_and(|r| r.joints[i - 1].kind == JointKind::Prismatic);
-        let (si, other) = if prismatic {
-            ("m", "mm")
-        } else {
-            ("rad", "deg")
+
+    /// Three columns that come together or not at all (`what` says which).
+    fn triple(
+        &mut self,
+        bases: [&str; 3],
+        quantity: Quantity,
+        what: &str,
+    ) -> Result<Option<[Located; 3]>, CalibrateError> {
+        let found = [
+            self.find(bases[0], Some(quantity))?,
+            self.find(bases[1], Some(quantity))?,
+            self.find(bases[2], Some(quantity))?,
+        ];
+        match found {
+            [Some(a), Some(b), Some(c)] => Ok(Some([a, b, c])),
+            [None, None, None] => Ok(None),
+            _ => Err(self.bad(what.into())),
+        }
+    }
+
+    /// A position axis's column, which must be there.
+    fn require(&mut self, base: &str) -> Result<Located, CalibrateError> {
+        self.find(base, Some(Quantity::Length))?
+            .ok_or_else(|| CalibrateError::MissingColumn {
+                path: self.path.to_owned(),
+                column: format!("{base}_m"),
+            })
+    }
+
+    /// Joint columns: every `q<k>` in the header, which must be q1 .. qN
+    /// (N the robot's joints when it is given).
+    fn joints(&mut self, robot: Option<&Robot>) -> Result<Vec<Located>, CalibrateError> {
+        let present: std::collections::HashSet<usize> = self
+            .names
+            .iter()
+            .filter_map(|n| {
+                let base = split_unit(n).map_or(n.as_str(), |(b, _)| b);
+                base.strip_prefix('q')
+                    .filter(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+                    .and_then(|d| d.parse::<usize>().ok())
+            })
+            .collect();
+        let highest = present.iter().copied().max().unwrap_or(0);
+        let count = robot.map(Robot::dof).unwrap_or(highest).max(1);
+        if let (Some(robot), true) = (robot, highest > count) {
+            return Err(CalibrateError::JointCount {
+                path: self.path.to_owned(),
+                robot: robot.name.clone(),
+                found: highest,
+                expected: count,
+            });
+        }
+        // The first joint without a column (found in as many steps as there
+        // are columns, whatever index a header names).
+        let no_column = |header: &Self, i: usize| {
+            let prismatic = robot.is_some_and(|r| r.joints[i - 1].kind == JointKind::Prismatic);
+            let (si, other) = if prismatic {
+                ("m", "mm")
+            } else {
+                ("rad", "deg")
+            };
+            header.bad(format!(
+                "no column for joint {i} of {count} (`q{i}_{si}` or `q{i}_{other}`)"
+            ))
         };
-        bad_header(format!(
-            "no column for joint {i} of {count} (`q{i}_{si}` or `q{i}_{other}`)"
-        ))
-    };
-    if let Some(i) = (1..=count).find(|i| !present.contains(i)) {
-        return Err(no_column(i));
-    }
-    let mut joints = Vec::with_capacity(count);
-    for i in 1..=count {
-        let quantity = robot.map(|r| match r.joints[i - 1].kind {
-            JointKind::Revolute => Quantity::Angle,
-            JointKind::Prismatic => Quantity::Length,
-        });
-        // `q01` counts as present above but is not `q1`'s name.
-        joints.push(find(&format!("q{i}"), quantity)?.ok_or_else(|| no_column(i))?);
-    }
-    let x = find("x", Some(Quantity::Length))?;
-    let x = require(x, "x")?;
-    let y = find("y", Some(Quantity::Length))?;
-    let y = require(y, "y")?;
-    let z = find("z", Some(Quantity::Length))?;
-    let z = require(z, "z")?;
-    let orientation = [
-        find("roll", Some(Quantity::Angle))?,
-        find("pitch", Some(Quantity::Angle))?,
-        find("yaw", Some(Quantity::Angle))?,
-    ];
-    let orientation = match orientation {
-        [Some(r), Some(p), Some(w)] => Some([r, p, w]),
-        [None, None, None] => None,
-        _ => {
-            return Err(bad_header(
-                "orientation needs all of roll, pitch and yaw columns".into(),
-            ));
+        if let Some(i) = (1..=count).find(|i| !present.contains(i)) {
+            return Err(no_column(self, i));
         }
-    };
-    let std = [
-        find("std_x", Some(Quantity::Length))?,
-        find("std_y", Some(Quantity::Length))?,
-        find("std_z", Some(Quantity::Length))?,
-    ];
-    let std = match std {
-        [Some(a), Some(b), Some(c)] => Some([a, b, c]),
-        [None, None, None] => None,
-        _ => {
-            return Err(bad_header(
-                "standard deviations need all of std_x, std_y and std_z columns".into(),
-            ));
+        let mut joints = Vec::with_capacity(count);
+        for i in 1..=count {
+            let quantity = robot.map(|r| match r.joints[i - 1].kind {
+                JointKind::Revolute => Quantity::Angle,
+                JointKind::Prismatic => Quantity::Length,
+            });
+            // `q01` counts as present above but is not `q1`'s name.
+            let found = self.find(&format!("q{i}"), quantity)?;
+            joints.push(found.ok_or_else(|| no_column(self, i))?);
         }
-    };
-    // Every other column is an extra input, kept by name if it holds numbers.
-    let (extra, unreadable): (Vec<usize>, Vec<usize>) = (0..names.len())
-        .filter(|&i| !used[i])
-        .partition(|&i| table.check(i, Cells::Finite).is_ok());
-    let column = |l: &Located| table.column(l.index, Cells::Finite);
-    let joint_values: Vec<&[f64]> = joints.iter().map(column).collect::<Result<_, _>>()?;
-    let position_values = [column(&x)?, column(&y)?, column(&z)?];
-    let orientation_values = match &orientation {
-        Some(o) => Some([column(&o[0])?, column(&o[1])?, column(&o[2])?]),
-        None => None,
-    };
-    let std_values = match &std {
-        Some(s) => Some([column(&s[0])?, column(&s[1])?, column(&s[2])?]),
-        None => None,
-    };
-    let extra_values: Vec<&[f64]> = extra
-        .iter()
-        .map(|&i| table.column(i, Cells::Finite))
-        .collect::<Result<_, _>>()?;
-    let bad_cell = |row: usize, index: usize, message: String| CalibrateError::BadCell {
-        path: path.to_owned(),
-        line: table.line_of(row),
-        column: names[index].clone(),
-        message,
-    };
+        Ok(joints)
+    }
+}
 
-    let mut measurements = Vec::with_capacity(table.rows());
-    for row in 0..table.rows() {
-        let position_std = match (&std, &std_values) {
-            (Some(s), Some(v)) => {
-                let v = DVec3::new(
-                    v[0][row] * s[0].factor,
-                    v[1][row] * s[1].factor,
-                    v[2][row] * s[2].factor,
-                );
+impl Layout {
+    fn of(table: &Table<f64>, robot: Option<&Robot>) -> Result<Layout, CalibrateError> {
+        let names = table.names();
+        let mut header = Header {
+            path: table.path(),
+            names,
+            used: vec![false; names.len()],
+        };
+        if names.len() == 1 && names[0].contains(';') {
+            return Err(header.bad(
+                "the header is separated by `;`: gpcal reads comma-separated files \
+                 (convert IPA laser-tracker files with `gpcal import ipa`)"
+                    .into(),
+            ));
+        }
+        let joints = header.joints(robot)?;
+        let position = [
+            header.require("x")?,
+            header.require("y")?,
+            header.require("z")?,
+        ];
+        let orientation = header.triple(
+            ["roll", "pitch", "yaw"],
+            Quantity::Angle,
+            "orientation needs all of roll, pitch and yaw columns",
+        )?;
+        let std = header.triple(
+            ["std_x", "std_y", "std_z"],
+            Quantity::Length,
+            "standard deviations need all of std_x, std_y and std_z columns",
+        )?;
+        let (extra, unreadable) = (0..names.len())
+            .filter(|&i| !header.used[i])
+            .partition(|&i| table.check(i, Cells::Finite).is_ok());
+        Ok(Layout {
+            joints,
+            position,
+            orientation,
+            std,
+            extra,
+            unreadable,
+        })
+    }
+}
+
+/// One row's values in SI, checked: positions within [`MAX_POSITION_M`],
+/// standard deviations positive and within [`MAX_STD_M`], joints within
+/// the robot's limits.
+struct Rows<'a> {
+    table: &'a Table<f64>,
+    layout: &'a Layout,
+    robot: Option<&'a Robot>,
+}
+
+impl Rows<'_> {
+    fn value(&self, l: &Located, row: usize) -> f64 {
+        let column = self
+            .table
+            .column(l.index, Cells::Finite)
+            .expect("checked columns");
+        column[row] * l.factor
+    }
+
+    fn triple(&self, ls: &[Located; 3], row: usize) -> DVec3 {
+        DVec3::new(
+            self.value(&ls[0], row),
+            self.value(&ls[1], row),
+            self.value(&ls[2], row),
+        )
+    }
+
+    fn bad_cell(&self, row: usize, index: usize, message: String) -> CalibrateError {
+        CalibrateError::BadCell {
+            path: self.table.path().to_owned(),
+            line: self.table.line_of(row),
+            column: self.table.names()[index].clone(),
+            message,
+        }
+    }
+
+    fn measurement(&self, row: usize) -> Result<Measurement, CalibrateError> {
+        let layout = self.layout;
+        let shown = gpcal_kinematics::validity::shown_number;
+        let position_std = match &layout.std {
+            Some(s) => {
+                let v = self.triple(s, row);
                 if let Some(axis) = (0..3).find(|&k| !(v[k] > 0.0 && v[k] <= MAX_STD_M)) {
-                    return Err(bad_cell(
+                    return Err(self.bad_cell(
                         row,
                         s[axis].index,
                         format!(
                             "standard deviation {} m must be positive and at most {MAX_STD_M} m",
-                            gpcal_kinematics::validity::shown_number(v[axis])
+                            shown(v[axis])
                         ),
                     ));
                 }
                 Some(v)
             }
-            _ => None,
+            None => None,
         };
-        let located = [&x, &y, &z];
-        let position = DVec3::new(
-            position_values[0][row] * x.factor,
-            position_values[1][row] * y.factor,
-            position_values[2][row] * z.factor,
-        );
+        let position = self.triple(&layout.position, row);
         if let Some(axis) = (0..3).find(|&k| position[k].abs() > MAX_POSITION_M) {
-            return Err(bad_cell(
+            return Err(self.bad_cell(
                 row,
-                located[axis].index,
+                layout.position[axis].index,
                 format!(
                     "position {} m is beyond {MAX_POSITION_M} m from the measurement frame (a unit error?)",
-                    gpcal_kinematics::validity::shown_number(position[axis])
+                    shown(position[axis])
                 ),
             ));
         }
-        let q: Vec<f64> = joint_values
-            .iter()
-            .zip(&joints)
-            .map(|(v, l)| v[row] * l.factor)
-            .collect();
-        if let Some(robot) = robot
-            && let Some(k) = (0..q.len()).find(|&k| {
-                let (lo, hi) = robot.joints[k].limits;
-                !(lo..=hi).contains(&q[k])
-            })
-        {
-            let (lo, hi) = robot.joints[k].limits;
-            return Err(CalibrateError::BadFile {
-                path: path.to_owned(),
-                message: format!(
-                    "line {}: joint {} = {} is outside {}'s limits [{lo}, {hi}]; \
-                     give a robot description with the controller's limits",
-                    table.line_of(row),
-                    k + 1,
-                    q[k],
-                    robot.name
-                ),
-            });
-        }
-        measurements.push(Measurement {
+        let q: Vec<f64> = layout.joints.iter().map(|l| self.value(l, row)).collect();
+        self.check_limits(&q, row)?;
+        let extra = layout.extra.iter().map(|&i| {
+            self.table
+                .column(i, Cells::Finite)
+                .expect("checked columns")[row]
+        });
+        Ok(Measurement {
             q,
             position,
-            orientation: orientation_values
-                .as_ref()
-                .zip(orientation.as_ref())
-                .map(|(v, o)| {
-                    rotation_from_rpy([
-                        v[0][row] * o[0].factor,
-                        v[1][row] * o[1].factor,
-                        v[2][row] * o[2].factor,
-                    ])
-                }),
+            orientation: layout.orientation.as_ref().map(|o| {
+                let v = self.triple(o, row);
+                rotation_from_rpy([v.x, v.y, v.z])
+            }),
             position_std,
-            extra: extra_values.iter().map(|v| v[row]).collect(),
-        });
+            extra: extra.collect(),
+        })
     }
+
+    fn check_limits(&self, q: &[f64], row: usize) -> Result<(), CalibrateError> {
+        let Some(robot) = self.robot else {
+            return Ok(());
+        };
+        let Some(k) = (0..q.len()).find(|&k| {
+            let (lo, hi) = robot.joints[k].limits;
+            !(lo..=hi).contains(&q[k])
+        }) else {
+            return Ok(());
+        };
+        let (lo, hi) = robot.joints[k].limits;
+        Err(CalibrateError::BadFile {
+            path: self.table.path().to_owned(),
+            message: format!(
+                "line {}: joint {} = {} is outside {}'s limits [{lo}, {hi}]; \
+                 give a robot description with the controller's limits",
+                self.table.line_of(row),
+                k + 1,
+                q[k],
+                robot.name
+            ),
+        })
+    }
+}
+
+fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSet, CalibrateError> {
+    let layout = Layout::of(table, robot)?;
+    // Every used column must hold numbers everywhere: said with its first bad cell.
+    let used = layout.joints.iter().chain(&layout.position);
+    let optional = layout.orientation.iter().chain(&layout.std).flatten();
+    for l in used.chain(optional) {
+        table.check(l.index, Cells::Finite)?;
+    }
+    let rows = Rows {
+        table,
+        layout: &layout,
+        robot,
+    };
+    let measurements = (0..table.rows())
+        .map(|row| rows.measurement(row))
+        .collect::<Result<_, _>>()?;
+    let names = table.names();
     Ok(MeasurementSet {
-        extra_names: extra.iter().map(|&i| names[i].clone()).collect(),
-        unreadable: unreadable
+        extra_names: layout.extra.iter().map(|&i| names[i].clone()).collect(),
+        unreadable: layout
+            .unreadable
             .iter()
             .map(|&i| {
                 let reason = table

@@ -138,109 +138,14 @@ pub fn calibrate(
     let mut registered = nominal.clone();
     registered.base = base * nominal.base;
     registered.tool = nominal.tool * DAffine3::from_translation(tool);
-
-    let orientation = options.use_orientation && set.has_orientation();
-    let parameters: Vec<Parameter> = params::layout(&registered, orientation)
-        .into_iter()
-        .filter(|p| options.geometry || matches!(p.part, Part::Base | Part::Tool))
-        .collect();
-    let rows_per_pose = if orientation { 6 } else { 3 };
-    let measurement_rows = rows_per_pose * set.len();
-    if measurement_rows <= parameters.len() {
-        return Err(CalibrateError::Measurements(format!(
-            "{} poses give {measurement_rows} equations for {} parameters: measure more poses",
-            set.len(),
-            parameters.len()
-        )));
-    }
-
-    let weights: Vec<DVec3> = set
-        .measurements
-        .iter()
-        .map(|m| {
-            m.position_std
-                .unwrap_or(DVec3::splat(DEFAULT_STD_M))
-                .recip()
-        })
-        .collect();
-    let prior = |p: &Parameter| {
-        if p.quantity.is_length() {
-            options.prior_length_m
-        } else {
-            options.prior_angle_rad
-        }
-    };
-    // Columns: geometric parameters, then the joint error model's terms.
-    let geometric = parameters.len();
-    let joint_basis = (options.joint_errors && options.geometry)
-        .then(|| JointErrorBasis::new(nominal, set.measurements.iter().map(|m| &m.q[..])));
-    let basis_values: Vec<Vec<[f64; TERMS]>> = joint_basis.as_ref().map_or(Vec::new(), |b| {
-        set.measurements.iter().map(|m| b.values(&m.q)).collect()
-    });
-    let columns = geometric + joint_basis.as_ref().map_or(0, |b| b.dof() * TERMS);
-    let prior_of = |k: usize| {
-        if k < geometric {
-            prior(&parameters[k])
-        } else {
-            options.prior_joint_error_rad
-        }
-    };
-    let split = |active: &[usize], x: &[f64]| -> (Vec<Parameter>, Vec<f64>, Vec<f64>) {
-        let mut chosen = Vec::new();
-        let mut deltas = Vec::new();
-        let mut coefficients = vec![0.0; columns - geometric];
-        for (&k, &v) in active.iter().zip(x) {
-            if k < geometric {
-                chosen.push(parameters[k]);
-                deltas.push(v);
-            } else {
-                coefficients[k - geometric] = v;
-            }
-        }
-        (chosen, deltas, coefficients)
-    };
-    let residuals_for = |active: &[usize], x: &[f64], prior_scale: f64| -> Vec<f64> {
-        let (chosen, deltas, coefficients) = split(active, x);
-        let robot = params::apply(&registered, &chosen, &deltas);
-        let mut out = Vec::with_capacity(measurement_rows + x.len());
-        for (i, (m, w)) in set.measurements.iter().zip(&weights).enumerate() {
-            let pose = if basis_values.is_empty() {
-                robot.fk(&m.q)
-            } else {
-                let deviation = JointErrorBasis::deviation(&basis_values[i], &coefficients);
-                let q: Vec<f64> = m.q.iter().zip(deviation).map(|(a, b)| a + b).collect();
-                robot.fk(&q)
-            };
-            let Ok(pose) = pose else {
-                out.extend(std::iter::repeat_n(f64::INFINITY, rows_per_pose));
-                continue;
-            };
-            out.extend(((pose.translation - m.position) * *w).to_array());
-            if orientation && let Some(measured) = m.orientation {
-                let turn = rotation_vector(measured * pose.matrix3.transpose());
-                let scale = options.orientation_lever_m * w.element_sum() / 3.0;
-                out.extend((turn * scale).to_array());
-            }
-        }
-        // The prior as extra residuals: deviation over its standard deviation.
-        out.extend(
-            active
-                .iter()
-                .zip(x)
-                .map(|(&k, v)| prior_scale * v / prior_of(k)),
-        );
-        out
-    };
-    let steps = vec![1e-6; columns];
-    let jacobian_for = |active: &[usize], x: &[f64], prior_scale: f64| -> DMatrix<f64> {
-        let f = |x: &[f64]| residuals_for(active, x, prior_scale);
-        central_difference_jacobian(&f, x, &steps[..x.len()], measurement_rows + x.len())
-    };
+    let problem = Problem::new(nominal, &registered, set, options)?;
+    let rows = problem.measurement_rows;
 
     // Identifiability is a property of the poses alone: leave the prior rows out.
-    let all: Vec<usize> = (0..columns).collect();
-    let start = jacobian_for(&all, &vec![0.0; columns], 1.0)
-        .rows(0, measurement_rows)
+    let all: Vec<usize> = (0..problem.columns).collect();
+    let start = problem
+        .jacobian(&all, &vec![0.0; problem.columns], 1.0)
+        .rows(0, rows)
         .into_owned();
     let identifiability = analyse(&start, set.len());
     let active = identifiability.active.clone();
@@ -249,39 +154,37 @@ pub fn calibrate(
     // prior is then weighed against that level, so on real data (misfit well above
     // the device noise) it still holds barely-seen parameters near nominal.
     let first = levenberg_marquardt(
-        |x| residuals_for(&active, x, 1.0),
-        |x| jacobian_for(&active, x, 1.0),
+        |x| problem.residuals(&active, x, 1.0),
+        |x| problem.jacobian(&active, x, 1.0),
         &vec![0.0; active.len()],
         &LmOptions {
             max_iterations: options.lm.max_iterations.min(10),
             ..options.lm.clone()
         },
     );
-    let misfit: f64 = residuals_for(&active, &first.x, 0.0)[..measurement_rows]
+    let misfit: f64 = problem.residuals(&active, &first.x, 0.0)[..rows]
         .iter()
         .map(|r| r * r)
         .sum();
-    let degrees_of_freedom = measurement_rows.saturating_sub(active.len()).max(1) as f64;
+    let degrees_of_freedom = rows.saturating_sub(active.len()).max(1) as f64;
     let prior_scale = (misfit / degrees_of_freedom).sqrt().max(1.0);
     let mut result = levenberg_marquardt(
-        |x| residuals_for(&active, x, prior_scale),
-        |x| jacobian_for(&active, x, prior_scale),
+        |x| problem.residuals(&active, x, prior_scale),
+        |x| problem.jacobian(&active, x, prior_scale),
         &first.x,
         &options.lm,
     );
     result.iterations += first.iterations;
-    let sigmas = standard_errors(&result.jacobian, result.cost, measurement_rows);
-    let (chosen, deltas, coefficients) = split(&active, &result.x);
-    let robot = {
-        let mut robot = params::apply(&registered, &chosen, &deltas);
-        robot.source = format!(
-            "gpcal parametric calibration of {} on {} poses; base is the robot in the measurement frame",
-            nominal.name,
-            set.len()
-        );
-        robot
-    };
-    let estimates = parameters
+    let sigmas = standard_errors(&result.jacobian, result.cost, rows);
+    let (chosen, deltas, coefficients) = problem.split(&active, &result.x);
+    let mut robot = params::apply(&registered, &chosen, &deltas);
+    robot.source = format!(
+        "gpcal parametric calibration of {} on {} poses; base is the robot in the measurement frame",
+        nominal.name,
+        set.len()
+    );
+    let estimates = problem
+        .parameters
         .iter()
         .enumerate()
         .map(|(k, &parameter)| {
@@ -296,6 +199,7 @@ pub fn calibrate(
         })
         .collect();
     let rms_position_m = rms_position(&robot, set);
+    let joint_error_coefficients = problem.joint_basis.is_some().then_some(coefficients);
     Ok(ParametricCalibration {
         robot,
         registered,
@@ -305,8 +209,155 @@ pub fn calibrate(
         iterations: result.iterations,
         converged: result.converged,
         rms_position_m,
-        joint_error_coefficients: joint_basis.is_some().then_some(coefficients),
+        joint_error_coefficients,
     })
+}
+
+/// The least-squares problem of one calibration: the registered robot's
+/// parameters (then the joint error model's terms, when it is identified
+/// beside them) against the weighted position (and orientation) residuals
+/// of every pose, plus a prior row per parameter.
+struct Problem<'a> {
+    registered: &'a Robot,
+    set: &'a MeasurementSet,
+    options: &'a ParametricOptions,
+    parameters: Vec<Parameter>,
+    /// Columns: the geometric parameters first, then the joint error terms.
+    geometric: usize,
+    columns: usize,
+    joint_basis: Option<JointErrorBasis>,
+    basis_values: Vec<Vec<[f64; TERMS]>>,
+    weights: Vec<DVec3>,
+    orientation: bool,
+    rows_per_pose: usize,
+    measurement_rows: usize,
+    steps: Vec<f64>,
+}
+
+impl<'a> Problem<'a> {
+    fn new(
+        nominal: &Robot,
+        registered: &'a Robot,
+        set: &'a MeasurementSet,
+        options: &'a ParametricOptions,
+    ) -> Result<Problem<'a>, CalibrateError> {
+        let orientation = options.use_orientation && set.has_orientation();
+        let parameters: Vec<Parameter> = params::layout(registered, orientation)
+            .into_iter()
+            .filter(|p| options.geometry || matches!(p.part, Part::Base | Part::Tool))
+            .collect();
+        let rows_per_pose = if orientation { 6 } else { 3 };
+        let measurement_rows = rows_per_pose * set.len();
+        if measurement_rows <= parameters.len() {
+            return Err(CalibrateError::Measurements(format!(
+                "{} poses give {measurement_rows} equations for {} parameters: measure more poses",
+                set.len(),
+                parameters.len()
+            )));
+        }
+        let weights: Vec<DVec3> = set
+            .measurements
+            .iter()
+            .map(|m| {
+                m.position_std
+                    .unwrap_or(DVec3::splat(DEFAULT_STD_M))
+                    .recip()
+            })
+            .collect();
+        let joint_basis = (options.joint_errors && options.geometry)
+            .then(|| JointErrorBasis::new(nominal, set.measurements.iter().map(|m| &m.q[..])));
+        let basis_values: Vec<Vec<[f64; TERMS]>> = joint_basis.as_ref().map_or(Vec::new(), |b| {
+            set.measurements.iter().map(|m| b.values(&m.q)).collect()
+        });
+        let geometric = parameters.len();
+        let columns = geometric + joint_basis.as_ref().map_or(0, |b| b.dof() * TERMS);
+        Ok(Problem {
+            registered,
+            set,
+            options,
+            parameters,
+            geometric,
+            columns,
+            joint_basis,
+            basis_values,
+            weights,
+            orientation,
+            rows_per_pose,
+            measurement_rows,
+            steps: vec![1e-6; columns],
+        })
+    }
+
+    /// The prior's standard deviation of column `k`.
+    fn prior_of(&self, k: usize) -> f64 {
+        let options = self.options;
+        if k >= self.geometric {
+            options.prior_joint_error_rad
+        } else if self.parameters[k].quantity.is_length() {
+            options.prior_length_m
+        } else {
+            options.prior_angle_rad
+        }
+    }
+
+    /// The `active` columns' values `x` as geometric parameters with their
+    /// deviations, and the joint error coefficients (zero where inactive).
+    fn split(&self, active: &[usize], x: &[f64]) -> (Vec<Parameter>, Vec<f64>, Vec<f64>) {
+        let mut chosen = Vec::new();
+        let mut deltas = Vec::new();
+        let mut coefficients = vec![0.0; self.columns - self.geometric];
+        for (&k, &v) in active.iter().zip(x) {
+            if k < self.geometric {
+                chosen.push(self.parameters[k]);
+                deltas.push(v);
+            } else {
+                coefficients[k - self.geometric] = v;
+            }
+        }
+        (chosen, deltas, coefficients)
+    }
+
+    /// Weighted residuals of every pose, then the prior rows scaled by `prior_scale`.
+    fn residuals(&self, active: &[usize], x: &[f64], prior_scale: f64) -> Vec<f64> {
+        let (chosen, deltas, coefficients) = self.split(active, x);
+        let robot = params::apply(self.registered, &chosen, &deltas);
+        let mut out = Vec::with_capacity(self.measurement_rows + x.len());
+        for (i, (m, w)) in self.set.measurements.iter().zip(&self.weights).enumerate() {
+            let pose = if self.basis_values.is_empty() {
+                robot.fk(&m.q)
+            } else {
+                let deviation = JointErrorBasis::deviation(&self.basis_values[i], &coefficients);
+                let q: Vec<f64> = m.q.iter().zip(deviation).map(|(a, b)| a + b).collect();
+                robot.fk(&q)
+            };
+            let Ok(pose) = pose else {
+                out.extend(std::iter::repeat_n(f64::INFINITY, self.rows_per_pose));
+                continue;
+            };
+            out.extend(((pose.translation - m.position) * *w).to_array());
+            if self.orientation
+                && let Some(measured) = m.orientation
+            {
+                let turn = rotation_vector(measured * pose.matrix3.transpose());
+                let scale = self.options.orientation_lever_m * w.element_sum() / 3.0;
+                out.extend((turn * scale).to_array());
+            }
+        }
+        // The prior as extra residuals: deviation over its standard deviation.
+        out.extend(
+            active
+                .iter()
+                .zip(x)
+                .map(|(&k, v)| prior_scale * v / self.prior_of(k)),
+        );
+        out
+    }
+
+    fn jacobian(&self, active: &[usize], x: &[f64], prior_scale: f64) -> DMatrix<f64> {
+        let f = |x: &[f64]| self.residuals(active, x, prior_scale);
+        let rows = self.measurement_rows + x.len();
+        central_difference_jacobian(&f, x, &self.steps[..x.len()], rows)
+    }
 }
 
 /// Standard errors from `s^2 (JᵀJ)^-1`, with `s^2` the residual variance over

@@ -7,9 +7,8 @@ use anyhow::{Result, bail};
 use clap::Args;
 use glam::DVec3;
 use gpcal_calibrate::comparison::{
-    CompareOptions, Comparison, ComparisonReport, Poses, StatsReport, Validation, compare,
+    CompareOptions, Comparison, ComparisonReport, EvaluationReport, Poses, Validation, compare,
 };
-use gpcal_calibrate::evaluate::{Reality, accuracy};
 use gpcal_calibrate::features::FeatureSpec;
 use gpcal_calibrate::gp_fit::GpSettings;
 use gpcal_calibrate::joint_errors;
@@ -21,7 +20,6 @@ use gpcal_calibrate::simulate::Simulator;
 use gpcal_calibrate::truth::Truth;
 use gpcal_calibrate::{CalibrateError, MeasurementSet};
 use gpcal_kinematics::Robot;
-use serde_json::json;
 
 use super::pose_io::parse_list;
 use super::robot::load_robot;
@@ -502,52 +500,23 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         .input_opt("--truth", args.truth.as_deref())
         .output_opt("--report", args.report.as_deref())?;
     let label = args.model.display().to_string();
+    let data = args.data.display().to_string();
     let text = super::read_text(&args.model)?;
     let model = CalibrationModel::from_json(&text, &label)?;
-    let robot = model.calibrated_robot(&label)?;
-    let set = load_measurements(&args.data, &robot)?
-        .with_extras(model.extra_inputs())
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.data.display()))?;
-    let pose_model = model.pose_model(&label)?;
+    let set = load_measurements(&args.data, &model.calibrated_robot(&label)?)?;
     let twin = match &args.truth {
         Some(path) => Some(load_twin(path, &model.nominal_robot(&label)?)?),
         None => None,
     };
-    let registered = model.registered_nominal(&label)?;
-    let reality = match &twin {
-        Some(t) => Reality::Simulated(t),
-        None => Reality::FirstOrder(&registered),
-    };
-    let scores = accuracy(pose_model.as_ref(), &set, &reality);
+    let evaluation = model.evaluate(&label, &set, &data, twin.as_ref())?;
+    let scores = &evaluation.accuracy;
     let (f, c) = (&scores.forward, &scores.compensation);
-    if f.count == 0 {
-        bail!(
-            "{label}: none of the {} poses of {} could be scored",
-            set.len(),
-            args.data.display()
-        );
-    }
-    if c.count == 0 {
-        bail!(
-            "{label}: no pose of {} could be commanded ({} unreachable, {} at a singularity)",
-            args.data.display(),
-            scores.unreachable,
-            scores.singular
-        );
-    }
-    if ![f.mean, f.rms, f.max, c.mean, c.rms, c.max]
-        .iter()
-        .all(|v| v.is_finite())
-    {
-        bail!("{label}: the scores are not finite numbers (the model's values overflow)");
-    }
     say!(
-        "{} model on {} poses of {}",
+        "{} model on {} poses of {data}",
         model.method,
-        set.len(),
-        args.data.display()
+        evaluation.poses
     );
-    say!("compensation: {}", reality.describe());
+    say!("compensation: {}", evaluation.compensation_basis);
     say!(
         "forward      mean {:.4}  rms {:.4}  p95 {:.4}  max {:.4} mm",
         f.mean,
@@ -570,20 +539,8 @@ pub fn run_evaluate(args: EvaluateArgs) -> Result<()> {
         );
     }
     if let Some(path) = &args.report {
-        let report = json!({
-            "model": label,
-            "method": model.method,
-            "data": args.data.display().to_string(),
-            "poses": set.len(),
-            "compensation_basis": reality.describe(),
-            "val_mean_mm": f.mean, "val_rms_mm": f.rms, "val_p95_mm": f.p95, "val_max_mm": f.max,
-            "compensation_mm": StatsReport::from(c),
-            "unreachable": scores.unreachable,
-            "singular": scores.singular,
-        });
-        let mut text = serde_json::to_string_pretty(&report)?;
-        text.push('\n');
-        outputs.stage(path, text);
+        let report = EvaluationReport::new(&evaluation, &label, &model.method, &data);
+        outputs.stage(path, report.to_json());
     }
     outputs.commit()
 }
