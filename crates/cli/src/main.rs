@@ -25,9 +25,9 @@ enum Command {
     /// Evaluate infix programs over a CSV dataset.
     Eval(commands::eval::EvalArgs),
     /// Symbolic regression: evolve a formula predicting one CSV column from others.
-    Regress(Box<commands::regress::RegressArgs>),
+    Regress(Box<commands::regress_args::RegressArgs>),
     /// Apply a model written by `gpcal regress -o` to a CSV.
-    Predict(commands::regress::PredictArgs),
+    Predict(commands::predict::PredictArgs),
     /// Measure throughput.
     #[command(subcommand)]
     Bench(commands::bench::BenchCommand),
@@ -46,7 +46,7 @@ enum Command {
     /// Calibrate a robot from measurements and compare methods on held-out poses.
     Calibrate(Box<commands::calibrate::CalibrateArgs>),
     /// Score a saved calibration model on new measurements.
-    Evaluate(commands::calibrate::EvaluateArgs),
+    Evaluate(commands::evaluate::EvaluateArgs),
     /// Turn Cartesian targets into corrected joint commands with a saved model.
     Apply(commands::apply::ApplyArgs),
     /// Write a model's evolved correction layer as standalone C, Rust or Python.
@@ -61,7 +61,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Eval(args) => commands::eval::run(args),
         Command::Regress(args) => commands::regress::run_regress(*args),
-        Command::Predict(args) => commands::regress::run_predict(args),
+        Command::Predict(args) => commands::predict::run(args),
         Command::Bench(command) => commands::bench::run(command),
         Command::Robot(command) => commands::robot::run(command),
         Command::Fk(args) => commands::fk::run(args),
@@ -69,7 +69,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => commands::simulate::run(args),
         Command::Import(command) => commands::import::run(command),
         Command::Calibrate(args) => commands::calibrate::run_calibrate(*args),
-        Command::Evaluate(args) => commands::calibrate::run_evaluate(args),
+        Command::Evaluate(args) => commands::evaluate::run(args),
         Command::Apply(args) => commands::apply::run(args),
         Command::Export(args) => commands::export::run(args),
     };

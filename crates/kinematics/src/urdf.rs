@@ -37,140 +37,19 @@ impl Robot {
                 .collect::<Vec<_>>()
                 .join(" "),
         })?;
-        let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-        for j in &urdf.joints {
-            if let Some(first) = by_child.insert(j.child.link.as_str(), j) {
-                return Err(fail(format!(
-                    "link `{}` is the child of two joints (`{}` and `{}`): not a tree",
-                    j.child.link, first.name, j.name
-                )));
-            }
-        }
-        let roots: Vec<&str> = urdf
-            .links
-            .iter()
-            .map(|l| l.name.as_str())
-            .filter(|name| !by_child.contains_key(name))
-            .collect();
-        let [root] = roots[..] else {
-            return Err(fail(format!(
-                "expected one root link, found {}: {}",
-                roots.len(),
-                roots.join(", ")
-            )));
-        };
-        // The chain of joints from the root to the tip, in order.
+        let tree = Tree::of(&urdf).map_err(fail)?;
         let tip = match tip {
             Some(tip) => tip.to_string(),
-            None => {
-                let mut link = root.to_string();
-                // A walk down a tree meets each joint once; more steps mean a cycle.
-                let mut steps = 0;
-                loop {
-                    steps += 1;
-                    if steps > urdf.joints.len() + 1 {
-                        return Err(fail(format!(
-                            "the joints form a cycle through link `{link}`"
-                        )));
-                    }
-                    let children: Vec<&urdf_rs::Joint> = urdf
-                        .joints
-                        .iter()
-                        .filter(|j| j.parent.link == link)
-                        .collect();
-                    match children[..] {
-                        [] => break link,
-                        [only] => link = only.child.link.clone(),
-                        _ => {
-                            return Err(fail(format!(
-                                "the tree branches at link `{link}` ({} child joints): name the tip link",
-                                children.len()
-                            )));
-                        }
-                    }
-                }
-            }
+            None => tree.only_leaf(&urdf).map_err(fail)?,
         };
-        let mut chain = Vec::new();
-        let mut link = tip.as_str();
-        while link != root {
-            let joint = by_child
-                .get(link)
-                .ok_or_else(|| fail(format!("link `{link}` is not connected to `{root}`")))?;
-            if chain.len() > urdf.joints.len() {
-                return Err(fail(format!(
-                    "the joints form a cycle through link `{link}`"
-                )));
-            }
-            chain.push(*joint);
-            link = joint.parent.link.as_str();
-        }
-        chain.reverse();
-
-        let mut joints = Vec::new();
-        let mut pending = DAffine3::IDENTITY;
-        for j in chain {
-            let fail_joint = |message: String| fail(format!("joint `{}`: {message}", j.name));
-            let local = pose(&j.origin).map_err(fail_joint)?;
-            let origin = pending * local;
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Fixed => {
-                    pending = origin;
-                    continue;
-                }
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                    JointKind::Revolute
-                }
-                urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-                ref other => {
-                    return Err(fail(format!(
-                        "joint `{}`: {other:?} joints are not serial-chain joints",
-                        j.name
-                    )));
-                }
-            };
-            let axis = DVec3::from_array(j.axis.xyz.0);
-            if !axis.is_finite() || axis.length() < 1e-9 {
-                return Err(fail(format!(
-                    "joint `{}`: axis {:?} is not a direction",
-                    j.name, j.axis.xyz.0
-                )));
-            }
-            let limits = if j.joint_type == urdf_rs::JointType::Continuous {
-                (-TAU, TAU)
-            } else {
-                (j.limit.lower, j.limit.upper)
-            };
-            if !(limits.0.is_finite() && limits.1.is_finite() && limits.0 < limits.1) {
-                return Err(fail(format!(
-                    "joint `{}`: limits [{}, {}] are not a finite range",
-                    j.name, limits.0, limits.1
-                )));
-            }
-            joints.push(Joint {
-                name: j.name.clone(),
-                kind,
-                geometry: Geometry::Origin {
-                    origin,
-                    axis: axis.normalize(),
-                },
-                offset: 0.0,
-                direction: 1.0,
-                limits,
-            });
-            pending = DAffine3::IDENTITY;
-        }
-        if joints.is_empty() {
-            return Err(fail(
-                "no movable joints between the root and the tip".into(),
-            ));
-        }
+        let chain = tree.chain_to(&tip, urdf.joints.len()).map_err(fail)?;
+        let (joints, tool) = serial_joints(&chain).map_err(fail)?;
         let robot = Robot {
             name: urdf.name.clone(),
-            source: format!("URDF {path}, chain {root} -> {tip}"),
+            source: format!("URDF {path}, chain {} -> {tip}", tree.root),
             joints,
             base: DAffine3::IDENTITY,
-            tool: pending,
+            tool,
         };
         robot
             .check_description()
@@ -191,4 +70,144 @@ fn pose(p: &urdf_rs::Pose) -> Result<DAffine3, String> {
         matrix3: rotation_from_rpy(p.rpy.0),
         translation: DVec3::from_array(p.xyz.0),
     })
+}
+
+/// A URDF's joint tree: each link's parent joint, and the one root link.
+struct Tree<'a> {
+    by_child: HashMap<&'a str, &'a urdf_rs::Joint>,
+    root: &'a str,
+}
+
+impl<'a> Tree<'a> {
+    fn of(urdf: &'a urdf_rs::Robot) -> Result<Tree<'a>, String> {
+        let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for j in &urdf.joints {
+            if let Some(first) = by_child.insert(j.child.link.as_str(), j) {
+                return Err(format!(
+                    "link `{}` is the child of two joints (`{}` and `{}`): not a tree",
+                    j.child.link, first.name, j.name
+                ));
+            }
+        }
+        let roots: Vec<&str> = urdf
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|name| !by_child.contains_key(name))
+            .collect();
+        let [root] = roots[..] else {
+            return Err(format!(
+                "expected one root link, found {}: {}",
+                roots.len(),
+                roots.join(", ")
+            ));
+        };
+        Ok(Tree { by_child, root })
+    }
+
+    /// The tip when none is named: the end of the only path down from the root.
+    fn only_leaf(&self, urdf: &urdf_rs::Robot) -> Result<String, String> {
+        let mut link = self.root.to_string();
+        // A walk down a tree meets each joint once; more steps mean a cycle.
+        let mut steps = 0;
+        loop {
+            steps += 1;
+            if steps > urdf.joints.len() + 1 {
+                return Err(format!("the joints form a cycle through link `{link}`"));
+            }
+            let children: Vec<&urdf_rs::Joint> = urdf
+                .joints
+                .iter()
+                .filter(|j| j.parent.link == link)
+                .collect();
+            match children[..] {
+                [] => return Ok(link),
+                [only] => link = only.child.link.clone(),
+                _ => {
+                    return Err(format!(
+                        "the tree branches at link `{link}` ({} child joints): name the tip link",
+                        children.len()
+                    ));
+                }
+            }
+        }
+    }
+
+    /// The joints from the root to `tip`, in order (`joints` bounds the walk).
+    fn chain_to(&self, tip: &str, joints: usize) -> Result<Vec<&'a urdf_rs::Joint>, String> {
+        let mut chain = Vec::new();
+        let mut link = tip;
+        while link != self.root {
+            let joint = self
+                .by_child
+                .get(link)
+                .ok_or_else(|| format!("link `{link}` is not connected to `{}`", self.root))?;
+            if chain.len() > joints {
+                return Err(format!("the joints form a cycle through link `{link}`"));
+            }
+            chain.push(*joint);
+            link = joint.parent.link.as_str();
+        }
+        chain.reverse();
+        Ok(chain)
+    }
+}
+
+/// The movable joints of `chain` (fixed joints folded into the next one's
+/// origin) and the transform after the last (the tool).
+fn serial_joints(chain: &[&urdf_rs::Joint]) -> Result<(Vec<Joint>, DAffine3), String> {
+    let mut joints = Vec::new();
+    let mut pending = DAffine3::IDENTITY;
+    for j in chain {
+        let local = pose(&j.origin).map_err(|m| format!("joint `{}`: {m}", j.name))?;
+        let origin = pending * local;
+        let kind = match j.joint_type {
+            urdf_rs::JointType::Fixed => {
+                pending = origin;
+                continue;
+            }
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
+            urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+            ref other => {
+                return Err(format!(
+                    "joint `{}`: {other:?} joints are not serial-chain joints",
+                    j.name
+                ));
+            }
+        };
+        let axis = DVec3::from_array(j.axis.xyz.0);
+        if !axis.is_finite() || axis.length() < 1e-9 {
+            return Err(format!(
+                "joint `{}`: axis {:?} is not a direction",
+                j.name, j.axis.xyz.0
+            ));
+        }
+        let limits = if j.joint_type == urdf_rs::JointType::Continuous {
+            (-TAU, TAU)
+        } else {
+            (j.limit.lower, j.limit.upper)
+        };
+        if !(limits.0.is_finite() && limits.1.is_finite() && limits.0 < limits.1) {
+            return Err(format!(
+                "joint `{}`: limits [{}, {}] are not a finite range",
+                j.name, limits.0, limits.1
+            ));
+        }
+        joints.push(Joint {
+            name: j.name.clone(),
+            kind,
+            geometry: Geometry::Origin {
+                origin,
+                axis: axis.normalize(),
+            },
+            offset: 0.0,
+            direction: 1.0,
+            limits,
+        });
+        pending = DAffine3::IDENTITY;
+    }
+    if joints.is_empty() {
+        return Err("no movable joints between the root and the tip".into());
+    }
+    Ok((joints, pending))
 }

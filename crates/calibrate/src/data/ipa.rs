@@ -72,125 +72,17 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
             path: path.to_owned(),
             message: "the file is empty (expected a `;`-separated header)".into(),
         })?;
-    if !header.contains(';') {
-        return Err(CalibrateError::BadHeader {
-            path: path.to_owned(),
-            message: "no `;` in the header: this is not an IPA measurement file \
-                      (gpcal's own format is read directly, without import)"
-                .into(),
-        });
-    }
-    let names: Vec<&str> = header.split(';').map(str::trim).collect();
-    let column = |name: &str| -> Result<usize, CalibrateError> {
-        names
-            .iter()
-            .position(|n| *n == name)
-            .ok_or_else(|| CalibrateError::MissingColumn {
-                path: path.to_owned(),
-                column: name.to_string(),
-            })
-    };
-    let joints = JOINTS.map(column);
-    let position = POSITION.map(column);
-    let mut joint_columns = [0usize; 6];
-    for (slot, found) in joint_columns.iter_mut().zip(joints) {
-        *slot = found?;
-    }
-    let mut position_columns = [0usize; 3];
-    for (slot, found) in position_columns.iter_mut().zip(position) {
-        *slot = found?;
-    }
-    let temperature = column(TEMPERATURE)?;
-    let std_columns: Option<Vec<usize>> = STD.iter().map(|n| column(n).ok()).collect();
-
+    let layout = IpaLayout::of(header, path)?;
     let mut measurements = Vec::new();
     let mut skipped = Vec::new();
-    'rows: for (index, line) in lines {
-        let line_number = index + 1;
+    for (index, line) in lines {
         if line.trim().is_empty() {
             continue;
         }
-        let cells: Vec<&str> = line.split(';').map(str::trim).collect();
-        let value = |k: usize| -> Result<Option<f64>, CalibrateError> {
-            let Some(cell) = cells.get(k).filter(|c| !c.is_empty()) else {
-                return Ok(None);
-            };
-            let parsed: f64 =
-                cell.replace(',', ".")
-                    .parse()
-                    .map_err(|_| CalibrateError::BadCell {
-                        path: path.to_owned(),
-                        line: line_number,
-                        column: names[k].to_string(),
-                        message: format!("{} is not a number", gpcal_table::error::shown(cell)),
-                    })?;
-            if !parsed.is_finite() {
-                return Err(CalibrateError::BadCell {
-                    path: path.to_owned(),
-                    line: line_number,
-                    column: names[k].to_string(),
-                    message: format!("{} is not finite", gpcal_table::error::shown(cell)),
-                });
-            }
-            Ok(Some(parsed))
-        };
-        let mut wanted: Vec<usize> = joint_columns.to_vec();
-        wanted.extend(position_columns);
-        wanted.push(temperature);
-        if let Some(s) = &std_columns {
-            wanted.extend(s);
+        match layout.row(line, index + 1)? {
+            Ok(m) => measurements.push(m),
+            Err(gap) => skipped.push(gap),
         }
-        let mut values = Vec::with_capacity(wanted.len());
-        for &k in &wanted {
-            match value(k)? {
-                Some(v) => values.push(v),
-                None => {
-                    skipped.push(SkippedRow {
-                        line: line_number,
-                        column: names[k].to_string(),
-                    });
-                    continue 'rows;
-                }
-            }
-        }
-        let mm = |k: usize| values[k] * 1e-3;
-        let bad_cell = |k: usize, message: String| CalibrateError::BadCell {
-            path: path.to_owned(),
-            line: line_number,
-            column: names[wanted[k]].to_string(),
-            message,
-        };
-        use crate::measurement_csv::{MAX_POSITION_M, MAX_STD_M};
-        if let Some(k) = (6..9).find(|&k| mm(k).abs() > MAX_POSITION_M) {
-            return Err(bad_cell(
-                k,
-                format!(
-                    "{} mm is beyond {MAX_POSITION_M} m from the tracker",
-                    gpcal_kinematics::validity::shown_number(values[k])
-                ),
-            ));
-        }
-        if std_columns.is_some()
-            && let Some(k) = (10..13).find(|&k| !(mm(k) > 0.0 && mm(k) <= MAX_STD_M))
-        {
-            return Err(bad_cell(
-                k,
-                format!(
-                    "standard deviation {} mm must be positive and at most {} mm",
-                    values[k],
-                    MAX_STD_M * 1e3
-                ),
-            ));
-        }
-        measurements.push(Measurement {
-            q: values[..6].to_vec(),
-            position: DVec3::new(mm(6), mm(7), mm(8)),
-            orientation: None,
-            position_std: std_columns
-                .as_ref()
-                .map(|_| DVec3::new(mm(10), mm(11), mm(12))),
-            extra: vec![values[9]],
-        });
     }
     if measurements.is_empty() {
         return Err(CalibrateError::BadFile {
@@ -206,6 +98,130 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
         },
         skipped,
     })
+}
+
+/// The columns an IPA file's rows are read from, in the order a row's
+/// values are kept: six joints, the position, the temperature, then the
+/// standard deviations when the file has them.
+struct IpaLayout<'a> {
+    path: &'a Path,
+    names: Vec<&'a str>,
+    wanted: Vec<usize>,
+    has_std: bool,
+}
+
+impl<'a> IpaLayout<'a> {
+    fn of(header: &'a str, path: &'a Path) -> Result<IpaLayout<'a>, CalibrateError> {
+        if !header.contains(';') {
+            return Err(CalibrateError::BadHeader {
+                path: path.to_owned(),
+                message: "no `;` in the header: this is not an IPA measurement file \
+                          (gpcal's own format is read directly, without import)"
+                    .into(),
+            });
+        }
+        let names: Vec<&str> = header.split(';').map(str::trim).collect();
+        let column = |name: &str| -> Result<usize, CalibrateError> {
+            names
+                .iter()
+                .position(|n| *n == name)
+                .ok_or_else(|| CalibrateError::MissingColumn {
+                    path: path.to_owned(),
+                    column: name.to_string(),
+                })
+        };
+        let mut wanted = Vec::with_capacity(13);
+        for name in JOINTS.iter().chain(&POSITION).chain([&TEMPERATURE]) {
+            wanted.push(column(name)?);
+        }
+        let std: Option<Vec<usize>> = STD.iter().map(|n| column(n).ok()).collect();
+        let has_std = std.is_some();
+        wanted.extend(std.unwrap_or_default());
+        Ok(IpaLayout {
+            path,
+            names,
+            wanted,
+            has_std,
+        })
+    }
+
+    fn bad_cell(&self, line: usize, k: usize, message: String) -> CalibrateError {
+        CalibrateError::BadCell {
+            path: self.path.to_owned(),
+            line,
+            column: self.names[k].to_string(),
+            message,
+        }
+    }
+
+    /// The number in cell `k`, `None` when it is empty or missing; decimal
+    /// commas are read as points.
+    fn value(&self, cells: &[&str], k: usize, line: usize) -> Result<Option<f64>, CalibrateError> {
+        let Some(cell) = cells.get(k).filter(|c| !c.is_empty()) else {
+            return Ok(None);
+        };
+        let shown = gpcal_table::error::shown(cell);
+        let parsed: f64 = cell
+            .replace(',', ".")
+            .parse()
+            .map_err(|_| self.bad_cell(line, k, format!("{shown} is not a number")))?;
+        if !parsed.is_finite() {
+            return Err(self.bad_cell(line, k, format!("{shown} is not finite")));
+        }
+        Ok(Some(parsed))
+    }
+
+    /// File line `line` as a measurement, or the first column it lacks.
+    fn row(
+        &self,
+        line: &str,
+        number: usize,
+    ) -> Result<Result<Measurement, SkippedRow>, CalibrateError> {
+        use crate::measurement_csv::{MAX_POSITION_M, MAX_STD_M};
+        let cells: Vec<&str> = line.split(';').map(str::trim).collect();
+        let mut values = Vec::with_capacity(self.wanted.len());
+        for &k in &self.wanted {
+            match self.value(&cells, k, number)? {
+                Some(v) => values.push(v),
+                None => {
+                    return Ok(Err(SkippedRow {
+                        line: number,
+                        column: self.names[k].to_string(),
+                    }));
+                }
+            }
+        }
+        let mm = |k: usize| values[k] * 1e-3;
+        let bad = |k: usize, message: String| self.bad_cell(number, self.wanted[k], message);
+        if let Some(k) = (6..9).find(|&k| mm(k).abs() > MAX_POSITION_M) {
+            return Err(bad(
+                k,
+                format!(
+                    "{} mm is beyond {MAX_POSITION_M} m from the tracker",
+                    gpcal_kinematics::validity::shown_number(values[k])
+                ),
+            ));
+        }
+        if self.has_std
+            && let Some(k) = (10..13).find(|&k| !(mm(k) > 0.0 && mm(k) <= MAX_STD_M))
+        {
+            return Err(bad(
+                k,
+                format!(
+                    "standard deviation {} mm must be positive and at most {} mm",
+                    values[k],
+                    MAX_STD_M * 1e3
+                ),
+            ));
+        }
+        Ok(Ok(Measurement {
+            q: values[..6].to_vec(),
+            position: DVec3::new(mm(6), mm(7), mm(8)),
+            orientation: None,
+            position_std: self.has_std.then(|| DVec3::new(mm(10), mm(11), mm(12))),
+            extra: vec![values[9]],
+        }))
+    }
 }
 
 #[cfg(test)]

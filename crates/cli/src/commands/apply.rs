@@ -68,6 +68,33 @@ pub fn run(args: ApplyArgs) -> Result<()> {
     let rows = with_threads(args.threads, || {
         commander.commands(&targets, args.frame, &extras, &seed)
     })??;
+    let (out, failures) = commands_csv(robot, &targets, &rows, units);
+    if failures == rows.len() {
+        bail!(
+            "no target of {} has a joint command (the first: {})",
+            args.targets.display(),
+            rows[0].as_ref().err().map_or("", |e| e.as_str())
+        );
+    }
+    outputs.stage(&args.output, out);
+    outputs.commit()?;
+    note!(
+        "{} targets -> {} ({failures} without a solution, see the `error` column)",
+        rows.len(),
+        args.output.display()
+    );
+    Ok(())
+}
+
+/// Every target with its joint command, or the reason it has none, as CSV;
+/// and how many have none.
+fn commands_csv(
+    robot: &gpcal_kinematics::Robot,
+    targets: &[glam::DAffine3],
+    rows: &[Result<Vec<f64>, String>],
+    units: gpcal_calibrate::units::Units,
+) -> (String, usize) {
+    let kinds = robot.joint_kinds();
     let mut header = vec!["row".to_string()];
     header.extend(units.pose_header());
     header.extend(units.joint_header(&kinds));
@@ -95,19 +122,5 @@ pub fn run(args: ApplyArgs) -> Result<()> {
             }
         }
     }
-    if failures == rows.len() {
-        bail!(
-            "no target of {} has a joint command (the first: {})",
-            args.targets.display(),
-            rows[0].as_ref().err().map_or("", |e| e.as_str())
-        );
-    }
-    outputs.stage(&args.output, out);
-    outputs.commit()?;
-    note!(
-        "{} targets -> {} ({failures} without a solution, see the `error` column)",
-        rows.len(),
-        args.output.display()
-    );
-    Ok(())
+    (out, failures)
 }

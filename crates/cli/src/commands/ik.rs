@@ -4,7 +4,11 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args;
+use glam::DAffine3;
 use gpcal_calibrate::pose_table::read_poses;
+use gpcal_calibrate::units::Units;
+use gpcal_kinematics::Robot;
+use gpcal_kinematics::ik::IkError;
 use gpcal_table::write::{csv_field, header_line, number_line};
 
 use super::pose_io::{UnitFlags, parse_list, parse_pose};
@@ -60,6 +64,43 @@ pub fn run(args: IkArgs) -> Result<()> {
         Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--seed")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
+    let (out, failures) = solutions_csv(&robot, &poses, &seed, args.all, units);
+    if args.pose.is_some()
+        && let Some((_, e)) = failures.first()
+    {
+        bail!("--pose: no solution: {e}");
+    }
+    if failures.len() == poses.len() {
+        bail!(
+            "no pose of {} has a solution (the first: {})",
+            args.data
+                .as_ref()
+                .map_or("--data".into(), |p| p.display().to_string()),
+            failures[0].1
+        );
+    }
+    stage_or_print(&mut outputs, args.output.as_deref(), out)?;
+    outputs.commit()?;
+    if !failures.is_empty() {
+        note!(
+            "warning: {} of {} pose(s) had no solution (see the `error` column)",
+            failures.len(),
+            poses.len()
+        );
+    }
+    Ok(())
+}
+
+/// The solutions of every pose as CSV (a line per solution, or the reason
+/// there is none), and the poses without one.
+fn solutions_csv(
+    robot: &Robot,
+    poses: &[DAffine3],
+    seed: &[f64],
+    all: bool,
+    units: Units,
+) -> (String, Vec<(usize, IkError)>) {
+    let kinds = robot.joint_kinds();
     let mut header = vec!["row".to_string()];
     header.extend(units.pose_header());
     header.extend(units.joint_header(&kinds));
@@ -69,10 +110,10 @@ pub fn run(args: IkArgs) -> Result<()> {
     let mut failures = Vec::new();
     for (row, target) in poses.iter().enumerate() {
         let pose_cells = number_line(&units.pose_values(target));
-        let solutions = if args.all {
+        let solutions = if all {
             robot.ik_all(target)
         } else {
-            robot.ik(target, &seed).map(|s| vec![s])
+            robot.ik(target, seed).map(|s| vec![s])
         };
         match solutions {
             Ok(solutions) => {
@@ -98,28 +139,5 @@ pub fn run(args: IkArgs) -> Result<()> {
             }
         }
     }
-    if args.pose.is_some()
-        && let Some((_, e)) = failures.first()
-    {
-        bail!("--pose: no solution: {e}");
-    }
-    if failures.len() == poses.len() {
-        bail!(
-            "no pose of {} has a solution (the first: {})",
-            args.data
-                .as_ref()
-                .map_or("--data".into(), |p| p.display().to_string()),
-            failures[0].1
-        );
-    }
-    stage_or_print(&mut outputs, args.output.as_deref(), out)?;
-    outputs.commit()?;
-    if !failures.is_empty() {
-        note!(
-            "warning: {} of {} pose(s) had no solution (see the `error` column)",
-            failures.len(),
-            poses.len()
-        );
-    }
-    Ok(())
+    (out, failures)
 }

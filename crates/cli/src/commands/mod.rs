@@ -1,16 +1,21 @@
 pub mod apply;
 pub mod bench;
 pub mod calibrate;
+pub mod comparison_table;
 pub mod eval;
+pub mod evaluate;
 pub mod export;
 pub mod fk;
+pub mod gp_args;
 pub mod gp_flags;
 pub mod ik;
 pub mod import;
 pub mod plots;
 pub mod pose_io;
+pub mod predict;
 pub mod progress;
 pub mod regress;
+pub mod regress_args;
 pub mod robot;
 pub mod simulate;
 

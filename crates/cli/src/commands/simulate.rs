@@ -84,21 +84,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         .input_opt("--targets", args.targets.as_deref())
         .output("--output", &args.output)?
         .output_opt("--save-truth", args.save_truth.as_deref())?;
-    // Upper bounds far above any real robot's errors: beyond them a value is a
-    // typo, and the simulation (or a calibration of it) would overflow.
-    for (name, value, most) in [
-        ("--noise-mm", args.noise_mm, 100.0),
-        ("--noise-deg", args.noise_deg, 5.0),
-        ("--length-sigma-mm", args.length_sigma_mm, 100.0),
-        ("--angle-sigma-deg", args.angle_sigma_deg, 5.0),
-        ("--compliance-mrad", args.compliance_mrad, 100.0),
-        ("--gear-deg", args.gear_deg, 5.0),
-        ("--payload-kg", args.payload_kg, 10_000.0),
-    ] {
-        if !(value.is_finite() && (0.0..=most).contains(&value)) {
-            bail!("{name} must be a number from 0 to {most}, got {value}");
-        }
-    }
+    check_bounds(&args)?;
     if args.targets.is_none() {
         if args.poses == 0 {
             bail!("--poses must be at least 1");
@@ -108,35 +94,7 @@ pub fn run(args: SimulateArgs) -> Result<()> {
             args.poses as u128 * BYTES_PER_POSE,
         )?;
     }
-    let twin = match &args.truth {
-        Some(path) => {
-            let text = super::read_text(path)?;
-            let label = path.display().to_string();
-            Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?
-        }
-        None => {
-            let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
-            let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
-            if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
-                bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
-            }
-            let mut options = SimulationOptions {
-                errors: ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?,
-                length_sigma_m: args.length_sigma_mm * 1e-3,
-                angle_sigma_rad: args.angle_sigma_deg.to_radians(),
-                compliance_rad: args.compliance_mrad * 1e-3,
-                gear_amplitude_rad: args.gear_deg.to_radians(),
-                orientation: args.orientation,
-                nominal_tool: DAffine3::from_translation(DVec3::from_slice(&marker) * 1e-3),
-                payload_kg: args.payload_kg,
-                seed: args.seed,
-                ..SimulationOptions::default()
-            };
-            options.noise.position_m = args.noise_mm * 1e-3;
-            options.noise.orientation_rad = args.noise_deg.to_radians();
-            Simulator::new(&robot, &options)
-        }
-    };
+    let twin = twin(&args)?;
     twin.truth()
         .check_sizes()
         .map_err(|e| anyhow::anyhow!("the twin drawn from these settings: {e}"))?;
@@ -193,4 +151,56 @@ fn joints_for_targets(
         out.push(near.clone());
     }
     Ok(out)
+}
+
+/// Upper bounds far above any real robot's errors: beyond them a value is a
+/// typo, and the simulation (or a calibration of it) would overflow.
+fn check_bounds(args: &SimulateArgs) -> Result<()> {
+    for (name, value, most) in [
+        ("--noise-mm", args.noise_mm, 100.0),
+        ("--noise-deg", args.noise_deg, 5.0),
+        ("--length-sigma-mm", args.length_sigma_mm, 100.0),
+        ("--angle-sigma-deg", args.angle_sigma_deg, 5.0),
+        ("--compliance-mrad", args.compliance_mrad, 100.0),
+        ("--gear-deg", args.gear_deg, 5.0),
+        ("--payload-kg", args.payload_kg, 10_000.0),
+    ] {
+        if !(value.is_finite() && (0.0..=most).contains(&value)) {
+            bail!("{name} must be a number from 0 to {most}, got {value}");
+        }
+    }
+    Ok(())
+}
+
+/// The twin: from a truth file, or drawn from the flags.
+fn twin(args: &SimulateArgs) -> Result<Simulator> {
+    Ok(match &args.truth {
+        Some(path) => {
+            let text = super::read_text(path)?;
+            let label = path.display().to_string();
+            Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?
+        }
+        None => {
+            let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
+            let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
+            if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
+                bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
+            }
+            let mut options = SimulationOptions {
+                errors: ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?,
+                length_sigma_m: args.length_sigma_mm * 1e-3,
+                angle_sigma_rad: args.angle_sigma_deg.to_radians(),
+                compliance_rad: args.compliance_mrad * 1e-3,
+                gear_amplitude_rad: args.gear_deg.to_radians(),
+                orientation: args.orientation,
+                nominal_tool: DAffine3::from_translation(DVec3::from_slice(&marker) * 1e-3),
+                payload_kg: args.payload_kg,
+                seed: args.seed,
+                ..SimulationOptions::default()
+            };
+            options.noise.position_m = args.noise_mm * 1e-3;
+            options.noise.orientation_rad = args.noise_deg.to_radians();
+            Simulator::new(&robot, &options)
+        }
+    })
 }

@@ -1,0 +1,138 @@
+//! What `gpcal calibrate` prints: the comparison table, what each method
+//! identified and evolved, and the poses a score left out.
+
+use anyhow::Result;
+use gpcal_calibrate::comparison::{Comparison, Poses};
+use gpcal_calibrate::joint_errors;
+use gpcal_calibrate::methods::{Correction, Method};
+use gpcal_kinematics::Robot;
+
+/// The comparison table, then what each method identified and evolved.
+pub fn print(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<()> {
+    say!(
+        "{}: {} fitting poses, {} validation poses ({})",
+        nominal.name,
+        poses.fit.len(),
+        poses.validation.len(),
+        poses.split
+    );
+    say!("compensation: {}", comparison.compensation_basis);
+    say!(
+        "{:<11} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
+        "method",
+        "val mean",
+        "rms",
+        "p95",
+        "max",
+        "comp mean",
+        "rms",
+        "p95",
+        "train mean",
+        "fit s"
+    );
+    for s in &comparison.methods {
+        let (v, c) = (&s.validation.forward, &s.validation.compensation);
+        say!(
+            "{:<11} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
+            s.fitted.method.name(),
+            v.mean,
+            v.rms,
+            v.p95,
+            v.max,
+            c.mean,
+            c.rms,
+            c.p95,
+            s.train.forward.mean,
+            s.fitted.fit_s
+        );
+    }
+    say!("(mm; validation = forward accuracy on held-out poses)");
+    print_identified(comparison)?;
+    print_left_out(comparison)
+}
+
+/// The parametric fit's conditioning, joint error terms and evolved programs.
+fn print_identified(comparison: &Comparison) -> Result<()> {
+    for s in &comparison.methods {
+        let c = &s.fitted.calibration;
+        if s.fitted.method != Method::Parametric {
+            continue;
+        }
+        let fixed = c.fixed_names();
+        say!(
+            "parametric: fixed as unidentifiable: {}; condition number {:.3e}, O1 {:.4}, {} iterations",
+            if fixed.is_empty() {
+                "none".to_string()
+            } else {
+                fixed.join(", ")
+            },
+            c.identifiability.condition_number,
+            c.identifiability.observability_o1,
+            c.iterations
+        );
+    }
+    for s in &comparison.methods {
+        if let Some(coefficients) = &s.fitted.calibration.joint_error_coefficients {
+            let largest: Vec<String> = joint_errors::terms(coefficients)
+                .into_iter()
+                .take(4)
+                .map(|(joint, term, v)| format!("j{joint} {term} {:.3} mrad", v * 1e3))
+                .collect();
+            say!(
+                "{}: geometry identified with a joint error model (largest terms: {})",
+                s.fitted.method.name(),
+                largest.join(", ")
+            );
+        }
+    }
+    for s in &comparison.methods {
+        for p in s.fitted.correction.iter().flat_map(|c| c.programs()) {
+            say!(
+                "{} {} (length {}): {} * ({}) + {}",
+                s.fitted.method.name(),
+                p.output,
+                p.length(),
+                p.model.scaling.0,
+                p.infix,
+                p.model.scaling.1
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Poses a score left out, and why.
+fn print_left_out(comparison: &Comparison) -> Result<()> {
+    if let Some(s) = comparison.methods.first()
+        && s.validation.singular > 0
+    {
+        note!(
+            "note: {} validation pose(s) at a singularity left out of every score (every method)",
+            s.validation.singular
+        );
+    }
+    for s in &comparison.methods {
+        let name = s.fitted.method.name();
+        if let Some(Correction::Inverse(layer)) = &s.fitted.correction
+            && layer.skipped > 0
+        {
+            note!(
+                "note: {name}: {} fitting pose(s) left out (base IK unreachable, in another configuration or near a singularity)",
+                layer.skipped
+            );
+        }
+        if s.validation.unreachable > 0 {
+            note!(
+                "warning: {name}: no joints within limits for {} validation target(s) (left out of compensation)",
+                s.validation.unreachable
+            );
+        }
+        if s.validation.unpredicted > 0 {
+            note!(
+                "warning: {name}: no forward prediction for {} validation pose(s) (left out of val)",
+                s.validation.unpredicted
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,210 @@
+//! `gpcal regress`'s flags, and how they map to the library's problem and
+//! settings (`gpcal_evolve::regression`).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use gpcal_evolve::regression::{
+    ConstantsChoice, Init, InitialWeights, ProblemSpec, RegressionSettings, RowRange, RowSplit,
+};
+use gpcal_evolve::{PoleCheck, Replacement};
+use gpcal_vm::export::Language;
+
+use super::Precision;
+use super::gp_flags::{self, OnOff};
+
+#[derive(Args)]
+pub struct RegressArgs {
+    /// CSV with a header of column names.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Column to predict.
+    #[arg(long)]
+    pub target: String,
+    /// Input columns, comma-separated (default: every column but the target).
+    #[arg(long, value_delimiter = ',')]
+    pub inputs: Option<Vec<String>>,
+    /// Training rows `A:B` (0-based, end exclusive; default: all rows not in the test set).
+    #[arg(long)]
+    pub train_rows: Option<RowRange>,
+    /// Test rows `A:B`.
+    #[arg(long, conflicts_with = "test_fraction")]
+    pub test_rows: Option<RowRange>,
+    /// Hold out this fraction of the rows, drawn at random with --seed.
+    #[arg(long)]
+    pub test_fraction: Option<f64>,
+    #[arg(long, default_value_t = 1000)]
+    pub population: usize,
+    #[arg(long, default_value_t = 20)]
+    pub generations: usize,
+    #[arg(long, default_value_t = 50)]
+    pub max_length: usize,
+    #[arg(long, default_value_t = 12)]
+    pub max_depth: usize,
+    /// How generation 0 is built: ptc2 (lengths uniform from 1 to
+    /// --init-max-length, as Operon starts) or ramped (Koza's ramped
+    /// half-and-half, depths 2 to --max-depth).
+    #[arg(long, value_enum, default_value = "ptc2")]
+    pub init: Init,
+    /// Longest program of generation 0 with --init ptc2.
+    #[arg(long, default_value_t = 20)]
+    pub init_max_length: usize,
+    /// Function set, comma-separated names: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
+    #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,div")]
+    pub functions: Vec<String>,
+    #[arg(long, default_value_t = 5)]
+    pub tournament: usize,
+    /// Probability that a child is bred by subtree crossover (otherwise it
+    /// starts as a copy of its first parent).
+    #[arg(long, default_value_t = 0.9)]
+    pub crossover_probability: f64,
+    /// Probability that a child is then mutated (by one of --mutations).
+    #[arg(long, default_value_t = 0.25)]
+    pub mutation_probability: f64,
+    /// The mutations a mutated child gets one of, drawn uniformly:
+    /// subtree, point, hoist, insert, remove, constant.
+    #[arg(long, value_delimiter = ',', default_value = gp_flags::ALL_MUTATIONS)]
+    pub mutations: Vec<String>,
+    #[arg(long, value_enum, default_value = "on")]
+    pub linear_scaling: OnOff,
+    /// New variables enter as weighted leaves `w * x` (one node, as
+    /// Operon's), which local search scales and mutation moves.
+    #[arg(long, value_enum, default_value = "on")]
+    pub weighted_variables: OnOff,
+    /// Weight of a new weighted leaf: `random`, drawn like a constant (see
+    /// --constants; README: better medians without local search), `one`
+    /// (better with it), or `auto`: `one` when --local-search-iterations is
+    /// above 0, else `random`.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub initial_weights: InitialWeights,
+    /// Distribution of random constants and random weights: `normal:MEAN,SD`
+    /// (Operon's is normal:0,1), `uniform:LOW,HIGH` (Koza's range), or `auto`:
+    /// normal:0,1 without local search, uniform:-1,1 with it (README: the
+    /// better medians on the benchmark files for each).
+    #[arg(long, default_value = "auto")]
+    pub constants: ConstantsChoice,
+    /// Worker threads (0 = one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Stop after this many seconds (checked between generations; makes the run machine-dependent).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Stop before exceeding this many program evaluations.
+    #[arg(long)]
+    pub max_evaluations: Option<u64>,
+    /// Levenberg-Marquardt iterations on the constants of each new individual
+    /// (one trial step each, accepted or not, as in Ceres' TinySolver; exact
+    /// Jacobians from the VM; 0 turns local search off).
+    #[arg(long, default_value_t = 0)]
+    pub local_search_iterations: usize,
+    /// Probability that a new individual gets local search.
+    #[arg(long, default_value_t = 1.0)]
+    pub local_search_probability: f64,
+    /// Rows each local-search Jacobian is taken on: a fixed random sample of
+    /// the training rows, when there are more (0 = all). Trial steps are
+    /// still accepted on all training rows. The normal equations cost rows x
+    /// constants^2, and a few thousand rows estimate them as well as all
+    /// (README: the same accuracy, 1.5-1.8x faster on 10,000 rows, 4.5x on 100,000).
+    #[arg(long, default_value_t = 5_000)]
+    pub local_search_rows: usize,
+    /// Also print the best model as source code (inputs in the order of --inputs).
+    #[arg(long, value_enum)]
+    pub export: Option<Language>,
+    /// Stop once the training fitness (MSE after scaling) reaches this.
+    #[arg(long)]
+    pub target_fitness: Option<f64>,
+    /// Save the run's whole state here every --checkpoint-every generations
+    /// (written atomically), to continue it later with --resume.
+    #[arg(long)]
+    pub checkpoint: Option<PathBuf>,
+    #[arg(long, default_value_t = 5)]
+    pub checkpoint_every: usize,
+    /// Floating-point type the evolution evaluates in (f32: twice the SIMD lanes;
+    /// final scores are always computed in f64).
+    #[arg(long, value_enum, default_value = "f64")]
+    pub precision: Precision,
+    /// Drop rows with NaN or infinite cells in the target or an input (and say
+    /// how many), instead of refusing the file.
+    #[arg(long)]
+    pub drop_invalid: bool,
+    /// Score each generation on this many training rows, drawn afresh each
+    /// generation (the final scores use every row).
+    #[arg(long)]
+    pub sample_rows: Option<usize>,
+    /// Generational (children replace the population but the elite),
+    /// steady-state (each child replaces a tournament's loser when better) or
+    /// keep-best (the best of parents and children survive).
+    #[arg(long, value_enum, default_value = "keep-best")]
+    pub replacement: Replacement,
+    /// Refuse programs with a pole between the training rows, where no data
+    /// checked what protected division and log answer: `box`, a denominator
+    /// or log argument whose range over the box the inputs span holds zero
+    /// (Keijzer's interval arithmetic; strict); `sample`, one that changes
+    /// sign or nears zero over the training rows and random points of their
+    /// box (README: the best medians on the benchmark files); `off`.
+    #[arg(long, value_enum, default_value = "sample")]
+    pub pole_check: PoleCheck,
+    /// Continue a run from a checkpoint (same data and settings); it ends exactly
+    /// where the uninterrupted run would.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Progress: a line per generation on a terminal that rewrites itself,
+    /// plain lines otherwise; `--quiet` turns it off.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Write the model (JSON) here.
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+    /// Write a run report (JSON) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+impl RegressArgs {
+    pub(super) fn spec(&self) -> ProblemSpec {
+        ProblemSpec {
+            target: self.target.clone(),
+            inputs: self.inputs.clone(),
+            split: RowSplit {
+                train_rows: self.train_rows,
+                test_rows: self.test_rows,
+                test_fraction: self.test_fraction,
+                seed: self.seed,
+            },
+            drop_invalid: self.drop_invalid,
+        }
+    }
+
+    pub(super) fn settings(&self) -> Result<RegressionSettings> {
+        Ok(RegressionSettings {
+            population: self.population,
+            generations: self.generations,
+            max_length: self.max_length,
+            max_depth: self.max_depth,
+            init: self.init,
+            init_max_length: self.init_max_length,
+            functions: gp_flags::functions(&self.functions)?,
+            tournament: self.tournament,
+            crossover_probability: self.crossover_probability,
+            mutation_probability: self.mutation_probability,
+            mutations: gp_flags::mutations(&self.mutations)?,
+            linear_scaling: self.linear_scaling.on(),
+            weighted_variables: self.weighted_variables.on(),
+            initial_weights: self.initial_weights,
+            constants: self.constants,
+            seed: self.seed,
+            time_limit: super::time_limit("--time-limit", self.time_limit)?,
+            max_evaluations: self.max_evaluations,
+            local_search_iterations: self.local_search_iterations,
+            local_search_probability: self.local_search_probability,
+            local_search_rows: self.local_search_rows,
+            target_fitness: self.target_fitness,
+            sample_rows: self.sample_rows,
+            replacement: self.replacement,
+            pole_check: self.pole_check,
+        })
+    }
+}
