@@ -7,6 +7,7 @@ mod normal_equations;
 pub(crate) mod stage;
 
 use gpcal_vm::{Dataset, Program, Real, ValidProgram};
+use nalgebra::{DMatrix, DVector};
 use normal_equations::{NormalScratch, jacobian_normal_equations};
 
 /// How much local search a run does.
@@ -140,15 +141,7 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
         if cost == 0.0 {
             break;
         }
-        let mut damped = normal.clone();
-        for c in 0..p {
-            damped[(c, c)] += lambda * normal[(c, c)].max(1e-12);
-        }
-        let step = damped
-            .cholesky()
-            .map(|cholesky| cholesky.solve(&(-&gradient)))
-            .filter(|step| step.iter().all(|s| s.is_finite()));
-        let Some(step) = step else {
+        let Some(step) = damped_step(&normal, &gradient, lambda, p) else {
             (lambda, growth) = (lambda * growth, growth * 2.0);
             continue;
         };
@@ -208,6 +201,25 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
         program: current.into_program(),
         node_evals,
     }
+}
+
+/// The Levenberg-Marquardt step `-(N + lambda diag(N))^-1 g` for the normal
+/// matrix `N` (`p` x `p`) and gradient `g`, if the damped matrix factors and
+/// the step is finite.
+fn damped_step(
+    normal: &DMatrix<f64>,
+    gradient: &DVector<f64>,
+    lambda: f64,
+    p: usize,
+) -> Option<DVector<f64>> {
+    let mut damped = normal.clone();
+    for c in 0..p {
+        damped[(c, c)] += lambda * normal[(c, c)].max(1e-12);
+    }
+    damped
+        .cholesky()
+        .map(|cholesky| cholesky.solve(&(-gradient)))
+        .filter(|step| step.iter().all(|s| s.is_finite()))
 }
 
 /// A step shorter than this, relative to the constants' norm, ends the search:
