@@ -1,17 +1,14 @@
 //! # gpcal-calibrate: from measurements to a more accurate robot
 //!
-//! Reads measurement sets (commanded joints, measured tool positions and
-//! optionally orientations, extra inputs such as temperature), simulates
-//! imperfect twins of nominal robots to test against, registers the measurement
-//! frame, and calibrates: the parametric baseline, and evolved correction
-//! layers (the seed paper's GP inverse, a GP forward residual, and hybrids on
-//! top of parametric calibration; the inverse hybrid's geometry is identified
-//! beside a joint error model, `joint_errors`, and an inverse layer's targets
-//! where only position was measured come from `joint_targets`; the GP
-//! inverse over the nominal geometry also reads each joint's geometric
-//! sensitivities, `sensitivity`). Every method
-//! is scored the same way on held-out poses; models are saved, reloaded,
-//! applied and exported.
+//! Turns measurements of a real robot (commanded joints, measured tool
+//! positions, optionally orientations and extra inputs such as temperature)
+//! into a more accurate model of it, and that model into joint commands. The
+//! subsystems, bottom up: [`data`] (measurement files, units, splits),
+//! [`geometric`] (registration, parametric calibration, identifiability, the
+//! joint error model), [`simulator`] (imperfect twins with known errors, the
+//! test bench), [`layers`] (the evolved corrections: the seed paper's inverse
+//! layer and a forward one), then [`methods`], [`evaluate`], [`model_file`] and
+//! [`export`] on top.
 //!
 //! Start reading at [`comparison`] (the experiment `gpcal calibrate` runs:
 //! [`comparison::compare`]) and [`commands`] (a saved model turning targets
