@@ -8,7 +8,7 @@ use gpcal_vm::Program;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Individual {
     pub program: Program,
-    /// Lower is better (see [`Metric`]).
+    /// Lower is better (see [`Metric`](crate::Metric)).
     pub fitness: f64,
     /// Linear scaling `(slope, intercept)` applied to the program's output.
     pub scaling: (f64, f64),

@@ -5,7 +5,7 @@
 //! empty cell. [`read_table`] streams such a file into named numeric columns
 //! (in parallel pieces, memory the columns plus one chunk), and every problem
 //! is said with the file, line and column when a caller uses the column it is
-//! in, never before. [`write`] produces CSV the reader reads back to the same
+//! in, never before. [`write`](mod@write) produces CSV the reader reads back to the same
 //! values, and [`units`] reads the units written into column names.
 //!
 //! Not here: what the columns mean (measurements, poses, joints live with the

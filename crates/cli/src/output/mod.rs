@@ -17,7 +17,7 @@ macro_rules! note {
     }};
 }
 
-/// Text on standard output, as [`print`]; `?`-propagates a write error.
+/// Text on standard output, as [`print`](fn@print); `?`-propagates a write error.
 macro_rules! say {
     ($($arg:tt)*) => {
         $crate::output::print(&format!("{}\n", format_args!($($arg)*)))?
