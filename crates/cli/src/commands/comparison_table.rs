@@ -5,6 +5,7 @@ use anyhow::Result;
 use gpcal_calibrate::comparison::{Comparison, Poses};
 use gpcal_calibrate::joint_errors;
 use gpcal_calibrate::methods::{Correction, Method};
+use gpcal_calibrate::parametric::Estimate;
 use gpcal_kinematics::Robot;
 
 /// The comparison table, then what each method identified and evolved.
@@ -70,6 +71,7 @@ fn print_identified(comparison: &Comparison) -> Result<()> {
             c.identifiability.observability_o1,
             c.iterations
         );
+        print_estimates(&c.estimates)?;
     }
     for s in &comparison.methods {
         if let Some(coefficients) = &s.fitted.calibration.joint_error_coefficients {
@@ -131,6 +133,42 @@ fn print_left_out(comparison: &Comparison) -> Result<()> {
             note!(
                 "warning: {name}: no forward prediction for {} validation pose(s) (left out of val)",
                 s.validation.unpredicted
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The identified deviations with their standard errors (lengths in mm,
+/// angles in mrad), the fixed parameters named as such.
+fn print_estimates(estimates: &[Estimate]) -> Result<()> {
+    say!(
+        "  {:<12} {:>16} {:>12} {:>10}",
+        "parameter",
+        "nominal",
+        "deviation",
+        "std error"
+    );
+    for e in estimates {
+        let (scale, unit) = if e.parameter.quantity.is_length() {
+            (1e3, "mm")
+        } else {
+            (1e3, "mrad")
+        };
+        let name = e.parameter.to_string();
+        if e.fixed {
+            say!(
+                "  {name:<12} {:>11.4} {unit:<4} {:>12} {:>10}",
+                e.nominal * scale,
+                "fixed",
+                "-"
+            );
+        } else {
+            say!(
+                "  {name:<12} {:>11.4} {unit:<4} {:>12.4} {:>10.4}",
+                e.nominal * scale,
+                e.delta * scale,
+                e.sigma * scale
             );
         }
     }

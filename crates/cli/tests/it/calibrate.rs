@@ -123,6 +123,24 @@ fn simulate_calibrate_evaluate_round_trip() {
             .iter()
             .any(|f| f == "j1.d")
     );
+    // The identified parameters are on screen as the report holds them: each
+    // deviation and standard error (mm or mrad), the fixed ones named.
+    for parameter in methods[1]["parameters"].as_array().unwrap() {
+        let name = parameter["name"].as_str().unwrap();
+        let row = table
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("no row for {name}:\n{table}"));
+        let words: Vec<&str> = row.split_whitespace().collect();
+        if parameter["fixed"].as_bool().unwrap() {
+            assert_eq!(words[3], "fixed", "{row}");
+        } else {
+            let shown = |k: usize| words[k].parse::<f64>().unwrap();
+            let mm = |key: &str| parameter[key].as_f64().unwrap() * 1e3;
+            assert!((shown(3) - mm("delta")).abs() <= 5e-5, "{row}");
+            assert!((shown(4) - mm("sigma")).abs() <= 5e-5, "{row}");
+        }
+    }
     for plot in [
         "histogram.svg",
         "per_pose.svg",
