@@ -40,6 +40,8 @@ enum Command {
     Ik(commands::ik::IkArgs),
     /// Measurements of a simulated imperfect twin of a robot (the calibration test bench).
     Simulate(commands::simulate::SimulateArgs),
+    /// Choose which poses to measure: those that identify the geometry best.
+    Plan(commands::plan::PlanArgs),
     /// Convert other systems' measurement files into gpcal's CSV format.
     #[command(subcommand)]
     Import(commands::import::ImportCommand),
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
         Command::Fk(args) => commands::fk::run(args),
         Command::Ik(args) => commands::ik::run(args),
         Command::Simulate(args) => commands::simulate::run(args),
+        Command::Plan(args) => commands::plan::run(args),
         Command::Import(command) => commands::import::run(command),
         Command::Calibrate(args) => commands::calibrate::run_calibrate(*args),
         Command::Evaluate(args) => commands::evaluate::run(args),

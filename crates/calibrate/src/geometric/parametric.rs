@@ -213,6 +213,25 @@ pub fn calibrate(
     })
 }
 
+/// The measurement Jacobian of `set`'s poses (3 rows each: position only)
+/// with respect to `robot`'s geometric parameters at their nominal values,
+/// in [`ParametricCalibration::estimates`]' column order; for choosing which
+/// poses to measure ([`super::planning`]). The measured positions do not enter.
+pub(crate) fn parameter_jacobian(robot: &Robot, set: &MeasurementSet) -> DMatrix<f64> {
+    let options = ParametricOptions {
+        use_orientation: false,
+        joint_errors: false,
+        ..ParametricOptions::default()
+    };
+    let problem = Problem::new(robot, robot, set, &options)
+        .expect("planning sets have more rows than parameters");
+    let all: Vec<usize> = (0..problem.columns).collect();
+    problem
+        .jacobian(&all, &vec![0.0; problem.columns], 1.0)
+        .rows(0, problem.measurement_rows)
+        .into_owned()
+}
+
 /// The least-squares problem of one calibration: the registered robot's
 /// parameters (then the joint error model's terms, when it is identified
 /// beside them) against the weighted position (and orientation) residuals

@@ -7,5 +7,6 @@ mod export;
 mod fuzz_corpus;
 mod ipa_ur10;
 mod parametric;
+mod planning;
 mod round_trip;
 mod simulate;

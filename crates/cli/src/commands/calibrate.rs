@@ -89,7 +89,7 @@ pub(super) fn load_twin(path: &Path, nominal: &Robot) -> Result<Simulator> {
 }
 
 /// A library error, a setting said with its flag.
-fn calibrate_error(e: CalibrateError) -> anyhow::Error {
+pub(super) fn calibrate_error(e: CalibrateError) -> anyhow::Error {
     match e {
         CalibrateError::Setting(e) => super::flag_error(e),
         other => other.into(),

@@ -10,6 +10,7 @@ pub mod gp_args;
 pub mod gp_flags;
 pub mod ik;
 pub mod import;
+pub mod plan;
 pub mod plots;
 pub mod pose_io;
 pub mod predict;

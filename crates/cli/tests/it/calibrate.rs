@@ -586,3 +586,54 @@ fn apply_reads_targets_in_their_units() {
         assert!((a[k] - b[k]).abs() < 1e-9, "{a:?} vs {b:?}");
     }
 }
+
+/// `gpcal plan` writes the chosen joint vectors in the units asked for,
+/// ready for `gpcal fk` (or a robot program), and says how they condition
+/// the calibration against random poses.
+#[test]
+fn plan_writes_the_chosen_poses_in_their_units() {
+    let dir = scratch("plan");
+    let poses = dir.join("poses.csv");
+    let out = gpcal_ok(&[
+        "plan",
+        "--robot",
+        "irb140",
+        "--count",
+        "25",
+        "--pool",
+        "500",
+        "--degrees",
+        "-o",
+        s(&poses),
+    ]);
+    let said = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(
+        said.contains("planned 25 of 500 candidate poses: condition number"),
+        "{said}"
+    );
+    let text = std::fs::read_to_string(&poses).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg")
+    );
+    assert_eq!(lines.count(), 25);
+    let fk = ok(&gpcal_ok(&["fk", "--robot", "irb140", "--data", s(&poses)]));
+    assert_eq!(fk.lines().count(), 26, "{fk}");
+    // Too few poses for the parameters: named, nothing written.
+    let again = dir.join("few.csv");
+    let error = fails(&gpcal(&[
+        "plan",
+        "--robot",
+        "irb140",
+        "--count",
+        "4",
+        "-o",
+        s(&again),
+    ]));
+    assert!(
+        error.contains("--count: 4 poses cannot identify"),
+        "{error}"
+    );
+    assert!(!again.exists());
+}
