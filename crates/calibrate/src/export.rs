@@ -1,8 +1,8 @@
-//! A model's evolved layer as standalone source (C, Rust or Python), with no
-//! dependency on gpcal, for a robot controller or an offline programming
-//! system: the programs, the features they read (joint angles, sines and
-//! cosines, the nominal model's gravity torques, extra inputs, geometric
-//! sensitivities) and the clamps.
+//! A model's evolved layer as standalone source (C, Rust or Python, or its
+//! formulas as SymPy), with no dependency on gpcal, for a robot controller
+//! or an offline programming system: the programs, the features they read
+//! (joint angles, sines and cosines, the nominal model's gravity torques,
+//! extra inputs, geometric sensitivities) and the clamps.
 //!
 //! Inverse form: `gpcal_correction(q, extra, out)` gives per joint the
 //! correction (rad) to add to the base model's IK output `q`. Forward form: it
@@ -33,11 +33,6 @@ pub fn export(
             model.method
         )));
     };
-    if language == Language::Sympy {
-        return Err(CalibrateError::Options(
-            "export writes c, rust or python".into(),
-        ));
-    }
     let features = model.correction_features(record, path)?;
     let (spec, nominal) = (features.spec, &features.robot);
     let names = &record.inputs;
@@ -52,6 +47,12 @@ pub fn export(
                 }
             })?;
         programs.push((p, program));
+    }
+    let own = features.sensitivities.as_ref().map_or(0, |s| s.len());
+    if language == Language::Sympy {
+        let out = sympy_layer(model, record, &programs, own);
+        refuse_non_finite(&out, path)?;
+        return Ok(out);
     }
     let mut out = String::new();
     // Names come from users' files: on one line, and never closing a C comment.
@@ -88,10 +89,44 @@ pub fn export(
         out += &function(program, names, language, &name, (p.slope, p.intercept));
         out.push('\n');
     }
-    let own = features.sensitivities.as_ref().map_or(0, |s| s.len());
     out += &correction_code(record, language, names.len(), own);
     refuse_non_finite(&out, path)?;
     Ok(out)
+}
+
+/// The layer as SymPy: one assignment per output, its right-hand side an
+/// expression `sympy.sympify` reads, over the program inputs (the features
+/// gpcal computes; no feature code), clamped as gpcal clamps it.
+fn sympy_layer(
+    model: &CalibrationModel,
+    record: &crate::model_file::CorrectionRecord,
+    programs: &[(&crate::model_file::ProgramRecord, gpcal_vm::Program)],
+    own: usize,
+) -> String {
+    let names = &record.inputs;
+    let line = |text: String| format!("# {}\n", text.replace(['\n', '\r'], " "));
+    let mut out = line(format!(
+        "gpcal {} correction layer ({} form); written by `gpcal export --lang sympy`.",
+        model.method, record.form
+    ));
+    out += &line(format!(
+        "One expression per output over the program inputs [{}]{}.",
+        names.join(", "),
+        if own > 0 {
+            format!("; for output k the last {own} are output k's own sensitivities")
+        } else {
+            String::new()
+        }
+    ));
+    for (p, program) in programs {
+        let [lo, hi] = p.clamp;
+        let body = function(program, names, Language::Sympy, "", (p.slope, p.intercept));
+        out += &format!(
+            "correction_{} = Min(Max({body}, {lo:?}), {hi:?})\n",
+            identifier(&p.output)
+        );
+    }
+    out
 }
 
 /// Source holding a `NaN` or an infinity would not compute (or compile): the

@@ -51,7 +51,7 @@ enum Command {
     Evaluate(commands::evaluate::EvaluateArgs),
     /// Turn Cartesian targets into corrected joint commands with a saved model.
     Apply(commands::apply::ApplyArgs),
-    /// Write a model's evolved correction layer as standalone C, Rust or Python.
+    /// Write a model's evolved correction layer as standalone C, Rust or Python, or as SymPy formulas.
     Export(commands::export::ExportArgs),
 }
 

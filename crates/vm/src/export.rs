@@ -16,6 +16,7 @@ pub enum Language {
     Rust,
     /// Plain Python (`math`), computing what the VM computes.
     Python,
+    /// SymPy expressions (`sympy.sympify` reads them), for symbolic work.
     Sympy,
 }
 

@@ -153,6 +153,38 @@ fn exported_layers_compile_and_agree() {
         let width = case.features[0].len();
         let dir = scratch(method.name());
 
+        // SymPy: one clamped expression per output, reading only the inputs.
+        let sympy = export(&case.model, Language::Sympy, "m.json").unwrap();
+        let record = case.model.correction.as_ref().unwrap();
+        let lines: Vec<&str> = sympy.lines().filter(|l| !l.starts_with('#')).collect();
+        assert_eq!(lines.len(), outputs, "{sympy}");
+        const FUNCTIONS: [&str; 9] = [
+            "Min",
+            "Max",
+            "Piecewise",
+            "Abs",
+            "sin",
+            "cos",
+            "tanh",
+            "exp",
+            "True",
+        ];
+        for (line, p) in lines.iter().zip(&record.programs) {
+            let (name, rhs) = line.split_once(" = ").unwrap();
+            assert_eq!(
+                name,
+                format!("correction_{}", gpcal_vm::export::identifier(&p.output))
+            );
+            assert!(rhs.starts_with("Min(Max(") && rhs.ends_with(&format!(", {:?})", p.clamp[1])));
+            let words = rhs.split(|c: char| !(c.is_alphanumeric() || c == '_'));
+            for word in words.filter(|w| w.starts_with(|c: char| c.is_alphabetic())) {
+                let known = FUNCTIONS.contains(&word)
+                    || ["log", "sqrt", "e"].contains(&word)
+                    || record.inputs.iter().any(|n| n == word);
+                assert!(known, "{word} in {rhs}");
+            }
+        }
+
         // C
         let (q, e) = literal(&case, "{", "}");
         let c = format!(
