@@ -47,7 +47,7 @@ impl InitialWeights {
     /// Whether new weighted leaves draw a random weight. With local search
     /// the weights are fitted anyway, and a start at 1 leaves its few
     /// iterations for the fit rather than for undoing a small random weight
-    /// (see docs/experiments.md, Poly-10 with 10 iterations); without it, a
+    /// (the better median on Poly-10 with 10 iterations); without it, a
     /// random start is the only way an input's scale moves far.
     pub fn random(self, local_search: bool) -> bool {
         match self {
