@@ -34,7 +34,7 @@ impl CalibrationModel {
             .with_extras(self.extra_inputs())
             .map_err(|e| CalibrateError::Options(format!("{data}: {e}")))?;
         if let Some(twin) = twin {
-            twin.check_twin_of(&self.nominal_robot(label)?, label)?;
+            twin.check_twin_of(&self.nominal_robot(label)?)?;
         }
         let model = self.pose_model(label)?;
         let registered = self.registered_nominal(label)?;

@@ -129,7 +129,8 @@ pub struct Comparison {
 }
 
 /// Fit `methods` on `poses.fit` from `nominal`, and score each; `twin`
-/// (when the data is simulated) judges compensation exactly.
+/// (when the data is simulated, and a twin of `nominal`) judges
+/// compensation exactly.
 pub fn compare(
     methods: &[Method],
     nominal: &Robot,
@@ -137,6 +138,9 @@ pub fn compare(
     options: &CompareOptions,
     twin: Option<&Simulator>,
 ) -> Result<Comparison, CalibrateError> {
+    if let Some(twin) = twin {
+        twin.check_twin_of(nominal)?;
+    }
     let mut scored = Vec::with_capacity(methods.len());
     let mut first_order: Option<Robot> = None;
     for fitted in fit_all(

@@ -121,6 +121,8 @@ impl Default for SimulationOptions {
 /// The simulated real robot.
 #[derive(Clone, Debug)]
 pub struct Simulator {
+    /// Where the truth came from (a file, or drawn), for messages.
+    source: String,
     truth: Truth,
     nominal: Robot,
     /// Nominal robot, true base and geometry and tool, at the reference temperature.
@@ -135,9 +137,10 @@ fn normal(rng: &mut impl Rng) -> f64 {
 
 impl Simulator {
     /// Whether this twin is of `nominal` (the same joints, base and tool):
-    /// compensation judged on another robot's twin would mean nothing.
-    /// `label` names the truth file in the error.
-    pub fn check_twin_of(&self, nominal: &Robot, label: &str) -> Result<(), CalibrateError> {
+    /// compensation judged on another robot's twin would mean nothing. The
+    /// error names where the truth came from.
+    pub fn check_twin_of(&self, nominal: &Robot) -> Result<(), CalibrateError> {
+        let label = &self.source;
         let of = self.nominal();
         if of.joints != nominal.joints || of.base != nominal.base || of.tool != nominal.tool {
             return Err(CalibrateError::Options(format!(
@@ -235,7 +238,11 @@ impl Simulator {
             noise: options.noise,
             orientation: options.orientation,
         };
-        Simulator::assemble(truth, nominal.clone())
+        Simulator::assemble(
+            truth,
+            nominal.clone(),
+            format!("the simulated twin of {}", nominal.name),
+        )
     }
 
     /// The twin a truth file describes.
@@ -276,10 +283,10 @@ impl Simulator {
                 nominal.dof()
             )));
         }
-        Ok(Simulator::assemble(truth, nominal))
+        Ok(Simulator::assemble(truth, nominal, path.to_string()))
     }
 
-    fn assemble(truth: Truth, nominal: Robot) -> Simulator {
+    fn assemble(truth: Truth, nominal: Robot, source: String) -> Simulator {
         let mut placed = nominal.clone();
         placed.base = truth.base.to_affine();
         placed.tool = truth.nominal_tool.to_affine();
@@ -290,6 +297,7 @@ impl Simulator {
             .unzip();
         let geometric = params::apply(&placed, &parameters, &deltas);
         Simulator {
+            source,
             truth,
             nominal,
             geometric,

@@ -79,13 +79,15 @@ pub(super) fn load_measurements(path: &Path, robot: &Robot) -> Result<Measuremen
     Ok(read_measurements(path, Some(robot))?)
 }
 
-/// The simulated twin of a truth file, which must be a twin of `nominal`.
-pub(super) fn load_twin(path: &Path, nominal: &Robot) -> Result<Simulator> {
+/// The simulated twin of a truth file (the library checks it is a twin of
+/// the robot it judges).
+pub(super) fn load_twin(path: &Path) -> Result<Simulator> {
     let text = super::read_text(path)?;
     let label = path.display().to_string();
-    let twin = Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?;
-    twin.check_twin_of(nominal, &label)?;
-    Ok(twin)
+    Ok(Simulator::from_truth(
+        Truth::from_toml(&text, &label)?,
+        &label,
+    )?)
 }
 
 /// A library error, a setting said with its flag.
@@ -155,11 +157,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let nominal = load_robot(&args.robot)?;
     let options = args.options()?;
     let poses = args.poses(&nominal)?;
-    let twin = args
-        .truth
-        .as_deref()
-        .map(|p| load_twin(p, &nominal))
-        .transpose()?;
+    let twin = args.truth.as_deref().map(load_twin).transpose()?;
     let comparison = with_threads(args.threads, || {
         compare(&methods, &nominal, &poses, &options, twin.as_ref())
     })??;

@@ -38,10 +38,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     let text = super::read_text(&args.model)?;
     let model = CalibrationModel::from_json(&text, &label)?;
     let set = load_measurements(&args.data, &model.calibrated_robot(&label)?)?;
-    let twin = match &args.truth {
-        Some(path) => Some(load_twin(path, &model.nominal_robot(&label)?)?),
-        None => None,
-    };
+    let twin = args.truth.as_deref().map(load_twin).transpose()?;
     let evaluation = model.evaluate(&label, &set, &data, twin.as_ref())?;
     let scores = &evaluation.accuracy;
     let (f, c) = (&scores.forward, &scores.compensation);

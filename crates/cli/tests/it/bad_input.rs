@@ -420,6 +420,16 @@ fn files_of_other_robots_or_missing_columns_are_refused() {
             "is a twin of `ABB IRB 120`, not of the robot given",
         ),
         case(
+            "evaluate-truth-of-another-robot",
+            &[
+                ("cal.json", &models().0),
+                ("m.csv", &m),
+                ("t.toml", &irb_truth),
+            ],
+            "evaluate --model cal.json --data m.csv --truth t.toml",
+            "t.toml is a twin of `ABB IRB 120`, not of the robot given",
+        ),
+        case(
             "evaluate-missing-truth",
             &[("cal.json", &models().0), ("v.csv", &no_temperature)],
             "evaluate --model cal.json --data v.csv --truth nothing.toml",
