@@ -252,17 +252,15 @@ impl Layout {
 /// the robot's limits.
 struct Rows<'a> {
     table: &'a Table<f64>,
+    /// Every column's values, looked up once (empty where not numbers).
+    columns: Vec<&'a [f64]>,
     layout: &'a Layout,
     robot: Option<&'a Robot>,
 }
 
 impl Rows<'_> {
     fn value(&self, l: &Located, row: usize) -> f64 {
-        let column = self
-            .table
-            .column(l.index, Cells::Finite)
-            .expect("checked columns");
-        column[row] * l.factor
+        self.columns[l.index][row] * l.factor
     }
 
     fn triple(&self, ls: &[Located; 3], row: usize) -> DVec3 {
@@ -315,11 +313,7 @@ impl Rows<'_> {
         }
         let q: Vec<f64> = layout.joints.iter().map(|l| self.value(l, row)).collect();
         self.check_limits(&q, row)?;
-        let extra = layout.extra.iter().map(|&i| {
-            self.table
-                .column(i, Cells::Finite)
-                .expect("checked columns")[row]
-        });
+        let extra = layout.extra.iter().map(|&i| self.columns[i][row]);
         Ok(Measurement {
             q,
             position,
@@ -367,6 +361,9 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
     }
     let rows = Rows {
         table,
+        columns: (0..table.names().len())
+            .map(|k| table.column(k, Cells::Finite).unwrap_or(&[]))
+            .collect(),
         layout: &layout,
         robot,
     };
