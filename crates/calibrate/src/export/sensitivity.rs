@@ -1,368 +1,251 @@
-//! Exported geometric sensitivities (`crate::sensitivity`): the nominal chain
-//! as tables, each parameter's changed link at `+STEP` and `-STEP`, and
-//! `gpcal_sensitivities(q, s)`, which fills `s[j * K + k]` with joint `j`'s
-//! share of undoing a unit error of parameter `k`, as gpcal computes it.
+//! Exported geometric sensitivities (`crate::sensitivity`): each parameter's
+//! changed link at `+STEP` and `-STEP` as tables, and
+//! `gpcal_sensitivities(q, out)`, which fills `out[j * K + k]` with joint
+//! `j`'s share of undoing a unit error of parameter `k`, as gpcal computes it.
 //!
-//! Uses the frame product, joint motion and tool Jacobian the torque code
-//! emits (`torque_code`), so it is written after it.
+//! Walks the chain tables of [`kinematics`](super::kinematics), so it is
+//! written after them.
 
-use std::fmt::Write as _;
+use gpcal_vm::export::ir::build::*;
+use gpcal_vm::export::ir::{
+    Arg, BinOp, Expr, Function, Item, MathFn, Output, ParamKind, Stmt, Table, Ty,
+};
 
-use glam::DAffine3;
-use gpcal_kinematics::JointKind;
-use gpcal_vm::export::Language;
-
+use super::kinematics::{JACOBIAN, affine_values, compose, identity, joint_motion, offset};
 use crate::features::Features;
 use crate::sensitivity::{STEP, Sensitivities};
 
-/// `[R | t]` row-major, as the exported frame product reads it.
-fn affine_values(t: &DAffine3) -> [f64; 12] {
-    let m = t.matrix3;
-    let p = t.translation;
-    [
-        m.x_axis.x, m.y_axis.x, m.z_axis.x, p.x, m.x_axis.y, m.y_axis.y, m.z_axis.y, p.y,
-        m.x_axis.z, m.y_axis.z, m.z_axis.z, p.z,
+const TIP: &str = "gp_sens_tip";
+
+fn table(name: &str, doc: String, ty: Ty, values: Vec<f64>, row: usize) -> Item {
+    Item::Table(Table {
+        name: name.into(),
+        doc,
+        ty,
+        values,
+        row,
+    })
+}
+
+/// The perturbation tables and the two functions (none without sensitivities).
+pub fn items(features: &Features) -> Vec<Item> {
+    let Some(sensitivities) = &features.sensitivities else {
+        return Vec::new();
+    };
+    let n = features.dof;
+    let mut link = Vec::new();
+    let (mut before, mut after, mut offset) = (Vec::new(), Vec::new(), Vec::new());
+    for (changed, sides) in sensitivities.perturbations() {
+        link.push(changed.unwrap_or(n) as f64);
+        for (b, a, o) in sides {
+            before.extend(affine_values(&b));
+            after.extend(affine_values(&a));
+            offset.push(o);
+        }
+    }
+    let side_doc =
+        |what: &str| format!("Per parameter, at +{STEP:?} then -{STEP:?}: its link's {what}.");
+    vec![
+        table(
+            "GP_SENS_LINK",
+            format!("Per geometric parameter: the link it changes ({n}: the tool)."),
+            Ty::Index,
+            link,
+            16,
+        ),
+        table(
+            "GP_SENS_BEFORE",
+            side_doc("frame before the motion (the tool frame for the tool)"),
+            Ty::Real,
+            before,
+            12,
+        ),
+        table(
+            "GP_SENS_AFTER",
+            side_doc("frame after the motion"),
+            Ty::Real,
+            after,
+            12,
+        ),
+        table(
+            "GP_SENS_OFFSET",
+            side_doc("motion offset"),
+            Ty::Real,
+            offset,
+            2,
+        ),
+        Item::Function(tip(n)),
+        Item::Function(sensitivities_function(n, sensitivities)),
     ]
 }
 
-fn list(values: impl IntoIterator<Item = f64>) -> String {
-    values
-        .into_iter()
-        .map(|v| format!("{v:?}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+/// Table row `(2 p + side)` of 12 values.
+fn side_frame(name: &str) -> Arg {
+    let row = add(mul(int(2), var("p")), var("side"));
+    part(name, mul(int(12), row), int(12))
 }
 
-/// The chain and perturbation tables, one literal per row, in `open ... close`.
-struct Tables {
-    before: Vec<String>,
-    after: Vec<String>,
-    axis: Vec<String>,
-    direction: String,
-    offset: String,
-    prismatic: Vec<bool>,
-    tool: String,
-    /// Per parameter: its link (`n` for the tool) and `[plus, minus]` rows.
-    link: Vec<usize>,
-    alt_before: Vec<[String; 2]>,
-    alt_after: Vec<[String; 2]>,
-    alt_offset: Vec<[f64; 2]>,
-}
-
-fn tables(features: &Features, sensitivities: &Sensitivities) -> Tables {
-    let robot = &features.robot;
-    let n = robot.dof();
-    let splits: Vec<_> = robot.joints.iter().map(|j| j.motion_split()).collect();
-    let mut t = Tables {
-        before: splits.iter().map(|s| list(affine_values(&s.0))).collect(),
-        after: splits.iter().map(|s| list(affine_values(&s.2))).collect(),
-        axis: splits.iter().map(|s| list([s.1.x, s.1.y, s.1.z])).collect(),
-        direction: list(robot.joints.iter().map(|j| j.direction)),
-        offset: list(robot.joints.iter().map(|j| j.offset)),
-        prismatic: robot
-            .joints
-            .iter()
-            .map(|j| j.kind == JointKind::Prismatic)
-            .collect(),
-        tool: list(affine_values(&robot.tool)),
-        link: Vec::new(),
-        alt_before: Vec::new(),
-        alt_after: Vec::new(),
-        alt_offset: Vec::new(),
+/// The tool point with parameter p's link at `side` (0: +step, 1: -step).
+fn tip(n: usize) -> Function {
+    let i = || var("i");
+    let alt = || var("alt");
+    let either = |alt_frame: &str, frame: &str| Stmt::If {
+        cond: alt(),
+        then: compose(side_frame(alt_frame)).to_vec(),
+        otherwise: compose(part(frame, mul(int(12), i()), int(12))).to_vec(),
     };
-    for (link, sides) in sensitivities.perturbations() {
-        t.link.push(link.unwrap_or(n));
-        t.alt_before
-            .push(sides.map(|(before, _, _)| list(affine_values(&before))));
-        t.alt_after
-            .push(sides.map(|(_, after, _)| list(affine_values(&after))));
-        t.alt_offset.push(sides.map(|(_, _, offset)| offset));
+    let side_offset = at("GP_SENS_OFFSET", add(mul(int(2), var("p")), var("side")));
+    let joint = vec![
+        Stmt::Let {
+            name: "alt".into(),
+            ty: Ty::Bool,
+            value: bin(BinOp::Eq, i(), var("link")),
+            mutable: false,
+        },
+        either("GP_SENS_BEFORE", "GP_BEFORE"),
+        joint_motion(i(), select(alt(), side_offset, at("GP_OFFSET", i()))),
+        compose(array("m"))[0].clone(),
+        compose(array("m"))[1].clone(),
+        either("GP_SENS_AFTER", "GP_AFTER"),
+    ];
+    let mut body = vec![
+        local_init("t", identity()),
+        local("tmp", 12),
+        local("m", 12),
+        index("link", at("GP_SENS_LINK", var("p"))),
+        for_in("i", int(0), int(n), joint),
+    ];
+    body.push(Stmt::If {
+        cond: bin(BinOp::Eq, var("link"), int(n)),
+        then: compose(side_frame("GP_SENS_BEFORE")).to_vec(),
+        otherwise: compose(array("GP_TOOL")).to_vec(),
+    });
+    for (k, c) in [3, 7, 11].into_iter().enumerate() {
+        body.push(set(at("out", int(k)), at("t", int(c))));
     }
-    t
+    Function {
+        name: TIP.into(),
+        doc: "Tool point with parameter p's link at side (0: +step, 1: -step).".into(),
+        public: false,
+        params: vec![
+            param("q", ParamKind::Array),
+            param("p", ParamKind::Index),
+            param("side", ParamKind::Index),
+        ],
+        output: Output::Array(3),
+        body,
+    }
 }
 
-/// `gpcal_sensitivities` and its tables in `language` (empty without sensitivities).
-pub fn sensitivity_code(features: &Features, language: Language) -> String {
-    let Some(sensitivities) = &features.sensitivities else {
-        return String::new();
-    };
-    let n = features.dof;
+fn sensitivities_function(n: usize, sensitivities: &Sensitivities) -> Function {
     let k = sensitivities.len();
-    let t = tables(features, sensitivities);
-    let scale = 0.5 / STEP;
-    let mut s = String::new();
-    match language {
-        Language::C => {
-            let rows = |v: &[String]| {
-                v.iter()
-                    .map(|r| format!("{{{r}}}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            let pairs = |v: &[[String; 2]]| {
-                v.iter()
-                    .map(|[a, b]| format!("{{{{{a}}}, {{{b}}}}}"))
-                    .collect::<Vec<_>>()
-                    .join(",\n    ")
-            };
-            let _ = writeln!(
-                s,
-                "static const double GP_BEFORE[{n}][12] = {{{}}};\nstatic const double GP_AFTER[{n}][12] = {{{}}};\nstatic const double GP_AXIS[{n}][3] = {{{}}};\nstatic const double GP_DIRECTION[{n}] = {{{}}};\nstatic const double GP_OFFSET[{n}] = {{{}}};\nstatic const int GP_PRISMATIC[{n}] = {{{}}};\nstatic const double GP_TOOL[12] = {{{}}};",
-                rows(&t.before),
-                rows(&t.after),
-                rows(&t.axis),
-                t.direction,
-                t.offset,
-                t.prismatic
-                    .iter()
-                    .map(|p| if *p { "1" } else { "0" })
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                t.tool
-            );
-            let _ = writeln!(
-                s,
-                "/* Per geometric parameter: the link it changes ({n}: the tool) and that link at +/-{STEP:?}. */\nstatic const int GP_SENS_LINK[{k}] = {{{}}};\nstatic const double GP_SENS_BEFORE[{k}][2][12] = {{\n    {}}};\nstatic const double GP_SENS_AFTER[{k}][2][12] = {{\n    {}}};\nstatic const double GP_SENS_OFFSET[{k}][2] = {{{}}};\n",
-                t.link
-                    .iter()
-                    .map(|l| l.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                pairs(&t.alt_before),
-                pairs(&t.alt_after),
-                t.alt_offset
-                    .iter()
-                    .map(|[a, b]| format!("{{{a:?}, {b:?}}}"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            let _ = writeln!(
-                s,
-                "/* Tool point with parameter p's link at side (0: +step, 1: -step). */
-static void gp_sens_tip(const double *q, int p, int side, double *tip) {{
-    double t[12] = {{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}}, m[12], tmp[12];
-    int link = GP_SENS_LINK[p];
-    for (int i = 0; i < {n}; i++) {{
-        int alt = i == link;
-        gp_frame_mul(t, alt ? GP_SENS_BEFORE[p][side] : GP_BEFORE[i], tmp); memcpy(t, tmp, sizeof tmp);
-        gp_motion(GP_AXIS[i][0], GP_AXIS[i][1], GP_AXIS[i][2], GP_DIRECTION[i] * q[i] + (alt ? GP_SENS_OFFSET[p][side] : GP_OFFSET[i]), GP_PRISMATIC[i], m);
-        gp_frame_mul(t, m, tmp); memcpy(t, tmp, sizeof tmp);
-        gp_frame_mul(t, alt ? GP_SENS_AFTER[p][side] : GP_AFTER[i], tmp); memcpy(t, tmp, sizeof tmp);
-    }}
-    gp_frame_mul(t, link == {n} ? GP_SENS_BEFORE[p][side] : GP_TOOL, tmp);
-    tip[0] = tmp[3]; tip[1] = tmp[7]; tip[2] = tmp[11];
-}}
-
-/* s[j * {k} + p]: joint j's share of undoing a unit error of parameter p (zeros near a singularity). */
-void gpcal_sensitivities(const double *q, double *s) {{
-    double jp[{jp}], a[3][3], inv[3][3];
-    gpcal_tool_jacobian(q, jp);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) {{
-            a[r][c] = 0.0;
-            for (int j = 0; j < {n}; j++) a[r][c] += jp[r * {n} + j] * jp[c * {n} + j];
-        }}
-    double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-    for (int i = 0; i < {nk}; i++) s[i] = 0.0;
-    if (!(fabs(det) > 1e-18)) return;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++)
-            inv[r][c] = (a[(c + 1) % 3][(r + 1) % 3] * a[(c + 2) % 3][(r + 2) % 3] - a[(c + 1) % 3][(r + 2) % 3] * a[(c + 2) % 3][(r + 1) % 3]) / det;
-    for (int p = 0; p < {k}; p++) {{
-        double plus[3], minus[3], d[3], y[3];
-        gp_sens_tip(q, p, 0, plus);
-        gp_sens_tip(q, p, 1, minus);
-        for (int r = 0; r < 3; r++) d[r] = (plus[r] - minus[r]) * {scale:?};
-        for (int r = 0; r < 3; r++) y[r] = inv[r][0] * d[0] + inv[r][1] * d[1] + inv[r][2] * d[2];
-        for (int j = 0; j < {n}; j++) s[j * {k} + p] = jp[j] * y[0] + jp[{n} + j] * y[1] + jp[{n2} + j] * y[2];
-    }}
-}}
-",
-                jp = 3 * n,
-                nk = n * k,
-                n2 = 2 * n,
-            );
-        }
-        Language::Rust => {
-            let rows = |v: &[String]| {
-                v.iter()
-                    .map(|r| format!("[{r}]"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            let pairs = |v: &[[String; 2]]| {
-                v.iter()
-                    .map(|[a, b]| format!("[[{a}], [{b}]]"))
-                    .collect::<Vec<_>>()
-                    .join(",\n    ")
-            };
-            let _ = writeln!(
-                s,
-                "const GP_BEFORE: [[f64; 12]; {n}] = [{}];\nconst GP_AFTER: [[f64; 12]; {n}] = [{}];\nconst GP_AXIS: [[f64; 3]; {n}] = [{}];\nconst GP_DIRECTION: [f64; {n}] = [{}];\nconst GP_OFFSET: [f64; {n}] = [{}];\nconst GP_PRISMATIC: [bool; {n}] = [{}];\nconst GP_TOOL: [f64; 12] = [{}];",
-                rows(&t.before),
-                rows(&t.after),
-                rows(&t.axis),
-                t.direction,
-                t.offset,
-                t.prismatic
-                    .iter()
-                    .map(|p| p.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                t.tool
-            );
-            let _ = writeln!(
-                s,
-                "/// Per geometric parameter: the link it changes ({n}: the tool) and that link at +/-{STEP:?}.\nconst GP_SENS_LINK: [usize; {k}] = [{}];\nconst GP_SENS_BEFORE: [[[f64; 12]; 2]; {k}] = [\n    {}];\nconst GP_SENS_AFTER: [[[f64; 12]; 2]; {k}] = [\n    {}];\nconst GP_SENS_OFFSET: [[f64; 2]; {k}] = [{}];\n",
-                t.link
-                    .iter()
-                    .map(|l| l.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                pairs(&t.alt_before),
-                pairs(&t.alt_after),
-                t.alt_offset
-                    .iter()
-                    .map(|[a, b]| format!("[{a:?}, {b:?}]"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            let _ = writeln!(
-                s,
-                "/// Tool point with parameter p's link at side (0: +step, 1: -step).
-fn gp_sens_tip(q: &[f64], p: usize, side: usize) -> [f64; 3] {{
-    let mut t: [f64; 12] = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
-    let link = GP_SENS_LINK[p];
-    for i in 0..{n} {{
-        let alt = i == link;
-        t = frame_mul(&t, if alt {{ &GP_SENS_BEFORE[p][side] }} else {{ &GP_BEFORE[i] }});
-        let offset = if alt {{ GP_SENS_OFFSET[p][side] }} else {{ GP_OFFSET[i] }};
-        t = frame_mul(&t, &motion(GP_AXIS[i][0], GP_AXIS[i][1], GP_AXIS[i][2], GP_DIRECTION[i] * q[i] + offset, GP_PRISMATIC[i]));
-        t = frame_mul(&t, if alt {{ &GP_SENS_AFTER[p][side] }} else {{ &GP_AFTER[i] }});
-    }}
-    let t = frame_mul(&t, if link == {n} {{ &GP_SENS_BEFORE[p][side] }} else {{ &GP_TOOL }});
-    [t[3], t[7], t[11]]
-}}
-
-/// `s[j * {k} + p]`: joint j's share of undoing a unit error of parameter p (zeros near a singularity).
-#[allow(clippy::all)]
-pub fn gpcal_sensitivities(q: &[f64]) -> Vec<f64> {{
-    let jp = gpcal_tool_jacobian(q);
-    let mut a = [[0.0f64; 3]; 3];
-    for r in 0..3 {{
-        for c in 0..3 {{
-            for j in 0..{n} {{
-                a[r][c] += jp[r * {n} + j] * jp[c * {n} + j];
-            }}
-        }}
-    }}
-    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-    let mut s = vec![0.0; {nk}];
-    if !(det.abs() > 1e-18) {{
-        return s;
-    }}
-    let mut inv = [[0.0f64; 3]; 3];
-    for r in 0..3 {{
-        for c in 0..3 {{
-            inv[r][c] = (a[(c + 1) % 3][(r + 1) % 3] * a[(c + 2) % 3][(r + 2) % 3] - a[(c + 1) % 3][(r + 2) % 3] * a[(c + 2) % 3][(r + 1) % 3]) / det;
-        }}
-    }}
-    for p in 0..{k} {{
-        let (plus, minus) = (gp_sens_tip(q, p, 0), gp_sens_tip(q, p, 1));
-        let d: Vec<f64> = (0..3).map(|r| (plus[r] - minus[r]) * {scale:?}).collect();
-        let y: Vec<f64> = (0..3).map(|r| inv[r][0] * d[0] + inv[r][1] * d[1] + inv[r][2] * d[2]).collect();
-        for j in 0..{n} {{
-            s[j * {k} + p] = jp[j] * y[0] + jp[{n} + j] * y[1] + jp[{n2} + j] * y[2];
-        }}
-    }}
-    s
-}}
-",
-                nk = n * k,
-                n2 = 2 * n,
-            );
-        }
-        _ => {
-            let rows = |v: &[String]| {
-                v.iter()
-                    .map(|r| format!("[{r}]"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            let pairs = |v: &[[String; 2]]| {
-                v.iter()
-                    .map(|[a, b]| format!("[[{a}], [{b}]]"))
-                    .collect::<Vec<_>>()
-                    .join(",\n    ")
-            };
-            let _ = writeln!(
-                s,
-                "GP_BEFORE = [{}]\nGP_AFTER = [{}]\nGP_AXIS = [{}]\nGP_DIRECTION = [{}]\nGP_OFFSET = [{}]\nGP_PRISMATIC = [{}]\nGP_TOOL = [{}]",
-                rows(&t.before),
-                rows(&t.after),
-                rows(&t.axis),
-                t.direction,
-                t.offset,
-                t.prismatic
-                    .iter()
-                    .map(|p| if *p { "True" } else { "False" })
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                t.tool
-            );
-            let _ = writeln!(
-                s,
-                "# Per geometric parameter: the link it changes ({n}: the tool) and that link at +/-{STEP:?}.\nGP_SENS_LINK = [{}]\nGP_SENS_BEFORE = [\n    {}]\nGP_SENS_AFTER = [\n    {}]\nGP_SENS_OFFSET = [{}]\n",
-                t.link
-                    .iter()
-                    .map(|l| l.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                pairs(&t.alt_before),
-                pairs(&t.alt_after),
-                t.alt_offset
-                    .iter()
-                    .map(|[a, b]| format!("[{a:?}, {b:?}]"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-            let _ = writeln!(
-                s,
-                "def gp_sens_tip(q, p, side):
-    \"\"\"Tool point with parameter p's link at side (0: +step, 1: -step).\"\"\"
-    t = [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
-    link = GP_SENS_LINK[p]
-    for i in range({n}):
-        alt = i == link
-        t = frame_mul(t, GP_SENS_BEFORE[p][side] if alt else GP_BEFORE[i])
-        offset = GP_SENS_OFFSET[p][side] if alt else GP_OFFSET[i]
-        t = frame_mul(t, motion(GP_AXIS[i][0], GP_AXIS[i][1], GP_AXIS[i][2], GP_DIRECTION[i] * q[i] + offset, GP_PRISMATIC[i]))
-        t = frame_mul(t, GP_SENS_AFTER[p][side] if alt else GP_AFTER[i])
-    t = frame_mul(t, GP_SENS_BEFORE[p][side] if link == {n} else GP_TOOL)
-    return [t[3], t[7], t[11]]
-
-
-def gpcal_sensitivities(q):
-    \"\"\"s[j][p]: joint j's share of undoing a unit error of parameter p (zeros near a singularity).\"\"\"
-    jp = gpcal_tool_jacobian(q)
-    a = [[sum(jp[r * {n} + j] * jp[c * {n} + j] for j in range({n})) for c in range(3)] for r in range(3)]
-    det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
-    s = [[0.0] * {k} for _ in range({n})]
-    if not abs(det) > 1e-18:
-        return s
-    inv = [[(a[(c + 1) % 3][(r + 1) % 3] * a[(c + 2) % 3][(r + 2) % 3] - a[(c + 1) % 3][(r + 2) % 3] * a[(c + 2) % 3][(r + 1) % 3]) / det for c in range(3)] for r in range(3)]
-    for p in range({k}):
-        plus, minus = gp_sens_tip(q, p, 0), gp_sens_tip(q, p, 1)
-        d = [(plus[r] - minus[r]) * {scale:?} for r in range(3)]
-        y = [inv[r][0] * d[0] + inv[r][1] * d[1] + inv[r][2] * d[2] for r in range(3)]
-        for j in range({n}):
-            s[j][p] = jp[j] * y[0] + jp[{n} + j] * y[1] + jp[{n2} + j] * y[2]
-    return s
-
-",
-                n2 = 2 * n,
-            );
-        }
+    let mut body = inverse_normal_matrix(n, k);
+    body.push(local("plus", 3));
+    body.push(local("minus", 3));
+    body.push(for_in("p", int(0), int(k), shares(n, k)));
+    Function {
+        name: "gpcal_sensitivities".into(),
+        doc: format!(
+            "out[j * {k} + p]: joint j's share of undoing a unit error of parameter p (zeros near a singularity)."
+        ),
+        public: true,
+        params: vec![param("q", ParamKind::Array)],
+        output: Output::Array(n * k),
+        body,
     }
-    s
+}
+
+/// `inv = (Jp Jp^T)^-1` at q, or `out` all zeros and return when singular.
+fn inverse_normal_matrix(n: usize, k: usize) -> Vec<Stmt> {
+    let (r, c, j) = (|| var("r"), || var("c"), || var("j"));
+    let jp = |row: Expr, col: Expr| at("jp", offset(row, n, col));
+    let a = |row: usize, col: usize| at("a", int(3 * row + col));
+    let cell = |name: &str, row: Expr, col: Expr| at(name, offset(row, 3, col));
+    // Cofactor entries of a 3x3: indices (r + s) % 3.
+    let shifted = |v: Expr, s: usize| bin(BinOp::Rem, add(v, int(s)), int(3));
+    let a_at = |row: Expr, col: Expr| cell("a", row, col);
+    // a00 (a11 a22 - a12 a21) - a01 (a10 a22 - a12 a20) + a02 (a10 a21 - a11 a20)
+    let det = add(
+        sub(
+            mul(a(0, 0), sub(mul(a(1, 1), a(2, 2)), mul(a(1, 2), a(2, 1)))),
+            mul(a(0, 1), sub(mul(a(1, 0), a(2, 2)), mul(a(1, 2), a(2, 0)))),
+        ),
+        mul(a(0, 2), sub(mul(a(1, 0), a(2, 1)), mul(a(1, 1), a(2, 0)))),
+    );
+    let cofactor = div(
+        sub(
+            mul(
+                a_at(shifted(c(), 1), shifted(r(), 1)),
+                a_at(shifted(c(), 2), shifted(r(), 2)),
+            ),
+            mul(
+                a_at(shifted(c(), 1), shifted(r(), 2)),
+                a_at(shifted(c(), 2), shifted(r(), 1)),
+            ),
+        ),
+        var("det"),
+    );
+    let per_cell =
+        |body: Vec<Stmt>| for_in("r", int(0), int(3), vec![for_in("c", int(0), int(3), body)]);
+    let accumulate = set(
+        a_at(r(), c()),
+        add(a_at(r(), c()), mul(jp(r(), j()), jp(c(), j()))),
+    );
+    let singular = Expr::Not(Box::new(bin(
+        BinOp::Gt,
+        math(MathFn::Abs, var("det")),
+        num(1e-18),
+    )));
+    vec![
+        local("jp", 3 * n),
+        fill(JACOBIAN, vec![array("q")], "jp"),
+        local("a", 9),
+        per_cell(vec![for_in("j", int(0), int(n), vec![accumulate])]),
+        real("det", det),
+        for_in(
+            "i",
+            int(0),
+            int(n * k),
+            vec![set(at("out", var("i")), num(0.0))],
+        ),
+        Stmt::If {
+            cond: singular,
+            then: vec![Stmt::Return(None)],
+            otherwise: Vec::new(),
+        },
+        local("inv", 9),
+        per_cell(vec![set(cell("inv", r(), c()), cofactor)]),
+    ]
+}
+
+/// For parameter p: its tool-point change by central differences, through
+/// `inv`, onto every joint.
+fn shares(n: usize, k: usize) -> Vec<Stmt> {
+    let tip_at = |side: usize, into: &str| {
+        fill(
+            TIP,
+            vec![array("q"), Arg::Value(var("p")), Arg::Value(int(side))],
+            into,
+        )
+    };
+    let mut body = vec![tip_at(0, "plus"), tip_at(1, "minus")];
+    let scale = 0.5 / STEP;
+    for row in 0..3 {
+        let d = mul(sub(at("plus", int(row)), at("minus", int(row))), num(scale));
+        body.push(real(&format!("d{row}"), d));
+    }
+    for row in 0..3 {
+        let y = sum((0..3).map(|col| mul(at("inv", int(3 * row + col)), var(&format!("d{col}")))));
+        body.push(real(&format!("y{row}"), y));
+    }
+    let j = || var("j");
+    let share =
+        sum((0..3).map(|row| mul(at("jp", offset(int(row), n, j())), var(&format!("y{row}")))));
+    body.push(for_in(
+        "j",
+        int(0),
+        int(n),
+        vec![set(at("out", add(mul(j(), int(k)), var("p"))), share)],
+    ));
+    body
 }

@@ -211,7 +211,7 @@ fn exported_layers_compile_and_agree() {
         // Rust
         let (q, e) = literal(&case, "&[", "]");
         let rust = format!(
-            "{}\nfn main() {{\n    let q: &[&[f64]] = &[{q}];\n    let e: &[&[f64]] = &[{e}];\n    for p in 0..q.len() {{\n        let x = gpcal_features(q[p], e[p]);\n        println!(\"{{}}\", x.iter().map(|v| format!(\"{{v:?}}\")).collect::<Vec<_>>().join(\" \"));\n        let mut out = [0.0; {outputs}];\n        gpcal_correction(q[p], e[p], &mut out);\n        println!(\"{{}}\", out.iter().map(|v| format!(\"{{v:?}}\")).collect::<Vec<_>>().join(\" \"));\n    }}\n}}\n",
+            "{}\nfn main() {{\n    let q: &[&[f64]] = &[{q}];\n    let e: &[&[f64]] = &[{e}];\n    for p in 0..q.len() {{\n        let mut x = [0.0; {width}];\n        gpcal_features(q[p], e[p], &mut x);\n        println!(\"{{}}\", x.iter().map(|v| format!(\"{{v:?}}\")).collect::<Vec<_>>().join(\" \"));\n        let mut out = [0.0; {outputs}];\n        gpcal_correction(q[p], e[p], &mut out);\n        println!(\"{{}}\", out.iter().map(|v| format!(\"{{v:?}}\")).collect::<Vec<_>>().join(\" \"));\n    }}\n}}\n",
             export(&case.model, Language::Rust, "m.json").unwrap()
         );
         std::fs::write(dir.join("layer.rs"), rust).unwrap();

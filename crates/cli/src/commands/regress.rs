@@ -162,7 +162,7 @@ fn print_result(result: &Regression, inputs: &[String], export: Option<Language>
     }
     if let Some(language) = export {
         say!("export ({language:?}, inputs {}):", inputs.join(", "));
-        crate::output::print(gpcal_vm::export::helpers(language))?;
+        crate::output::print(&gpcal_vm::export::helpers(language))?;
         say!(
             "{}",
             gpcal_vm::export::function(&model.program, inputs, language, "model", model.scaling)
