@@ -311,6 +311,8 @@ mod generator {
         }
         let c = [4.0 * x[0], 5.0 * x[0], 6.0 * x[0]];
         let total = 0.0 + c[2] - c[2] + c[1];
+        // Written as the generated code has it (`!(a > b)` is not `a <= b` for NaN).
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let in_range = x[1] > 0.5 && !(x[1] > 2.0);
         [
             total,
