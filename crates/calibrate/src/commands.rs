@@ -1,10 +1,12 @@
-//! Joint commands for Cartesian targets with a saved calibration: the
-//! nominal model's closed form picks the configuration nearest a seed (and,
-//! where it finds none, says why), the calibrated model and its evolved layer
-//! refine from there, and the joint limits filter what comes out.
+//! Joint commands for Cartesian targets with a saved calibration: a tool
+//! (or marker) target becomes the marker pose it implies in the device's
+//! frame, where the model was calibrated; the nominal model's closed form
+//! picks the configuration nearest a seed (and, where it finds none, says
+//! why), the calibrated model and its evolved layer refine from there, and
+//! the joint limits filter what comes out.
 //!
 //! ```text
-//! target ──frame──▶ measurement frame ──nominal IK──▶ configuration
+//! target ──frame, point──▶ marker pose in the device frame ──nominal IK──▶ configuration
 //!        ──calibrated model + layer──▶ joints ──limits──▶ command (or why not)
 //! ```
 
@@ -12,24 +14,17 @@ use glam::DAffine3;
 use gpcal_kinematics::Robot;
 use rayon::prelude::*;
 
+use crate::cell::Cell;
+pub use crate::cell::{TargetFrame, TargetPoint};
 use crate::error::CalibrateError;
 use crate::measurement::Measurement;
 use crate::model_file::CalibrationModel;
 use crate::pose_model::PoseModel;
 
-/// The frame targets are given in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum TargetFrame {
-    /// The calibrated robot's base frame (where offline programs live).
-    Robot,
-    /// The measurement device's frame the model was calibrated in.
-    Measurement,
-}
-
 /// A saved model ready to turn targets into joint commands.
 pub struct Commander {
-    robot: Robot,
+    cell: Cell,
+    /// The nominal robot as the device sees it (picks configurations).
     nominal: Robot,
     model: Box<dyn PoseModel>,
     extra_inputs: Vec<String>,
@@ -39,7 +34,7 @@ impl CalibrationModel {
     /// The model's commander (`label` names the file in errors).
     pub fn commander(&self, label: &str) -> Result<Commander, CalibrateError> {
         Ok(Commander {
-            robot: self.calibrated_robot(label)?,
+            cell: self.cell(label)?,
             nominal: self.registered_nominal(label)?,
             model: self.pose_model(label)?,
             extra_inputs: self.extra_inputs().to_vec(),
@@ -48,9 +43,9 @@ impl CalibrationModel {
 }
 
 impl Commander {
-    /// The calibrated robot (its joints, limits and base).
+    /// The calibrated robot (its joints, limits, base and tool).
     pub fn robot(&self) -> &Robot {
-        &self.robot
+        &self.cell.robot
     }
 
     /// The extra inputs (columns beside the pose) the layer reads, in order.
@@ -58,13 +53,14 @@ impl Commander {
         &self.extra_inputs
     }
 
-    /// A joint command per target, in `frame`, with `extras[k][row]` the
-    /// value of extra input `k` for the target of that row, and the
-    /// configuration nearest `seed`; a target without one says why.
+    /// A joint command per target of `point`, given in `frame`, with
+    /// `extras[k][row]` the value of extra input `k` for the target of that
+    /// row, and the configuration nearest `seed`; a target without one says why.
     pub fn commands(
         &self,
         targets: &[DAffine3],
         frame: TargetFrame,
+        point: TargetPoint,
         extras: &[&[f64]],
         seed: &[f64],
     ) -> Result<Vec<Result<Vec<f64>, String>>, CalibrateError> {
@@ -83,21 +79,18 @@ impl Commander {
                 targets.len()
             )));
         }
-        if seed.len() != self.robot.dof() {
+        let robot = &self.cell.robot;
+        if seed.len() != robot.dof() {
             return Err(CalibrateError::Options(format!(
                 "the seed has {} joints, the robot {}",
                 seed.len(),
-                self.robot.dof()
+                robot.dof()
             )));
         }
-        let to_measurement = match frame {
-            TargetFrame::Robot => self.robot.base,
-            TargetFrame::Measurement => DAffine3::IDENTITY,
-        };
         let prepared: Vec<((DAffine3, Measurement), Option<String>)> = (0..targets.len())
             .into_par_iter()
             .map(|row| {
-                let target = to_measurement * targets[row];
+                let target = self.cell.marker_target(&targets[row], frame, point);
                 let (near, why) = match self.nominal.ik(&target, seed) {
                     Ok(s) => (s.q.into_vec(), None),
                     Err(e) => (seed.to_vec(), Some(format!("nominal model: {e}"))),
@@ -119,7 +112,7 @@ impl Commander {
             .into_iter()
             .zip(why)
             .map(|(q, why)| {
-                q.filter(|q| self.robot.within_limits(q)).ok_or_else(|| {
+                q.filter(|q| robot.within_limits(q)).ok_or_else(|| {
                     why.unwrap_or_else(|| "no joints within limits reach this target".to_string())
                 })
             })

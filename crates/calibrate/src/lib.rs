@@ -37,6 +37,7 @@
 //! assert!(fit.rms_position_m < 5e-5);
 //! ```
 
+pub mod cell;
 pub mod checks;
 pub mod commands;
 pub mod comparison;

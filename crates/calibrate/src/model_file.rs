@@ -1,10 +1,10 @@
 //! MODEL.json for calibrations: versioned, self-contained (nominal and
 //! calibrated robot descriptions inside), readable by `gpcal evaluate`.
 
-use glam::DVec3;
 use gpcal_kinematics::Robot;
 use serde::{Deserialize, Serialize};
 
+use crate::cell::Cell;
 use crate::error::CalibrateError;
 use crate::evaluate::Accuracy;
 use crate::features::{FeatureSpec, Features, measured_chain};
@@ -16,18 +16,19 @@ use crate::pose_model::PoseModel;
 use crate::truth::Frame;
 
 pub const MODEL_FORMAT: &str = "gpcal-calibration";
-/// Version 2: correction features (sensitivities, deflections) are computed
-/// at the marker instead of the flange, so version 1 programs would read
-/// different inputs; such files are refused and must be refitted.
-pub const MODEL_VERSION: u32 = 2;
+/// Version 3: `robot` keeps the description's base and tool, and the
+/// registration holds where the device's frame and the marker are (version
+/// 2 folded them into the robot's base and tool). Version 2 changed the
+/// correction features to the marker. Older files are refused: refit them.
+pub const MODEL_VERSION: u32 = 3;
 
-/// Where the robot stands in the measurement frame and where the marker sits.
+/// Where the measurement device and its marker are (see [`Cell`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Registration {
-    /// Robot base in the measurement frame (closed-form start of the fit).
-    pub base: Frame,
-    /// Marker position on the flange (m).
-    pub marker_m: [f64; 3],
+    /// Device frame <- robot frame.
+    pub measurement_from_robot: Frame,
+    /// Flange <- marker (translation in m).
+    pub marker: Frame,
 }
 
 /// One parameter's identified deviation.
@@ -88,7 +89,8 @@ pub struct CalibrationModel {
     pub units: String,
     /// The nominal robot description (TOML).
     pub nominal: String,
-    /// The calibrated robot description (TOML); its base is the measurement frame's view.
+    /// The calibrated robot description (TOML) in its own frame, with the
+    /// nominal description's base and tool.
     pub robot: String,
     pub registration: Registration,
     pub parameters: Vec<ParameterRecord>,
@@ -112,16 +114,17 @@ impl CalibrationModel {
         validation: Option<&Accuracy>,
     ) -> Self {
         let c = &fitted.calibration;
+        let cell = Cell::from_measured(nominal, &c.robot);
         CalibrationModel {
             format: MODEL_FORMAT.into(),
             version: MODEL_VERSION,
             method: fitted.method.name().into(),
             units: "m, rad".into(),
             nominal: nominal.to_toml(),
-            robot: c.robot.to_toml(),
+            robot: cell.robot.to_toml(),
             registration: Registration {
-                base: Frame::from_affine(&c.registration.0),
-                marker_m: c.registration.1.to_array(),
+                measurement_from_robot: Frame::from_affine(&cell.measurement_from_robot),
+                marker: Frame::from_affine(&cell.marker),
             },
             parameters: c
                 .estimates
@@ -230,22 +233,23 @@ impl CalibrationModel {
                 nominal.joint_kinds()
             )));
         }
-        let base = self.registration.base;
-        let finite = base
-            .xyz
-            .iter()
-            .chain(&base.rpy)
-            .chain(&self.registration.marker_m);
-        if let Some(v) = finite.clone().find(|v| !v.is_finite()) {
+        let Registration {
+            measurement_from_robot: placement,
+            marker,
+        } = &self.registration;
+        let numbers = [placement, marker]
+            .into_iter()
+            .flat_map(|f| f.xyz.iter().chain(&f.rpy));
+        if let Some(v) = numbers.clone().find(|v| !v.is_finite()) {
             return Err(bad(format!(
                 "`registration` holds {v}, not a finite number"
             )));
         }
-        if base
+        if placement
             .xyz
             .iter()
             .any(|v| v.abs() > crate::measurement_csv::MAX_POSITION_M)
-            || self.registration.marker_m.iter().any(|v| v.abs() > 10.0)
+            || marker.xyz.iter().any(|v| v.abs() > 10.0)
         {
             return Err(bad(
                 "`registration` puts the robot or marker beyond any measurement's reach".into(),
@@ -268,9 +272,24 @@ impl CalibrationModel {
         )?)
     }
 
-    /// The calibrated robot.
+    /// The calibrated robot in its own frame, with the user's tool.
     pub fn calibrated_robot(&self, path: &str) -> Result<Robot, CalibrateError> {
         Ok(Robot::from_toml(&self.robot, &format!("{path} (robot)"))?)
+    }
+
+    /// The calibrated robot in its cell: with the device's frame and marker.
+    pub fn cell(&self, path: &str) -> Result<Cell, CalibrateError> {
+        Ok(Cell {
+            robot: self.calibrated_robot(path)?,
+            measurement_from_robot: self.registration.measurement_from_robot.to_affine(),
+            marker: self.registration.marker.to_affine(),
+        })
+    }
+
+    /// The calibrated chain as the device sees it (based in its frame, the
+    /// marker as tool): what the measurements and the evolved layer are of.
+    pub fn measured_robot(&self, path: &str) -> Result<Robot, CalibrateError> {
+        Ok(self.cell(path)?.measured_robot())
     }
 
     /// The inputs `record`'s programs read: the nominal chain with the
@@ -282,13 +301,13 @@ impl CalibrationModel {
     ) -> Result<Features, CalibrateError> {
         let nominal = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
         let spec = FeatureSpec::parse(&record.feature_spec)?;
-        let chain = measured_chain(&nominal, &self.calibrated_robot(path)?);
+        let chain = measured_chain(&nominal, &self.measured_robot(path)?);
         Ok(Features::new(spec, &chain, &record.extra_names))
     }
 
     /// The whole model (kinematics and evolved layer) for evaluation.
     pub fn pose_model(&self, path: &str) -> Result<Box<dyn PoseModel>, CalibrateError> {
-        let robot = self.calibrated_robot(path)?;
+        let robot = self.measured_robot(path)?;
         let Some(record) = &self.correction else {
             return Ok(Box::new(robot));
         };
@@ -370,12 +389,10 @@ impl CalibrationModel {
         self.correction.as_ref().map_or(&[], |c| &c.extra_names)
     }
 
-    /// The nominal robot, registered into the measurement frame (for first-order
-    /// compensation estimates).
+    /// The nominal robot as this model's device sees it (its frame, the
+    /// marker): for choosing configurations and first-order estimates.
     pub fn registered_nominal(&self, path: &str) -> Result<Robot, CalibrateError> {
-        let mut robot = Robot::from_toml(&self.nominal, &format!("{path} (nominal)"))?;
-        robot.base = self.registration.base.to_affine() * robot.base;
-        robot.tool *= glam::DAffine3::from_translation(DVec3::from(self.registration.marker_m));
-        Ok(robot)
+        let nominal = self.nominal_robot(path)?;
+        Ok(self.cell(path)?.as_measured(&nominal))
     }
 }

@@ -53,8 +53,8 @@ pub fn export(
         return Ok(out);
     }
     let form = match record.form.as_str() {
-        "inverse" => format!("gpcal_correction(q, extra, out): out[j] (rad) is added to the base model's IK joint j (q: those IK joints, {dof} values)."),
-        _ => "gpcal_correction(q, extra, out): out = position error (m, robot base frame) added to the base model's FK at commanded joints q.".into(),
+        "inverse" => format!("gpcal_correction(q, extra, out): out[j] (rad) is added to joint j of the calibrated robot's IK (q: those IK joints, {dof} values), for tool targets as for marker targets: the corrections are the joints' own."),
+        _ => "gpcal_correction(q, extra, out): out = position error of the measurement marker (m, robot base frame) added to the base model's FK at commanded joints q.".into(),
     };
     // Python returns `out` where C and Rust fill it.
     let form = match language {

@@ -88,7 +88,9 @@ pub struct Estimate {
 /// The calibrated model and how it was found.
 #[derive(Clone, Debug)]
 pub struct ParametricCalibration {
-    /// The calibrated robot; its base is the robot's pose in the measurement frame.
+    /// The calibrated chain as the device sees it: its base is link 0 in the
+    /// device's frame, its tool the marker (see [`Cell`](crate::cell::Cell)
+    /// for the robot with the user's base and tool).
     pub robot: Robot,
     /// The registered nominal robot the deviations apply to.
     pub registered: Robot,
@@ -135,9 +137,12 @@ pub fn calibrate(
         Some(known) => known,
         None => register(nominal, set, options.tool_guess)?,
     };
+    // The registration is of the bare chain (flange to link 0): its base is
+    // the device's view of link 0, its tool the marker on the flange. The
+    // description's own base and tool are not what the device saw.
     let mut registered = nominal.clone();
-    registered.base = base * nominal.base;
-    registered.tool = nominal.tool * DAffine3::from_translation(tool);
+    registered.base = base;
+    registered.tool = DAffine3::from_translation(tool);
     let problem = Problem::new(nominal, &registered, set, options)?;
     let rows = problem.measurement_rows;
 

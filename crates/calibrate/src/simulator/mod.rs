@@ -86,7 +86,7 @@ pub struct SimulationOptions {
     /// Whether the device also measures orientation.
     pub orientation: bool,
     /// The flange-to-marker transform the user assumes.
-    pub nominal_tool: DAffine3,
+    pub marker: DAffine3,
     pub payload_kg: f64,
     pub seed: u64,
 }
@@ -111,7 +111,7 @@ impl Default for SimulationOptions {
                 orientation_rad: 0.001f64.to_radians(),
             },
             orientation: false,
-            nominal_tool: DAffine3::from_translation(DVec3::new(0.0, 0.0, 0.1)),
+            marker: DAffine3::from_translation(DVec3::new(0.0, 0.0, 0.1)),
             payload_kg: 0.0,
             seed: 1,
         }
@@ -168,7 +168,7 @@ impl Simulator {
         };
 
         let mut placed = nominal.clone();
-        placed.tool = options.nominal_tool;
+        placed.tool = options.marker;
         let mut geometric = BTreeMap::new();
         if options.errors.geometric {
             for parameter in params::layout(&placed, true) {
@@ -227,7 +227,7 @@ impl Simulator {
             seed: options.seed,
             nominal: nominal.to_toml(),
             base: Frame::from_affine(&base),
-            nominal_tool: Frame::from_affine(&options.nominal_tool),
+            marker: Frame::from_affine(&options.marker),
             geometric,
             compliance,
             gear,
@@ -289,7 +289,7 @@ impl Simulator {
     fn assemble(truth: Truth, nominal: Robot, source: String) -> Simulator {
         let mut placed = nominal.clone();
         placed.base = truth.base.to_affine();
-        placed.tool = truth.nominal_tool.to_affine();
+        placed.tool = truth.marker.to_affine();
         let (parameters, deltas): (Vec<Parameter>, Vec<f64>) = truth
             .geometric
             .iter()
@@ -375,6 +375,15 @@ impl Simulator {
         } else {
             std::borrow::Cow::Borrowed(&self.geometric)
         };
+        Ok(robot.fk(&self.actual_joints(q))?)
+    }
+
+    /// The noise-free pose of the robot description's tool (TCP) in the
+    /// measurement frame when commanded `q`: the true chain with the tool the
+    /// user gave (no calibration measures it, so it is taken as exact).
+    pub fn reached_tool(&self, q: &[f64], temperature_c: f64) -> Result<DAffine3, CalibrateError> {
+        let mut robot = self.robot_at(temperature_c);
+        robot.tool = self.nominal.tool;
         Ok(robot.fk(&self.actual_joints(q))?)
     }
 

@@ -78,9 +78,11 @@ pub struct Truth {
     /// True pose of the robot base in the measurement frame.
     pub base: Frame,
     /// Nominal flange-to-marker transform (what the user would assume).
-    pub nominal_tool: Frame,
+    /// Files before the robot cell called it `nominal_tool`.
+    #[serde(alias = "nominal_tool")]
+    pub marker: Frame,
     /// Deviations of geometric parameters (names as in [`crate::params`]; m, rad),
-    /// tool deviations relative to `nominal_tool`.
+    /// tool deviations relative to `marker`.
     pub geometric: BTreeMap<String, f64>,
     pub compliance: Option<Compliance>,
     pub gear: Vec<Harmonic>,
@@ -138,7 +140,7 @@ impl Truth {
             }
         };
         let max_position = crate::measurement_csv::MAX_POSITION_M;
-        for (what, frame) in [("base", &self.base), ("nominal_tool", &self.nominal_tool)] {
+        for (what, frame) in [("base", &self.base), ("marker", &self.marker)] {
             for v in frame.xyz {
                 within(&format!("{what}.xyz"), v, max_position, "m")?;
             }

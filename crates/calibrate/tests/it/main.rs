@@ -1,5 +1,6 @@
 //! gpcal-calibrate's integration tests, one binary (each file a module: one link, one run).
 
+mod cell;
 mod commands;
 mod comparison;
 mod corrections;

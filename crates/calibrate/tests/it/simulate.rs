@@ -9,7 +9,7 @@ use gpcal_kinematics::builtin;
 fn only(errors: &str) -> SimulationOptions {
     let mut options = SimulationOptions {
         errors: ErrorKinds::parse(errors).unwrap(),
-        nominal_tool: DAffine3::IDENTITY,
+        marker: DAffine3::IDENTITY,
         seed: 7,
         ..SimulationOptions::default()
     };

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use gpcal_calibrate::commands::TargetFrame;
+use gpcal_calibrate::commands::{TargetFrame, TargetPoint};
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::pose_table::read_poses;
 use gpcal_table::write::{csv_field, header_line, number_line};
@@ -24,8 +24,14 @@ pub struct ApplyArgs {
     /// plus any extra inputs the model reads (e.g. `temperature_c`).
     #[arg(long)]
     targets: PathBuf,
+    /// Frame of the targets: robot (the robot description's, as `gpcal fk`
+    /// answers) or measurement (the device's the model was calibrated in).
     #[arg(long, value_enum, default_value = "robot")]
     frame: TargetFrame,
+    /// What the targets are poses of: tool (the robot description's TCP,
+    /// what programs are written for) or marker (the point the device measured).
+    #[arg(long, value_enum, default_value = "tool")]
+    point: TargetPoint,
     /// Joint vector to choose the configuration nearest to (default: zeros).
     #[arg(long, allow_hyphen_values = true)]
     seed: Option<String>,
@@ -66,7 +72,7 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         None => vec![0.0; robot.dof()],
     };
     let rows = with_threads(args.threads, || {
-        commander.commands(&targets, args.frame, &extras, &seed)
+        commander.commands(&targets, args.frame, args.point, &extras, &seed)
     })??;
     let (out, failures) = commands_csv(robot, &targets, &rows, units);
     if failures == rows.len() {
@@ -78,8 +84,12 @@ pub fn run(args: ApplyArgs) -> Result<()> {
     }
     outputs.stage(&args.output, out);
     outputs.commit()?;
+    let point = match args.point {
+        TargetPoint::Tool => "tool",
+        TargetPoint::Marker => "marker",
+    };
     note!(
-        "{} targets -> {} ({failures} without a solution, see the `error` column)",
+        "{} {point} targets -> {} ({failures} without a solution, see the `error` column)",
         rows.len(),
         args.output.display()
     );

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::Args;
 use glam::DVec3;
+use gpcal_calibrate::cell::Cell;
 use gpcal_calibrate::comparison::{
     CompareOptions, Comparison, ComparisonReport, Poses, Validation, compare,
 };
@@ -62,8 +63,10 @@ pub struct CalibrateArgs {
     /// Save the model of the most accurate method (validation RMS) here.
     #[arg(short = 'o', long)]
     output: Option<PathBuf>,
-    /// Save that model's calibrated robot here, for `gpcal fk/ik` and other tools:
-    /// URDF when the name ends in `.urdf`, gpcal's TOML description otherwise.
+    /// Save that model's calibrated robot here, for `gpcal fk/ik` and other
+    /// tools: in its own frame, with the description's base and tool (where
+    /// the device and the marker are stays in the model, -o); URDF when the
+    /// name ends in `.urdf`, gpcal's TOML description otherwise.
     #[arg(long)]
     robot_out: Option<PathBuf>,
     /// Write a JSON report with every method's scores.
@@ -163,6 +166,8 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     })??;
     super::comparison_table::print(&comparison, &nominal, &poses)?;
     let best = comparison.best();
+    let cell = Cell::from_measured(&nominal, &best.fitted.calibration.robot);
+    super::comparison_table::print_cell(&cell, &best.fitted.calibration.estimates)?;
     if let Some(path) = &args.output {
         let model = CalibrationModel::new(
             &best.fitted,
@@ -173,7 +178,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         outputs.stage(path, model.to_json());
     }
     if let Some(path) = &args.robot_out {
-        let robot = &best.fitted.calibration.robot;
+        let robot = &cell.robot;
         let is_urdf = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));

@@ -2,10 +2,12 @@
 //! identified and evolved, and the poses a score left out.
 
 use anyhow::Result;
+use gpcal_calibrate::cell::Cell;
 use gpcal_calibrate::comparison::{Comparison, Poses};
 use gpcal_calibrate::joint_errors;
 use gpcal_calibrate::methods::{Correction, Method};
 use gpcal_calibrate::parametric::Estimate;
+use gpcal_calibrate::params::Part;
 use gpcal_kinematics::Robot;
 
 /// The comparison table, then what each method identified and evolved.
@@ -171,6 +173,42 @@ fn print_estimates(estimates: &[Estimate]) -> Result<()> {
                 e.sigma * scale
             );
         }
+    }
+    Ok(())
+}
+
+/// Where the best model puts the device's frame and the marker (the robot
+/// itself keeps its description's base and tool), and what that means for
+/// the tool when the poses could not place the flange.
+pub fn print_cell(cell: &Cell, estimates: &[Estimate]) -> Result<()> {
+    let frame = |t: &glam::DAffine3| {
+        let p = t.translation * 1e3;
+        let rpy = gpcal_kinematics::rpy_from_rotation(&t.matrix3).map(f64::to_degrees);
+        format!(
+            "xyz [{:.3}, {:.3}, {:.3}] mm, rpy [{:.4}, {:.4}, {:.4}] deg",
+            p.x, p.y, p.z, rpy[0], rpy[1], rpy[2]
+        )
+    };
+    say!(
+        "\ndevice frame <- robot frame: {}",
+        frame(&cell.measurement_from_robot)
+    );
+    say!("marker on the flange: {}", frame(&cell.marker));
+    // One marker cannot tell the last link's own geometry from its offset:
+    // what stays nominal there moves the tool, unseen, by its lever arm.
+    let last = cell.robot.dof().saturating_sub(1);
+    let unseen: Vec<String> = estimates
+        .iter()
+        .filter(|e| e.fixed && e.parameter.part == Part::Joint(last))
+        .map(|e| e.parameter.to_string())
+        .collect();
+    let apart = (cell.robot.tool.translation - cell.marker.translation).length();
+    if !unseen.is_empty() && apart > 0.01 {
+        note!(
+            "the tool is {:.0} mm from the marker and the poses could not identify {}: tool targets carry their nominal error (measure a second marker, or orientation, to place the flange)",
+            apart * 1e3,
+            unseen.join(", ")
+        );
     }
     Ok(())
 }

@@ -193,7 +193,7 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
                 compliance_rad: args.compliance_mrad * 1e-3,
                 gear_amplitude_rad: args.gear_deg.to_radians(),
                 orientation: args.orientation,
-                nominal_tool: DAffine3::from_translation(DVec3::from_slice(&marker) * 1e-3),
+                marker: DAffine3::from_translation(DVec3::from_slice(&marker) * 1e-3),
                 payload_kg: args.payload_kg,
                 seed: args.seed,
                 ..SimulationOptions::default()

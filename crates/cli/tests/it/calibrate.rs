@@ -435,8 +435,6 @@ fn apply_turns_targets_into_joints_the_model_reaches() {
         s(&model),
         "--targets",
         s(&targets_file),
-        "--frame",
-        "measurement",
         "-o",
         s(&out),
     ]));
@@ -636,4 +634,114 @@ fn plan_writes_the_chosen_poses_in_their_units() {
         "{error}"
     );
     assert!(!again.exists());
+}
+
+/// A robot file with a 120 mm tool, measured through a marker elsewhere on
+/// the flange: the calibrated robot keeps the tool and the description's
+/// frame, and `apply` reads targets as tool poses unless told otherwise.
+#[test]
+fn the_calibrated_robot_keeps_the_users_tool_and_frame() {
+    let dir = scratch("tool-cell");
+    let shown = ok(&gpcal(&["robot", "show", "puma560"]));
+    let with_tool = shown.replacen(
+        "\n[[joint]]",
+        "\n[tool]\nxyz = [0.0, 0.0, 0.12]\nrpy = [0.0, 0.3, 0.0]\n\n[[joint]]",
+        1,
+    );
+    let robot_file = dir.join("puma_tool.toml");
+    std::fs::write(&robot_file, &with_tool).unwrap();
+    let fit = dir.join("fit.csv");
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        s(&robot_file),
+        "--poses",
+        "60",
+        "--seed",
+        "4",
+        "--marker-mm",
+        "40,-30,20",
+        "-o",
+        s(&fit),
+    ]));
+    let (model, calibrated) = (dir.join("model.json"), dir.join("cal.toml"));
+    let printed = ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        s(&robot_file),
+        "--data",
+        s(&fit),
+        "--method",
+        "parametric",
+        "--marker-mm",
+        "40,-30,20",
+        "-o",
+        s(&model),
+        "--robot-out",
+        s(&calibrated),
+    ]));
+    assert!(
+        printed.contains("marker on the flange: xyz [40."),
+        "{printed}"
+    );
+    let text = std::fs::read_to_string(&calibrated).unwrap();
+    let robot = gpcal_kinematics::Robot::from_toml(&text, "cal.toml").unwrap();
+    let given = gpcal_kinematics::Robot::from_toml(&with_tool, "puma_tool.toml").unwrap();
+    assert!(robot.tool.abs_diff_eq(given.tool, 1e-12), "{text}");
+    assert_eq!(robot.tool.translation.z, 0.12, "{text}");
+    assert_eq!(
+        robot.base,
+        glam::DAffine3::IDENTITY,
+        "the tracker frame stays out: {text}"
+    );
+
+    // Tool targets (what `fk` answers for the calibrated robot) are reached
+    // by the commands `apply` gives; read as marker targets they are not.
+    let joints = dir.join("joints.csv");
+    std::fs::write(&joints, "q1,q2,q3,q4,q5,q6\n0.1,0.3,-0.2,0.4,0.5,0.6\n").unwrap();
+    let poses = ok(&gpcal(&[
+        "fk",
+        "--robot",
+        s(&calibrated),
+        "--data",
+        s(&joints),
+    ]));
+    let pose_line = poses.lines().nth(1).unwrap();
+    let cells: Vec<&str> = pose_line.split(',').collect();
+    let targets = dir.join("targets.csv");
+    std::fs::write(
+        &targets,
+        format!("x,y,z,roll,pitch,yaw\n{}\n", cells[6..12].join(",")),
+    )
+    .unwrap();
+    let command = |point: &str| -> Vec<f64> {
+        let out = dir.join(format!("q-{point}.csv"));
+        ok(&gpcal(&[
+            "apply",
+            "--model",
+            s(&model),
+            "--targets",
+            s(&targets),
+            "--point",
+            point,
+            "--seed",
+            "0.1,0.3,-0.2,0.4,0.5,0.6",
+            "-o",
+            s(&out),
+        ]));
+        let text = std::fs::read_to_string(out).unwrap();
+        let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        row[7..13].iter().map(|v| v.parse().unwrap()).collect()
+    };
+    let tool_q = command("tool");
+    for (got, want) in tool_q.iter().zip([0.1, 0.3, -0.2, 0.4, 0.5, 0.6]) {
+        assert!((got - want).abs() < 1e-6, "{tool_q:?}");
+    }
+    let marker_q = command("marker");
+    let apart: f64 = marker_q
+        .iter()
+        .zip(&tool_q)
+        .map(|(a, b)| (a - b).abs())
+        .sum();
+    assert!(apart > 0.01, "{marker_q:?} against {tool_q:?}");
 }

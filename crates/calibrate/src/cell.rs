@@ -1,0 +1,148 @@
+//! The robot cell around a calibration. The measurement device sees a
+//! marker on the flange, in its own frame; the programs a robot runs are
+//! written for its tool (TCP), in the robot's frame. A [`Cell`] keeps the
+//! three apart: the calibrated robot as its description has it (own base,
+//! the user's tool), where the device's frame is, and where the marker is.
+//!
+//! ```text
+//! device <-measurement_from_robot- robot frame <-base- joints(q) -> flange -tool-> TCP
+//!                                                                       \-marker-> marker
+//! ```
+
+use glam::DAffine3;
+use gpcal_kinematics::Robot;
+
+/// The frame targets are given in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum TargetFrame {
+    /// The robot's frame (its description's, where `gpcal fk` answers and
+    /// offline programs live).
+    Robot,
+    /// The measurement device's frame the model was calibrated in.
+    Measurement,
+}
+
+/// The point on the robot a target is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum TargetPoint {
+    /// The tool (TCP) of the robot description.
+    Tool,
+    /// The marker the measurements were taken with.
+    Marker,
+}
+
+/// A calibrated robot in its cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// The calibrated robot in its own frame: the description's base and tool
+    /// (the calibration cannot see the world, and never measured the tool).
+    pub robot: Robot,
+    /// Device frame <- robot frame: everything the calibration found about
+    /// where the robot stands.
+    pub measurement_from_robot: DAffine3,
+    /// Flange <- marker: the point (and, with orientation, frame) measured.
+    pub marker: DAffine3,
+}
+
+impl Cell {
+    /// The cell of a chain identified in the device's frame (`measured`: its
+    /// base places the robot in the device's frame, its tool is the marker),
+    /// with `nominal`'s base and tool.
+    pub fn from_measured(nominal: &Robot, measured: &Robot) -> Cell {
+        let mut robot = measured.clone();
+        robot.base = nominal.base;
+        robot.tool = nominal.tool;
+        // The identified chain's note on its frame is not this robot's.
+        if let Some((what, _)) = measured.source.split_once("; base is") {
+            robot.source = format!(
+                "{what}; in its own frame with the description's base and tool (the device frame and marker are in the calibration model)"
+            );
+        }
+        Cell {
+            measurement_from_robot: measured.base * nominal.base.inverse(),
+            marker: measured.tool,
+            robot,
+        }
+    }
+
+    /// The chain as the device sees it: based in its frame, the marker as tool.
+    pub fn measured_robot(&self) -> Robot {
+        let mut robot = self.robot.clone();
+        robot.base = self.measurement_from_robot * self.robot.base;
+        robot.tool = self.marker;
+        robot
+    }
+
+    /// `robot` (another model of the same arm, e.g. the nominal one) seen as
+    /// this cell's device sees it.
+    pub fn as_measured(&self, robot: &Robot) -> Robot {
+        let mut seen = robot.clone();
+        seen.base = self.measurement_from_robot * robot.base;
+        seen.tool = self.marker;
+        seen
+    }
+
+    /// The marker pose in the device's frame that puts `point` at `target`
+    /// (given in `frame`): the flange is rigid, so a tool pose fixes the
+    /// marker's.
+    pub fn marker_target(
+        &self,
+        target: &DAffine3,
+        frame: TargetFrame,
+        point: TargetPoint,
+    ) -> DAffine3 {
+        let in_device = match frame {
+            TargetFrame::Robot => self.measurement_from_robot * *target,
+            TargetFrame::Measurement => *target,
+        };
+        match point {
+            TargetPoint::Tool => in_device * self.robot.tool.inverse() * self.marker,
+            TargetPoint::Marker => in_device,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DMat3, DVec3};
+    use gpcal_kinematics::builtin;
+
+    fn frame(x: f64, y: f64, z: f64, turn: f64) -> DAffine3 {
+        DAffine3 {
+            matrix3: DMat3::from_euler(glam::EulerRot::ZYX, turn, 0.3 * turn, -0.5 * turn),
+            translation: DVec3::new(x, y, z),
+        }
+    }
+
+    #[test]
+    fn the_measured_chain_round_trips_and_tool_targets_put_the_tool_there() {
+        let mut nominal = builtin("irb140").unwrap();
+        nominal.base = frame(0.2, -0.1, 0.4, 0.7);
+        nominal.tool = frame(0.0, 0.03, 0.12, 0.4);
+        let mut measured = nominal.clone();
+        measured.base = frame(2.1, -1.3, 0.2, -1.1) * nominal.base;
+        measured.tool = frame(0.05, -0.02, 0.04, 0.0);
+        let cell = Cell::from_measured(&nominal, &measured);
+        assert_eq!(cell.robot.tool, nominal.tool);
+        assert_eq!(cell.robot.base, nominal.base);
+        let back = cell.measured_robot();
+        assert!(back.base.abs_diff_eq(measured.base, 1e-12));
+        assert_eq!(back.tool, measured.tool);
+
+        let q = [0.3, -0.4, 0.5, 0.2, -0.7, 1.1];
+        let tcp = cell.robot.fk(&q).unwrap();
+        let marker = back.fk(&q).unwrap();
+        for (target, frame) in [
+            (tcp, TargetFrame::Robot),
+            (cell.measurement_from_robot * tcp, TargetFrame::Measurement),
+        ] {
+            let got = cell.marker_target(&target, frame, TargetPoint::Tool);
+            assert!(got.abs_diff_eq(marker, 1e-12), "{frame:?}");
+        }
+        let got = cell.marker_target(&marker, TargetFrame::Measurement, TargetPoint::Marker);
+        assert_eq!(got, marker);
+    }
+}
