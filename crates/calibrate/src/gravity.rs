@@ -8,88 +8,50 @@ use serde::{Deserialize, Serialize};
 /// Standard gravity (m/s^2), along the robot base's -z.
 pub const GRAVITY: f64 = 9.80665;
 
-/// Mass and centre of mass of the link a joint moves, in that joint's frame.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LinkMass {
-    pub mass_kg: f64,
-    pub com_m: [f64; 3],
-}
+pub use gpcal_kinematics::LinkMass;
 
-/// The masses a robot carries: one per link, plus a payload at the tool point.
+/// The masses a robot carries: one per link, plus a payload on the tool.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MassModel {
     pub links: Vec<LinkMass>,
     pub payload_kg: f64,
-    /// Where the table comes from.
+    /// The payload's centre of mass in the tool frame (m).
+    #[serde(default)]
+    pub payload_com_m: [f64; 3],
+    /// Where the masses come from.
     pub source: String,
 }
 
-fn table(masses: &[f64], coms: &[[f64; 3]], source: &str) -> MassModel {
-    MassModel {
-        links: masses
-            .iter()
-            .zip(coms)
-            .map(|(&mass_kg, &com_m)| LinkMass { mass_kg, com_m })
-            .collect(),
-        payload_kg: 0.0,
-        source: source.to_string(),
-    }
-}
-
 impl MassModel {
-    /// Approximate link masses for a robot: published dynamic parameters for the
-    /// Puma 560 and UR arms; for others the datasheet total split over the links
-    /// with each centre of mass halfway along the link's common normal.
+    /// The masses `robot`'s description gives (zero where it gives none: a
+    /// robot without masses has no gravity terms).
     pub fn for_robot(robot: &Robot) -> MassModel {
-        let key = robot.name.to_lowercase().replace([' ', '-', '_'], "");
-        match key.as_str() {
-            "puma560" => table(
-                &[0.0, 17.4, 4.8, 0.82, 0.34, 0.09],
-                &[
-                    [0.0, 0.0, 0.0],
-                    [-0.3638, 0.006, 0.2275],
-                    [-0.0203, -0.0141, 0.070],
-                    [0.0, 0.019, 0.0],
-                    [0.0, 0.0, 0.0],
-                    [0.0, 0.0, 0.032],
-                ],
-                "Armstrong, Khatib, Burdick 1986 (as in Corke's mdl_puma560)",
-            ),
-            "ur10" => table(
-                &[7.1, 12.7, 4.27, 2.0, 2.0, 0.365],
-                &[
-                    [0.021, 0.0, 0.027],
-                    [0.38, 0.0, 0.158],
-                    [0.24, 0.0, 0.068],
-                    [0.0, 0.007, 0.018],
-                    [0.0, 0.007, 0.018],
-                    [0.0, 0.0, -0.026],
-                ],
-                "Universal Robots published dynamics (UR10, CB-series)",
-            ),
-            "ur5" => table(
-                &[3.7, 8.393, 2.275, 1.219, 1.219, 0.1879],
-                &[
-                    [0.0, -0.02561, 0.00193],
-                    [0.2125, 0.0, 0.11336],
-                    [0.15, 0.0, 0.0265],
-                    [0.0, -0.0018, 0.01634],
-                    [0.0, 0.0018, 0.01634],
-                    [0.0, 0.0, -0.001159],
-                ],
-                "Universal Robots published dynamics (UR5, CB-series)",
-            ),
-            _ => {
-                let total = match key.as_str() {
-                    "abbirb120" | "irb120" => 25.0,
-                    "abbirb140" | "irb140" => 98.0,
-                    "kukakr5" | "kr5" => 127.0,
-                    "kukakr6r700sixx" | "kr6r700" => 50.0,
-                    _ => 30.0,
+        let n = robot.dof();
+        let links = robot.masses.links.clone().unwrap_or_else(|| {
+            vec![
+                LinkMass {
+                    mass_kg: 0.0,
+                    com_m: [0.0; 3],
                 };
-                approximate(robot, total)
-            }
+                n
+            ]
+        });
+        let payload = robot.masses.payload;
+        MassModel {
+            links,
+            payload_kg: payload.map_or(0.0, |p| p.mass_kg),
+            payload_com_m: payload.map_or([0.0; 3], |p| p.com_m),
+            source: if robot.masses.any() {
+                format!("the description of {}", robot.name)
+            } else {
+                "none: the description gives no masses".into()
+            },
         }
+    }
+
+    /// Whether any mass loads a joint (otherwise gravity terms are all zero).
+    pub fn any(&self) -> bool {
+        self.payload_kg > 0.0 || self.links.iter().any(|l| l.mass_kg > 0.0)
     }
 
     /// Joint frames' gravity torques (N m; N for prismatic joints) at `q`, in the
@@ -113,7 +75,8 @@ impl MassModel {
                 )
             })
             .collect();
-        loads.push((frames[n + 1].translation, weight(self.payload_kg)));
+        let payload = frames[n + 1].transform_point3(DVec3::from_array(self.payload_com_m));
+        loads.push((payload, weight(self.payload_kg)));
         (0..n)
             .map(|i| {
                 let joint = &robot.joints[i];
@@ -128,35 +91,6 @@ impl MassModel {
                 torque * joint.direction
             })
             .collect()
-    }
-}
-
-/// Total mass split 35/25/20/10/6/4 % over the first six links (evenly beyond),
-/// each centre of mass halfway back along the link's common normal.
-fn approximate(robot: &Robot, total_kg: f64) -> MassModel {
-    const SHARE: [f64; 6] = [0.35, 0.25, 0.2, 0.1, 0.06, 0.04];
-    let n = robot.joints.len();
-    let links = robot
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, joint)| {
-            let share = if n == 6 { SHARE[i] } else { 1.0 / n as f64 };
-            let a = match joint.geometry {
-                gpcal_kinematics::Geometry::Dh { a, .. }
-                | gpcal_kinematics::Geometry::Hayati { a, .. } => a,
-                _ => 0.0,
-            };
-            LinkMass {
-                mass_kg: total_kg * share,
-                com_m: [-0.5 * a, 0.0, 0.0],
-            }
-        })
-        .collect();
-    MassModel {
-        links,
-        payload_kg: 0.0,
-        source: format!("approximate: {total_kg} kg datasheet total split over the links"),
     }
 }
 
@@ -201,5 +135,39 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Masses come from the description: a renamed robot keeps its gravity
+    /// torques, and one whose description gives none has none.
+    #[test]
+    fn masses_are_the_descriptions_not_the_names() {
+        let robot = builtin("puma560").unwrap();
+        let mut renamed = robot.clone();
+        renamed.name = "my arm".into();
+        let q = [0.3, -0.9, 0.6, 0.2, -0.5, 1.1];
+        let torques = MassModel::for_robot(&robot).gravity_torques(&robot, &q);
+        assert!(torques.iter().any(|t| t.abs() > 1.0), "{torques:?}");
+        assert_eq!(
+            MassModel::for_robot(&renamed).gravity_torques(&renamed, &q),
+            torques
+        );
+        let mut bare = robot.clone();
+        bare.masses = Default::default();
+        let none = MassModel::for_robot(&bare);
+        assert!(!none.any());
+        assert!(none.gravity_torques(&bare, &q).iter().all(|t| *t == 0.0));
+        // A payload alone loads the joints, at its centre of mass on the tool.
+        bare.masses.payload = Some(gpcal_kinematics::Payload {
+            mass_kg: 2.0,
+            com_m: [0.0, 0.0, 0.1],
+        });
+        let payload = MassModel::for_robot(&bare);
+        assert!(payload.any());
+        let mut at_tcp = payload.clone();
+        at_tcp.payload_com_m = [0.0; 3];
+        assert_ne!(
+            payload.gravity_torques(&bare, &q),
+            at_tcp.gravity_torques(&bare, &q)
+        );
     }
 }

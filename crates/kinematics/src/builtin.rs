@@ -5,6 +5,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use glam::DAffine3;
 
 use crate::link::Joint;
+use crate::mass::{LinkMass, Masses};
 use crate::robot::Robot;
 
 /// Names accepted by [`builtin`].
@@ -115,11 +116,108 @@ pub fn builtin(name: &str) -> Option<Robot> {
             Joint::revolute_dh(&format!("j{}", i + 1), d, a, alpha, offset, (lo, hi))
         })
         .collect();
-    Some(Robot {
+    let mut robot = Robot {
         name: label.to_string(),
         source: source.to_string(),
         joints,
         base: DAffine3::IDENTITY,
         tool: DAffine3::IDENTITY,
-    })
+        masses: Masses::default(),
+    };
+    let (links, from) = link_masses(&key, &robot);
+    robot.masses.links = Some(links);
+    robot.source = format!("{}; masses: {from}", robot.source);
+    Some(robot)
+}
+
+/// The built-ins' link masses: published dynamic parameters for the Puma 560
+/// and the UR arms; for the others the datasheet total split over the links.
+fn link_masses(key: &str, robot: &Robot) -> (Vec<LinkMass>, String) {
+    let table = |masses: [f64; 6], coms: [[f64; 3]; 6]| -> Vec<LinkMass> {
+        masses
+            .iter()
+            .zip(coms)
+            .map(|(&mass_kg, com_m)| LinkMass { mass_kg, com_m })
+            .collect()
+    };
+    match key {
+        "puma560" => (
+            table(
+                [0.0, 17.4, 4.8, 0.82, 0.34, 0.09],
+                [
+                    [0.0, 0.0, 0.0],
+                    [-0.3638, 0.006, 0.2275],
+                    [-0.0203, -0.0141, 0.070],
+                    [0.0, 0.019, 0.0],
+                    [0.0, 0.0, 0.0],
+                    [0.0, 0.0, 0.032],
+                ],
+            ),
+            "Armstrong, Khatib, Burdick 1986 (as in Corke's mdl_puma560)".into(),
+        ),
+        "ur10" => (
+            table(
+                [7.1, 12.7, 4.27, 2.0, 2.0, 0.365],
+                [
+                    [0.021, 0.0, 0.027],
+                    [0.38, 0.0, 0.158],
+                    [0.24, 0.0, 0.068],
+                    [0.0, 0.007, 0.018],
+                    [0.0, 0.007, 0.018],
+                    [0.0, 0.0, -0.026],
+                ],
+            ),
+            "Universal Robots published dynamics (UR10, CB-series)".into(),
+        ),
+        "ur5" => (
+            table(
+                [3.7, 8.393, 2.275, 1.219, 1.219, 0.1879],
+                [
+                    [0.0, -0.02561, 0.00193],
+                    [0.2125, 0.0, 0.11336],
+                    [0.15, 0.0, 0.0265],
+                    [0.0, -0.0018, 0.01634],
+                    [0.0, 0.0018, 0.01634],
+                    [0.0, 0.0, -0.001159],
+                ],
+            ),
+            "Universal Robots published dynamics (UR5, CB-series)".into(),
+        ),
+        _ => {
+            let total = match key {
+                "irb120" => 25.0,
+                "irb140" => 98.0,
+                "kr5" => 127.0,
+                "kr6r700" => 50.0,
+                _ => 30.0,
+            };
+            (
+                approximate(robot, total),
+                format!("approximate: {total} kg datasheet total split over the links"),
+            )
+        }
+    }
+}
+
+/// Total mass split 35/25/20/10/6/4 % over the first six links (evenly beyond),
+/// each centre of mass halfway back along the link's common normal.
+fn approximate(robot: &Robot, total_kg: f64) -> Vec<LinkMass> {
+    const SHARE: [f64; 6] = [0.35, 0.25, 0.2, 0.1, 0.06, 0.04];
+    let n = robot.joints.len();
+    robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, joint)| {
+            let share = if n == 6 { SHARE[i] } else { 1.0 / n as f64 };
+            let a = match joint.geometry {
+                crate::link::Geometry::Dh { a, .. } | crate::link::Geometry::Hayati { a, .. } => a,
+                _ => 0.0,
+            };
+            LinkMass {
+                mass_kg: total_kg * share,
+                com_m: [-0.5 * a, 0.0, 0.0],
+            }
+        })
+        .collect()
 }

@@ -18,6 +18,12 @@
 //! offset = 0.0           # rad (m for prismatic)
 //! direction = 1          # optional, +1 or -1
 //! limits = [-2.79, 2.79] # rad (m)
+//! mass_kg = 17.4         # optional, every joint or none: the link it moves
+//! com = [-0.36, 0.006, 0.23]  # its centre of mass (m) in that link's frame
+//!
+//! [payload]              # optional: what the tool carries
+//! mass_kg = 2.0
+//! com = [0.0, 0.0, 0.05] # m, in the tool frame
 //! ```
 
 use std::path::Path;
@@ -27,6 +33,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::link::{Geometry, Joint, JointKind};
+use crate::mass::{LinkMass, Masses, Payload};
 use crate::robot::Robot;
 
 /// A description that could not be read, with the place in the file.
@@ -60,7 +67,17 @@ struct RobotFile {
     base: Option<FrameFile>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     tool: Option<FrameFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    payload: Option<PayloadFile>,
     joint: Vec<JointFile>,
+}
+
+#[derive(Serialize, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct PayloadFile {
+    mass_kg: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    com: Option<Vec<f64>>,
 }
 
 #[derive(Serialize, Deserialize, Clone)]
@@ -88,6 +105,10 @@ struct JointFile {
     #[serde(default = "plus_one")]
     direction: f64,
     limits: Vec<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mass_kg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    com: Option<Vec<f64>>,
 }
 
 fn plus_one() -> f64 {
@@ -230,12 +251,25 @@ impl Robot {
             }),
             None => Ok(DAffine3::IDENTITY),
         };
+        let masses = masses_from_file(&file).map_err(|(joint, message)| match joint {
+            0 => DescriptionError::Robot {
+                path: path.to_string(),
+                message,
+            },
+            j => DescriptionError::Joint {
+                path: path.to_string(),
+                line: joint_lines.get(j - 1).copied().unwrap_or(0),
+                joint: j,
+                message,
+            },
+        })?;
         let robot = Robot {
             name: file.name.clone(),
             source: file.source.clone(),
             joints,
             base: frame("[base]", &file.base)?,
             tool: frame("[tool]", &file.tool)?,
+            masses,
         };
         robot
             .check_description()
@@ -261,10 +295,80 @@ impl Robot {
             source: self.source.clone(),
             base: affine_to_frame(&self.base),
             tool: affine_to_frame(&self.tool),
-            joint: self.joints.iter().map(joint_to_file).collect(),
+            payload: self.masses.payload.map(|p| PayloadFile {
+                mass_kg: p.mass_kg,
+                com: Some(p.com_m.to_vec()),
+            }),
+            joint: self
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(i, j)| {
+                    let mut file = joint_to_file(j);
+                    if let Some(link) = self.masses.links.as_ref().and_then(|l| l.get(i)) {
+                        file.mass_kg = Some(link.mass_kg);
+                        file.com = Some(link.com_m.to_vec());
+                    }
+                    file
+                })
+                .collect(),
         };
         toml::to_string(&file).expect("descriptions always serialise")
     }
+}
+
+/// The file's masses: every joint's or none, each mass with its centre of
+/// mass, the payload with its own. Errors name the joint (1-based; 0: the file).
+fn masses_from_file(file: &RobotFile) -> Result<Masses, (usize, String)> {
+    let point = |c: &Option<Vec<f64>>, what: &str| -> Result<Option<[f64; 3]>, String> {
+        match c {
+            None => Ok(None),
+            Some(v) if v.len() == 3 => Ok(Some([v[0], v[1], v[2]])),
+            Some(v) => Err(format!("{what} has {} values, x, y, z wanted (m)", v.len())),
+        }
+    };
+    let with_mass = file.joint.iter().filter(|j| j.mass_kg.is_some()).count();
+    let links = if with_mass == 0 {
+        if let Some(k) = file.joint.iter().position(|j| j.com.is_some()) {
+            return Err((k + 1, "com without mass_kg".into()));
+        }
+        None
+    } else {
+        let mut links = Vec::with_capacity(file.joint.len());
+        for (k, j) in file.joint.iter().enumerate() {
+            let Some(mass_kg) = j.mass_kg else {
+                return Err((
+                    k + 1,
+                    format!(
+                        "no mass_kg, but {with_mass} other joint(s) have one: give every joint's link mass or none"
+                    ),
+                ));
+            };
+            let com_m = point(&j.com, "com")
+                .map_err(|m| (k + 1, m))?
+                .ok_or_else(|| {
+                    (
+                        k + 1,
+                        "mass_kg without com (its centre of mass, m, in the link's frame)"
+                            .to_string(),
+                    )
+                })?;
+            links.push(LinkMass { mass_kg, com_m });
+        }
+        Some(links)
+    };
+    let payload = match &file.payload {
+        None => None,
+        Some(p) => Some(Payload {
+            mass_kg: p.mass_kg,
+            com_m: point(&p.com, "[payload] com")
+                .map_err(|m| (0, m))?
+                .ok_or_else(|| (0, "[payload] has a mass but no com (its centre of mass, m, in the tool frame)".to_string()))?,
+        }),
+    };
+    let masses = Masses { links, payload };
+    masses.check(file.joint.len()).map_err(|m| (0, m))?;
+    Ok(masses)
 }
 
 /// Largest description file read: far beyond any robot, and a bound for a
@@ -380,6 +484,8 @@ fn joint_to_file(j: &Joint) -> JointFile {
         mdh: None,
         hayati: None,
         origin: None,
+        mass_kg: None,
+        com: None,
         offset: j.offset,
         direction: j.direction,
         limits: vec![j.limits.0, j.limits.1],

@@ -1,5 +1,6 @@
 //! A serial chain: base, joints, tool; forward kinematics and the Jacobian.
 
+use crate::mass::Masses;
 use glam::{DAffine3, DVec3};
 
 use crate::error::KinematicsError;
@@ -17,6 +18,8 @@ pub struct Robot {
     pub base: DAffine3,
     /// Flange to tool centre point.
     pub tool: DAffine3,
+    /// Link masses and payload, where the description gives them.
+    pub masses: Masses,
 }
 
 /// The geometric Jacobian: column `i` is `[linear; angular]` velocity of the

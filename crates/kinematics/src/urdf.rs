@@ -13,6 +13,7 @@ use glam::{DAffine3, DVec3};
 
 use crate::description::{DescriptionError, rotation_from_rpy};
 use crate::link::{Geometry, Joint, JointKind};
+use crate::mass::{LinkMass, Masses};
 use crate::robot::Robot;
 
 impl Robot {
@@ -44,12 +45,17 @@ impl Robot {
         };
         let chain = tree.chain_to(&tip, urdf.joints.len()).map_err(fail)?;
         let (joints, tool) = serial_joints(&chain).map_err(fail)?;
+        let links = chain_masses(&urdf, &chain).map_err(fail)?;
         let robot = Robot {
             name: urdf.name.clone(),
             source: format!("URDF {path}, chain {} -> {tip}", tree.root),
             joints,
             base: DAffine3::IDENTITY,
             tool,
+            masses: Masses {
+                links,
+                payload: None,
+            },
         };
         robot
             .check_description()
@@ -150,6 +156,85 @@ impl<'a> Tree<'a> {
         }
         chain.reverse();
         Ok(chain)
+    }
+}
+
+/// Per movable joint, the mass it moves: its child link's `<inertial>` and
+/// those of the links fixed to it, lumped in its frame (`None` when the
+/// chain's links carry no mass). Links before the first movable joint load
+/// none. An inertial with mass needs a positive-definite inertia.
+fn chain_masses(
+    urdf: &urdf_rs::Robot,
+    chain: &[&urdf_rs::Joint],
+) -> Result<Option<Vec<LinkMass>>, String> {
+    let mut parts: Vec<Vec<(f64, DAffine3, [f64; 3])>> = Vec::new();
+    let mut since = DAffine3::IDENTITY;
+    for j in chain {
+        if j.joint_type == urdf_rs::JointType::Fixed {
+            if parts.is_empty() {
+                continue;
+            }
+            since *= pose(&j.origin).map_err(|m| format!("joint `{}`: {m}", j.name))?;
+        } else {
+            parts.push(Vec::new());
+            since = DAffine3::IDENTITY;
+        }
+        let Some(link) = urdf.links.iter().find(|l| l.name == j.child.link) else {
+            continue;
+        };
+        let inertial = &link.inertial;
+        let mass = inertial.mass.value;
+        if !(mass.is_finite() && mass >= 0.0) {
+            return Err(format!("link `{}`: mass {mass} is not a mass", link.name));
+        }
+        if mass > 0.0 {
+            check_inertia(&inertial.inertia).map_err(|m| format!("link `{}`: {m}", link.name))?;
+        }
+        let com = inertial.origin.xyz.0;
+        if com.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "link `{}`: inertial origin {com:?} is not a point",
+                link.name
+            ));
+        }
+        if let Some(moved) = parts.last_mut() {
+            moved.push((mass, since, com));
+        }
+    }
+    if parts.iter().flatten().all(|p| p.0 == 0.0) {
+        return Ok(None);
+    }
+    Ok(Some(
+        parts
+            .iter()
+            .map(|p| {
+                crate::mass::lumped(p).unwrap_or(LinkMass {
+                    mass_kg: 0.0,
+                    com_m: [0.0; 3],
+                })
+            })
+            .collect(),
+    ))
+}
+
+/// Sylvester's criterion on the inertia tensor.
+fn check_inertia(i: &urdf_rs::Inertia) -> Result<(), String> {
+    let m = [
+        [i.ixx, i.ixy, i.ixz],
+        [i.ixy, i.iyy, i.iyz],
+        [i.ixz, i.iyz, i.izz],
+    ];
+    let minor2 = m[0][0] * m[1][1] - m[0][1] * m[0][1];
+    let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if m[0][0] > 0.0 && minor2 > 0.0 && det > 0.0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "inertia (ixx {} ixy {} ixz {} iyy {} iyz {} izz {}) is not positive-definite",
+            i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
+        ))
     }
 }
 

@@ -126,6 +126,9 @@ pub struct Comparison {
     pub methods: Vec<Scored>,
     /// How compensation was judged ([`Reality::describe`]).
     pub compensation_basis: &'static str,
+    /// Where the gravity terms' masses came from, or that there were none
+    /// (then torque and deflection inputs and compliance terms are off).
+    pub gravity: String,
 }
 
 /// Fit `methods` on `poses.fit` from `nominal`, and score each; `twin`
@@ -175,9 +178,19 @@ pub fn compare(
         Some(t) => Reality::Simulated(t).describe(),
         None => "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position",
     };
+    let masses = crate::gravity::MassModel::for_robot(nominal);
+    let gravity = if masses.any() {
+        format!("on: masses from {}", masses.source)
+    } else {
+        format!(
+            "off: the description of {} gives no link masses or payload",
+            nominal.name
+        )
+    };
     Ok(Comparison {
         methods: scored,
         compensation_basis,
+        gravity,
     })
 }
 

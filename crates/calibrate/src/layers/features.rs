@@ -137,6 +137,13 @@ pub struct Features {
 
 impl Features {
     pub fn new(spec: FeatureSpec, robot: &Robot, extra_names: &[String]) -> Features {
+        let masses = MassModel::for_robot(robot);
+        // Without masses the gravity inputs would be zeros: leave them out.
+        let mut spec = spec;
+        if !masses.any() {
+            spec.torque = false;
+            spec.deflection = false;
+        }
         Features {
             spec,
             dof: robot.dof(),
@@ -146,7 +153,7 @@ impl Features {
                 Vec::new()
             },
             robot: robot.clone(),
-            masses: MassModel::for_robot(robot),
+            masses,
             sensitivities: spec.sensitivity.then(|| Sensitivities::new(robot)),
         }
     }
@@ -253,6 +260,17 @@ impl Features {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn gravity_inputs_are_left_out_without_masses() {
+        let mut robot = gpcal_kinematics::builtin("ur10").unwrap();
+        let spec = FeatureSpec::parse("joints,torque,deflection").unwrap();
+        assert!(Features::new(spec, &robot, &[]).spec.torque);
+        robot.masses = Default::default();
+        let bare = Features::new(spec, &robot, &[]);
+        assert!(!bare.spec.torque && !bare.spec.deflection);
+        assert_eq!(bare.names().len(), robot.dof());
+    }
+
     use super::*;
     use glam::{DAffine3, DVec3};
 

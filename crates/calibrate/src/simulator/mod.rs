@@ -154,6 +154,8 @@ impl Simulator {
 
 impl Simulator {
     /// Draws a twin of `nominal` with the errors `options` asks for.
+    /// Compliance needs masses: without any (in the description or
+    /// `options.payload_kg`) gravity bends nothing.
     pub fn new(nominal: &Robot, options: &SimulationOptions) -> Simulator {
         let mut rng = stream(options.seed, 1);
         let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
@@ -187,7 +189,11 @@ impl Simulator {
         let mut rng = stream(options.seed, 2);
         let compliance = options.errors.compliance.then(|| {
             let mut masses = MassModel::for_robot(nominal);
-            masses.payload_kg = options.payload_kg;
+            // A payload given for the simulation replaces the description's.
+            if options.payload_kg > 0.0 {
+                masses.payload_kg = options.payload_kg;
+                masses.payload_com_m = [0.0; 3];
+            }
             let mut largest = vec![0.0f64; nominal.dof()];
             for q in sample_joints(nominal, 256, &mut stream(options.seed, 3)).unwrap_or_default() {
                 for (l, t) in largest.iter_mut().zip(masses.gravity_torques(nominal, &q)) {

@@ -55,6 +55,13 @@ pub struct CalibrateArgs {
     /// Ignore measured orientations.
     #[arg(long)]
     no_orientation: bool,
+    /// Payload the tool carried while measured (kg), for the gravity terms;
+    /// replaces the robot description's `[payload]`. Needs --payload-com-mm.
+    #[arg(long, requires = "payload_com_mm", allow_hyphen_values = true)]
+    payload_kg: Option<f64>,
+    /// The payload's centre of mass in the tool frame: "x,y,z" in mm.
+    #[arg(long, allow_hyphen_values = true, requires = "payload_kg")]
+    payload_com_mm: Option<String>,
     /// Worker threads (0: one per core). Results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
@@ -122,6 +129,23 @@ impl CalibrateArgs {
         Ok(outputs)
     }
 
+    /// The robot to calibrate, with the payload the flags give.
+    fn nominal(&self) -> Result<Robot> {
+        let mut robot = load_robot(&self.robot)?;
+        if let (Some(mass_kg), Some(com)) = (self.payload_kg, &self.payload_com_mm) {
+            let com = parse_list(com, 3, "--payload-com-mm")?;
+            robot.masses.payload = Some(gpcal_kinematics::Payload {
+                mass_kg,
+                com_m: [com[0] * 1e-3, com[1] * 1e-3, com[2] * 1e-3],
+            });
+            robot
+                .masses
+                .check(robot.dof())
+                .map_err(|m| anyhow::anyhow!("--payload-kg/--payload-com-mm: {m}"))?;
+        }
+        Ok(robot)
+    }
+
     fn options(&self) -> Result<CompareOptions> {
         let marker = parse_list(&self.marker_mm, 3, "--marker-mm")?;
         if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
@@ -157,7 +181,7 @@ impl CalibrateArgs {
 pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let methods = Method::parse_list(&args.method)?;
     let mut outputs = args.outputs(&methods)?;
-    let nominal = load_robot(&args.robot)?;
+    let nominal = args.nominal()?;
     let options = args.options()?;
     let poses = args.poses(&nominal)?;
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
@@ -165,6 +189,12 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         compare(&methods, &nominal, &poses, &options, twin.as_ref())
     })??;
     super::comparison_table::print(&comparison, &nominal, &poses)?;
+    if comparison.gravity.starts_with("off") {
+        note!(
+            "gravity terms {}: torque and deflection inputs and compliance terms are left out (give mass_kg and com per joint, or --payload-kg)",
+            comparison.gravity
+        );
+    }
     let best = comparison.best();
     let cell = Cell::from_measured(&nominal, &best.fitted.calibration.robot);
     super::comparison_table::print_cell(&cell, &best.fitted.calibration.estimates)?;

@@ -186,8 +186,15 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
             if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
                 bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
             }
+            let errors = ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?;
+            if errors.compliance && !robot.masses.any() && args.payload_kg == 0.0 {
+                bail!(
+                    "--errors compliance: {} has no link masses or payload in its description (mass_kg and com per joint), and --payload-kg is 0: gravity would bend nothing",
+                    args.robot.as_deref().unwrap_or_default()
+                );
+            }
             let mut options = SimulationOptions {
-                errors: ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?,
+                errors,
                 length_sigma_m: args.length_sigma_mm * 1e-3,
                 angle_sigma_rad: args.angle_sigma_deg.to_radians(),
                 compliance_rad: args.compliance_mrad * 1e-3,

@@ -745,3 +745,118 @@ fn the_calibrated_robot_keeps_the_users_tool_and_frame() {
         .sum();
     assert!(apart > 0.01, "{marker_q:?} against {tool_q:?}");
 }
+
+/// Gravity terms come from the description's masses: without any, calibrate
+/// says they are off (and still calibrates), simulate refuses compliance, and
+/// a payload is a mass with a centre of mass.
+#[test]
+fn gravity_terms_follow_the_descriptions_masses() {
+    let dir = scratch("masses");
+    let shown = ok(&gpcal(&["robot", "show", "ur10"]));
+    let bare: String = shown
+        .lines()
+        .filter(|l| !l.starts_with("mass_kg") && !l.starts_with("com ="))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert_ne!(bare, shown);
+    let robot = dir.join("bare.toml");
+    std::fs::write(&robot, &bare).unwrap();
+    let e = fails(&gpcal(&[
+        "simulate",
+        "--robot",
+        s(&robot),
+        "--errors",
+        "compliance",
+        "--poses",
+        "20",
+        "-o",
+        s(&dir.join("never.csv")),
+    ]));
+    assert!(
+        e.contains("no link masses") && e.contains("bare.toml"),
+        "{e}"
+    );
+    assert!(!dir.join("never.csv").exists());
+
+    let data = dir.join("m.csv");
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        s(&robot),
+        "--poses",
+        "40",
+        "-o",
+        s(&data),
+    ]));
+    let report = dir.join("report.json");
+    let out = gpcal(&[
+        "calibrate",
+        "--robot",
+        s(&robot),
+        "--data",
+        s(&data),
+        "--method",
+        "parametric",
+        "--report",
+        s(&report),
+    ]);
+    ok(&out);
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("gravity terms off"), "{said}");
+    let text = std::fs::read_to_string(&report).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(
+        value["gravity"].as_str().unwrap().starts_with("off"),
+        "{text}"
+    );
+
+    for (flags, message) in [
+        (
+            vec!["--payload-kg", "-2", "--payload-com-mm", "0,0,50"],
+            "is not a mass",
+        ),
+        (
+            vec!["--payload-kg", "2", "--payload-com-mm", "0,50"],
+            "--payload-com-mm",
+        ),
+    ] {
+        let mut args = vec![
+            "calibrate",
+            "--robot",
+            s(&robot),
+            "--data",
+            s(&data),
+            "--method",
+            "parametric",
+        ];
+        args.extend(flags.iter().copied());
+        let e = fails(&gpcal(&args));
+        assert!(e.contains(message), "{e}");
+    }
+    let e = fails(&gpcal(&[
+        "calibrate",
+        "--robot",
+        s(&robot),
+        "--data",
+        s(&data),
+        "--payload-kg",
+        "2",
+    ]));
+    assert!(e.contains("--payload-com-mm"), "{e}");
+    // With a payload the gravity terms are on.
+    let out = gpcal(&[
+        "calibrate",
+        "--robot",
+        s(&robot),
+        "--data",
+        s(&data),
+        "--method",
+        "parametric",
+        "--payload-kg",
+        "2",
+        "--payload-com-mm",
+        "0,0,50",
+    ]);
+    ok(&out);
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("gravity terms off"));
+}

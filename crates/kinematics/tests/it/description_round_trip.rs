@@ -4,6 +4,7 @@
 
 use glam::{DAffine3, DVec3};
 use gpcal_kinematics::{Geometry, Joint, JointKind, Robot, rotation_from_rpy};
+use gpcal_kinematics::{LinkMass, Masses, Payload};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
@@ -65,13 +66,32 @@ fn random_robot(seed: u64) -> Robot {
                 limits: (rng.random_range(-3.0..-0.5), rng.random_range(0.5..3.0)),
             }
         })
-        .collect();
+        .collect::<Vec<Joint>>();
+    let masses = Masses {
+        links: rng.random_bool(0.5).then(|| {
+            (0..dof)
+                .map(|_| LinkMass {
+                    mass_kg: rng.random_range(0.0..20.0),
+                    com_m: [
+                        rng.random_range(-0.3..0.3),
+                        rng.random_range(-0.3..0.3),
+                        rng.random_range(-0.3..0.3),
+                    ],
+                })
+                .collect()
+        }),
+        payload: rng.random_bool(0.5).then(|| Payload {
+            mass_kg: rng.random_range(0.0..5.0),
+            com_m: [0.0, rng.random_range(-0.1..0.1), 0.05],
+        }),
+    };
     Robot {
         name: format!("random <{seed}> & \"co\""),
         source: "a test -- with dashes".into(),
         joints,
         base: frame(&mut rng),
         tool: frame(&mut rng),
+        masses,
     }
 }
 
@@ -101,6 +121,7 @@ fn random_chains_read_back_from_toml_and_urdf() {
         let back = Robot::from_toml(&toml, "r.toml").unwrap();
         assert_eq!(back.name, robot.name);
         assert_eq!(back.dof(), robot.dof());
+        assert_eq!(back.masses, robot.masses, "seed {seed}");
         assert_same_motion(&robot, &back, 1e-12, seed);
         // Frames are stored as roll, pitch, yaw: the motion agrees to rounding;
         // every other number is written and read back bit for bit.
@@ -116,4 +137,58 @@ fn random_chains_read_back_from_toml_and_urdf() {
         assert_eq!(back.joint_kinds(), robot.joint_kinds());
         assert_same_motion(&robot, &back, 1e-9, seed);
     }
+}
+
+/// Masses every joint or none, each with its centre of mass, the payload with
+/// its own: anything else is refused naming the place.
+#[test]
+fn incomplete_masses_are_refused_by_place() {
+    let robot = gpcal_kinematics::builtin("puma560").unwrap();
+    let text = robot.to_toml();
+    assert!(text.contains("mass_kg = 17.4"), "{text}");
+    let cases = [
+        (
+            text.replacen("mass_kg = 17.4\n", "", 1),
+            "joint 2",
+            "no mass_kg, but 5 other joint(s)",
+        ),
+        (
+            text.replacen(
+                "mass_kg = 4.8\ncom = [-0.0203, -0.0141, 0.07]\n",
+                "mass_kg = 4.8\n",
+                1,
+            ),
+            "joint 3",
+            "mass_kg without com",
+        ),
+        (
+            text.replacen("mass_kg = 4.8", "mass_kg = -4.8", 1),
+            "joint 3",
+            "is not a mass",
+        ),
+        (
+            text.replacen("\n[[joint]]", "\n[payload]\nmass_kg = 2.0\n\n[[joint]]", 1),
+            "r.toml",
+            "[payload] has a mass but no com",
+        ),
+        (
+            text.replacen(
+                "\n[[joint]]",
+                "\n[payload]\nmass_kg = 2.0\ncom = [0.0, 0.1]\n\n[[joint]]",
+                1,
+            ),
+            "r.toml",
+            "has 2 values",
+        ),
+    ];
+    for (bad, place, message) in cases {
+        let e = Robot::from_toml(&bad, "r.toml").unwrap_err().to_string();
+        assert!(e.contains(place) && e.contains(message), "{e}");
+    }
+    // Renaming a robot keeps its masses: they are the description's.
+    let renamed = text.replacen("name = \"Puma 560\"", "name = \"my arm\"", 1);
+    assert_eq!(
+        Robot::from_toml(&renamed, "r.toml").unwrap().masses,
+        robot.masses
+    );
 }

@@ -139,6 +139,7 @@ fn every_geometry_and_prismatic_joints_match_finite_differences() {
         ],
         base: DAffine3::IDENTITY,
         tool: DAffine3::from_translation(DVec3::new(0.0, 0.0, 0.05)),
+        masses: Default::default(),
     };
     let mut rng = Pcg64Mcg::seed_from_u64(5);
     for _ in 0..100 {

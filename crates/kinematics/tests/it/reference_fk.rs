@@ -37,6 +37,7 @@ fn robot_from_table(stem: &str) -> Robot {
         joints,
         base: DAffine3::IDENTITY,
         tool: DAffine3::IDENTITY,
+        masses: Default::default(),
     }
 }
 

@@ -184,3 +184,68 @@ fn broken_trees_and_numbers_are_refused_by_name() {
         assert!(!m.contains('\n'), "one line: {m}");
     }
 }
+
+/// `<inertial>`s become link masses: each movable joint's child link with the
+/// links fixed to it lumped in its frame; one that is not positive-definite
+/// is refused naming the link.
+#[test]
+fn inertials_become_link_masses() {
+    let inertial = |mass: f64, xyz: &str, diagonal: f64| {
+        format!(
+            r#"<inertial><origin xyz="{xyz}" rpy="0.3 0 0"/><mass value="{mass}"/><inertia ixx="{diagonal}" ixy="0" ixz="0" iyy="{diagonal}" iyz="0" izz="{diagonal}"/></inertial>"#
+        )
+    };
+    let text = |fore: &str| {
+        format!(
+            r#"<robot name="planar">
+  <link name="base">{}</link>
+  <link name="upper">{}</link>
+  <link name="fore">{fore}</link>
+  <link name="tip">{}</link>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.2" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <joint name="elbow" type="continuous">
+    <parent link="upper"/><child link="fore"/>
+    <origin xyz="1 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="flange" type="fixed">
+    <parent link="fore"/><child link="tip"/>
+    <origin xyz="0.5 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>"#,
+            inertial(50.0, "0 0 0", 1.0),
+            inertial(4.0, "0.5 0 0", 0.1),
+            inertial(1.0, "0.1 0.2 0", 0.01),
+        )
+    };
+    let robot = Robot::from_urdf(&text(&inertial(2.0, "0.4 0 0", 0.05)), "p.urdf", None).unwrap();
+    let links = robot.masses.links.as_ref().expect("masses");
+    // The base's mass loads no joint; the tip's moves with the elbow.
+    assert_eq!(links.len(), 2);
+    assert_eq!((links[0].mass_kg, links[0].com_m), (4.0, [0.5, 0.0, 0.0]));
+    assert_eq!(links[1].mass_kg, 3.0);
+    let com = links[1].com_m;
+    let want = [(2.0 * 0.4 + 1.0 * 0.6) / 3.0, 0.2 / 3.0, 0.0];
+    for (g, w) in com.iter().zip(want) {
+        assert!((g - w).abs() < 1e-12, "{com:?}");
+    }
+    let flat = inertial(2.0, "0.4 0 0", 0.0);
+    let e = Robot::from_urdf(&text(&flat), "p.urdf", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("p.urdf") && e.contains("link `fore`") && e.contains("not positive-definite"),
+        "{e}"
+    );
+    // Without inertials there are no masses.
+    assert!(
+        Robot::from_urdf(PLANAR, "p.urdf", None)
+            .unwrap()
+            .masses
+            .links
+            .is_none()
+    );
+}
