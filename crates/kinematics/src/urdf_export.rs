@@ -1,92 +1,196 @@
-//! URDF export: any chain written as URDF joints (origin, axis, limits), so a
-//! calibrated model goes back to the tools that gave the nominal one.
+//! URDF export through urdf-rs: any chain written as URDF joints (origin,
+//! axis, limits), and a calibrated robot written into the URDF its nominal
+//! model came from, so it goes back to the tools that gave the nominal one.
 //!
 //! Each joint's transform is split into a fixed part before the motion, the
 //! motion about (or along) a local axis, and a fixed part after it; URDF puts
 //! the motion last, so each joint's origin is the previous joint's after-part
 //! times its own before-part times its home offset. Direction -1 flips the axis.
 
-use std::fmt::Write;
-
 use glam::DAffine3;
+use urdf_rs::{Axis, JointLimit, JointType, LinkName, Pose, Vec3};
 
-use crate::description::rpy_from_rotation;
-use crate::link::JointKind;
+use crate::description::{DescriptionError, rpy_from_rotation};
+use crate::link::{Geometry, JointKind};
 use crate::robot::Robot;
 
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
+fn pose_of(t: &DAffine3) -> Pose {
+    Pose {
+        xyz: Vec3(t.translation.to_array()),
+        rpy: Vec3(rpy_from_rotation(&t.matrix3)),
+    }
 }
 
-fn origin_element(t: &DAffine3) -> String {
-    let p = t.translation;
-    let r = rpy_from_rotation(&t.matrix3);
-    format!(
-        "<origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/>",
-        p.x, p.y, p.z, r[0], r[1], r[2]
-    )
+fn link(name: &str) -> urdf_rs::Link {
+    urdf_rs::Link {
+        name: name.into(),
+        inertial: Default::default(),
+        visual: Vec::new(),
+        collision: Vec::new(),
+    }
+}
+
+fn joint(
+    name: &str,
+    kind: JointType,
+    (parent, child): (&str, &str),
+    origin: &DAffine3,
+) -> urdf_rs::Joint {
+    urdf_rs::Joint {
+        name: name.into(),
+        joint_type: kind,
+        origin: pose_of(origin),
+        parent: LinkName {
+            link: parent.into(),
+        },
+        child: LinkName { link: child.into() },
+        axis: Axis::default(),
+        limit: JointLimit::default(),
+        calibration: None,
+        dynamics: None,
+        mimic: None,
+        safety_controller: None,
+    }
+}
+
+/// Joint `joint`'s origin with its home offset folded in (URDF has no offset).
+fn home(joint: &crate::link::Joint, before: DAffine3, axis: glam::DVec3) -> DAffine3 {
+    let home = match joint.kind {
+        JointKind::Revolute => DAffine3::from_axis_angle(axis, joint.offset),
+        JointKind::Prismatic => DAffine3::from_translation(axis * joint.offset),
+    };
+    before * home
+}
+
+fn written(urdf: &urdf_rs::Robot, label: &str) -> Result<String, DescriptionError> {
+    let text = urdf_rs::write_to_string(urdf).map_err(|e| DescriptionError::Robot {
+        path: label.into(),
+        message: format!("cannot be written as URDF: {e}"),
+    })?;
+    Ok(format!("<?xml version=\"1.0\"?>\n{text}\n"))
 }
 
 impl Robot {
     /// The robot as URDF text: links `base_link`, `link_1..n`, `flange`, `tool0`.
-    /// Dynamics are not modelled: limit effort and velocity are written as 0.
+    /// Limits carry no effort or velocity (0: a description has none), and
+    /// links no inertials (a description's masses have no inertia tensor).
     pub fn to_urdf(&self) -> String {
-        let mut out = String::new();
-        let _ = writeln!(out, "<?xml version=\"1.0\"?>");
-        let _ = writeln!(
-            out,
-            "<!-- {} -->",
-            escape(&self.source).replace("--", "- -")
-        );
-        let _ = writeln!(out, "<robot name=\"{}\">", escape(&self.name));
-        let _ = writeln!(out, "  <link name=\"base_link\"/>");
+        let mut urdf = urdf_rs::Robot {
+            name: self.name.clone(),
+            version: None,
+            links: vec![link("base_link")],
+            joints: Vec::new(),
+            materials: Vec::new(),
+        };
         let mut after = self.base;
         let mut parent = "base_link".to_string();
-        for (i, joint) in self.joints.iter().enumerate() {
-            let (before, axis, next_after) = joint.motion_split();
-            let home = match joint.kind {
-                JointKind::Revolute => DAffine3::from_axis_angle(axis, joint.offset),
-                JointKind::Prismatic => DAffine3::from_translation(axis * joint.offset),
-            };
-            let origin = after * before * home;
-            let axis = axis * joint.direction.signum();
+        for (i, j) in self.joints.iter().enumerate() {
+            let (before, axis, next_after) = j.motion_split();
             let child = format!("link_{}", i + 1);
-            let kind = match joint.kind {
-                JointKind::Revolute => "revolute",
-                JointKind::Prismatic => "prismatic",
+            let kind = match j.kind {
+                JointKind::Revolute => JointType::Revolute,
+                JointKind::Prismatic => JointType::Prismatic,
             };
-            let _ = writeln!(out, "  <link name=\"{child}\"/>");
-            let _ = writeln!(
-                out,
-                "  <joint name=\"{}\" type=\"{kind}\">\n    <parent link=\"{parent}\"/>\n    <child link=\"{child}\"/>\n    {}\n    <axis xyz=\"{} {} {}\"/>\n    <limit lower=\"{}\" upper=\"{}\" effort=\"0\" velocity=\"0\"/>\n  </joint>",
-                escape(&joint.name),
-                origin_element(&origin),
-                axis.x,
-                axis.y,
-                axis.z,
-                joint.limits.0,
-                joint.limits.1
+            let mut written = joint(
+                &j.name,
+                kind,
+                (&parent, &child),
+                &(after * home(j, before, axis)),
             );
+            written.axis = Axis {
+                xyz: Vec3((axis * j.direction.signum()).to_array()),
+            };
+            written.limit.lower = j.limits.0;
+            written.limit.upper = j.limits.1;
+            urdf.links.push(link(&child));
+            urdf.joints.push(written);
             after = next_after;
             parent = child;
         }
-        for (name, link, t) in [
+        for (name, child, t) in [
             ("flange_fixed", "flange", after),
             ("tool_fixed", "tool0", self.tool),
         ] {
-            let _ = writeln!(out, "  <link name=\"{link}\"/>");
-            let _ = writeln!(
-                out,
-                "  <joint name=\"{name}\" type=\"fixed\">\n    <parent link=\"{parent}\"/>\n    <child link=\"{link}\"/>\n    {}\n  </joint>",
-                origin_element(&t)
-            );
-            parent = link.to_string();
+            urdf.links.push(link(child));
+            urdf.joints
+                .push(joint(name, JointType::Fixed, (&parent, child), &t));
+            parent = child.to_string();
         }
-        let _ = writeln!(out, "</robot>");
-        out
+        // Built from plain names and finite numbers: serialising cannot fail.
+        written(&urdf, &self.name).expect("a robot's URDF serialises")
+    }
+
+    /// `original` (the URDF this robot's nominal model was read from, with
+    /// `tip` as there) with this robot's calibrated joints: each movable
+    /// joint's origin (its home offset folded in) and axis change; names,
+    /// links with their inertials, meshes and materials, limits with effort
+    /// and velocity, mimic and fixed joints pass through as read. `label`
+    /// names the original in errors.
+    pub fn calibrated_urdf(
+        &self,
+        original: &str,
+        label: &str,
+        tip: Option<&str>,
+    ) -> Result<String, DescriptionError> {
+        let fail = |message: String| DescriptionError::Robot {
+            path: label.into(),
+            message,
+        };
+        let nominal = Robot::from_urdf(original, label, tip)?;
+        if nominal.joint_kinds() != self.joint_kinds()
+            || nominal
+                .joints
+                .iter()
+                .zip(&self.joints)
+                .any(|(a, b)| a.name != b.name)
+        {
+            return Err(fail(format!(
+                "is not the description `{}` was calibrated from (its joints differ)",
+                self.name
+            )));
+        }
+        let mut urdf = urdf_rs::read_from_string(original).map_err(|e| fail(e.to_string()))?;
+        let names: Vec<&str> = self.joints.iter().map(|j| j.name.as_str()).collect();
+        // Fixed joints before a movable one were folded into its origin on
+        // reading; they stay, and the movable joint takes what remains.
+        let mut folded = std::collections::HashMap::new();
+        for (nominal_joint, calibrated) in nominal.joints.iter().zip(&self.joints) {
+            let (Geometry::Origin { origin: read, .. }, Geometry::Origin { origin, axis }) =
+                (nominal_joint.geometry, calibrated.geometry)
+            else {
+                return Err(fail(format!(
+                    "joint `{}` is not a URDF origin joint in the calibrated robot",
+                    calibrated.name
+                )));
+            };
+            let local = urdf
+                .joints
+                .iter()
+                .find(|j| j.name == calibrated.name)
+                .map(|j| crate::urdf::pose_affine(&j.origin))
+                .transpose()
+                .map_err(fail)?
+                .unwrap_or(DAffine3::IDENTITY);
+            // read = pending * local, so pending = read * local^-1.
+            let pending = read * local.inverse();
+            let new_local = pending.inverse() * home(calibrated, origin, axis);
+            folded.insert(
+                calibrated.name.clone(),
+                (new_local, axis * calibrated.direction.signum()),
+            );
+        }
+        for j in urdf
+            .joints
+            .iter_mut()
+            .filter(|j| names.contains(&j.name.as_str()))
+        {
+            let (origin, axis) = folded[&j.name];
+            j.origin = pose_of(&origin);
+            j.axis = Axis {
+                xyz: Vec3(axis.to_array()),
+            };
+        }
+        written(&urdf, label)
     }
 }
 

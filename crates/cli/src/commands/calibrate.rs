@@ -212,14 +212,25 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         let is_urdf = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        outputs.stage(
-            path,
-            if is_urdf {
-                robot.to_urdf()
-            } else {
-                robot.to_toml()
-            },
-        );
+        let text = match (is_urdf, urdf_source(&args.robot)) {
+            // Into the URDF the robot came from: only calibrated numbers change.
+            (true, Some(original)) => {
+                let original_text = super::read_text(&original)?;
+                for element in ["<transmission", "<gazebo"] {
+                    if original_text.contains(element) {
+                        note!(
+                            "{}: its {element}> elements are not carried into {}",
+                            original.display(),
+                            path.display()
+                        );
+                    }
+                }
+                robot.calibrated_urdf(&original_text, &original.display().to_string(), None)?
+            }
+            (true, None) => robot.to_urdf(),
+            (false, _) => robot.to_toml(),
+        };
+        outputs.stage(path, text);
     }
     if let Some(dir) = &args.plots {
         write_plots(&mut outputs, dir, &comparison)?;
@@ -242,6 +253,16 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
 
 /// Error histograms and per-pose errors of every method, and each GP
 /// method's convergence per output.
+/// The robot's URDF file, when it was given as one.
+fn urdf_source(spec: &str) -> Option<PathBuf> {
+    let path = Path::new(spec);
+    let is_urdf = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    (is_urdf && gpcal_kinematics::builtin(spec).is_none() && path.exists())
+        .then(|| path.to_path_buf())
+}
+
 fn write_plots(outputs: &mut Outputs, dir: &Path, comparison: &Comparison) -> Result<()> {
     let series: Vec<(&str, &[f64])> = comparison
         .methods

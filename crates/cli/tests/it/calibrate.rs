@@ -860,3 +860,78 @@ fn gravity_terms_follow_the_descriptions_masses() {
     ok(&out);
     assert!(!String::from_utf8_lossy(&out.stderr).contains("gravity terms off"));
 }
+
+/// `--robot-out x.urdf` of a robot given as URDF writes into that URDF: its
+/// names, meshes and limits stay, the kinematics are the calibrated ones.
+#[test]
+fn a_urdf_robot_calibrates_into_its_own_urdf() {
+    let dir = scratch("urdf-out");
+    let plain = ok(&gpcal(&["robot", "show", "--urdf", "ur5"]));
+    let dressed = plain
+        .replace("<link name=\"link_3\">", "<link name=\"link_3\"><visual><geometry><mesh filename=\"package://ur5/meshes/forearm.dae\"/></geometry></visual>")
+        .replace("effort=\"0\" velocity=\"0\"", "effort=\"150\" velocity=\"3.15\"");
+    assert!(
+        dressed.contains("forearm.dae") && dressed.contains("3.15"),
+        "{dressed}"
+    );
+    let nominal = dir.join("ur5.urdf");
+    std::fs::write(&nominal, &dressed).unwrap();
+    let data = dir.join("m.csv");
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        s(&nominal),
+        "--poses",
+        "60",
+        "--seed",
+        "3",
+        "-o",
+        s(&data),
+    ]));
+    let calibrate = |out: &std::path::Path| {
+        ok(&gpcal(&[
+            "calibrate",
+            "--robot",
+            s(&nominal),
+            "--data",
+            s(&data),
+            "--method",
+            "parametric",
+            "--robot-out",
+            s(out),
+        ]))
+    };
+    let (urdf, toml) = (dir.join("cal.urdf"), dir.join("cal.toml"));
+    calibrate(&urdf);
+    calibrate(&toml);
+    let written = std::fs::read_to_string(&urdf).unwrap();
+    assert!(
+        written.contains("package://ur5/meshes/forearm.dae"),
+        "{written}"
+    );
+    assert!(
+        written.contains("effort=\"150\"") && written.contains("velocity=\"3.15\""),
+        "{written}"
+    );
+    assert_eq!(
+        written.matches("<joint ").count(),
+        dressed.matches("<joint ").count()
+    );
+    let joints = dir.join("q.csv");
+    std::fs::write(
+        &joints,
+        "q1,q2,q3,q4,q5,q6\n0.1,0.2,0.3,0.4,0.5,0.6\n-1,0.5,1.2,-0.3,0.8,2\n",
+    )
+    .unwrap();
+    let fk =
+        |robot: &std::path::Path| ok(&gpcal(&["fk", "--robot", s(robot), "--data", s(&joints)]));
+    let (a, b) = (fk(&urdf), fk(&toml));
+    for (la, lb) in a.lines().skip(1).zip(b.lines().skip(1)) {
+        let values = |l: &str| -> Vec<f64> { l.split(',').map(|v| v.parse().unwrap()).collect() };
+        for (x, y) in values(la).iter().zip(values(lb)) {
+            assert!((x - y).abs() < 1e-9, "{la} vs {lb}");
+        }
+    }
+    let nominal_fk = fk(&nominal);
+    assert_ne!(nominal_fk, a, "the URDF holds the calibrated kinematics");
+}

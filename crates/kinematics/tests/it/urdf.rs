@@ -249,3 +249,142 @@ fn inertials_become_link_masses() {
             .is_none()
     );
 }
+
+/// A URDF as ROS users have them: names, meshes, materials, inertials,
+/// effort and velocity limits, and a gripper whose second finger mimics the
+/// first, off the tip.
+fn dressed_urdf() -> String {
+    let plain = builtin("ur5").unwrap().to_urdf();
+    let mut urdf = urdf_rs::read_from_string(&plain).unwrap();
+    urdf.materials.push(urdf_rs::Material {
+        name: "blue".into(),
+        color: Some(urdf_rs::Color {
+            rgba: urdf_rs::Vec4([0.1, 0.2, 0.8, 1.0]),
+        }),
+        texture: None,
+    });
+    for (k, link) in urdf.links.iter_mut().enumerate() {
+        link.name = format!("arm_{}", link.name);
+        let mesh = |kind: &str| urdf_rs::Geometry::Mesh {
+            filename: format!("package://arm/meshes/{kind}/link_{k}.dae"),
+            scale: None,
+        };
+        link.visual.push(urdf_rs::Visual {
+            name: Some(format!("v{k}")),
+            origin: urdf_rs::Pose::default(),
+            geometry: mesh("visual"),
+            material: Some(urdf_rs::Material {
+                name: "blue".into(),
+                color: None,
+                texture: None,
+            }),
+        });
+        link.collision.push(urdf_rs::Collision {
+            name: None,
+            origin: urdf_rs::Pose::default(),
+            geometry: mesh("collision"),
+        });
+        link.inertial.mass.value = 1.0 + k as f64;
+        link.inertial.origin.xyz = urdf_rs::Vec3([0.01 * k as f64, 0.0, 0.02]);
+        link.inertial.inertia.ixx = 0.01;
+        link.inertial.inertia.iyy = 0.02;
+        link.inertial.inertia.izz = 0.03;
+    }
+    for joint in &mut urdf.joints {
+        joint.parent.link = format!("arm_{}", joint.parent.link);
+        joint.child.link = format!("arm_{}", joint.child.link);
+        joint.name = format!("arm_{}", joint.name);
+        joint.limit.effort = 150.0;
+        joint.limit.velocity = 3.15;
+    }
+    let mut finger = |name: &str, y: f64| {
+        urdf.links.push(urdf_rs::Link {
+            name: format!("{name}_link"),
+            inertial: Default::default(),
+            visual: Vec::new(),
+            collision: Vec::new(),
+        });
+        let mut j = urdf.joints.last().unwrap().clone();
+        j.name = name.into();
+        j.joint_type = urdf_rs::JointType::Prismatic;
+        j.parent.link = "arm_tool0".into();
+        j.child.link = format!("{name}_link");
+        j.origin.xyz = urdf_rs::Vec3([0.0, y, 0.05]);
+        j.limit.lower = 0.0;
+        j.limit.upper = 0.04;
+        urdf.joints.push(j);
+    };
+    finger("finger_left", 0.01);
+    finger("finger_right", -0.01);
+    urdf.joints.last_mut().unwrap().mimic = Some(urdf_rs::Mimic {
+        joint: "finger_left".into(),
+        multiplier: Some(-1.0),
+        offset: None,
+    });
+    urdf_rs::write_to_string(&urdf).unwrap()
+}
+
+#[test]
+fn a_calibrated_urdf_changes_only_what_was_calibrated() {
+    let original = dressed_urdf();
+    let nominal = Robot::from_urdf(&original, "arm.urdf", Some("arm_tool0")).unwrap();
+    assert_eq!(nominal.dof(), 6);
+    assert!(nominal.masses.links.is_some());
+    // A calibration's kind of change: every origin moved a little, home offsets.
+    let mut calibrated = nominal.clone();
+    for (i, joint) in calibrated.joints.iter_mut().enumerate() {
+        if let Geometry::Origin { origin, axis } = joint.geometry {
+            let nudge = DAffine3::from_translation(DVec3::new(1e-4, -2e-4, 3e-4 * i as f64))
+                * DAffine3::from_rotation_y(2e-4);
+            joint.geometry = Geometry::Origin {
+                origin: origin * nudge,
+                axis,
+            };
+        }
+        joint.offset = 1e-3 * (i as f64 - 2.0);
+    }
+    let written = calibrated
+        .calibrated_urdf(&original, "arm.urdf", Some("arm_tool0"))
+        .unwrap();
+    let back = Robot::from_urdf(&written, "cal.urdf", Some("arm_tool0")).unwrap();
+    for k in 0..30 {
+        let q: Vec<f64> = (0..6).map(|i| ((k * 5 + i * 2) as f64).sin()).collect();
+        let (a, b) = (calibrated.fk(&q).unwrap(), back.fk(&q).unwrap());
+        assert!(a.abs_diff_eq(b, 1e-12), "{a:?} vs {b:?}");
+    }
+    assert_eq!(back.masses, nominal.masses);
+    let (before, after) = (
+        urdf_rs::read_from_string(&original).unwrap(),
+        urdf_rs::read_from_string(&written).unwrap(),
+    );
+    assert_eq!(after.name, before.name);
+    assert_eq!(format!("{:?}", after.links), format!("{:?}", before.links));
+    assert_eq!(
+        format!("{:?}", after.materials),
+        format!("{:?}", before.materials)
+    );
+    assert_eq!(after.joints.len(), before.joints.len());
+    let chain: Vec<&str> = nominal.joints.iter().map(|j| j.name.as_str()).collect();
+    for (a, b) in after.joints.iter().zip(&before.joints) {
+        assert_eq!(a.name, b.name);
+        if chain.contains(&a.name.as_str()) {
+            // Only the calibrated quantities differ.
+            let (mut a, mut b) = (a.clone(), b.clone());
+            (a.origin, a.axis) = (b.origin.clone(), b.axis.clone());
+            b.origin = a.origin.clone();
+            assert_eq!(format!("{a:?}"), format!("{b:?}"));
+        } else {
+            assert_eq!(format!("{a:?}"), format!("{b:?}"), "{} changed", a.name);
+        }
+    }
+    // Not the robot it was calibrated from: refused.
+    let other = builtin("puma560").unwrap().to_urdf();
+    let e = calibrated
+        .calibrated_urdf(&other, "puma.urdf", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("puma.urdf") && e.contains("joints differ"),
+        "{e}"
+    );
+}
