@@ -65,7 +65,12 @@ pub enum Reality<'a> {
     /// Simulated data: run the simulated robot (exact).
     Simulated(&'a Simulator),
     /// Real data: the first-order estimate `|J(q_cmd) (q_method - q_cmd)|` in
-    /// position, with this robot's Jacobian (the measured pose was reached at `q_cmd`).
+    /// position, with this robot's Jacobian (the measured pose was reached at
+    /// `q_cmd`). The command was chosen to reach the *measured* position, so
+    /// the estimate also holds that measurement's noise, which the real robot
+    /// (starting from where it truly was) does not; where the poses carry
+    /// standard deviations, their share is taken out in quadrature (see
+    /// [`without_noise`]).
     FirstOrder(&'a Robot),
 }
 
@@ -78,11 +83,15 @@ impl Reality<'_> {
         }
     }
 
-    pub fn describe(&self) -> &'static str {
+    /// What the compensation figures on `set` are.
+    pub fn describe(&self, set: &MeasurementSet) -> &'static str {
         match self {
             Reality::Simulated(_) => "exact (simulated robot run at the commanded joints)",
+            Reality::FirstOrder(_) if set.measurements.iter().any(|m| m.position_std.is_some()) => {
+                "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position, the measurement noise (the file's std columns) taken out in quadrature"
+            }
             Reality::FirstOrder(_) => {
-                "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position"
+                "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position, measurement noise included (the file has no std columns): an upper bound"
             }
         }
     }
@@ -154,13 +163,43 @@ pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) 
         .collect();
     let unreachable = compensation.iter().filter(|e| e.is_none()).count();
     let reached: Vec<f64> = compensation.into_iter().flatten().collect();
+    let compensation = match reality {
+        Reality::Simulated(_) => Stats::of(&reached),
+        Reality::FirstOrder(_) => without_noise(Stats::of(&reached), set),
+    };
     Accuracy {
         forward: Stats::of(&forward),
-        compensation: Stats::of(&reached),
+        compensation,
         orientation_deg: (!orientation.is_empty()).then(|| Stats::of_values(&orientation)),
         unreachable,
         singular,
         unpredicted,
+    }
+}
+
+/// First-order compensation statistics with the measurement noise taken out:
+/// the estimate's squared errors exceed the true ones by the noise's variance
+/// on average (`E|e + n|^2 = E|e|^2 + E|n|^2`, the validation poses' noise
+/// independent of the model), so the RMS shrinks to `sqrt(rms^2 - mean |std|^2)`
+/// and the other figures by the same factor. Unchanged when no pose carries
+/// standard deviations; zero when the noise explains it all.
+pub fn without_noise(stats: Stats, set: &MeasurementSet) -> Stats {
+    let variances: Vec<f64> = set
+        .measurements
+        .iter()
+        .filter_map(|m| m.position_std.map(|s| s.length_squared() * 1e6))
+        .collect();
+    if variances.is_empty() || !(stats.rms > 0.0) {
+        return stats;
+    }
+    let noise = variances.iter().sum::<f64>() / variances.len() as f64;
+    let factor = ((stats.rms * stats.rms - noise).max(0.0)).sqrt() / stats.rms;
+    Stats {
+        count: stats.count,
+        mean: stats.mean * factor,
+        rms: stats.rms * factor,
+        p95: stats.p95 * factor,
+        max: stats.max * factor,
     }
 }
 

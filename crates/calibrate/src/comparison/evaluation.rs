@@ -64,7 +64,7 @@ impl CalibrationModel {
             return fail("the scores are not finite numbers (the model's values overflow)".into());
         }
         Ok(Evaluation {
-            compensation_basis: reality.describe(),
+            compensation_basis: reality.describe(&set),
             accuracy: scores,
             poses: set.len(),
         })

@@ -175,8 +175,8 @@ pub fn compare(
         });
     }
     let compensation_basis = match twin {
-        Some(t) => Reality::Simulated(t).describe(),
-        None => "first-order estimate |J(q_cmd) (q_method - q_cmd)| in position",
+        Some(t) => Reality::Simulated(t).describe(&poses.validation),
+        None => Reality::FirstOrder(nominal).describe(&poses.validation),
     };
     let masses = crate::gravity::MassModel::for_robot(nominal);
     let gravity = if masses.any() {

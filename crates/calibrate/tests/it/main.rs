@@ -4,6 +4,7 @@ mod cell;
 mod commands;
 mod comparison;
 mod corrections;
+mod estimate;
 mod export;
 mod fuzz_corpus;
 mod ipa_ur10;
