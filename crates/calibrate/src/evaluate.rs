@@ -189,7 +189,7 @@ pub fn without_noise(stats: Stats, set: &MeasurementSet) -> Stats {
         .iter()
         .filter_map(|m| m.position_std.map(|s| s.length_squared() * 1e6))
         .collect();
-    if variances.is_empty() || !(stats.rms > 0.0) {
+    if variances.is_empty() || stats.rms.is_nan() || stats.rms <= 0.0 {
         return stats;
     }
     let noise = variances.iter().sum::<f64>() / variances.len() as f64;
