@@ -45,6 +45,7 @@ pub mod persistence;
 pub mod primitives;
 pub mod regression;
 mod reinsertion;
+pub mod search_settings;
 pub mod streams;
 
 pub use algorithm::{EngineError, GenerationStats, RunState, RunSummary, run, run_resumable};
@@ -59,3 +60,4 @@ pub use operators::mutation::Mutation;
 pub use operators::{creator, crossover, mutation, selection};
 pub use persistence::{checkpoint, model_file, run_settings};
 pub use primitives::{Constants, Limits, PrimitiveSet};
+pub use search_settings::{Init, SearchSettings};

@@ -171,6 +171,18 @@ fn chain_masses(
     urdf: &urdf_rs::Robot,
     chain: &[&urdf_rs::Joint],
 ) -> Result<Option<Vec<LinkMass>>, String> {
+    // Every link's inertial is checked, used or not: a bad number is a bad file.
+    for link in &urdf.links {
+        let inertial = &link.inertial;
+        let mass = inertial.mass.value;
+        if !(mass.is_finite() && mass >= 0.0) {
+            return Err(format!("link `{}`: mass {mass} is not a mass", link.name));
+        }
+        pose(&inertial.origin).map_err(|m| format!("link `{}`: inertial: {m}", link.name))?;
+        if mass > 0.0 {
+            check_inertia(&inertial.inertia).map_err(|m| format!("link `{}`: {m}", link.name))?;
+        }
+    }
     let mut parts: Vec<Vec<(f64, DAffine3, [f64; 3])>> = Vec::new();
     let mut since = DAffine3::IDENTITY;
     for j in chain {
@@ -186,23 +198,8 @@ fn chain_masses(
         let Some(link) = urdf.links.iter().find(|l| l.name == j.child.link) else {
             continue;
         };
-        let inertial = &link.inertial;
-        let mass = inertial.mass.value;
-        if !(mass.is_finite() && mass >= 0.0) {
-            return Err(format!("link `{}`: mass {mass} is not a mass", link.name));
-        }
-        if mass > 0.0 {
-            check_inertia(&inertial.inertia).map_err(|m| format!("link `{}`: {m}", link.name))?;
-        }
-        let com = inertial.origin.xyz.0;
-        if com.iter().any(|v| !v.is_finite()) {
-            return Err(format!(
-                "link `{}`: inertial origin {com:?} is not a point",
-                link.name
-            ));
-        }
         if let Some(moved) = parts.last_mut() {
-            moved.push((mass, since, com));
+            moved.push((link.inertial.mass.value, since, link.inertial.origin.xyz.0));
         }
     }
     if parts.iter().flatten().all(|p| p.0 == 0.0) {

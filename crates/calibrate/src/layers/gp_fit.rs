@@ -1,13 +1,11 @@
 //! Fitting evolved corrections with the GP engine: one program per output
 //! (joint or axis), all outputs in parallel, reproducible for any thread count.
 
-use std::time::Duration;
-
 use gpcal_evolve::Config;
-use gpcal_evolve::local_search::{LocalSearch, least_squares_line, optimise_constants};
+use gpcal_evolve::local_search::{least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::{Initialisation, Mutation, RunSummary, run_targets, run_targets_each};
+use gpcal_evolve::{RunSummary, SearchSettings, run_targets, run_targets_each};
 use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
 
 use crate::split::holdout;
@@ -18,22 +16,14 @@ use crate::features::FeatureSpec;
 /// The engine's settings for corrections.
 #[derive(Clone, Debug)]
 pub struct GpSettings {
-    pub population: usize,
+    /// What every search takes (population, limits, seed, local search, ...),
+    /// with the calibration layers' defaults ([`SearchSettings::calibration`]).
+    pub search: SearchSettings,
     /// Generations for every layer (`None`: each layer's [`LayerBudget`]).
     pub generations: Option<usize>,
     /// Functions for every layer (`None`: each layer's [`LayerBudget`]).
     pub functions: Option<Vec<Op>>,
-    pub max_length: usize,
-    pub max_depth: usize,
-    pub tournament: usize,
-    pub seed: u64,
-    /// Wall-clock budget per output and search (makes results depend on machine speed).
-    pub time_limit: Option<Duration>,
     pub inputs: FeatureSpec,
-    /// Levenberg-Marquardt iterations on each new program's constants (0: off).
-    pub local_search_iterations: usize,
-    /// Chance that a new program gets the local search.
-    pub local_search_probability: f64,
     /// Fraction of the fitting poses kept aside to choose, among the run's
     /// Pareto front, the program that generalises best (or no correction at all).
     pub selection_fraction: f64,
@@ -41,37 +31,31 @@ pub struct GpSettings {
     /// move to the correction nearest the programs that still explains what
     /// was measured (1: the paper's fixed targets).
     pub coupling_rounds: usize,
-    /// New variables enter as weighted leaves `w * x` for the local search
-    /// to scale (see `PrimitiveSet::weighted_variables`; README for what
-    /// they do to the UR10 figures).
-    pub weighted_variables: bool,
-    /// How each run's generation 0 is built (ramped half-and-half here: the
-    /// calibration figures were measured with it).
-    pub initialisation: Initialisation,
-    /// The mutations a mutated child gets one of (all six by default).
-    pub mutations: Vec<Mutation>,
 }
 
 impl Default for GpSettings {
     fn default() -> Self {
         GpSettings {
-            population: 1000,
+            search: SearchSettings::calibration(),
             generations: None,
             functions: None,
-            max_length: 60,
-            max_depth: 12,
-            tournament: 5,
-            seed: 1,
-            time_limit: None,
             inputs: FeatureSpec::default(),
-            local_search_iterations: 10,
-            local_search_probability: 1.0,
             selection_fraction: 0.15,
             coupling_rounds: 1,
-            weighted_variables: true,
-            initialisation: Initialisation::RampedHalfAndHalf,
-            mutations: Mutation::ALL.to_vec(),
         }
+    }
+}
+
+impl GpSettings {
+    /// The default settings with `population` programs per output, for
+    /// `generations` generations in every layer (a quick look, or a test).
+    pub fn sized(population: usize, generations: usize) -> GpSettings {
+        let mut settings = GpSettings {
+            generations: Some(generations),
+            ..GpSettings::default()
+        };
+        settings.search.population = population;
+        settings
     }
 }
 
@@ -82,28 +66,19 @@ impl GpSettings {
     /// The engine's configuration for one search: `functions` over `inputs`
     /// variables for `generations`.
     pub fn config(&self, functions: &[Op], generations: usize, inputs: usize) -> Config {
+        let search = &self.search;
         let mut config = Config::calibration(
             PrimitiveSet {
-                weighted_variables: self.weighted_variables,
+                weighted_variables: search.weighted_variables,
                 ..PrimitiveSet::new(functions, inputs)
             },
             Limits {
-                max_length: self.max_length,
-                max_depth: self.max_depth,
+                max_length: search.max_length,
+                max_depth: search.max_depth,
             },
         );
-        config.population_size = self.population;
+        search.apply_to(&mut config, None);
         config.generations = generations;
-        config.tournament_size = self.tournament;
-        config.seed = self.seed;
-        config.time_limit = self.time_limit;
-        config.initialisation = self.initialisation;
-        config.mutations = self.mutations.clone();
-        config.local_search = (self.local_search_iterations > 0).then_some(LocalSearch {
-            iterations: self.local_search_iterations,
-            probability: self.local_search_probability,
-            jacobian_rows: None,
-        });
         config
     }
 
@@ -261,7 +236,7 @@ pub fn fit_outputs(
         holdout(
             rows,
             settings.selection_fraction,
-            settings.seed ^ 0x005e_1ec7,
+            settings.search.seed ^ 0x005e_1ec7,
         )
     } else {
         ((0..rows).collect(), Vec::new())
@@ -325,7 +300,7 @@ pub fn fit_outputs(
                 program,
                 data,
                 target,
-                settings.local_search_iterations.max(30),
+                settings.search.local_search_iterations.max(30),
             ),
             None => Model {
                 program: Program {
@@ -531,10 +506,8 @@ mod tests {
         };
         let x: Vec<f64> = (0..200).map(|i| 3.0 * wobble(i, 3.0)).collect();
         let target: Vec<f64> = x.iter().map(|v| (2.0 * v).sin()).collect();
-        let settings = GpSettings {
-            population: 300,
-            ..GpSettings::default()
-        };
+        let mut settings = GpSettings::default();
+        settings.search.population = 300;
         let names = vec!["x".to_string()];
         let fitted = fit_outputs(
             &settings,

@@ -74,11 +74,7 @@ fn tool_targets_land_the_tool_within_the_hybrids_accuracy() {
         tool_guess: marker.translation,
         ..Default::default()
     };
-    let gp = GpSettings {
-        population: 300,
-        generations: Some(15),
-        ..Default::default()
-    };
+    let gp = GpSettings::sized(300, 15);
     let fitted = fit(Method::Hybrid, &nominal, &set, &parametric, &gp).unwrap();
     let json = CalibrationModel::new(&fitted, &nominal, set.len(), None).to_json();
     let model = CalibrationModel::from_json(&json, "m.json").unwrap();

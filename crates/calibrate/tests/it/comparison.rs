@@ -32,11 +32,7 @@ fn the_geometric_fit_wins_on_a_twin_with_geometric_errors() {
     assert_eq!((poses.fit.len(), poses.validation.len()), (90, 30));
     assert_eq!(poses.split, "holdout 0.25 of twin, split seed 3");
     let options = CompareOptions {
-        gp: GpSettings {
-            population: 20,
-            generations: Some(1),
-            ..GpSettings::default()
-        },
+        gp: GpSettings::sized(20, 1),
         ..CompareOptions::default()
     };
     let methods = [Method::Nominal, Method::Parametric];

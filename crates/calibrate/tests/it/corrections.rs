@@ -40,20 +40,12 @@ fn twin_of(
 }
 
 fn settings() -> GpSettings {
-    GpSettings {
-        population: 300,
-        generations: Some(20),
-        ..GpSettings::default()
-    }
+    GpSettings::sized(300, 20)
 }
 
 /// A small search, for tests of files and reproducibility rather than of accuracy.
 fn quick_settings() -> GpSettings {
-    GpSettings {
-        population: 40,
-        generations: Some(3),
-        ..GpSettings::default()
-    }
+    GpSettings::sized(40, 3)
 }
 
 /// Compensation RMS (mm) of `method` fitted to `fit_set`, on `validation`.

@@ -58,10 +58,6 @@ fn the_estimate_agrees_with_the_exact_figure_on_every_builtin() {
         check(name, Method::Parametric, &GpSettings::default());
     }
     // Where the model's own error is as small as the tracker's noise.
-    let gp = GpSettings {
-        population: 300,
-        generations: Some(15),
-        ..Default::default()
-    };
+    let gp = GpSettings::sized(300, 15);
     check("puma560", Method::Hybrid, &gp);
 }

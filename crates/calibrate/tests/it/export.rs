@@ -31,11 +31,7 @@ fn case(method: Method) -> Case {
     let twin = Simulator::new(&nominal, &options);
     let joints = sample_joints(&nominal, 120, &mut stream(2, 1)).unwrap();
     let set = twin.measure(&joints, &vec![21.0; joints.len()], 2).unwrap();
-    let mut gp = GpSettings {
-        population: 200,
-        generations: Some(10),
-        ..Default::default()
-    };
+    let mut gp = GpSettings::sized(200, 10);
     // Every input kind, so the exported features are all exercised.
     gp.inputs.deflection = true;
     let fitted = fit(method, &nominal, &set, &ParametricOptions::default(), &gp).unwrap();

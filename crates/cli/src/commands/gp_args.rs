@@ -5,12 +5,18 @@ use clap::Args;
 use gpcal_calibrate::features::FeatureSpec;
 use gpcal_calibrate::gp_fit::GpSettings;
 
-/// The GP engine's options for the evolved corrections.
+/// The GP engine's options for the evolved corrections: the shared search
+/// flags with the calibration layers' defaults where they differ from
+/// regression's (`SearchSettings::calibration`), and the layers' own.
 #[derive(Args)]
+#[command(
+    mut_arg("max_length", |a| a.default_value("60")),
+    mut_arg("init", |a| a.default_value("ramped")),
+    mut_arg("local_search_iterations", |a| a.default_value("10"))
+)]
 pub struct GpArgs {
-    /// GP population per output (joint or axis).
-    #[arg(long, default_value_t = 1000)]
-    population: usize,
+    #[command(flatten)]
+    search: super::search_args::SearchArgs,
     /// Generations of every search [default: 30; layers that read the
     /// geometric sensitivities (gp-inverse) run a second search of 45].
     #[arg(long)]
@@ -22,12 +28,6 @@ pub struct GpArgs {
     /// and cosines), and held-out poses choose between the two].
     #[arg(long, value_delimiter = ',')]
     functions: Option<Vec<String>>,
-    #[arg(long, default_value_t = 60)]
-    max_length: usize,
-    #[arg(long, default_value_t = 12)]
-    max_depth: usize,
-    #[arg(long, default_value_t = 5)]
-    tournament: usize,
     /// Inputs the corrections may read: joints, trig (sin/cos of joints), torque
     /// (nominal gravity torques), deflection (Jacobian times torque: the tool
     /// displacement per unit joint compliance; forward layers only),
@@ -39,19 +39,6 @@ pub struct GpArgs {
         default_value = "joints,trig,torque,deflection,sensitivity,extra"
     )]
     gp_inputs: String,
-    /// Seed of the evolution (the same seed gives the same models on any thread count).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Wall-clock budget per evolved output and search, seconds (results then depend on machine speed).
-    #[arg(long)]
-    time_limit: Option<f64>,
-    /// Levenberg-Marquardt iterations on each new program's constants (0: off,
-    /// about 10x faster and clearly less accurate on real data).
-    #[arg(long, default_value_t = 10)]
-    local_search_iterations: usize,
-    /// Chance that a new program gets the local search.
-    #[arg(long, default_value_t = 1.0)]
-    local_search_probability: f64,
     /// Share of the fitting poses kept aside to choose each correction from the
     /// Pareto front (and to drop corrections that do not generalise).
     #[arg(long, default_value_t = 0.15)]
@@ -61,21 +48,6 @@ pub struct GpArgs {
     /// measured position (1: the seed paper's fixed targets).
     #[arg(long, default_value_t = 1)]
     coupling_rounds: usize,
-    /// New variables enter the programs as weighted leaves `w * x` (w = 1,
-    /// one node), weights the local search then fits.
-    #[arg(long, value_enum, default_value = "on")]
-    weighted_variables: super::gp_flags::OnOff,
-    /// How generation 0 is built: ramped (Koza's ramped half-and-half) or
-    /// ptc2 (lengths uniform from 1 to --init-max-length).
-    #[arg(long, value_enum, default_value = "ramped")]
-    init: gpcal_evolve::regression::Init,
-    /// Longest program of generation 0 with --init ptc2.
-    #[arg(long, default_value_t = 20)]
-    init_max_length: usize,
-    /// The mutations a mutated child gets one of, drawn uniformly:
-    /// subtree, point, hoist, insert, remove, constant.
-    #[arg(long, value_delimiter = ',', default_value = super::gp_flags::ALL_MUTATIONS)]
-    mutations: Vec<String>,
 }
 
 impl GpArgs {
@@ -85,7 +57,7 @@ impl GpArgs {
         super::check_fits(
             &format!(
                 "--population {} x --max-length {}",
-                self.population, self.max_length
+                self.search.population, self.search.max_length
             ),
             bytes,
         )?;
@@ -93,27 +65,16 @@ impl GpArgs {
     }
 
     fn unchecked_settings(&self) -> Result<GpSettings> {
-        let time_limit = super::time_limit("--time-limit", self.time_limit)?;
         Ok(GpSettings {
-            population: self.population,
+            search: self.search.settings()?,
             generations: self.generations,
             functions: match &self.functions {
                 Some(names) => Some(super::gp_flags::functions(names)?),
                 None => None,
             },
-            max_length: self.max_length,
-            max_depth: self.max_depth,
-            tournament: self.tournament,
-            seed: self.seed,
-            time_limit,
             inputs: FeatureSpec::parse(&self.gp_inputs)?,
-            local_search_iterations: self.local_search_iterations,
-            local_search_probability: self.local_search_probability,
             selection_fraction: self.selection_fraction,
             coupling_rounds: self.coupling_rounds,
-            weighted_variables: self.weighted_variables.on(),
-            initialisation: self.init.initialisation(self.init_max_length),
-            mutations: super::gp_flags::mutations(&self.mutations)?,
         })
     }
 }

@@ -45,7 +45,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     super::check_fits(
         &format!(
             "--population {} x --max-length {}",
-            args.population, args.max_length
+            args.search.population, args.search.max_length
         ),
         config.population_bytes(),
     )?;
@@ -78,7 +78,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             &problem.inputs,
             wall,
             threads,
-            args.seed,
+            args.search.seed,
             problem.column_bytes,
         );
         outputs.stage(path, report.to_json());

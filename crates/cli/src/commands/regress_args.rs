@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use gpcal_evolve::regression::{
-    ConstantsChoice, Init, InitialWeights, ProblemSpec, RegressionSettings, RowRange, RowSplit,
+    ConstantsChoice, InitialWeights, ProblemSpec, RegressionSettings, RowRange, RowSplit,
 };
 use gpcal_evolve::{PoleCheck, Replacement};
 use gpcal_vm::export::Language;
@@ -34,27 +34,13 @@ pub struct RegressArgs {
     /// Hold out this fraction of the rows, drawn at random with --seed.
     #[arg(long)]
     pub test_fraction: Option<f64>,
-    #[arg(long, default_value_t = 1000)]
-    pub population: usize,
+    #[command(flatten)]
+    pub search: super::search_args::SearchArgs,
     #[arg(long, default_value_t = 20)]
     pub generations: usize,
-    #[arg(long, default_value_t = 50)]
-    pub max_length: usize,
-    #[arg(long, default_value_t = 12)]
-    pub max_depth: usize,
-    /// How generation 0 is built: ptc2 (lengths uniform from 1 to
-    /// --init-max-length, as Operon starts) or ramped (Koza's ramped
-    /// half-and-half, depths 2 to --max-depth).
-    #[arg(long, value_enum, default_value = "ptc2")]
-    pub init: Init,
-    /// Longest program of generation 0 with --init ptc2.
-    #[arg(long, default_value_t = 20)]
-    pub init_max_length: usize,
     /// Function set, comma-separated names: add,sub,mul,div,aq,neg,square,abs,sin,cos,tanh,exp,log,sqrt.
     #[arg(long, value_delimiter = ',', default_value = "add,sub,mul,div")]
     pub functions: Vec<String>,
-    #[arg(long, default_value_t = 5)]
-    pub tournament: usize,
     /// Probability that a child is bred by subtree crossover (otherwise it
     /// starts as a copy of its first parent).
     #[arg(long, default_value_t = 0.9)]
@@ -62,16 +48,8 @@ pub struct RegressArgs {
     /// Probability that a child is then mutated (by one of --mutations).
     #[arg(long, default_value_t = 0.25)]
     pub mutation_probability: f64,
-    /// The mutations a mutated child gets one of, drawn uniformly:
-    /// subtree, point, hoist, insert, remove, constant.
-    #[arg(long, value_delimiter = ',', default_value = gp_flags::ALL_MUTATIONS)]
-    pub mutations: Vec<String>,
     #[arg(long, value_enum, default_value = "on")]
     pub linear_scaling: OnOff,
-    /// New variables enter as weighted leaves `w * x` (one node, as
-    /// Operon's), which local search scales and mutation moves.
-    #[arg(long, value_enum, default_value = "on")]
-    pub weighted_variables: OnOff,
     /// Weight of a new weighted leaf: `random`, drawn like a constant (see
     /// --constants; README: better medians without local search), `one`
     /// (better with it), or `auto`: `one` when --local-search-iterations is
@@ -87,22 +65,9 @@ pub struct RegressArgs {
     /// Worker threads (0 = one per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Stop after this many seconds (checked between generations; makes the run machine-dependent).
-    #[arg(long)]
-    pub time_limit: Option<f64>,
     /// Stop before exceeding this many program evaluations.
     #[arg(long)]
     pub max_evaluations: Option<u64>,
-    /// Levenberg-Marquardt iterations on the constants of each new individual
-    /// (one trial step each, accepted or not, as in Ceres' TinySolver; exact
-    /// Jacobians from the VM; 0 turns local search off).
-    #[arg(long, default_value_t = 0)]
-    pub local_search_iterations: usize,
-    /// Probability that a new individual gets local search.
-    #[arg(long, default_value_t = 1.0)]
-    pub local_search_probability: f64,
     /// Rows each local-search Jacobian is taken on: a fixed random sample of
     /// the training rows, when there are more (0 = all). Trial steps are
     /// still accepted on all training rows. The normal equations cost rows x
@@ -172,7 +137,7 @@ impl RegressArgs {
                 train_rows: self.train_rows,
                 test_rows: self.test_rows,
                 test_fraction: self.test_fraction,
-                seed: self.seed,
+                seed: self.search.seed,
             },
             drop_invalid: self.drop_invalid,
         }
@@ -180,26 +145,15 @@ impl RegressArgs {
 
     pub(super) fn settings(&self) -> Result<RegressionSettings> {
         Ok(RegressionSettings {
-            population: self.population,
+            search: self.search.settings()?,
             generations: self.generations,
-            max_length: self.max_length,
-            max_depth: self.max_depth,
-            init: self.init,
-            init_max_length: self.init_max_length,
             functions: gp_flags::functions(&self.functions)?,
-            tournament: self.tournament,
             crossover_probability: self.crossover_probability,
             mutation_probability: self.mutation_probability,
-            mutations: gp_flags::mutations(&self.mutations)?,
             linear_scaling: self.linear_scaling.on(),
-            weighted_variables: self.weighted_variables.on(),
             initial_weights: self.initial_weights,
             constants: self.constants,
-            seed: self.seed,
-            time_limit: super::time_limit("--time-limit", self.time_limit)?,
             max_evaluations: self.max_evaluations,
-            local_search_iterations: self.local_search_iterations,
-            local_search_probability: self.local_search_probability,
             local_search_rows: self.local_search_rows,
             target_fitness: self.target_fitness,
             sample_rows: self.sample_rows,

@@ -443,10 +443,17 @@ fn robot_descriptions_follow_one_set_of_rules_in_toml_and_urdf() {
     let toml = String::from_utf8(ok(&gpcal(&["robot", "show", "puma560"])).into_bytes()).unwrap();
     let urdf = String::from_utf8(ok(&gpcal(&["robot", "show", "puma560", "--urdf"])).into_bytes())
         .unwrap();
-    let origin = urdf.find("<origin xyz=\"").unwrap() + "<origin xyz=\"".len();
+    let first_joint = urdf.find("<joint ").unwrap();
+    let origin =
+        first_joint + urdf[first_joint..].find("<origin xyz=\"").unwrap() + "<origin xyz=\"".len();
     let mut nan_urdf = urdf.clone();
     let end = origin + nan_urdf[origin..].find(' ').unwrap();
     nan_urdf.replace_range(origin..end, "nan");
+    // A NaN in a link's inertial, on a link no joint moves: still a bad file.
+    let mut nan_inertial = urdf.clone();
+    let at = nan_inertial.find("<origin xyz=\"").unwrap() + "<origin xyz=\"".len();
+    let to = at + nan_inertial[at..].find(' ').unwrap();
+    nan_inertial.replace_range(at..to, "nan");
     let cycle = b"<robot name=\"c\"><link name=\"base\"/><link name=\"a\"/><link name=\"b\"/>\
         <joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\
         <joint name=\"j2\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>\
@@ -465,6 +472,12 @@ fn robot_descriptions_follow_one_set_of_rules_in_toml_and_urdf() {
             &[("r.urdf", nan_urdf.as_bytes())],
             "fk --robot r.urdf --joints 0,0,0,0,0,0",
             "has NaN, not a finite number",
+        ),
+        case(
+            "urdf-inertial-nan",
+            &[("r.urdf", nan_inertial.as_bytes())],
+            "fk --robot r.urdf --joints 0,0,0,0,0,0",
+            "link `base_link`: inertial: ",
         ),
         case(
             "toml-nan",

@@ -68,24 +68,24 @@ impl Regression {
             crossover_probability: settings.crossover_probability,
             functions: names(&mut settings.functions.iter().map(|op| op.name())),
             generations: settings.generations,
-            init: match settings.init {
+            init: match settings.search.init {
                 Init::Ptc2 => "ptc2",
                 Init::Ramped => "ramped",
             }
             .into(),
-            init_max_length: settings.init_max_length,
+            init_max_length: settings.search.init_max_length,
             linear_scaling: config.linear_scaling,
-            local_search_iterations: settings.local_search_iterations,
+            local_search_iterations: settings.search.local_search_iterations,
             local_search_rows: settings.local_search_rows,
-            max_depth: settings.max_depth,
-            max_length: settings.max_length,
+            max_depth: settings.search.max_depth,
+            max_length: settings.search.max_length,
             mutation_probability: settings.mutation_probability,
             mutations: names(&mut config.mutations.iter().map(|m| m.name())),
             pole_check: format!("{:?}", settings.pole_check).to_lowercase(),
-            population: settings.population,
+            population: settings.search.population,
             random_weights: config.set.random_weights,
-            seed: settings.seed,
-            tournament: settings.tournament,
+            seed: settings.search.seed,
+            tournament: settings.search.tournament,
             weighted_variables: config.set.weighted_variables,
         };
         let scores = ModelScores::new(self.train_scores, self.test_scores);

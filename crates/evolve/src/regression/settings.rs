@@ -2,35 +2,13 @@
 //! flags, the Python package's keywords), and the policies that turn them
 //! into the engine's [`Config`]: the `auto` choices of constants and weights.
 
-use std::time::Duration;
-
 use gpcal_vm::Op;
 
 use crate::config::{Config, ConfigError, PoleCheck, Replacement};
-use crate::local_search::LocalSearch;
-use crate::operators::creator::Initialisation;
-use crate::operators::mutation::Mutation;
-use crate::primitives::{Constants, Limits, PrimitiveSet};
+use crate::primitives::{Constants, PrimitiveSet};
+use crate::search_settings::SearchSettings;
 
-/// How generation 0 is built.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-pub enum Init {
-    /// Lengths uniform from 1 to `init_max_length`, as Operon starts.
-    Ptc2,
-    /// Koza's ramped half-and-half, depths 2 to `max_depth`.
-    Ramped,
-}
-
-impl Init {
-    /// The engine's initialisation, PTC2 up to `max_length` nodes.
-    pub fn initialisation(self, max_length: usize) -> Initialisation {
-        match self {
-            Init::Ptc2 => Initialisation::Ptc2 { max_length },
-            Init::Ramped => Initialisation::RampedHalfAndHalf,
-        }
-    }
-}
+pub use crate::search_settings::Init;
 
 /// The weight a new weighted leaf `w * x` starts with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,28 +75,16 @@ impl std::str::FromStr for ConstantsChoice {
 /// One regression run's settings; the defaults are `gpcal regress`'s.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegressionSettings {
-    pub population: usize,
+    /// What every search takes (population, limits, seed, local search, ...).
+    pub search: SearchSettings,
     pub generations: usize,
-    pub max_length: usize,
-    pub max_depth: usize,
-    pub init: Init,
-    /// Longest program of generation 0 with [`Init::Ptc2`].
-    pub init_max_length: usize,
     pub functions: Vec<Op>,
-    pub tournament: usize,
     pub crossover_probability: f64,
     pub mutation_probability: f64,
-    pub mutations: Vec<Mutation>,
     pub linear_scaling: bool,
-    pub weighted_variables: bool,
     pub initial_weights: InitialWeights,
     pub constants: ConstantsChoice,
-    pub seed: u64,
-    pub time_limit: Option<Duration>,
     pub max_evaluations: Option<u64>,
-    /// Levenberg-Marquardt iterations per new individual (0: off).
-    pub local_search_iterations: usize,
-    pub local_search_probability: f64,
     /// Rows each local-search Jacobian is taken on (0: all).
     pub local_search_rows: usize,
     pub target_fitness: Option<f64>,
@@ -131,29 +97,15 @@ impl Default for RegressionSettings {
     fn default() -> Self {
         let base = Config::regression(PrimitiveSet::new(&[Op::Add], 1));
         RegressionSettings {
-            population: base.population_size,
+            search: SearchSettings::default(),
             generations: base.generations,
-            max_length: base.limits.max_length,
-            max_depth: base.limits.max_depth,
-            init: Init::Ptc2,
-            init_max_length: match base.initialisation {
-                Initialisation::Ptc2 { max_length } => max_length,
-                Initialisation::RampedHalfAndHalf => 20,
-            },
             functions: vec![Op::Add, Op::Sub, Op::Mul, Op::Div],
-            tournament: base.tournament_size,
             crossover_probability: base.crossover_probability,
             mutation_probability: base.mutation_probability,
-            mutations: base.mutations,
             linear_scaling: base.linear_scaling,
-            weighted_variables: true,
             initial_weights: InitialWeights::Auto,
             constants: ConstantsChoice::Auto,
-            seed: base.seed,
-            time_limit: None,
             max_evaluations: None,
-            local_search_iterations: 0,
-            local_search_probability: 1.0,
             local_search_rows: 5_000,
             target_fitness: None,
             sample_rows: None,
@@ -166,16 +118,17 @@ impl Default for RegressionSettings {
 impl RegressionSettings {
     /// Whether new individuals get local search at all.
     pub fn local_search(&self) -> bool {
-        self.local_search_iterations > 0 && self.local_search_probability > 0.0
+        self.search.local_search()
     }
 
     /// The engine's configuration for `inputs` input columns, validated.
     pub fn config(&self, inputs: usize) -> Result<Config, ConfigError> {
         let fail = |field: &'static str, message: String| Err(ConfigError { field, message });
-        if !(0.0..=1.0).contains(&self.local_search_probability) {
+        let search = &self.search;
+        if !(0.0..=1.0).contains(&search.local_search_probability) {
             return fail(
                 "local_search_probability",
-                format!("must be in [0, 1], got {}", self.local_search_probability),
+                format!("must be in [0, 1], got {}", search.local_search_probability),
             );
         }
         if let Some(op) = self.functions.iter().find(|op| op.is_leaf()) {
@@ -183,36 +136,25 @@ impl RegressionSettings {
         }
         let local_search = self.local_search();
         let set = PrimitiveSet {
-            weighted_variables: self.weighted_variables,
+            weighted_variables: search.weighted_variables,
             random_weights: self.initial_weights.random(local_search),
             constants: self.constants.resolve(local_search),
             ..PrimitiveSet::new(&self.functions, inputs)
         };
         let mut config = Config::regression(set);
-        config.limits = Limits {
-            max_length: self.max_length,
-            max_depth: self.max_depth,
-        };
-        config.population_size = self.population;
+        search.apply_to(
+            &mut config,
+            (self.local_search_rows > 0).then_some(self.local_search_rows),
+        );
         config.generations = self.generations;
-        config.tournament_size = self.tournament;
         config.crossover_probability = self.crossover_probability;
         config.mutation_probability = self.mutation_probability;
-        config.mutations = self.mutations.clone();
         config.linear_scaling = self.linear_scaling;
-        config.seed = self.seed;
         config.max_evaluations = self.max_evaluations;
         config.target_fitness = self.target_fitness;
         config.sample_rows = self.sample_rows;
-        config.time_limit = self.time_limit;
-        config.initialisation = self.init.initialisation(self.init_max_length);
         config.pole_check = self.pole_check;
         config.replacement = self.replacement;
-        config.local_search = (self.local_search_iterations > 0).then_some(LocalSearch {
-            iterations: self.local_search_iterations,
-            probability: self.local_search_probability,
-            jacobian_rows: (self.local_search_rows > 0).then_some(self.local_search_rows),
-        });
         config.validate()?;
         Ok(config)
     }
@@ -280,24 +222,55 @@ mod tests {
         let base = RegressionSettings::default;
         assert_eq!(
             field(RegressionSettings {
-                init_max_length: 0,
+                search: SearchSettings {
+                    init_max_length: 0,
+                    ..SearchSettings::default()
+                },
                 ..base()
             }),
             "init_max_length"
         );
         assert_eq!(
             field(RegressionSettings {
-                local_search_probability: 1.5,
+                search: SearchSettings {
+                    local_search_probability: 1.5,
+                    ..SearchSettings::default()
+                },
                 ..base()
             }),
             "local_search_probability"
         );
         assert_eq!(
             field(RegressionSettings {
-                tournament: 5000,
+                search: SearchSettings {
+                    tournament: 5000,
+                    ..SearchSettings::default()
+                },
                 ..base()
             }),
             "tournament"
         );
+    }
+
+    #[test]
+    fn the_search_defaults_are_the_regression_preset() {
+        let preset = Config::regression(PrimitiveSet::new(&[Op::Add], 1));
+        let mut config = preset.clone();
+        SearchSettings::default().apply_to(&mut config, None);
+        assert_eq!(format!("{config:?}"), format!("{preset:?}"));
+        let calibration = Config::calibration(
+            PrimitiveSet::new(&[Op::Add], 1),
+            crate::primitives::Limits {
+                max_length: 60,
+                max_depth: 12,
+            },
+        );
+        let mut config = calibration.clone();
+        SearchSettings {
+            local_search_iterations: 0,
+            ..SearchSettings::calibration()
+        }
+        .apply_to(&mut config, None);
+        assert_eq!(format!("{config:?}"), format!("{calibration:?}"));
     }
 }
