@@ -251,7 +251,8 @@ impl Robot {
             }),
             None => Ok(DAffine3::IDENTITY),
         };
-        let masses = masses_from_file(&file).map_err(|(joint, message)| match joint {
+        // A problem at joint j (1-based; 0: the file as a whole), with its line.
+        let at_joint = |(joint, message): (usize, String)| match joint {
             0 => DescriptionError::Robot {
                 path: path.to_string(),
                 message,
@@ -262,7 +263,8 @@ impl Robot {
                 joint: j,
                 message,
             },
-        })?;
+        };
+        let masses = masses_from_file(&file).map_err(at_joint)?;
         let robot = Robot {
             name: file.name.clone(),
             source: file.source.clone(),
@@ -271,20 +273,7 @@ impl Robot {
             tool: frame("[tool]", &file.tool)?,
             masses,
         };
-        robot
-            .check_description()
-            .map_err(|(joint, message)| match joint {
-                0 => DescriptionError::Robot {
-                    path: path.to_string(),
-                    message,
-                },
-                j => DescriptionError::Joint {
-                    path: path.to_string(),
-                    line: joint_lines.get(j - 1).copied().unwrap_or(0),
-                    joint: j,
-                    message,
-                },
-            })?;
+        robot.check_description().map_err(at_joint)?;
         Ok(robot)
     }
 

@@ -12,7 +12,8 @@
 //! let table = gpcal_table::read_table_from::<f64, _>(csv.as_bytes(), "xy.csv".as_ref()).unwrap();
 //! let spec = ProblemSpec { target: "y".into(), ..ProblemSpec::default() };
 //! let problem = Problem::from_table(table, &spec).unwrap();
-//! let settings = RegressionSettings { population: 50, generations: 5, ..RegressionSettings::default() };
+//! let mut settings = RegressionSettings { generations: 5, ..RegressionSettings::default() };
+//! settings.search.population = 50;
 //! let config = settings.config(problem.inputs.len()).unwrap();
 //! let result = fit(&problem, &config, None, &mut |_| Ok(())).unwrap();
 //! assert!(result.train_scores.r2 > 0.99);
