@@ -223,8 +223,9 @@ pub fn calibrate(
 /// in [`ParametricCalibration::estimates`]' column order; for choosing which
 /// poses to measure ([`super::planning`]). The measured positions do not enter.
 pub(crate) fn parameter_jacobian(robot: &Robot, set: &MeasurementSet) -> DMatrix<f64> {
+    // Orientation rows where the set carries orientations (a 6D probe's plan).
     let options = ParametricOptions {
-        use_orientation: false,
+        use_orientation: set.has_orientation(),
         joint_errors: false,
         ..ParametricOptions::default()
     };

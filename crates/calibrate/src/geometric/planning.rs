@@ -3,9 +3,15 @@
 //! selection (each step adds the candidate that most increases the
 //! determinant of the information matrix `JᵀJ`), as FIGAROH and the
 //! calibration literature choose poses; compared with random poses of the
-//! same count by the condition number calibration reports.
+//! same count by the condition number and Borm and Menq's observability
+//! index O1 calibration reports. For a fixed count O1 (the singular values'
+//! geometric mean over the square root of the poses) ranks pose sets as the
+//! determinant does, so the D-optimal choice is the O1-optimal one.
+//!
+//! A device that measures orientation (a 6D probe) gives six rows a pose,
+//! and identifies the tool's rotation too: plan with `orientation`.
 
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::DMatrix;
 use rand::SeedableRng;
 use rand::seq::index::sample;
 
@@ -27,21 +33,28 @@ pub struct Plan {
     pub condition_number: f64,
     /// The median of the same over random subsets of the same size.
     pub random_condition_number: f64,
+    /// Observability index O1 on the chosen poses.
+    pub observability_o1: f64,
+    /// The median of the same over the random subsets.
+    pub random_observability_o1: f64,
 }
 
-/// Choose `count` of `candidates` (joint vectors of `robot`) for calibration;
-/// `seed` draws the random subsets the plan is compared with.
+/// Choose `count` of `candidates` (joint vectors of `robot`) for calibration
+/// by a device that measures positions (and, with `orientation`, orientations
+/// too); `seed` draws the random subsets the plan is compared with.
 pub fn plan_poses(
     robot: &Robot,
     candidates: &[Vec<f64>],
     count: usize,
+    orientation: bool,
     seed: u64,
 ) -> Result<Plan, CalibrateError> {
-    let set = candidate_set(robot, candidates)?;
+    let set = candidate_set(robot, candidates, orientation)?;
     let jacobian = parameter_jacobian(robot, &set);
+    let rows_per_pose = jacobian.nrows() / candidates.len().max(1);
     // Parameters no candidate set can separate are left out of the criterion.
     let active = analyse(&jacobian, candidates.len()).active;
-    if count * 3 <= active.len() || count > candidates.len() {
+    if count * rows_per_pose <= active.len() || count > candidates.len() {
         return Err(CalibrateError::setting(
             "count",
             format!(
@@ -49,29 +62,41 @@ pub fn plan_poses(
                  give at least {} and at most the candidates",
                 active.len(),
                 candidates.len(),
-                active.len() / 3 + 1
+                active.len() / rows_per_pose + 1
             ),
         ));
     }
     let columns = scaled_columns(&jacobian, &active);
-    let chosen = greedy_d_optimal(&columns, count);
-    let condition =
-        |poses: &[usize]| analyse(&pose_rows(&jacobian, poses), poses.len()).condition_number;
+    let chosen = greedy_d_optimal(&columns, rows_per_pose, count);
+    let scores = |poses: &[usize]| {
+        let found = analyse(&pose_rows(&jacobian, rows_per_pose, poses), poses.len());
+        (found.condition_number, found.observability_o1)
+    };
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
-    let mut random: Vec<f64> = (0..RANDOM_DRAWS)
-        .map(|_| condition(&sample(&mut rng, candidates.len(), count).into_vec()))
+    let random: Vec<(f64, f64)> = (0..RANDOM_DRAWS)
+        .map(|_| scores(&sample(&mut rng, candidates.len(), count).into_vec()))
         .collect();
-    random.sort_by(f64::total_cmp);
+    let median = |mut values: Vec<f64>| {
+        values.sort_by(f64::total_cmp);
+        values[RANDOM_DRAWS / 2]
+    };
+    let (condition_number, observability_o1) = scores(&chosen);
     Ok(Plan {
-        condition_number: condition(&chosen),
-        random_condition_number: random[RANDOM_DRAWS / 2],
+        condition_number,
+        random_condition_number: median(random.iter().map(|r| r.0).collect()),
+        observability_o1,
+        random_observability_o1: median(random.iter().map(|r| r.1).collect()),
         chosen,
     })
 }
 
 /// The candidates as a measurement set the Jacobian can be taken on (the
 /// positions are the nominal ones: they do not enter the derivatives).
-fn candidate_set(robot: &Robot, candidates: &[Vec<f64>]) -> Result<MeasurementSet, CalibrateError> {
+fn candidate_set(
+    robot: &Robot,
+    candidates: &[Vec<f64>],
+    orientation: bool,
+) -> Result<MeasurementSet, CalibrateError> {
     let measurements = candidates
         .iter()
         .enumerate()
@@ -96,7 +121,7 @@ fn candidate_set(robot: &Robot, candidates: &[Vec<f64>]) -> Result<MeasurementSe
             Ok(Measurement {
                 q: q.clone(),
                 position: pose.translation,
-                orientation: None,
+                orientation: orientation.then_some(pose.matrix3),
                 position_std: None,
                 extra: Vec::new(),
             })
@@ -119,11 +144,12 @@ fn scaled_columns(jacobian: &DMatrix<f64>, active: &[usize]) -> DMatrix<f64> {
     out
 }
 
-/// The rows of `poses` (three each).
-fn pose_rows(jacobian: &DMatrix<f64>, poses: &[usize]) -> DMatrix<f64> {
-    let mut out = DMatrix::zeros(3 * poses.len(), jacobian.ncols());
+/// The rows of `poses` (`per_pose` each).
+fn pose_rows(jacobian: &DMatrix<f64>, per_pose: usize, poses: &[usize]) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(per_pose * poses.len(), jacobian.ncols());
     for (r, &i) in poses.iter().enumerate() {
-        out.rows_mut(3 * r, 3).copy_from(&jacobian.rows(3 * i, 3));
+        out.rows_mut(per_pose * r, per_pose)
+            .copy_from(&jacobian.rows(per_pose * i, per_pose));
     }
     out
 }
@@ -132,10 +158,10 @@ fn pose_rows(jacobian: &DMatrix<f64>, poses: &[usize]) -> DMatrix<f64> {
 /// the gain is `ln det(I + J_i M⁻¹ J_iᵀ)` (the matrix determinant lemma), with
 /// `M` the information so far plus a small ridge that lets the first steps
 /// compare candidates before the matrix is full rank.
-fn greedy_d_optimal(columns: &DMatrix<f64>, count: usize) -> Vec<usize> {
+fn greedy_d_optimal(columns: &DMatrix<f64>, per_pose: usize, count: usize) -> Vec<usize> {
     let p = columns.ncols();
-    let poses = columns.nrows() / 3;
-    let ridge = 1e-6 * (3 * poses) as f64 / p as f64;
+    let poses = columns.nrows() / per_pose;
+    let ridge = 1e-6 * (per_pose * poses) as f64 / p as f64;
     let mut information = DMatrix::<f64>::identity(p, p) * ridge;
     let mut chosen: Vec<usize> = Vec::with_capacity(count);
     let mut taken = vec![false; poses];
@@ -147,9 +173,9 @@ fn greedy_d_optimal(columns: &DMatrix<f64>, count: usize) -> Vec<usize> {
             .inverse();
         let mut best = (f64::NEG_INFINITY, 0);
         for i in (0..poses).filter(|&i| !taken[i]) {
-            let rows = columns.rows(3 * i, 3);
-            let s: Matrix3<f64> =
-                Matrix3::identity() + (rows * &inverse * rows.transpose()).fixed_view::<3, 3>(0, 0);
+            let rows = columns.rows(per_pose * i, per_pose);
+            let s =
+                DMatrix::<f64>::identity(per_pose, per_pose) + rows * &inverse * rows.transpose();
             let gain = s.determinant().max(f64::MIN_POSITIVE).ln();
             if gain > best.0 {
                 best = (gain, i);
@@ -158,7 +184,7 @@ fn greedy_d_optimal(columns: &DMatrix<f64>, count: usize) -> Vec<usize> {
         let i = best.1;
         taken[i] = true;
         chosen.push(i);
-        let rows = columns.rows(3 * i, 3);
+        let rows = columns.rows(per_pose * i, per_pose);
         information += rows.transpose() * rows;
     }
     chosen

@@ -15,7 +15,7 @@ fn planned_poses_condition_and_calibrate_better_than_random_ones() {
     let check = sample_joints(&nominal, 400, &mut stream(8, 100)).unwrap();
     let validation = twin.measure(&check, &vec![20.0; check.len()], 8).unwrap();
     let count = 20;
-    let plan = plan_poses(&nominal, &pool, count, 1).unwrap();
+    let plan = plan_poses(&nominal, &pool, count, false, 1).unwrap();
     assert_eq!(plan.chosen.len(), count);
     let mut distinct = plan.chosen.clone();
     distinct.sort();
@@ -26,6 +26,11 @@ fn planned_poses_condition_and_calibrate_better_than_random_ones() {
         "planned {} random {}",
         plan.condition_number,
         plan.random_condition_number
+    );
+    // The D-optimal choice is the O1-optimal one too.
+    assert!(
+        plan.observability_o1 > plan.random_observability_o1,
+        "{plan:?}"
     );
     // Calibrated on the twin's measurements of those poses, scored on others.
     let rms = |poses: &[usize], seed: u64| {
@@ -56,15 +61,37 @@ fn planned_poses_condition_and_calibrate_better_than_random_ones() {
 fn too_few_poses_for_the_parameters_is_refused_by_name() {
     let nominal = builtin("puma560").unwrap();
     let pool = sample_joints(&nominal, 50, &mut stream(1, 100)).unwrap();
-    match plan_poses(&nominal, &pool, 5, 1) {
+    match plan_poses(&nominal, &pool, 5, false, 1) {
         Err(gpcal_calibrate::CalibrateError::Setting(e)) => assert_eq!(e.field, "count"),
         other => panic!("{other:?}"),
     }
-    assert!(plan_poses(&nominal, &pool, 60, 1).is_err());
+    assert!(plan_poses(&nominal, &pool, 60, false, 1).is_err());
     let mut outside = pool.clone();
     outside[3][1] = 10.0;
-    let error = plan_poses(&nominal, &outside, 20, 1)
+    let error = plan_poses(&nominal, &outside, 20, false, 1)
         .unwrap_err()
         .to_string();
     assert!(error.contains("candidate 4 is outside"), "{error}");
+}
+
+/// A 6D probe gives six equations a pose: fewer poses identify the geometry
+/// and the tool's rotation, and the plan still beats random poses.
+#[test]
+fn orientation_rows_plan_for_a_6d_probe() {
+    let nominal = builtin("irb140").unwrap();
+    let pool = sample_joints(&nominal, 300, &mut stream(3, 100)).unwrap();
+    // Positions alone cannot identify the parameters from 8 poses ...
+    assert!(plan_poses(&nominal, &pool, 8, false, 1).is_err());
+    // ... position and orientation can.
+    let plan = plan_poses(&nominal, &pool, 8, true, 1).unwrap();
+    assert_eq!(plan.chosen.len(), 8);
+    assert!(plan.condition_number.is_finite());
+    assert!(
+        plan.condition_number < plan.random_condition_number,
+        "{plan:?}"
+    );
+    assert!(
+        plan.observability_o1 > plan.random_observability_o1,
+        "{plan:?}"
+    );
 }

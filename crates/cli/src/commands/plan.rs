@@ -33,6 +33,10 @@ pub struct PlanArgs {
     /// Random candidates to choose from when --candidates is not given.
     #[arg(long, default_value_t = 2000, conflicts_with = "candidates")]
     pool: usize,
+    /// Plan for a device that also measures orientation (a 6D probe): six
+    /// equations a pose, the tool's rotation identified too.
+    #[arg(long)]
+    orientation: bool,
     /// Seed of the random candidates and of the random poses the plan is compared with.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -61,7 +65,7 @@ pub fn run(args: PlanArgs) -> Result<()> {
             sample_joints(&robot, args.pool, &mut stream(args.seed, 100))?
         }
     };
-    let plan = plan_poses(&robot, &candidates, args.count, args.seed)
+    let plan = plan_poses(&robot, &candidates, args.count, args.orientation, args.seed)
         .map_err(super::calibrate::calibrate_error)?;
     let mut out = header_line(&units.joint_header(&kinds)) + "\n";
     for &i in &plan.chosen {
@@ -71,11 +75,13 @@ pub fn run(args: PlanArgs) -> Result<()> {
     stage_or_print(&mut outputs, args.output.as_deref(), out)?;
     outputs.commit()?;
     note!(
-        "planned {} of {} candidate poses: condition number {:.1} (random poses of the same count: {:.1})",
+        "planned {} of {} candidate poses: condition number {:.1}, observability O1 {:.3e} (random poses of the same count: {:.1}, {:.3e})",
         plan.chosen.len(),
         candidates.len(),
         plan.condition_number,
-        plan.random_condition_number
+        plan.observability_o1,
+        plan.random_condition_number,
+        plan.random_observability_o1
     );
     Ok(())
 }
