@@ -54,12 +54,6 @@ impl Cell {
         let mut robot = measured.clone();
         robot.base = nominal.base;
         robot.tool = nominal.tool;
-        // The identified chain's note on its frame is not this robot's.
-        if let Some((what, _)) = measured.source.split_once("; base is") {
-            robot.source = format!(
-                "{what}; in its own frame with the description's base and tool (the device frame and marker are in the calibration model)"
-            );
-        }
         Cell {
             measurement_from_robot: measured.base * nominal.base.inverse(),
             marker: measured.tool,

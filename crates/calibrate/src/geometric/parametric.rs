@@ -184,7 +184,7 @@ pub fn calibrate(
     let (chosen, deltas, coefficients) = problem.split(&active, &result.x);
     let mut robot = params::apply(&registered, &chosen, &deltas);
     robot.source = format!(
-        "gpcal parametric calibration of {} on {} poses; base is the robot in the measurement frame",
+        "gpcal parametric calibration of {} on {} poses",
         nominal.name,
         set.len()
     );
