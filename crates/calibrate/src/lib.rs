@@ -51,6 +51,7 @@ pub mod layers;
 pub mod methods;
 pub mod model_file;
 pub mod pose_model;
+pub mod progress;
 pub mod simulator;
 mod streams;
 

@@ -12,6 +12,7 @@ use crate::gp_inverse::InverseCorrection;
 use crate::measurement::MeasurementSet;
 use crate::parametric::{ParametricCalibration, ParametricOptions, calibrate};
 use crate::pose_model::PoseModel;
+use crate::progress::FitProgress;
 
 /// A way of building a model of the real robot from measurements.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -163,7 +164,14 @@ pub fn fit_all(
     // with the joint error model (the hybrids' base). Each with its fit time.
     let mut bases: [Option<(ParametricCalibration, f64)>; 3] = [None, None, None];
     let mut out = Vec::with_capacity(methods.len());
-    for &method in methods {
+    for (index, &method) in methods.iter().enumerate() {
+        if let Some(sink) = &gp.progress {
+            sink.report(&FitProgress::Method {
+                method: method.name(),
+                index,
+                of: methods.len(),
+            });
+        }
         let geometric = matches!(
             method,
             Method::Parametric | Method::Hybrid | Method::HybridForward

@@ -54,7 +54,7 @@ pub use evaluation::{Metric, fitness, intervals, sampled_poles};
 pub use front::ParetoFront;
 pub use individual::Individual;
 pub use model::{Model, Scores, scores};
-pub use multi::{run_targets, run_targets_each};
+pub use multi::{run_targets, run_targets_each, run_targets_observed};
 pub use operators::creator::Initialisation;
 pub use operators::mutation::Mutation;
 pub use operators::{creator, crossover, mutation, selection};

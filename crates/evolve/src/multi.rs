@@ -6,7 +6,7 @@
 use gpcal_vm::{Dataset, Real};
 use rayon::prelude::*;
 
-use crate::algorithm::{EngineError, RunSummary, run};
+use crate::algorithm::{EngineError, RunSummary, run_resumable};
 use crate::config::Config;
 use crate::streams::target_seed;
 
@@ -17,17 +17,7 @@ pub fn run_targets<T: Real + Into<f64>>(
     data: &Dataset<T>,
     targets: &[Vec<T>],
 ) -> Result<Vec<RunSummary>, EngineError> {
-    targets
-        .par_iter()
-        .enumerate()
-        .map(|(k, target)| {
-            let config = Config {
-                seed: target_seed(config.seed, k as u64),
-                ..config.clone()
-            };
-            run(&config, data, target)
-        })
-        .collect()
+    run_targets_observed(config, &[data], targets, &|_, _| {})
 }
 
 /// [`run_targets`] with one dataset per target: target `k` is fitted over
@@ -38,15 +28,32 @@ pub fn run_targets_each<T: Real + Into<f64>>(
     targets: &[Vec<T>],
 ) -> Result<Vec<RunSummary>, EngineError> {
     assert_eq!(data.len(), targets.len(), "one dataset per target");
-    data.par_iter()
-        .zip(targets)
+    let data: Vec<&Dataset<T>> = data.iter().collect();
+    run_targets_observed(config, &data, targets, &|_, _| {})
+}
+
+/// The runs of [`run_targets`] (one dataset) or [`run_targets_each`] (one
+/// per target), showing `observer` each target's index and generation as
+/// its runs go (from several threads at once; it cannot change a result).
+pub fn run_targets_observed<T: Real + Into<f64>>(
+    config: &Config,
+    data: &[&Dataset<T>],
+    targets: &[Vec<T>],
+    observer: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<RunSummary>, EngineError> {
+    targets
+        .par_iter()
         .enumerate()
-        .map(|(k, (data, target))| {
+        .map(|(k, target)| {
             let config = Config {
                 seed: target_seed(config.seed, k as u64),
                 ..config.clone()
             };
-            run(&config, data, target)
+            let data = data[k.min(data.len() - 1)];
+            run_resumable(&config, data, target, None, &mut |state| {
+                observer(k, state.generation);
+                Ok(())
+            })
         })
         .collect()
 }
@@ -54,6 +61,7 @@ pub fn run_targets_each<T: Real + Into<f64>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::algorithm::run;
     use crate::primitives::{Limits, PrimitiveSet};
     use gpcal_vm::Op;
 

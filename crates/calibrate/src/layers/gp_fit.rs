@@ -5,9 +5,10 @@ use gpcal_evolve::Config;
 use gpcal_evolve::local_search::{least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::{RunSummary, SearchSettings, run_targets, run_targets_each};
+use gpcal_evolve::{RunSummary, SearchSettings, run_targets_observed};
 use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
 
+use crate::progress::{GenerationCounter, ProgressSink};
 use crate::split::holdout;
 
 use crate::error::CalibrateError;
@@ -31,6 +32,8 @@ pub struct GpSettings {
     /// move to the correction nearest the programs that still explains what
     /// was measured (1: the paper's fixed targets).
     pub coupling_rounds: usize,
+    /// Where the searches report their progress (`None`: nowhere).
+    pub progress: Option<ProgressSink>,
 }
 
 impl Default for GpSettings {
@@ -42,6 +45,7 @@ impl Default for GpSettings {
             inputs: FeatureSpec::default(),
             selection_fraction: 0.15,
             coupling_rounds: 1,
+            progress: None,
         }
     }
 }
@@ -253,14 +257,19 @@ pub fn fit_outputs(
     let train_targets: Vec<Vec<f64>> = targets.iter().map(|t| pick(t, &train_rows)).collect();
 
     let mut runs_per_search = Vec::new();
-    for (functions, generations) in budget.resolve(settings) {
-        let config = settings.config(&functions, generations, names.len());
-        let runs = if train.len() == 1 {
-            run_targets(&config, &train[0], &train_targets)
-        } else {
-            run_targets_each(&config, &train, &train_targets)
-        }
-        .map_err(engine)?;
+    let searches = budget.resolve(settings);
+    let train_refs: Vec<&Dataset<f64>> = train.iter().collect();
+    for (search, (functions, generations)) in searches.iter().enumerate() {
+        let config = settings.config(functions, *generations, names.len());
+        let counter = GenerationCounter::new(
+            settings.progress.as_ref(),
+            search,
+            searches.len(),
+            generations * train_targets.len(),
+        );
+        let runs =
+            run_targets_observed(&config, &train_refs, &train_targets, &|_, _| counter.tick())
+                .map_err(engine)?;
         runs_per_search.push(runs);
     }
     let mut out = Vec::with_capacity(outputs.len());

@@ -76,6 +76,10 @@ pub struct CalibrateArgs {
     /// name ends in `.urdf`, gpcal's TOML description otherwise.
     #[arg(long)]
     robot_out: Option<PathBuf>,
+    /// No progress on standard error (the method being fitted, its searches'
+    /// generations and time left).
+    #[arg(long)]
+    quiet: bool,
     /// Write a JSON report with every method's scores.
     #[arg(long)]
     report: Option<PathBuf>,
@@ -185,9 +189,13 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let options = args.options()?;
     let poses = args.poses(&nominal)?;
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
+    let mut options = options;
+    options.gp.progress = super::calibrate_progress::sink(args.quiet);
     let comparison = with_threads(args.threads, || {
         compare(&methods, &nominal, &poses, &options, twin.as_ref())
-    })??;
+    });
+    super::calibrate_progress::finish(args.quiet);
+    let comparison = comparison??;
     super::comparison_table::print(&comparison, &nominal, &poses)?;
     if comparison.gravity.starts_with("off") {
         note!(

@@ -75,6 +75,7 @@ impl GpArgs {
             inputs: FeatureSpec::parse(&self.gp_inputs)?,
             selection_fraction: self.selection_fraction,
             coupling_rounds: self.coupling_rounds,
+            progress: None,
         })
     }
 }

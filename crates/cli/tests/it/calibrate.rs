@@ -935,3 +935,50 @@ fn a_urdf_robot_calibrates_into_its_own_urdf() {
     let nominal_fk = fk(&nominal);
     assert_ne!(nominal_fk, a, "the URDF holds the calibrated kinematics");
 }
+
+/// A long calibration says what it is doing on standard error (a line per
+/// method and per quarter of a search when not on a terminal); `--quiet`
+/// says nothing of it; the results on standard output are the same.
+#[test]
+fn calibrate_shows_progress_unless_quiet() {
+    let data = workspace().join("data/puma560-measurements.csv");
+    let args = [
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&data),
+        "--method",
+        "parametric,hybrid",
+        "--population",
+        "60",
+        "--generations",
+        "4",
+    ];
+    let loud = gpcal(&args);
+    let said = String::from_utf8_lossy(&loud.stderr).to_string();
+    assert!(
+        said.contains("fitting parametric (1/2)") && said.contains("fitting hybrid (2/2)"),
+        "{said}"
+    );
+    assert!(said.contains("100 % of its generations"), "{said}");
+    let mut quiet_args = args.to_vec();
+    quiet_args.push("--quiet");
+    let quiet = gpcal(&quiet_args);
+    let hushed = String::from_utf8_lossy(&quiet.stderr).to_string();
+    assert!(
+        !hushed.contains("fitting hybrid") && !hushed.contains("% of its"),
+        "{hushed}"
+    );
+    // The same results (the table's last column is the fit's wall time).
+    let results = |o: &std::process::Output| -> Vec<String> {
+        ok(o)
+            .lines()
+            .map(|l| match l.contains(" | ") {
+                true => l.rsplit_once(' ').map_or(l, |(head, _)| head).to_string(),
+                false => l.to_string(),
+            })
+            .collect()
+    };
+    assert_eq!(results(&loud), results(&quiet));
+}
