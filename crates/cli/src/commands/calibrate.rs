@@ -6,10 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::Args;
 use glam::DVec3;
-use gpcal_calibrate::cell::Cell;
-use gpcal_calibrate::comparison::{
-    CompareOptions, Comparison, ComparisonReport, Poses, Validation, compare,
-};
+use gpcal_calibrate::comparison::{CompareOptions, ComparisonReport, Poses, Validation, compare};
 use gpcal_calibrate::measurement_csv::read_measurements;
 use gpcal_calibrate::methods::Method;
 use gpcal_calibrate::model_file::CalibrationModel;
@@ -186,26 +183,17 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let methods = Method::parse_list(&args.method)?;
     let mut outputs = args.outputs(&methods)?;
     let nominal = args.nominal()?;
-    let options = args.options()?;
+    let mut options = args.options()?;
     let poses = args.poses(&nominal)?;
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
-    let mut options = options;
     options.gp.progress = super::calibrate_progress::sink(args.quiet);
     let comparison = with_threads(args.threads, || {
         compare(&methods, &nominal, &poses, &options, twin.as_ref())
     });
     super::calibrate_progress::finish(args.quiet);
     let comparison = comparison??;
-    super::comparison_table::print(&comparison, &nominal, &poses)?;
-    if comparison.gravity.starts_with("off") {
-        note!(
-            "gravity terms {}: torque and deflection inputs and compliance terms are left out (give mass_kg and com per joint, or --payload-kg)",
-            comparison.gravity
-        );
-    }
+    let cell = super::comparison_table::print_all(&comparison, &nominal, &poses)?;
     let best = comparison.best();
-    let cell = Cell::from_measured(&nominal, &best.fitted.calibration.robot);
-    super::comparison_table::print_cell(&cell, &best.fitted.calibration.estimates)?;
     if let Some(path) = &args.output {
         let model = CalibrationModel::new(
             &best.fitted,
@@ -216,32 +204,11 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         outputs.stage(path, model.to_json());
     }
     if let Some(path) = &args.robot_out {
-        let robot = &cell.robot;
-        let is_urdf = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        let text = match (is_urdf, urdf_source(&args.robot)) {
-            // Into the URDF the robot came from: only calibrated numbers change.
-            (true, Some(original)) => {
-                let original_text = super::read_text(&original)?;
-                for element in ["<transmission", "<gazebo"] {
-                    if original_text.contains(element) {
-                        note!(
-                            "{}: its {element}> elements are not carried into {}",
-                            original.display(),
-                            path.display()
-                        );
-                    }
-                }
-                robot.calibrated_urdf(&original_text, &original.display().to_string(), None)?
-            }
-            (true, None) => robot.to_urdf(),
-            (false, _) => robot.to_toml(),
-        };
+        let text = super::calibrate_outputs::robot_text(&cell.robot, &args.robot, path)?;
         outputs.stage(path, text);
     }
     if let Some(dir) = &args.plots {
-        write_plots(&mut outputs, dir, &comparison)?;
+        super::calibrate_outputs::write_plots(&mut outputs, dir, &comparison)?;
     }
     if let Some(path) = &args.report {
         let data = args.data.display().to_string();
@@ -255,40 +222,6 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             best.fitted.method.name(),
             path.display()
         );
-    }
-    Ok(())
-}
-
-/// Error histograms and per-pose errors of every method, and each GP
-/// method's convergence per output.
-/// The robot's URDF file, when it was given as one.
-fn urdf_source(spec: &str) -> Option<PathBuf> {
-    let path = Path::new(spec);
-    let is_urdf = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-    (is_urdf && gpcal_kinematics::builtin(spec).is_none() && path.exists())
-        .then(|| path.to_path_buf())
-}
-
-fn write_plots(outputs: &mut Outputs, dir: &Path, comparison: &Comparison) -> Result<()> {
-    let series: Vec<(&str, &[f64])> = comparison
-        .methods
-        .iter()
-        .map(|s| (s.fitted.method.name(), s.validation_errors_m.as_slice()))
-        .collect();
-    super::plots::write_plots(outputs, dir, &series)?;
-    for s in &comparison.methods {
-        if let Some(correction) = &s.fitted.correction {
-            let curves: Vec<(&str, &[f64])> = correction
-                .programs()
-                .iter()
-                .map(|p| (p.output.as_str(), p.convergence.as_slice()))
-                .collect();
-            let name = s.fitted.method.name();
-            let file = dir.join(format!("convergence_{name}.svg"));
-            super::plots::write_convergence(outputs, &file, name, &curves)?;
-        }
     }
     Ok(())
 }

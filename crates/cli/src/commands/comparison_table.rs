@@ -177,10 +177,27 @@ fn print_estimates(estimates: &[Estimate]) -> Result<()> {
     Ok(())
 }
 
+/// Everything `calibrate` prints about its comparison: the table, the
+/// parameters, whether gravity terms were on, and the best model's cell
+/// (which it returns).
+pub fn print_all(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<Cell> {
+    print(comparison, nominal, poses)?;
+    if comparison.gravity.starts_with("off") {
+        note!(
+            "gravity terms {}: torque and deflection inputs and compliance terms are left out (give mass_kg and com per joint, or --payload-kg)",
+            comparison.gravity
+        );
+    }
+    let best = comparison.best();
+    let cell = Cell::from_measured(nominal, &best.fitted.calibration.robot);
+    print_cell(&cell, &best.fitted.calibration.estimates)?;
+    Ok(cell)
+}
+
 /// Where the best model puts the device's frame and the marker (the robot
 /// itself keeps its description's base and tool), and what that means for
 /// the tool when the poses could not place the flange.
-pub fn print_cell(cell: &Cell, estimates: &[Estimate]) -> Result<()> {
+fn print_cell(cell: &Cell, estimates: &[Estimate]) -> Result<()> {
     let frame = |t: &glam::DAffine3| {
         let p = t.translation * 1e3;
         let rpy = gpcal_kinematics::rpy_from_rotation(&t.matrix3).map(f64::to_degrees);

@@ -1,6 +1,7 @@
 pub mod apply;
 pub mod bench;
 pub mod calibrate;
+pub mod calibrate_outputs;
 pub mod calibrate_progress;
 pub mod comparison_table;
 pub mod eval;
