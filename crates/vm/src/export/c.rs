@@ -22,12 +22,7 @@ impl Emitter for C {
         if v { "1" } else { "0" }.into()
     }
     fn math(&self, f: MathFn, a: String) -> String {
-        let name = match f {
-            MathFn::Sin => "sin",
-            MathFn::Cos => "cos",
-            MathFn::Sqrt => "sqrt",
-            MathFn::Abs => "fabs",
-        };
+        let name = if f == MathFn::Abs { "fabs" } else { f.name() };
         format!("{name}({a})")
     }
     fn op(&self, op: Op, args: &[String]) -> String {

@@ -55,6 +55,18 @@ pub enum MathFn {
     Abs,
 }
 
+impl MathFn {
+    /// The name most languages give it (C spells `abs` of a double `fabs`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MathFn::Sin => "sin",
+            MathFn::Cos => "cos",
+            MathFn::Sqrt => "sqrt",
+            MathFn::Abs => "abs",
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Expr {
     Num(f64),

@@ -42,17 +42,12 @@ impl Emitter for Python {
         "not "
     }
     fn math(&self, f: MathFn, a: String) -> String {
-        let name = match (f, self.symbolic) {
-            (MathFn::Sin, false) => "math.sin",
-            (MathFn::Cos, false) => "math.cos",
-            (MathFn::Sqrt, false) => "math.sqrt",
-            (MathFn::Sin, true) => "sin",
-            (MathFn::Cos, true) => "cos",
-            (MathFn::Sqrt, true) => "sqrt",
-            (MathFn::Abs, false) => "abs",
-            (MathFn::Abs, true) => "Abs",
-        };
-        format!("{name}({a})")
+        match (f, self.symbolic) {
+            (MathFn::Abs, false) => format!("abs({a})"),
+            (MathFn::Abs, true) => format!("Abs({a})"),
+            (f, false) => format!("math.{}({a})", f.name()),
+            (f, true) => format!("{}({a})", f.name()),
+        }
     }
     fn op(&self, op: Op, args: &[String]) -> String {
         if !self.symbolic {

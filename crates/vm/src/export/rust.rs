@@ -24,13 +24,7 @@ impl Emitter for Rust {
     }
     fn math(&self, f: MathFn, a: String) -> String {
         // Path calls, so a literal or negative operand needs no parentheses.
-        let name = match f {
-            MathFn::Sin => "sin",
-            MathFn::Cos => "cos",
-            MathFn::Sqrt => "sqrt",
-            MathFn::Abs => "abs",
-        };
-        format!("f64::{name}({a})")
+        format!("f64::{}({a})", f.name())
     }
     fn op(&self, op: Op, args: &[String]) -> String {
         format!("gp::{}({})", op.name(), args.join(", "))
