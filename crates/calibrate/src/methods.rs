@@ -203,9 +203,8 @@ pub fn fit_all(
             // Sensitivities stand in for the geometry a nominal base gets
             // wrong; over a calibrated one they are only more inputs to
             // overfit, and they would move the targets off the joint error
-            // model's start (measured 2026-12-16, both together: simulated
-            // Puma 560 / IRB 120 hybrids 0.027 / 0.022 mm against 0.008 /
-            // 0.012 without).
+            // model's start (together they made the simulated hybrids about
+            // twice as inaccurate: docs/experiments.md).
             Method::Hybrid => {
                 let gp = GpSettings {
                     inputs: FeatureSpec {

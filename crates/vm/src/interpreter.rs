@@ -21,10 +21,9 @@ use crate::real::Real;
 use crate::validate::{Source, Step, ValidProgram};
 
 /// Bytes per scratch slot and dataset run: a block is 512 rows of f32 or 256
-/// of f64, which keeps a length-64 program's live slots inside L1. Measured with
-/// `gpcal bench vm` (2026-12-16): 512 f32 rows 2-4 % faster than 256 (each step's
-/// dispatch paid half as often) and than 1024, 256 f64 rows 1-5 % faster than
-/// 512; 128 rows were slower in earlier runs.
+/// of f64, which keeps a length-64 program's live slots inside L1 while each
+/// instruction's dispatch is paid once per block (`gpcal bench vm` chose it
+/// against the halved and doubled sizes).
 pub const BLOCK_BYTES: usize = 2048;
 /// Rows per block of the forward-mode gradient evaluator (`gradient.rs`).
 pub const BLOCK: usize = 256;

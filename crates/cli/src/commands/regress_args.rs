@@ -51,15 +51,17 @@ pub struct RegressArgs {
     #[arg(long, value_enum, default_value = "on")]
     pub linear_scaling: OnOff,
     /// Weight of a new weighted leaf: `random`, drawn like a constant (see
-    /// --constants; README: better medians without local search), `one`
-    /// (better with it), or `auto`: `one` when --local-search-iterations is
-    /// above 0, else `random`.
+    /// --constants; without local search nothing else would scale the
+    /// variable), `one` (with local search, which fits the weight anyway, a
+    /// start at 1 keeps the variable as it is), or `auto`: `one` when
+    /// --local-search-iterations is above 0, else `random`.
     #[arg(long, value_enum, default_value = "auto")]
     pub initial_weights: InitialWeights,
     /// Distribution of random constants and random weights: `normal:MEAN,SD`
     /// (Operon's is normal:0,1), `uniform:LOW,HIGH` (Koza's range), or `auto`:
-    /// normal:0,1 without local search, uniform:-1,1 with it (README: the
-    /// better medians on the benchmark files for each).
+    /// normal:0,1 without local search (its tails reach the larger constants
+    /// evolution must find alone), uniform:-1,1 with it (local search moves
+    /// them; a bounded start keeps the first steps small).
     #[arg(long, default_value = "auto")]
     pub constants: ConstantsChoice,
     /// Worker threads (0 = one per core).
@@ -72,7 +74,7 @@ pub struct RegressArgs {
     /// the training rows, when there are more (0 = all). Trial steps are
     /// still accepted on all training rows. The normal equations cost rows x
     /// constants^2, and a few thousand rows estimate them as well as all
-    /// (README: the same accuracy, 1.5-1.8x faster on 10,000 rows, 4.5x on 100,000).
+    /// (the same accuracy for a fraction of the cost on large files).
     #[arg(long, default_value_t = 5_000)]
     pub local_search_rows: usize,
     /// Also print the best model as source code (inputs in the order of --inputs).
@@ -109,7 +111,8 @@ pub struct RegressArgs {
     /// or log argument whose range over the box the inputs span holds zero
     /// (Keijzer's interval arithmetic; strict); `sample`, one that changes
     /// sign or nears zero over the training rows and random points of their
-    /// box (README: the best medians on the benchmark files); `off`.
+    /// box (catches the poles `box` would, without refusing what the box's
+    /// loose bounds only suspect); `off`.
     #[arg(long, value_enum, default_value = "sample")]
     pub pole_check: PoleCheck,
     /// Continue a run from a checkpoint (same data and settings); it ends exactly
