@@ -51,17 +51,15 @@ pub struct RegressArgs {
     #[arg(long, value_enum, default_value = "on")]
     pub linear_scaling: OnOff,
     /// Weight of a new weighted leaf: `random`, drawn like a constant (see
-    /// --constants; without local search nothing else would scale the
-    /// variable), `one` (with local search, which fits the weight anyway, a
-    /// start at 1 keeps the variable as it is), or `auto`: `one` when
-    /// --local-search-iterations is above 0, else `random`.
+    /// --constants; the better medians on the symbolic-regression benchmark
+    /// files without local search), `one` (the better with it), or `auto`:
+    /// `one` when --local-search-iterations is above 0, else `random`.
     #[arg(long, value_enum, default_value = "auto")]
     pub initial_weights: InitialWeights,
     /// Distribution of random constants and random weights: `normal:MEAN,SD`
     /// (Operon's is normal:0,1), `uniform:LOW,HIGH` (Koza's range), or `auto`:
-    /// normal:0,1 without local search (its tails reach the larger constants
-    /// evolution must find alone), uniform:-1,1 with it (local search moves
-    /// them; a bounded start keeps the first steps small).
+    /// normal:0,1 without local search, uniform:-1,1 with it (each the better
+    /// medians on the symbolic-regression benchmark files).
     #[arg(long, default_value = "auto")]
     pub constants: ConstantsChoice,
     /// Worker threads (0 = one per core).
@@ -111,8 +109,8 @@ pub struct RegressArgs {
     /// or log argument whose range over the box the inputs span holds zero
     /// (Keijzer's interval arithmetic; strict); `sample`, one that changes
     /// sign or nears zero over the training rows and random points of their
-    /// box (catches the poles `box` would, without refusing what the box's
-    /// loose bounds only suspect); `off`.
+    /// box (the better medians on the benchmark files: strict where the data
+    /// lies, without refusing what loose interval bounds only suspect); `off`.
     #[arg(long, value_enum, default_value = "sample")]
     pub pole_check: PoleCheck,
     /// Continue a run from a checkpoint (same data and settings); it ends exactly
