@@ -54,6 +54,24 @@ impl MeasurementSet {
         !self.is_empty() && self.measurements.iter().all(|m| m.orientation.is_some())
     }
 
+    /// This set with `sigma_m` (per axis, m) as the standard deviation of
+    /// every position that carries none: the device's stated accuracy, for
+    /// files that do not say it per pose. `sigma_m` must be positive and
+    /// finite, and at most the 1 m a std column may hold.
+    pub fn with_position_std(&self, sigma_m: f64) -> Result<MeasurementSet, String> {
+        if !(sigma_m.is_finite() && sigma_m > 0.0 && sigma_m <= 1.0) {
+            return Err(format!(
+                "{} mm is not a device's standard deviation (above 0, at most 1000)",
+                sigma_m * 1e3
+            ));
+        }
+        let mut set = self.clone();
+        for m in &mut set.measurements {
+            m.position_std.get_or_insert(DVec3::splat(sigma_m));
+        }
+        Ok(set)
+    }
+
     /// Whether every pose carries position standard deviations.
     pub fn has_std(&self) -> bool {
         !self.is_empty() && self.measurements.iter().all(|m| m.position_std.is_some())

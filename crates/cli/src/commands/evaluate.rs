@@ -22,6 +22,11 @@ pub struct EvaluateArgs {
     /// The simulated twin's truth file, for exact compensation accuracy.
     #[arg(long)]
     truth: Option<PathBuf>,
+    /// The device's per-axis standard deviation (mm) for poses the file gives
+    /// none: without a twin, compensation is estimated to first order and
+    /// this noise is taken out of it.
+    #[arg(long, allow_hyphen_values = true)]
+    noise_mm: Option<f64>,
     #[arg(long)]
     report: Option<PathBuf>,
 }
@@ -37,7 +42,12 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
     let data = args.data.display().to_string();
     let text = super::read_text(&args.model)?;
     let model = CalibrationModel::from_json(&text, &label)?;
-    let set = load_measurements(&args.data, &model.calibrated_robot(&label)?)?;
+    let mut set = load_measurements(&args.data, &model.calibrated_robot(&label)?)?;
+    if let Some(noise) = args.noise_mm {
+        set = set
+            .with_position_std(noise * 1e-3)
+            .map_err(|e| anyhow::anyhow!("--noise-mm: {e}"))?;
+    }
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
     let evaluation = model.evaluate(&label, &set, &data, twin.as_ref())?;
     let scores = &evaluation.accuracy;

@@ -982,3 +982,116 @@ fn calibrate_shows_progress_unless_quiet() {
     };
     assert_eq!(results(&loud), results(&quiet));
 }
+
+/// Without a twin, evaluate estimates compensation to first order: with the
+/// file's std columns (or --noise-mm) the noise is taken out and the figure
+/// is close to the exact one; without either it says it is an upper bound.
+#[test]
+fn evaluate_takes_the_stated_noise_out_of_its_estimate() {
+    let dir = scratch("noise-estimate");
+    let (fit, truth, val) = (
+        dir.join("fit.csv"),
+        dir.join("truth.toml"),
+        dir.join("val.csv"),
+    );
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "puma560",
+        "--errors",
+        "geometric,gear",
+        "--poses",
+        "200",
+        "--seed",
+        "5",
+        "--save-truth",
+        s(&truth),
+        "-o",
+        s(&fit),
+    ]));
+    ok(&gpcal(&[
+        "simulate",
+        "--truth",
+        s(&truth),
+        "--poses",
+        "200",
+        "--seed",
+        "6",
+        "-o",
+        s(&val),
+    ]));
+    let model = dir.join("model.json");
+    ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&fit),
+        "--method",
+        "hybrid",
+        "--population",
+        "200",
+        "--generations",
+        "10",
+        "--quiet",
+        "-o",
+        s(&model),
+    ]));
+    // The same poses without their std columns.
+    let text = std::fs::read_to_string(&val).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| !header[i].starts_with("std_"))
+        .collect();
+    let bare: String = text
+        .lines()
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| cells[i]).collect::<Vec<_>>().join(",") + "\n"
+        })
+        .collect();
+    let bare_file = dir.join("bare.csv");
+    std::fs::write(&bare_file, bare).unwrap();
+    let compensation_rms = |out: &str| -> f64 {
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("compensation mean"))
+            .unwrap();
+        let words: Vec<&str> = line.split_whitespace().collect();
+        words[words.iter().position(|w| *w == "rms").unwrap() + 1]
+            .parse()
+            .unwrap()
+    };
+    let evaluate = |data: &Path, extra: &[&str]| {
+        let mut args = vec!["evaluate", "--model", s(&model), "--data", s(data)];
+        args.extend_from_slice(extra);
+        ok(&gpcal(&args))
+    };
+    let exact = compensation_rms(&evaluate(&val, &["--truth", s(&truth)]));
+    let with_std = evaluate(&val, &[]);
+    let bound = evaluate(&bare_file, &[]);
+    let stated = evaluate(&bare_file, &["--noise-mm", "0.01"]);
+    assert!(bound.contains("upper bound"), "{bound}");
+    assert!(
+        with_std.contains("taken out") && stated.contains("taken out"),
+        "{stated}"
+    );
+    for (what, out) in [("std columns", &with_std), ("--noise-mm", &stated)] {
+        let got = compensation_rms(out);
+        assert!(
+            (got - exact).abs() <= 0.2 * exact,
+            "{what}: {got} mm against exact {exact} mm"
+        );
+    }
+    assert!(compensation_rms(&bound) > 1.2 * exact, "{bound}");
+    let e = fails(&gpcal(&[
+        "evaluate",
+        "--model",
+        s(&model),
+        "--data",
+        s(&bare_file),
+        "--noise-mm",
+        "-1",
+    ]));
+    assert!(e.contains("--noise-mm"), "{e}");
+}
