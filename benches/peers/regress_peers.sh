@@ -17,4 +17,23 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/pip" install -q pyoperon==0.6.2 gplearn==0.4.3 numpy scikit-learn
 cargo build --release -q -p gpcal-cli --manifest-path "$root/Cargo.toml"
-exec "$venv/bin/python" "$here/regress_peers.py" "$root/target/release/gpcal" "$@"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+"$venv/bin/python" "$here/regress_peers.py" "$root/target/release/gpcal" "$@" | tee "$work/table.md"
+# The printed table as a benchmark result (its header's trailing remark as the note).
+python3 - "$work/table.md" <<'PY' > "$work/table.tsv"
+import sys
+lines = [l.rstrip("\n") for l in open(sys.argv[1]) if l.startswith("|")]
+head, _, remark = lines[0].rpartition("|")
+cells = lambda l: [c.strip() for c in l.strip().strip("|").split("|")]
+print("\t".join(cells(head)))
+for l in lines[2:]:
+    print("\t".join(cells(l)))
+print(remark.strip(), file=open(sys.argv[1] + ".note", "w"))
+PY
+name=regress_peers
+[ "${1:-}" = "--sr-benchmarks" ] && name=regress_peers_sr
+settings=$(env | grep '^PEERS_' | sort | tr '\n' ' ' || true)
+python3 "$root/benches/result.py" "$name" "Symbolic regression against pyoperon and gplearn" \
+  "${settings}benches/peers/regress_peers.sh $*" "$(cat "$work/table.md.note")" < "$work/table.tsv"
+python3 "$root/benches/report.py"
