@@ -34,7 +34,7 @@ pub struct ApplyArgs {
     point: TargetPoint,
     /// Joint vector to choose the configuration nearest to (default: zeros).
     #[arg(long, allow_hyphen_values = true)]
-    seed: Option<String>,
+    near: Option<String>,
     #[arg(long, default_value_t = 0)]
     threads: usize,
     #[command(flatten)]
@@ -67,8 +67,8 @@ pub fn run(args: ApplyArgs) -> Result<()> {
                 .with_context(|| format!("{label} reads column `{name}`"))
         })
         .collect::<Result<_>>()?;
-    let seed: Vec<f64> = match &args.seed {
-        Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--seed")?, &kinds),
+    let seed: Vec<f64> = match &args.near {
+        Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--near")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
     let rows = with_threads(args.threads, || {

@@ -20,8 +20,16 @@ pub fn print(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<
         poses.split
     );
     say!("compensation: {}", comparison.compensation_basis);
+    // The method column as wide as its longest name (`hybrid-forward`).
+    let w = comparison
+        .methods
+        .iter()
+        .map(|s| s.fitted.method.name().len())
+        .max()
+        .unwrap_or(0)
+        .max("method".len());
     say!(
-        "{:<11} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
+        "{:<w$} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
         "method",
         "val mean",
         "rms",
@@ -36,7 +44,7 @@ pub fn print(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<
     for s in &comparison.methods {
         let (v, c) = (&s.validation.forward, &s.validation.compensation);
         say!(
-            "{:<11} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
+            "{:<w$} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
             s.fitted.method.name(),
             v.mean,
             v.rms,

@@ -33,12 +33,12 @@ pub struct IkArgs {
     /// names without one); the first six columns when none is named so.
     #[arg(long)]
     data: Option<PathBuf>,
-    /// Every closed-form solution, with its configuration, instead of the one nearest the seed.
+    /// Every closed-form solution, with its configuration, instead of the one nearest --near.
     #[arg(long)]
     all: bool,
     /// Joint vector the chosen solution should be nearest to (default: all zeros).
     #[arg(long, allow_hyphen_values = true)]
-    seed: Option<String>,
+    near: Option<String>,
     #[command(flatten)]
     units: UnitFlags,
     /// Output CSV (standard output when omitted).
@@ -60,8 +60,8 @@ pub fn run(args: IkArgs) -> Result<()> {
         (None, Some(path)) => read_poses(&gpcal_table::read_table(path)?, units)?,
         (None, None) => unreachable!("clap requires --pose or --data"),
     };
-    let seed: Vec<f64> = match &args.seed {
-        Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--seed")?, &kinds),
+    let seed: Vec<f64> = match &args.near {
+        Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--near")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
     let (out, failures) = solutions_csv(&robot, &poses, &seed, args.all, units);

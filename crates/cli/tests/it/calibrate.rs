@@ -724,7 +724,7 @@ fn the_calibrated_robot_keeps_the_users_tool_and_frame() {
             s(&targets),
             "--point",
             point,
-            "--seed",
+            "--near",
             "0.1,0.3,-0.2,0.4,0.5,0.6",
             "-o",
             s(&out),

@@ -247,7 +247,7 @@ fn files_are_read_in_the_units_their_headers_name() {
         "puma560",
         "--data",
         s(&dir.join("poses.csv")),
-        "--seed",
+        "--near",
         "0.5,0.3,-0.2,0.1,0.6,-0.4",
     ]));
     let solved = numbers(ik.lines().nth(1).unwrap());
