@@ -34,7 +34,7 @@ echo "$(du -m "$work/big.csv" | cut -f1) MB of CSV, $rows rows"
 run() {
   local label=$1
   shift
-  "$gpcal" regress --data "$work/big.csv" --target y --test-fraction 0.25 --quiet \
+  "$gpcal" regress --data "$work/big.csv" --target y --holdout 0.25 --quiet \
     --report "$work/r.json" "$@" > /dev/null
   "$venv/bin/python" - "$label" "$work/r.json" <<'PY'
 import json, sys

@@ -29,11 +29,12 @@ pub struct RegressArgs {
     #[arg(long)]
     pub train_rows: Option<RowRange>,
     /// Test rows `A:B`.
-    #[arg(long, conflicts_with = "test_fraction")]
+    #[arg(long, conflicts_with = "holdout")]
     pub test_rows: Option<RowRange>,
-    /// Hold out this fraction of the rows, drawn at random with --seed.
+    /// Hold out this fraction of the rows as the test set, drawn at random
+    /// with --seed (the same flag as calibrate's).
     #[arg(long)]
-    pub test_fraction: Option<f64>,
+    pub holdout: Option<f64>,
     #[command(flatten)]
     pub search: super::search_args::SearchArgs,
     #[arg(long, default_value_t = 20)]
@@ -137,7 +138,7 @@ impl RegressArgs {
             split: RowSplit {
                 train_rows: self.train_rows,
                 test_rows: self.test_rows,
-                test_fraction: self.test_fraction,
+                holdout: self.holdout,
                 seed: self.search.seed,
             },
             drop_invalid: self.drop_invalid,

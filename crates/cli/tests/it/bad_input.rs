@@ -353,9 +353,9 @@ fn degenerate_data_is_refused_with_the_reason() {
             "overlap",
         ),
         case(
-            "test-fraction-none",
+            "holdout-none",
             &[("k.csv", KOZA_TEXT)],
-            "regress --data k.csv --target y --test-fraction 0.01",
+            "regress --data k.csv --target y --holdout 0.01",
             "holds out no row",
         ),
     ]);

@@ -68,8 +68,8 @@ pub struct RowSplit {
     /// Test rows; they must not overlap the training rows.
     pub test_rows: Option<RowRange>,
     /// Hold out this fraction of the training rows at random instead.
-    pub test_fraction: Option<f64>,
-    /// The draw of `test_fraction`.
+    pub holdout: Option<f64>,
+    /// The draw of `holdout`.
     pub seed: u64,
 }
 
@@ -83,17 +83,14 @@ pub struct Split {
 impl RowSplit {
     /// The split of `rows` rows.
     pub fn split(&self, rows: usize) -> Result<Split, ConfigError> {
-        if self.test_rows.is_some() && self.test_fraction.is_some() {
-            return Err(fail(
-                "test_fraction",
-                "and test rows cannot both be given".into(),
-            ));
+        if self.test_rows.is_some() && self.holdout.is_some() {
+            return Err(fail("holdout", "and test rows cannot both be given".into()));
         }
         let train = self
             .train_rows
             .map(|r| r.within(rows, "train_rows"))
             .transpose()?;
-        let split = match (self.test_rows, self.test_fraction) {
+        let split = match (self.test_rows, self.holdout) {
             (Some(t), _) => {
                 let test = t.within(rows, "test_rows")?;
                 if let Some(train) = &train
@@ -133,7 +130,7 @@ impl RowSplit {
     fn held_out(&self, rows: Range<usize>, fraction: f64) -> Result<Split, ConfigError> {
         if !(0.0..1.0).contains(&fraction) {
             return Err(fail(
-                "test_fraction",
+                "holdout",
                 format!("must be in [0, 1), got {fraction}"),
             ));
         }
@@ -142,7 +139,7 @@ impl RowSplit {
         let n_test = (order.len() as f64 * fraction).round() as usize;
         if fraction > 0.0 && n_test == 0 {
             return Err(fail(
-                "test_fraction",
+                "holdout",
                 format!(
                     "{fraction} of {} rows holds out no row; give a larger fraction",
                     order.len()
@@ -182,7 +179,7 @@ mod tests {
     #[test]
     fn a_fraction_holds_out_that_share_and_every_row_is_used_once() {
         let split = RowSplit {
-            test_fraction: Some(0.25),
+            holdout: Some(0.25),
             seed: 7,
             ..RowSplit::default()
         }
@@ -222,7 +219,7 @@ mod tests {
         };
         assert_eq!(err(outside, 40).field, "test_rows");
         let none = RowSplit {
-            test_fraction: Some(0.001),
+            holdout: Some(0.001),
             ..RowSplit::default()
         };
         assert!(err(none, 40).message.contains("holds out no row"));
