@@ -1084,6 +1084,10 @@ fn evaluate_takes_the_stated_noise_out_of_its_estimate() {
         );
     }
     assert!(compensation_rms(&bound) > 1.2 * exact, "{bound}");
+    // The same scores on any thread count.
+    let one = evaluate(&bare_file, &["--noise-mm", "0.01", "--threads", "1"]);
+    let two = evaluate(&bare_file, &["--noise-mm", "0.01", "--threads", "2"]);
+    assert_eq!(one, two);
     let e = fails(&gpcal(&[
         "evaluate",
         "--model",
