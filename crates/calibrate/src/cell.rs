@@ -63,10 +63,7 @@ impl Cell {
 
     /// The chain as the device sees it: based in its frame, the marker as tool.
     pub fn measured_robot(&self) -> Robot {
-        let mut robot = self.robot.clone();
-        robot.base = self.measurement_from_robot * self.robot.base;
-        robot.tool = self.marker;
-        robot
+        self.as_measured(&self.robot)
     }
 
     /// `robot` (another model of the same arm, e.g. the nominal one) seen as

@@ -68,11 +68,7 @@ impl Robot {
 }
 
 /// An `<origin>`, refused when a number is not finite.
-pub(crate) fn pose_affine(p: &urdf_rs::Pose) -> Result<DAffine3, String> {
-    pose(p)
-}
-
-fn pose(p: &urdf_rs::Pose) -> Result<DAffine3, String> {
+pub(crate) fn pose(p: &urdf_rs::Pose) -> Result<DAffine3, String> {
     if let Some(v) = p.xyz.0.iter().chain(&p.rpy.0).find(|v| !v.is_finite()) {
         return Err(format!("<origin> has {v}, not a finite number"));
     }

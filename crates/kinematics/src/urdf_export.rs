@@ -167,7 +167,7 @@ impl Robot {
                 .joints
                 .iter()
                 .find(|j| j.name == calibrated.name)
-                .map(|j| crate::urdf::pose_affine(&j.origin))
+                .map(|j| crate::urdf::pose(&j.origin))
                 .transpose()
                 .map_err(fail)?
                 .unwrap_or(DAffine3::IDENTITY);

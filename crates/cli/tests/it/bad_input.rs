@@ -515,6 +515,13 @@ fn damaged_model_files_are_refused_by_every_command_that_reads_them() {
         v["robot"] = serde_json::Value::String(robot[..last].to_string());
         serde_json::to_vec_pretty(&v).unwrap()
     };
+    // A marker 50 m from the flange: no registration a measurement gives.
+    let far_marker = {
+        let text = String::from_utf8(models().0.clone()).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["registration"]["marker"]["xyz"][0] = serde_json::json!(50.0);
+        serde_json::to_vec_pretty(&v).unwrap()
+    };
     let regression = String::from_utf8(models().1.clone()).unwrap();
     let bad_slope = regression.replacen("\"slope\": ", "\"slope\": 1e999, \"x\": ", 1);
     run_all(&[
@@ -541,6 +548,12 @@ fn damaged_model_files_are_refused_by_every_command_that_reads_them() {
             &[("cal.json", &string_version), ("m.csv", &m)],
             "evaluate --model cal.json --data m.csv",
             "`version` is \"3\"",
+        ),
+        case(
+            "model-marker-out-of-reach",
+            &[("cal.json", &far_marker), ("t.csv", targets)],
+            "apply --model cal.json --targets t.csv -o q.csv",
+            "beyond any measurement's reach",
         ),
         case(
             "model-five-and-six-joints",
