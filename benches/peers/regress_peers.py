@@ -17,6 +17,8 @@ gplearn) runs only those tools; the speed-up column then needs gpcal.
 Without local search pyoperon's node throughput is counted too (the lengths
 of the programs it evaluated, from a per-generation callback; see
 _NodeCountingGP), so both tools' GPops/s come from the same hour.
+gpcal reports its most accurate front member (`--select accuracy`), the model
+these figures have always scored.
 """
 
 import json
@@ -55,6 +57,7 @@ def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
             "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
             "--functions", "add,sub,mul,div,sin,cos",
             "--local-search-iterations", str(lm), "--threads", str(threads), "--seed", str(seed), "--quiet",
+            "--select", "accuracy",
             "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"),
             "--report", report]
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
@@ -171,7 +174,7 @@ def sr_benchmarks(binary, folder, seeds, lm):
                         "--population", str(POPULATION), "--generations", str(GENERATIONS),
                         "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
                         "--functions", "add,sub,mul,div,sin,cos", "--threads", "1", "--seed", str(seed),
-                        "--local-search-iterations", str(lm),
+                        "--local-search-iterations", str(lm), "--select", "accuracy",
                         "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"), "--quiet", "--report", report]
                 if "gpcal" in tools:
                     subprocess.run(args, check=True, stdout=subprocess.DEVNULL)

@@ -68,7 +68,7 @@ impl Program {
     }
 }
 
-fn unary(op: Op, a: f64) -> f64 {
+pub(crate) fn unary(op: Op, a: f64) -> f64 {
     match op {
         Op::Neg => f64::op_neg(a),
         Op::Square => f64::op_square(a),
@@ -83,7 +83,7 @@ fn unary(op: Op, a: f64) -> f64 {
     }
 }
 
-fn binary(op: Op, a: f64, b: f64) -> f64 {
+pub(crate) fn binary(op: Op, a: f64, b: f64) -> f64 {
     match op {
         Op::Add => f64::op_add(a, b),
         Op::Sub => f64::op_sub(a, b),

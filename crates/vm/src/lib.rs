@@ -57,6 +57,7 @@ pub mod random;
 pub mod real;
 #[cfg(any(test, feature = "testing"))]
 pub mod reference;
+mod simplify;
 pub mod structure;
 #[cfg(any(test, feature = "testing"))]
 pub mod throughput;

@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use gpcal_evolve::EngineError;
 use gpcal_evolve::regression::{
-    FitError, Problem, ProblemError, Regression, RegressionReport, fit,
+    FitError, Problem, ProblemError, Regression, RegressionReport, fit, hall_of_fame_csv,
 };
 use gpcal_vm::export::Language;
 
@@ -34,7 +34,8 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         // Resuming from the checkpoint the run goes on writing is the usual case.
         .input_opt("--resume", args.resume.as_deref())
         .output_opt("--output", args.output.as_deref())?
-        .output_opt("--report", args.report.as_deref())?;
+        .output_opt("--report", args.report.as_deref())?
+        .output_opt("--front", args.front.as_deref())?;
     let settings = args.settings()?;
     let table = gpcal_table::read_table::<T>(&args.data)?;
     let problem = Problem::from_table(table, &args.spec()).map_err(problem_error)?;
@@ -63,14 +64,20 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         }
         Ok(())
     };
-    let result = with_threads(threads, || fit(&problem, &config, resume, &mut observer))?
-        .map_err(|e| fit_error(e, args.resume.as_deref()))?;
+    let result = with_threads(threads, || {
+        fit(&problem, &config, settings.selection, resume, &mut observer)
+    })?
+    .map_err(|e| fit_error(e, args.resume.as_deref()))?;
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
     print_result(&result, &problem.inputs, args.export)?;
     if let Some(path) = &args.output {
         let file = result.model_file(&args.target, &problem.inputs, &settings, &config);
         outputs.stage(path, file.to_json());
+    }
+    if let Some(path) = &args.front {
+        let csv = hall_of_fame_csv(&result.front, result.chosen, &problem.inputs);
+        outputs.stage(path, csv);
     }
     if let Some(path) = &args.report {
         let report = RegressionReport::new(
@@ -134,15 +141,12 @@ fn note_left_out<T>(args: &RegressArgs, problem: &Problem<T>) {
 /// The model, its scores, the front and (with `--export`) its source.
 fn print_result(result: &Regression, inputs: &[String], export: Option<Language>) -> Result<()> {
     let model = &result.model;
+    let chosen = &result.front[result.chosen];
+    say!("model: {}", chosen.formula_display(inputs));
     say!(
-        "model: {} * ({}) + {}",
-        model.scaling.0,
-        result.infix(inputs),
-        model.scaling.1
-    );
-    say!(
-        "length {}, {} generations, {} evaluations",
+        "length {}, chosen by `{}` from the front; {} generations, {} evaluations",
         model.program.len(),
+        result.selection.name(),
         result.summary.generations,
         result.summary.evaluations
     );
@@ -151,13 +155,34 @@ fn print_result(result: &Regression, inputs: &[String], export: Option<Language>
     if let Some(s) = result.test_scores {
         say!("test:  R2 {:.6}  RMSE {:.6e}", s.r2, s.rmse);
     }
-    say!("pareto front (length, train MSE, model):");
-    for entry in result.front(inputs) {
+    let has_test = result.front.iter().any(|e| e.mse_test.is_some());
+    say!(
+        "pareto front ({} digits shown; --front writes every digit):",
+        gpcal_evolve::regression::DISPLAY_DIGITS
+    );
+    say!(
+        "     length  {:>12}  {}{:>8}  formula",
+        "MSE train",
+        if has_test {
+            format!("{:>12}  ", "MSE test")
+        } else {
+            String::new()
+        },
+        "score"
+    );
+    for (i, entry) in result.front.iter().enumerate() {
+        let test = match entry.mse_test {
+            Some(m) if has_test => format!("{m:>12.6e}  "),
+            _ if has_test => format!("{:>12}  ", "-"),
+            _ => String::new(),
+        };
         say!(
-            "  {:>4}  {:.6e}  {}",
+            "  {} {:>6}  {:>12.6e}  {test}{:>8.4}  {}",
+            if i == result.chosen { "*" } else { " " },
             entry.length,
             entry.mse_train,
-            entry.model
+            entry.score,
+            entry.formula_display(inputs)
         );
     }
     if let Some(language) = export {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use gpcal_evolve::regression::{
-    ConstantsChoice, InitialWeights, ProblemSpec, RegressionSettings, RowRange, RowSplit,
+    ConstantsChoice, InitialWeights, ProblemSpec, RegressionSettings, RowRange, RowSplit, Selection,
 };
 use gpcal_evolve::{PoleCheck, Replacement};
 use gpcal_vm::export::Language;
@@ -128,6 +128,18 @@ pub struct RegressArgs {
     /// Write a run report (JSON) here.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write the Pareto front (the hall of fame) here as CSV: length, training
+    /// and test MSE, score, whether chosen, and each formula with its scaling
+    /// folded in, in full precision.
+    #[arg(long)]
+    pub front: Option<PathBuf>,
+    /// Which front member becomes the model: `best`, the highest score (the
+    /// drop in log-MSE per added node) among members within 1.5x of the
+    /// lowest training MSE (PySR's rule: the most accurate member is often a
+    /// longer formula that only fits noise); `accuracy`, the lowest training
+    /// MSE; `score`, the highest score.
+    #[arg(long, default_value = "best")]
+    pub select: Selection,
 }
 
 impl RegressArgs {
@@ -161,6 +173,7 @@ impl RegressArgs {
             sample_rows: self.sample_rows,
             replacement: self.replacement,
             pole_check: self.pole_check,
+            selection: self.select,
         })
     }
 }

@@ -237,6 +237,17 @@ fn bad_regress_input_is_explained() {
             ],
             "cannot read",
         ),
+        (
+            vec![
+                "--data".into(),
+                demo(),
+                "--target".into(),
+                "y".into(),
+                "--select".into(),
+                "shortest".into(),
+            ],
+            "unknown selection `shortest` (expected one of: best, accuracy, score)",
+        ),
     ];
     for (args, fragment) in cases {
         let mut all = vec!["regress".to_string()];
@@ -618,4 +629,122 @@ fn a_huge_generation_count_is_a_budget_not_an_allocation() {
         ],
     );
     assert_eq!(m["format"], "gpcal-model");
+}
+
+/// The hall of fame a run writes beside its model: one row per front member,
+/// the chosen one marked, each formula (scaling folded in) reproducing its
+/// MSE when evaluated as written; `--select` chooses the model from it.
+#[test]
+fn the_front_is_written_as_formulas_that_compute_their_errors() {
+    let d = scratch("front");
+    let fit = |select: &str| {
+        let (model, front) = (
+            d.join(format!("{select}.json")),
+            d.join(format!("{select}.csv")),
+        );
+        let printed = gpcal_ok(&[
+            "regress",
+            "--data",
+            &demo(),
+            "--target",
+            "y",
+            "--population",
+            "200",
+            "--generations",
+            "10",
+            "--seed",
+            "2",
+            "--quiet",
+            "--select",
+            select,
+            "-o",
+            s(&model),
+            "--front",
+            s(&front),
+        ]);
+        (
+            read_json(&model),
+            std::fs::read_to_string(&front).unwrap(),
+            ok(&printed),
+        )
+    };
+    let (model, csv, printed) = fit("accuracy");
+    assert_eq!(model["settings"]["selection"], "accuracy");
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "length,mse_train,mse_test,score,chosen,formula"
+    );
+    let rows: Vec<Vec<String>> = lines
+        .map(|l| {
+            let (head, formula) = l.split_once(",\"").unwrap();
+            let mut cells: Vec<String> = head.split(',').map(String::from).collect();
+            cells.push(formula.trim_end_matches('"').replace("\"\"", "\""));
+            cells
+        })
+        .collect();
+    assert!(rows.len() >= 2, "{csv}");
+    assert_eq!(rows.iter().filter(|r| r[4] == "1").count(), 1, "{csv}");
+    // `accuracy` chose the lowest error, the last (longest) member.
+    assert_eq!(rows.last().unwrap()[4], "1", "{csv}");
+    let data = std::fs::read_to_string(demo()).unwrap();
+    let points: Vec<(f64, f64)> = data
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (x, y) = l.split_once(',').unwrap();
+            (x.parse().unwrap(), y.parse().unwrap())
+        })
+        .collect();
+    let names = vec!["x".to_string()];
+    for row in &rows {
+        let program = gpcal_vm::infix::parse(&row[5], &names)
+            .unwrap()
+            .validate(1)
+            .unwrap();
+        let column = gpcal_vm::Dataset::from_columns(
+            names.clone(),
+            vec![points.iter().map(|p| p.0).collect()],
+        )
+        .unwrap();
+        let mut out = vec![0.0; points.len()];
+        program
+            .evaluate(&column, &mut out, &mut gpcal_vm::Scratch::new())
+            .unwrap();
+        let mse = out
+            .iter()
+            .zip(&points)
+            .map(|(p, q)| (p - q.1).powi(2))
+            .sum::<f64>()
+            / points.len() as f64;
+        let reported: f64 = row[1].parse().unwrap();
+        assert!(
+            (mse - reported).abs() <= 1e-9 * reported.max(1e-12),
+            "{}: {mse} vs {reported}",
+            row[5]
+        );
+    }
+    // The screen shows the same front, the chosen member starred.
+    assert!(printed.contains("chosen by `accuracy`"), "{printed}");
+    assert_eq!(
+        printed
+            .lines()
+            .filter(|l| l.trim_start().starts_with('*'))
+            .count(),
+        1
+    );
+    // The default rule is PySR's: within 1.5x of the lowest error, the best score.
+    let (model, csv, _) = fit("best");
+    assert_eq!(model["settings"]["selection"], "best");
+    let chosen = csv
+        .lines()
+        .skip(1)
+        .find(|l| l.split(',').nth(4) == Some("1"))
+        .unwrap();
+    let lowest = rows
+        .iter()
+        .map(|r| r[1].parse::<f64>().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    let chosen_mse: f64 = chosen.split(',').nth(1).unwrap().parse().unwrap();
+    assert!(chosen_mse <= 1.5 * lowest, "{csv}");
 }

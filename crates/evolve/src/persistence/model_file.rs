@@ -49,8 +49,16 @@ pub struct ModelSettings {
     pub population: usize,
     pub random_weights: bool,
     pub seed: u64,
+    /// The rule that picked the model from the front (files written before
+    /// there was a choice hold the most accurate member).
+    #[serde(default = "most_accurate")]
+    pub selection: String,
     pub tournament: usize,
     pub weighted_variables: bool,
+}
+
+fn most_accurate() -> String {
+    "accuracy".into()
 }
 
 /// How well the model fits (absent: no test rows, or not a number).
@@ -190,6 +198,7 @@ mod tests {
             population: 10,
             random_weights: true,
             seed: 1,
+            selection: "best".into(),
             tournament: 5,
             weighted_variables: true,
         };

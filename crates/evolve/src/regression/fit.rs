@@ -1,9 +1,10 @@
-//! Fitting a [`Problem`]: the engine's run, the best model scored on the
-//! training and test rows, and the Pareto front in the inputs' names.
+//! Fitting a [`Problem`]: the engine's run, its Pareto front scored on the
+//! training and test rows, and the member a [`Selection`] picks as the model.
 
-use gpcal_vm::{Real, infix};
+use gpcal_vm::Real;
 
 use super::Problem;
+use super::front::{FrontEntry, Selection, score_front, select};
 use crate::algorithm::{EngineError, RunState, RunSummary, run_resumable};
 use crate::config::Config;
 use crate::model::{Model, ModelError, Scores};
@@ -11,18 +12,17 @@ use crate::model::{Model, ModelError, Scores};
 /// A finished regression.
 #[derive(Clone, Debug)]
 pub struct Regression {
+    /// The chosen front member's model.
     pub model: Model,
     pub summary: RunSummary,
     pub train_scores: Scores,
     pub test_scores: Option<Scores>,
-}
-
-/// One member of the run's accuracy-against-length front.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct FrontEntry {
-    pub length: usize,
-    pub mse_train: f64,
-    pub model: String,
+    /// Accuracy against length over the run, shortest first.
+    pub front: Vec<FrontEntry>,
+    /// Which member of `front` is `model`.
+    pub chosen: usize,
+    /// The rule that chose it.
+    pub selection: Selection,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -35,10 +35,12 @@ pub enum FitError {
 
 /// Evolve a model for `problem` under `config` (from
 /// [`super::RegressionSettings::config`] or built by hand), from `resume`
-/// when given, showing `observer` every generation's state.
+/// when given, showing `observer` every generation's state; the front member
+/// `selection` picks becomes the model.
 pub fn fit<T: Real + Into<f64>>(
     problem: &Problem<T>,
     config: &Config,
+    selection: Selection,
     resume: Option<RunState>,
     observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
 ) -> Result<Regression, FitError> {
@@ -49,10 +51,18 @@ pub fn fit<T: Real + Into<f64>>(
         resume,
         observer,
     )?;
-    let model = Model {
-        program: summary.best.program.clone(),
-        scaling: summary.best.scaling,
+    let as_model = |i: &crate::Individual| Model {
+        program: i.program.clone(),
+        scaling: i.scaling,
     };
+    let mut members: Vec<Model> = summary.front.members().iter().map(as_model).collect();
+    if members.is_empty() {
+        // Nothing finite was ever seen; the run's best still stands as the model.
+        members.push(as_model(&summary.best));
+    }
+    let front = score_front(&members, problem)?;
+    let chosen = select(&front, selection).expect("the front has a member");
+    let model = front[chosen].model.clone();
     let train_scores = model.score(&problem.train, &problem.train_target)?;
     let test_scores = problem
         .test
@@ -64,26 +74,15 @@ pub fn fit<T: Real + Into<f64>>(
         summary,
         train_scores,
         test_scores,
+        front,
+        chosen,
+        selection,
     })
 }
 
 impl Regression {
-    /// The best model as infix over `inputs`.
-    pub fn infix(&self, inputs: &[String]) -> String {
-        infix::print(&self.model.program, inputs)
-    }
-
-    /// The front from shortest to longest, programs in `inputs`' names.
-    pub fn front(&self, inputs: &[String]) -> Vec<FrontEntry> {
-        self.summary
-            .front
-            .members()
-            .iter()
-            .map(|m| FrontEntry {
-                length: m.program.len(),
-                mse_train: m.fitness,
-                model: infix::print(&m.program, inputs),
-            })
-            .collect()
+    /// The model as one formula over `inputs` (scaling folded in), in full precision.
+    pub fn formula(&self, inputs: &[String]) -> String {
+        self.front[self.chosen].formula_text(inputs)
     }
 }

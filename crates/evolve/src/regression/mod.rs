@@ -15,17 +15,19 @@
 //! let mut settings = RegressionSettings { generations: 5, ..RegressionSettings::default() };
 //! settings.search.population = 50;
 //! let config = settings.config(problem.inputs.len()).unwrap();
-//! let result = fit(&problem, &config, None, &mut |_| Ok(())).unwrap();
+//! let result = fit(&problem, &config, settings.selection, None, &mut |_| Ok(())).unwrap();
 //! assert!(result.train_scores.r2 > 0.99);
 //! ```
 
 mod fit;
+mod front;
 mod problem;
 mod report;
 mod settings;
 mod split;
 
-pub use fit::{FitError, FrontEntry, Regression, fit};
+pub use fit::{FitError, Regression, fit};
+pub use front::{DISPLAY_DIGITS, FrontEntry, Selection, hall_of_fame_csv, scaled_formula};
 pub use problem::{Problem, ProblemSpec};
 pub use report::{RegressionReport, peak_memory_bytes};
 pub use settings::{ConstantsChoice, Init, InitialWeights, RegressionSettings};
@@ -86,6 +88,7 @@ impl Regression {
             population: settings.search.population,
             random_weights: config.set.random_weights,
             seed: settings.search.seed,
+            selection: self.selection.name().into(),
             tournament: settings.search.tournament,
             weighted_variables: config.set.weighted_variables,
         };

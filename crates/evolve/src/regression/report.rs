@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use super::fit::{FrontEntry, Regression};
+use super::fit::Regression;
 
 /// A regression run's figures, as JSON.
 #[derive(Clone, Debug, Serialize)]
@@ -17,8 +17,11 @@ pub struct RegressionReport {
     pub r2_test: Option<f64>,
     pub rmse_train: f64,
     pub rmse_test: Option<f64>,
+    /// The chosen model as one formula (scaling folded in, simplified).
     pub model: String,
     pub model_length: usize,
+    /// The rule that chose it from the front.
+    pub selection: &'static str,
     pub threads: usize,
     pub seed: u64,
     /// Peak resident memory of the whole run (Linux; absent elsewhere).
@@ -26,8 +29,20 @@ pub struct RegressionReport {
     /// Bytes of the columns the fit uses (inputs and target, every row) in the
     /// evolution's precision: the yardstick for `peak_memory_bytes`.
     pub column_bytes: u64,
-    /// Accuracy (training MSE after scaling) against length over the run.
-    pub front: Vec<FrontEntry>,
+    /// Accuracy against length over the run, shortest first.
+    pub front: Vec<FrontRow>,
+}
+
+/// One front member as the report shows it.
+#[derive(Clone, Debug, Serialize)]
+pub struct FrontRow {
+    pub length: usize,
+    pub mse_train: f64,
+    pub mse_test: Option<f64>,
+    pub score: f64,
+    pub chosen: bool,
+    /// Evaluated as written, this gives `mse_train` (full precision).
+    pub formula: String,
 }
 
 impl RegressionReport {
@@ -53,13 +68,26 @@ impl RegressionReport {
             r2_test: fit.test_scores.map(|s| s.r2),
             rmse_train: fit.train_scores.rmse,
             rmse_test: fit.test_scores.map(|s| s.rmse),
-            model: fit.infix(inputs),
+            model: fit.formula(inputs),
             model_length: fit.model.program.len(),
+            selection: fit.selection.name(),
             threads,
             seed,
             peak_memory_bytes: peak_memory_bytes(),
             column_bytes,
-            front: fit.front(inputs),
+            front: fit
+                .front
+                .iter()
+                .enumerate()
+                .map(|(i, e)| FrontRow {
+                    length: e.length,
+                    mse_train: e.mse_train,
+                    mse_test: e.mse_test,
+                    score: e.score,
+                    chosen: i == fit.chosen,
+                    formula: e.formula_text(inputs),
+                })
+                .collect(),
         }
     }
 

@@ -91,6 +91,8 @@ pub struct RegressionSettings {
     pub sample_rows: Option<usize>,
     pub replacement: Replacement,
     pub pole_check: PoleCheck,
+    /// Which front member becomes the model.
+    pub selection: super::Selection,
 }
 
 impl Default for RegressionSettings {
@@ -111,6 +113,7 @@ impl Default for RegressionSettings {
             sample_rows: None,
             replacement: base.replacement,
             pole_check: base.pole_check,
+            selection: super::Selection::default(),
         }
     }
 }

@@ -4,3 +4,4 @@ mod checkpoint;
 mod engine;
 mod fuzz_corpus;
 mod operators_keep_programs_valid;
+mod regression_front;

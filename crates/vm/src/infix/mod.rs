@@ -27,7 +27,7 @@ mod parse;
 mod print;
 
 pub use parse::{ParseError, parse};
-pub use print::print;
+pub use print::{print, print_rounded};
 
 /// Function names as written in infix, with their operation.
 pub(crate) const FUNCTION_NAMES: [(&str, crate::Op); 10] = [

@@ -14,6 +14,20 @@ const ATOM: u8 = 5;
 /// Variable `k` prints as `names[k]` (in backquotes when it is not a plain
 /// identifier), or `xk` past the end of `names`.
 pub fn print(program: &Program, names: &[String]) -> String {
+    print_with(program, names, None)
+}
+
+/// Infix text for reading, every constant rounded to `significant` digits
+/// (the text no longer parses back to the same bits: for screens, not files).
+pub fn print_rounded(program: &Program, names: &[String], significant: usize) -> String {
+    print_with(program, names, Some(significant.max(1)))
+}
+
+fn print_with(program: &Program, names: &[String], significant: Option<usize>) -> String {
+    let constant = |value: f64| match significant {
+        Some(digits) => constant(round(value, digits)),
+        None => constant(value),
+    };
     // Built bottom-up with an explicit stack: no recursion, so any depth is fine.
     let mut stack: Vec<(String, u8)> = Vec::with_capacity(16);
     for instr in &program.code {
@@ -91,6 +105,15 @@ fn wrap((text, level): (String, u8), needed: u8) -> String {
     }
 }
 
+/// `value` to `digits` significant digits (through its decimal text, so it
+/// prints as short as the rounding says).
+fn round(value: f64, digits: usize) -> f64 {
+    if !value.is_finite() || value == 0.0 {
+        return value;
+    }
+    format!("{value:.*e}", digits - 1).parse().unwrap_or(value)
+}
+
 /// Shortest text that parses back to the same bits; a negative value prints
 /// as a unary minus on its magnitude (the parser folds it back).
 fn constant(value: f64) -> (String, u8) {
@@ -104,5 +127,21 @@ fn constant(value: f64) -> (String, u8) {
         (format!("-{digits}"), UNARY)
     } else {
         (digits, ATOM)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounded_constants_print_short() {
+        let names: Vec<String> = vec!["x".into()];
+        let program = crate::infix::parse("0.12345678901234567 * x + 98765.4321 - 1.5e-7", &names)
+            .expect("test formula parses");
+        assert_eq!(
+            print_rounded(&program, &names, 4),
+            "0.1235 * x + 98770 - 1.5e-7"
+        );
     }
 }

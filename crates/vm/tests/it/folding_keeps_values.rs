@@ -40,3 +40,25 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Simplification for display: valid, never longer, and the same f64
+    /// value on every row, bit for bit.
+    #[test]
+    fn simplified_programs_keep_their_values(seed in any::<u64>()) {
+        let num_vars = 3;
+        let original = program(seed, num_vars, ALL_FUNCTIONS, 64);
+        let simplified = original.simplify();
+        prop_assert!(simplified.validate(num_vars).is_ok());
+        prop_assert!(simplified.len() <= original.len());
+        let data: Dataset<f64> = dataset(seed, num_vars, 50, 5.0);
+        for r in 0..data.rows() {
+            let x = row(&data, r);
+            let want: f64 = evaluate_row(&original, &x, Kernels::Vm);
+            let got: f64 = evaluate_row(&simplified, &x, Kernels::Vm);
+            prop_assert_eq!(got.to_bits(), want.to_bits(), "row {}: {} vs {}", r, got, want);
+        }
+    }
+}
