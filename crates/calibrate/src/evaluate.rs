@@ -119,13 +119,18 @@ pub struct Accuracy {
 /// Distances (m) between predicted and measured positions (infinite where the
 /// model gives no prediction).
 pub fn forward_errors(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<f64> {
+    forward_residuals(model, set)
+        .into_iter()
+        .map(|r| r.map_or(f64::INFINITY, |r| r.length()))
+        .collect()
+}
+
+/// Measured minus predicted position (m) of every pose, in the measurement
+/// frame (none where the model gives no prediction).
+pub fn forward_residuals(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<Option<DVec3>> {
     set.measurements
         .iter()
-        .map(|m| {
-            model
-                .predict(m)
-                .map_or(f64::INFINITY, |p| (p.translation - m.position).length())
-        })
+        .map(|m| model.predict(m).map(|p| m.position - p.translation))
         .collect()
 }
 

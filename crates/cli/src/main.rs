@@ -4,6 +4,7 @@
 #[macro_use]
 mod output;
 mod commands;
+mod plots;
 
 use std::process::ExitCode;
 

@@ -17,7 +17,7 @@ pub use report::{ComparisonReport, MethodReport, StatsReport};
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
-use crate::evaluate::{Accuracy, Reality, accuracy, forward_errors};
+use crate::evaluate::{Accuracy, Reality, accuracy, forward_residuals};
 use crate::gp_fit::GpSettings;
 use crate::measurement::MeasurementSet;
 use crate::methods::{Fitted, Method, fit_all};
@@ -117,6 +117,9 @@ pub struct Scored {
     /// Forward position error of every validation pose (m; infinite where
     /// the model predicts nothing), for plots.
     pub validation_errors_m: Vec<f64>,
+    /// Measured minus predicted position of every validation pose (m, the
+    /// device's axes; none where the model predicts nothing).
+    pub validation_residuals_m: Vec<Option<glam::DVec3>>,
     /// Wall time of scoring the fit and validation poses (s).
     pub scoring_s: f64,
 }
@@ -164,13 +167,18 @@ pub fn compare(
         let model = fitted.model();
         let train = accuracy(model.as_ref(), &poses.fit, &reality);
         let validation = accuracy(model.as_ref(), &poses.validation, &reality);
-        let validation_errors_m = forward_errors(model.as_ref(), &poses.validation);
+        let validation_residuals_m = forward_residuals(model.as_ref(), &poses.validation);
+        let validation_errors_m = validation_residuals_m
+            .iter()
+            .map(|r| r.map_or(f64::INFINITY, |r| r.length()))
+            .collect();
         drop(model);
         scored.push(Scored {
             fitted,
             train,
             validation,
             validation_errors_m,
+            validation_residuals_m,
             scoring_s: scoring.elapsed().as_secs_f64(),
         });
     }

@@ -80,8 +80,11 @@ pub struct CalibrateArgs {
     /// Write a JSON report with every method's scores.
     #[arg(long)]
     report: Option<PathBuf>,
-    /// Write SVG plots into this folder: error histograms and error per validation
-    /// pose for every method, and each GP method's convergence per output.
+    /// Write SVG plots into this folder, and `index.html` showing them with the
+    /// results table: the error distribution of every method (before and
+    /// after), the error of each pose and against each joint, the saved
+    /// method's residual per axis, the identified parameters with their
+    /// standard errors, and each GP method's convergence per output.
     #[arg(long)]
     plots: Option<PathBuf>,
 }
@@ -123,7 +126,7 @@ impl CalibrateArgs {
             .output_opt("--report", self.report.as_deref())?;
         if let Some(dir) = &self.plots {
             let names: Vec<&str> = methods.iter().map(|m| m.name()).collect();
-            for file in super::plots::planned_files(dir, &names) {
+            for file in crate::plots::planned_files(dir, &names) {
                 outputs.output("--plots", &file)?;
             }
         }
@@ -208,7 +211,7 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         outputs.stage(path, text);
     }
     if let Some(dir) = &args.plots {
-        super::calibrate_outputs::write_plots(&mut outputs, dir, &comparison)?;
+        super::calibrate_outputs::write_plots(&mut outputs, dir, &comparison, &nominal, &poses)?;
     }
     if let Some(path) = &args.report {
         let data = args.data.display().to_string();

@@ -20,16 +20,42 @@ pub fn print(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<
         poses.split
     );
     say!("compensation: {}", comparison.compensation_basis);
-    // The method column as wide as its longest name (`hybrid-forward`).
-    let w = comparison
-        .methods
-        .iter()
-        .map(|s| s.fitted.method.name().len())
-        .max()
-        .unwrap_or(0)
-        .max("method".len());
-    say!(
-        "{:<w$} {:>9} {:>8} {:>8} {:>8} | {:>9} {:>8} {:>8} | {:>10} {:>7}",
+    let (header, rows) = results_table(comparison);
+    // Every column as wide as its widest cell (the method's `hybrid-forward`);
+    // bars after the validation and compensation groups.
+    let widths: Vec<usize> = (0..header.len())
+        .map(|c| {
+            rows.iter()
+                .map(|r| r[c].len())
+                .chain([header[c].len()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |cells: &[String]| {
+        let mut text = String::new();
+        for (c, cell) in cells.iter().enumerate() {
+            let w = widths[c];
+            match c {
+                0 => text.push_str(&format!("{cell:<w$}")),
+                5 | 8 => text.push_str(&format!(" | {cell:>w$}")),
+                _ => text.push_str(&format!(" {cell:>w$}")),
+            }
+        }
+        text
+    };
+    say!("{}", line(&header));
+    for row in &rows {
+        say!("{}", line(row));
+    }
+    say!("(mm; validation = forward accuracy on held-out poses)");
+    print_identified(comparison)?;
+    print_left_out(comparison)
+}
+
+/// The comparison as a table: a header and one row per method (mm, s).
+pub fn results_table(comparison: &Comparison) -> (Vec<String>, Vec<Vec<String>>) {
+    let header = [
         "method",
         "val mean",
         "rms",
@@ -39,27 +65,34 @@ pub fn print(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<
         "rms",
         "p95",
         "train mean",
-        "fit s"
-    );
-    for s in &comparison.methods {
-        let (v, c) = (&s.validation.forward, &s.validation.compensation);
-        say!(
-            "{:<w$} {:>9.4} {:>8.4} {:>8.4} {:>8.4} | {:>9.4} {:>8.4} {:>8.4} | {:>10.4} {:>7.3}",
-            s.fitted.method.name(),
-            v.mean,
-            v.rms,
-            v.p95,
-            v.max,
-            c.mean,
-            c.rms,
-            c.p95,
-            s.train.forward.mean,
-            s.fitted.fit_s
-        );
-    }
-    say!("(mm; validation = forward accuracy on held-out poses)");
-    print_identified(comparison)?;
-    print_left_out(comparison)
+        "fit s",
+    ]
+    .map(String::from)
+    .to_vec();
+    let rows = comparison
+        .methods
+        .iter()
+        .map(|s| {
+            let (v, c) = (&s.validation.forward, &s.validation.compensation);
+            let mut row = vec![s.fitted.method.name().to_string()];
+            row.extend(
+                [
+                    v.mean,
+                    v.rms,
+                    v.p95,
+                    v.max,
+                    c.mean,
+                    c.rms,
+                    c.p95,
+                    s.train.forward.mean,
+                ]
+                .map(|x| format!("{x:.4}")),
+            );
+            row.push(format!("{:.3}", s.fitted.fit_s));
+            row
+        })
+        .collect();
+    (header, rows)
 }
 
 /// The parametric fit's conditioning, joint error terms and evolved programs.

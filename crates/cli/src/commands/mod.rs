@@ -13,7 +13,6 @@ pub mod gp_flags;
 pub mod ik;
 pub mod import;
 pub mod plan;
-pub mod plots;
 pub mod pose_io;
 pub mod predict;
 pub mod progress;

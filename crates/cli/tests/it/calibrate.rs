@@ -141,18 +141,7 @@ fn simulate_calibrate_evaluate_round_trip() {
             assert!((shown(4) - mm("sigma")).abs() <= 5e-5, "{row}");
         }
     }
-    for plot in [
-        "histogram.svg",
-        "per_pose.svg",
-        "convergence_hybrid.svg",
-        "convergence_gp-forward.svg",
-    ] {
-        assert!(
-            std::fs::read_to_string(plots.join(plot))
-                .unwrap()
-                .starts_with("<svg")
-        );
-    }
+    check_plots(&plots, methods);
 
     // The saved model scores the same on the same poses, and its robot works with fk.
     let scores = ok(&gpcal(&[
@@ -1098,4 +1087,85 @@ fn evaluate_takes_the_stated_noise_out_of_its_estimate() {
         "-1",
     ]));
     assert!(e.contains("--noise-mm"), "{e}");
+}
+
+/// Every plot renders to a picture of its stated size with something drawn
+/// on it, and `index.html` shows each of them with the results table (one
+/// row per method, the saved one marked).
+fn check_plots(dir: &std::path::Path, methods: &[serde_json::Value]) {
+    let mut svgs: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    svgs.sort();
+    let mut expected = vec![
+        "cdf.svg".to_string(),
+        "error_vs_joint.svg".into(),
+        "parameters.svg".into(),
+        "per_pose.svg".into(),
+        "residuals.svg".into(),
+    ];
+    for m in methods.iter().skip(2) {
+        expected.push(format!("convergence_{}.svg", m["method"].as_str().unwrap()));
+    }
+    expected.sort();
+    assert_eq!(svgs, expected);
+    for name in &svgs {
+        let text = std::fs::read_to_string(dir.join(name)).unwrap();
+        let tree = resvg::usvg::Tree::from_str(&text, &resvg::usvg::Options::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let size = tree.size().to_int_size();
+        assert!(
+            size.width() >= 800 && size.height() >= 500,
+            "{name}: {size:?}"
+        );
+        let mut pixmap = resvg::tiny_skia::Pixmap::new(size.width(), size.height()).unwrap();
+        resvg::render(
+            &tree,
+            resvg::tiny_skia::Transform::default(),
+            &mut pixmap.as_mut(),
+        );
+        let pixels = pixmap.pixels();
+        let white = pixels
+            .iter()
+            .filter(|p| p.red() > 250 && p.green() > 250 && p.blue() > 250)
+            .count();
+        let coloured = pixels
+            .iter()
+            .filter(|p| p.red().abs_diff(p.green()) > 60 || p.blue().abs_diff(p.green()) > 60)
+            .count();
+        assert!(
+            white > pixels.len() / 2,
+            "{name}: a white page with a plot on it"
+        );
+        assert!(
+            coloured > 500,
+            "{name}: data drawn in colour ({coloured} pixels)"
+        );
+    }
+    let page = std::fs::read_to_string(dir.join("index.html")).unwrap();
+    for name in &svgs {
+        assert!(
+            page.contains(&format!("<img src=\"{name}\"")),
+            "index.html lacks {name}"
+        );
+    }
+    let rows: Vec<&str> = page.lines().filter(|l| l.starts_with("<tr")).collect();
+    assert_eq!(
+        rows.len(),
+        methods.len() + 1,
+        "a header and a row per method"
+    );
+    for m in methods {
+        let name = m["method"].as_str().unwrap();
+        assert!(
+            rows.iter().any(|r| r.contains(&format!("<td>{name}</td>"))),
+            "no row for {name}"
+        );
+    }
+    assert_eq!(
+        rows.iter().filter(|r| r.contains("class=\"best\"")).count(),
+        1
+    );
 }
