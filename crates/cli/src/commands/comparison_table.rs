@@ -131,15 +131,23 @@ fn print_identified(comparison: &Comparison) -> Result<()> {
         }
     }
     for s in &comparison.methods {
-        for p in s.fitted.correction.iter().flat_map(|c| c.programs()) {
+        let Some(correction) = &s.fitted.correction else {
+            continue;
+        };
+        for p in correction.programs() {
+            // Scaling folded in, simplified, constants rounded: for reading
+            // (MODEL.json and the report keep every digit).
+            let formula = gpcal_evolve::regression::scaled_formula(&p.model);
             say!(
-                "{} {} (length {}): {} * ({}) + {}",
+                "{} {} (length {}): {}",
                 s.fitted.method.name(),
                 p.output,
                 p.length(),
-                p.model.scaling.0,
-                p.infix,
-                p.model.scaling.1
+                gpcal_vm::infix::print_rounded(
+                    &formula,
+                    correction.names(),
+                    gpcal_evolve::regression::DISPLAY_DIGITS
+                )
             );
         }
     }
