@@ -19,6 +19,14 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Worker threads for every command's parallel work, reading files
+    /// included (0: one per core). Results do not depend on it.
+    #[arg(long, global = true, default_value_t = 0)]
+    threads: usize,
+    /// No progress and no notes on standard error; errors and warnings are
+    /// still shown.
+    #[arg(long, global = true)]
+    quiet: bool,
 }
 
 #[derive(Subcommand)]
@@ -61,7 +69,21 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return clap_exit(&e),
     };
-    let result = match cli.command {
+    output::set_quiet(cli.quiet);
+    // The whole command runs on one pool, so --threads bounds all of it.
+    let command = cli.command;
+    let result = commands::with_threads(cli.threads, move || run(command)).and_then(|r| r);
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            warn!("error: {}", one_line(&error));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Eval(args) => commands::eval::run(args),
         Command::Regress(args) => commands::regress::run_regress(*args),
         Command::Predict(args) => commands::predict::run(args),
@@ -76,13 +98,6 @@ fn main() -> ExitCode {
         Command::Evaluate(args) => commands::evaluate::run(args),
         Command::Apply(args) => commands::apply::run(args),
         Command::Export(args) => commands::export::run(args),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(error) => {
-            note!("error: {}", one_line(&error));
-            ExitCode::FAILURE
-        }
     }
 }
 
@@ -98,7 +113,7 @@ fn clap_exit(e: &clap::Error) -> ExitCode {
     match output::print(&text) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            note!("error: {}", one_line(&error));
+            warn!("error: {}", one_line(&error));
             ExitCode::FAILURE
         }
     }

@@ -11,7 +11,6 @@ use gpcal_calibrate::pose_table::read_poses;
 use gpcal_table::write::{csv_field, header_line, number_line};
 
 use super::pose_io::{UnitFlags, parse_list};
-use super::with_threads;
 use crate::output::Outputs;
 
 #[derive(Args)]
@@ -35,8 +34,6 @@ pub struct ApplyArgs {
     /// Joint vector to choose the configuration nearest to (default: zeros).
     #[arg(long, allow_hyphen_values = true)]
     near: Option<String>,
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
     #[command(flatten)]
     units: UnitFlags,
     /// Joint commands CSV to write.
@@ -71,9 +68,7 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         Some(text) => units.joints_to_si(&parse_list(text, robot.dof(), "--near")?, &kinds),
         None => vec![0.0; robot.dof()],
     };
-    let rows = with_threads(args.threads, || {
-        commander.commands(&targets, args.frame, args.point, &extras, &seed)
-    })??;
+    let rows = commander.commands(&targets, args.frame, args.point, &extras, &seed)?;
     let (out, failures) = commands_csv(robot, &targets, &rows, units);
     if failures == rows.len() {
         bail!(

@@ -9,7 +9,7 @@ use gpcal_vm::throughput::{measure, random_dataset, random_programs};
 use gpcal_vm::{Dataset, Op, Real, ValidProgram, infix};
 use serde::Serialize;
 
-use super::{Precision, check_fits, thread_count, with_threads};
+use super::{Precision, check_fits};
 use crate::commands::eval::{dataset_for, read_programs};
 use crate::output::Outputs;
 
@@ -49,9 +49,6 @@ pub struct VmArgs {
     set: FunctionSet,
     #[arg(long, value_enum, default_value = "f32")]
     precision: Precision,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
     /// Timed passes; the fastest counts.
     #[arg(long, default_value_t = 7)]
     repeats: usize,
@@ -147,7 +144,7 @@ pub fn run(command: BenchCommand) -> Result<()> {
 }
 
 fn bench<T: Real>(args: &VmArgs, outputs: &mut Outputs) -> Result<Report> {
-    let threads = thread_count(args.threads)?;
+    let threads = rayon::current_num_threads();
     let (programs, data): (Vec<ValidProgram>, Dataset<T>) = match (&args.programs, &args.data) {
         (Some(programs), Some(data)) => {
             let table = gpcal_table::read_table(data)?;
@@ -189,7 +186,7 @@ fn bench<T: Real>(args: &VmArgs, outputs: &mut Outputs) -> Result<Report> {
     if let Some(path) = &args.save_data {
         outputs.stage(path, gpcal_table::write::dataset_csv(&data));
     }
-    let throughput = with_threads(threads, || measure(&programs, &data, args.repeats))?;
+    let throughput = measure(&programs, &data, args.repeats);
     let set = match (&args.programs, args.set) {
         (Some(_), _) => "given",
         (None, FunctionSet::Arith) => "arith",

@@ -18,7 +18,6 @@ use gpcal_kinematics::Robot;
 
 use super::pose_io::parse_list;
 use super::robot::load_robot;
-use super::with_threads;
 use crate::output::Outputs;
 
 #[derive(Args)]
@@ -59,9 +58,6 @@ pub struct CalibrateArgs {
     /// The payload's centre of mass in the tool frame: "x,y,z" in mm.
     #[arg(long, allow_hyphen_values = true, requires = "payload_kg")]
     payload_com_mm: Option<String>,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
     #[command(flatten)]
     gp: super::gp_args::GpArgs,
     /// Save the model of the most accurate method (validation RMS) here.
@@ -73,10 +69,6 @@ pub struct CalibrateArgs {
     /// name ends in `.urdf`, gpcal's TOML description otherwise.
     #[arg(long)]
     robot_out: Option<PathBuf>,
-    /// No progress on standard error (the method being fitted, its searches'
-    /// generations and time left).
-    #[arg(long)]
-    quiet: bool,
     /// Write a JSON report with every method's scores.
     #[arg(long)]
     report: Option<PathBuf>,
@@ -189,12 +181,10 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let mut options = args.options()?;
     let poses = args.poses(&nominal)?;
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
-    options.gp.progress = super::calibrate_progress::sink(args.quiet);
-    let comparison = with_threads(args.threads, || {
-        compare(&methods, &nominal, &poses, &options, twin.as_ref())
-    });
-    super::calibrate_progress::finish(args.quiet);
-    let comparison = comparison??;
+    options.gp.progress = super::calibrate_progress::sink(crate::output::quiet());
+    let comparison = compare(&methods, &nominal, &poses, &options, twin.as_ref());
+    super::calibrate_progress::finish(crate::output::quiet());
+    let comparison = comparison?;
     let cell = super::comparison_table::print_all(&comparison, &nominal, &poses)?;
     let best = comparison.best();
     if let Some(path) = &args.output {

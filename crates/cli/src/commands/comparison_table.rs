@@ -175,13 +175,13 @@ fn print_left_out(comparison: &Comparison) -> Result<()> {
             );
         }
         if s.validation.unreachable > 0 {
-            note!(
+            warn!(
                 "warning: {name}: no joints within limits for {} validation target(s) (left out of compensation)",
                 s.validation.unreachable
             );
         }
         if s.validation.unpredicted > 0 {
-            note!(
+            warn!(
                 "warning: {name}: no forward prediction for {} validation pose(s) (left out of val)",
                 s.validation.unpredicted
             );
@@ -232,8 +232,8 @@ fn print_estimates(estimates: &[Estimate]) -> Result<()> {
 pub fn print_all(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Result<Cell> {
     print(comparison, nominal, poses)?;
     if comparison.gravity.starts_with("off") {
-        note!(
-            "gravity terms {}: torque and deflection inputs and compliance terms are left out (give mass_kg and com per joint, or --payload-kg)",
+        warn!(
+            "warning: gravity terms {}: torque and deflection inputs and compliance terms are left out (give mass_kg and com per joint, or --payload-kg)",
             comparison.gravity
         );
     }
@@ -270,8 +270,8 @@ fn print_cell(cell: &Cell, estimates: &[Estimate]) -> Result<()> {
         .collect();
     let apart = (cell.robot.tool.translation - cell.marker.translation).length();
     if !unseen.is_empty() && apart > 0.01 {
-        note!(
-            "the tool is {:.0} mm from the marker and the poses could not identify {}: tool targets carry their nominal error (measure a second marker, or orientation, to place the flange)",
+        warn!(
+            "warning: the tool is {:.0} mm from the marker and the poses could not identify {}: tool targets carry their nominal error (measure a second marker, or orientation, to place the flange)",
             apart * 1e3,
             unseen.join(", ")
         );

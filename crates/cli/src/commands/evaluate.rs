@@ -27,9 +27,6 @@ pub struct EvaluateArgs {
     /// this noise is taken out of it.
     #[arg(long, allow_hyphen_values = true)]
     noise_mm: Option<f64>,
-    /// Worker threads (0: one per core). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
     #[arg(long)]
     report: Option<PathBuf>,
 }
@@ -52,9 +49,7 @@ pub fn run(args: EvaluateArgs) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("--noise-mm: {e}"))?;
     }
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
-    let evaluation = super::with_threads(args.threads, || {
-        model.evaluate(&label, &set, &data, twin.as_ref())
-    })??;
+    let evaluation = model.evaluate(&label, &set, &data, twin.as_ref())?;
     let scores = &evaluation.accuracy;
     let (f, c) = (&scores.forward, &scores.compensation);
     say!(

@@ -55,13 +55,18 @@ pub fn run(args: FkArgs) -> Result<()> {
     let mut header = units.joint_header(&kinds);
     header.extend(units.pose_header());
     let mut out = header_line(&header) + "\n";
-    for q in &joints {
-        let pose = robot.fk(q)?;
-        let mut values = units.joints_from_si(q, &kinds);
-        values.extend(units.pose_values(&pose));
-        out.push_str(&number_line(&values));
-        out.push('\n');
-    }
+    // Rows in parallel (--threads), written in their order.
+    use rayon::prelude::*;
+    let lines: Vec<String> = joints
+        .par_iter()
+        .map(|q| -> Result<String> {
+            let pose = robot.fk(q)?;
+            let mut values = units.joints_from_si(q, &kinds);
+            values.extend(units.pose_values(&pose));
+            Ok(number_line(&values) + "\n")
+        })
+        .collect::<Result<_>>()?;
+    out.extend(lines);
     stage_or_print(&mut outputs, args.output.as_deref(), out)?;
     outputs.commit()
 }

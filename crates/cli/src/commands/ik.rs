@@ -82,7 +82,7 @@ pub fn run(args: IkArgs) -> Result<()> {
     stage_or_print(&mut outputs, args.output.as_deref(), out)?;
     outputs.commit()?;
     if !failures.is_empty() {
-        note!(
+        warn!(
             "warning: {} of {} pose(s) had no solution (see the `error` column)",
             failures.len(),
             poses.len()
@@ -108,13 +108,20 @@ fn solutions_csv(
     let mut out = header_line(&header) + "\n";
     let empty = vec![""; robot.dof()].join(",");
     let mut failures = Vec::new();
-    for (row, target) in poses.iter().enumerate() {
+    // Solved in parallel (--threads), written in the poses' order.
+    use rayon::prelude::*;
+    let solved: Vec<_> = poses
+        .par_iter()
+        .map(|target| {
+            if all {
+                robot.ik_all(target)
+            } else {
+                robot.ik(target, seed).map(|s| vec![s])
+            }
+        })
+        .collect();
+    for (row, (target, solutions)) in poses.iter().zip(solved).enumerate() {
         let pose_cells = number_line(&units.pose_values(target));
-        let solutions = if all {
-            robot.ik_all(target)
-        } else {
-            robot.ik(target, seed).map(|s| vec![s])
-        };
         match solutions {
             Ok(solutions) => {
                 for s in solutions {

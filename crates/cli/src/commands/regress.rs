@@ -13,7 +13,6 @@ use gpcal_vm::export::Language;
 
 use super::Precision;
 use super::regress_args::RegressArgs;
-use super::with_threads;
 use crate::output::{Outputs, write_now};
 
 pub fn run_regress(args: RegressArgs) -> Result<()> {
@@ -50,10 +49,10 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         ),
         config.population_bytes(),
     )?;
-    let threads = super::thread_count(args.threads)?;
+    let threads = rayon::current_num_threads();
     let resume = args.resume.as_deref().map(read_checkpoint).transpose()?;
     let every = args.checkpoint_every.max(1);
-    let progress = super::progress::Progress::new(args.quiet, config.generations);
+    let progress = super::progress::Progress::new(crate::output::quiet(), config.generations);
     let mut observer = |state: &gpcal_evolve::RunState| -> Result<(), String> {
         progress.show(state);
         if let Some(path) = &args.checkpoint
@@ -64,10 +63,8 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         }
         Ok(())
     };
-    let result = with_threads(threads, || {
-        fit(&problem, &config, settings.selection, resume, &mut observer)
-    })?
-    .map_err(|e| fit_error(e, args.resume.as_deref()))?;
+    let result = fit(&problem, &config, settings.selection, resume, &mut observer)
+        .map_err(|e| fit_error(e, args.resume.as_deref()))?;
     progress.finish();
     let wall = started.elapsed().as_secs_f64();
     print_result(&result, &problem.inputs, args.export)?;
@@ -129,8 +126,9 @@ fn note_left_out<T>(args: &RegressArgs, problem: &Problem<T>) {
     let dropped = &problem.dropped_lines;
     if !dropped.is_empty() {
         let lines: Vec<String> = dropped.iter().take(5).map(|l| l.to_string()).collect();
-        note!(
-            "dropped {} row(s) with an empty, NaN, infinite or out-of-range cell (lines {}{})",
+        // Always shown: the fit saw fewer rows than the file holds.
+        warn!(
+            "warning: dropped {} row(s) with an empty, NaN, infinite or out-of-range cell (lines {}{})",
             dropped.len(),
             lines.join(", "),
             if dropped.len() > 5 { ", ..." } else { "" }

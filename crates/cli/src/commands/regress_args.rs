@@ -63,9 +63,6 @@ pub struct RegressArgs {
     /// medians on the symbolic-regression benchmark files).
     #[arg(long, default_value = "auto")]
     pub constants: ConstantsChoice,
-    /// Worker threads (0 = one per core).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
     /// Stop before exceeding this many program evaluations.
     #[arg(long)]
     pub max_evaluations: Option<u64>,
@@ -118,10 +115,6 @@ pub struct RegressArgs {
     /// where the uninterrupted run would.
     #[arg(long)]
     pub resume: Option<PathBuf>,
-    /// Progress: a line per generation on a terminal that rewrites itself,
-    /// plain lines otherwise; `--quiet` turns it off.
-    #[arg(long)]
-    pub quiet: bool,
     /// Write the model (JSON) here.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,

@@ -8,9 +8,35 @@ mod stdout;
 pub use files::{Outputs, stage_or_print, write_now};
 pub use stdout::print;
 
-/// A line on standard error (progress, notes, warnings). A standard error that
-/// cannot be written to is no reason to stop the work, so failures are ignored.
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by `--quiet`: progress and notes stay off standard error.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+pub fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, Ordering::Relaxed);
+}
+
+/// Whether `--quiet` was given.
+pub fn quiet() -> bool {
+    QUIET.load(Ordering::Relaxed)
+}
+
+/// A line on standard error that `--quiet` silences (progress, notes). A
+/// standard error that cannot be written to is no reason to stop the work,
+/// so failures are ignored.
 macro_rules! note {
+    ($($arg:tt)*) => {{
+        if !$crate::output::quiet() {
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr(), $($arg)*);
+        }
+    }};
+}
+
+/// A line on standard error that is always shown: errors and warnings (a
+/// result the user must know is partial or not what they asked for).
+macro_rules! warn {
     ($($arg:tt)*) => {{
         use std::io::Write as _;
         let _ = writeln!(std::io::stderr(), $($arg)*);

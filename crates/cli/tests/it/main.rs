@@ -5,6 +5,7 @@ mod bad_input;
 mod calibrate;
 mod common;
 mod eval_and_bench;
+mod flags;
 mod kinematics;
 mod output;
 mod regress;
