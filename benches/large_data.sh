@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # gpcal regress on a large CSV: wall time and peak memory against the column
 # data (issue 3's 10 million rows x 10 columns). Generates the file with numpy
-# in the peers' venv; nothing here is needed by the tests.
+# in the peers' venv; nothing here is needed by the tests. Writes
+# benches/results/large_data.json and regenerates docs/benchmarks.md.
 # Usage: benches/large_data.sh [ROWS]   (default 10000000)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -30,20 +31,27 @@ with open(out, "w") as f:
         y = np.sin(x[:, 0]) * np.cos(x[:, 1]) + x[:, 2] * x[:, 3] - 0.5 * x[:, 4] ** 2
         np.savetxt(f, np.column_stack([x, y]), fmt="%.7g", delimiter=",")
 PY
-echo "$(du -m "$work/big.csv" | cut -f1) MB of CSV, $rows rows"
+megabytes=$(du -m "$work/big.csv" | cut -f1)
+echo "$megabytes MB of CSV, $rows rows" >&2
+printf 'run\twall s\tpeak MB\tcolumns MB\tpeak / columns\ttest R^2\n' > "$work/table.tsv"
 run() {
   local label=$1
   shift
   "$gpcal" regress --data "$work/big.csv" --target y --holdout 0.25 --quiet \
     --report "$work/r.json" "$@" > /dev/null
-  "$venv/bin/python" - "$label" "$work/r.json" <<'PY'
+  "$venv/bin/python" - "$label" "$work/r.json" >> "$work/table.tsv" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[2]))
 peak, cols = r["peak_memory_bytes"], r["column_bytes"]
-print(f"{sys.argv[1]:<40} wall {r['wall_s']:6.1f} s  peak {peak / 1e6:7.0f} MB  "
-      f"columns {cols / 1e6:5.0f} MB  ratio {peak / cols:4.2f}  test R^2 {r['r2_test']:.4f}")
+print("\t".join([sys.argv[1], f"{r['wall_s']:.1f}", f"{peak / 1e6:.0f}", f"{cols / 1e6:.0f}",
+                 f"{peak / cols:.2f}", f"{r['r2_test']:.4f}"]))
 PY
 }
 run "f32, pop 100, 5 generations" --precision f32 --population 100 --generations 5
 run "f64, pop 100, 5 generations" --precision f64 --population 100 --generations 5
 run "f32, pop 1000, 20 gens, sample 100k" --precision f32 --population 1000 --generations 20 --sample-rows 100000
+python3 "$here/result.py" large_data "gpcal regress on a large CSV ($rows rows x 10 columns, $megabytes MB)" \
+  "benches/large_data.sh $rows" \
+  "sin(x0)cos(x1) + x2 x3 - 0.5 x4^2 over nine inputs, a quarter held out; wall time includes reading the CSV; peak is the process's resident high-water mark, columns the fit's data in its precision." \
+  < "$work/table.tsv"
+python3 "$here/report.py"
