@@ -124,6 +124,81 @@ impl<T: Real> Problem<T> {
     }
 }
 
+impl<T: Real> Problem<T> {
+    /// A problem from columns already in memory (an array from Python, say):
+    /// `inputs` names `columns` in order, `target` is predicted, every row is
+    /// a training row. Refused with the row and column named: a cell that is
+    /// not finite, columns of different lengths, names twice or equal to the
+    /// target, no inputs, a constant target.
+    pub fn from_columns(
+        target_name: &str,
+        inputs: Vec<String>,
+        columns: Vec<Vec<T>>,
+        target: Vec<T>,
+    ) -> Result<Problem<T>, ProblemError> {
+        let data = |message: String| Err(ProblemError::Data(message));
+        if inputs.is_empty() {
+            return data("no input columns".into());
+        }
+        if inputs.len() != columns.len() {
+            return data(format!(
+                "{} input names for {} columns",
+                inputs.len(),
+                columns.len()
+            ));
+        }
+        let mut seen = std::collections::HashSet::with_capacity(inputs.len());
+        if let Some(name) = inputs.iter().find(|n| !seen.insert(n.as_str())) {
+            return data(format!("the input name `{name}` is given twice"));
+        }
+        if inputs.iter().any(|n| n == target_name) {
+            return data(format!("the target `{target_name}` is also an input"));
+        }
+        let rows = target.len();
+        for (name, column) in inputs.iter().zip(&columns) {
+            if column.len() != rows {
+                return data(format!(
+                    "column `{name}` has {} rows, the target {rows}",
+                    column.len()
+                ));
+            }
+        }
+        let not_finite = |v: T| !v.to_f64().is_finite();
+        if let Some(row) = target.iter().position(|&v| not_finite(v)) {
+            return data(format!(
+                "the target `{target_name}` is {} at row {row}, not a finite number",
+                target[row].to_f64()
+            ));
+        }
+        for (k, column) in columns.iter().enumerate() {
+            if let Some(row) = column.iter().position(|&v| not_finite(v)) {
+                return data(format!(
+                    "`{}` is {} at row {row}, column {k}, not a finite number",
+                    inputs[k],
+                    column[row].to_f64()
+                ));
+            }
+        }
+        if rows == 0 || target.iter().all(|v| *v == target[0]) {
+            return data(format!(
+                "the target `{target_name}` is constant; there is nothing to fit"
+            ));
+        }
+        let column_bytes = (rows * (inputs.len() + 1) * std::mem::size_of::<T>()) as u64;
+        Ok(Problem {
+            target: target_name.to_string(),
+            train: Dataset::from_columns(inputs.clone(), columns)
+                .map_err(|e| ProblemError::Data(e.to_string()))?,
+            train_target: target,
+            test: None,
+            text_columns: Vec::new(),
+            dropped_lines: Vec::new(),
+            column_bytes,
+            inputs,
+        })
+    }
+}
+
 /// The input names `spec` asks for (checked: distinct, not the target), and
 /// the text columns the default set leaves out.
 fn input_names<T: Real>(
@@ -166,4 +241,41 @@ fn split_column<T: Copy>(column: Vec<T>, split: &Split, identity: bool) -> (Vec<
     }
     let pick = |rows: &[usize]| rows.iter().map(|&r| column[r]).collect::<Vec<T>>();
     (pick(&split.train), pick(&split.test))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(list: &[&str]) -> Vec<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn columns_in_memory_make_a_problem_or_a_named_refusal() {
+        let x = vec![0.0, 1.0, 2.0, 3.0];
+        let y = vec![1.0, 3.0, 5.0, 7.0];
+        let p = Problem::from_columns("y", names(&["x"]), vec![x.clone()], y.clone()).unwrap();
+        assert_eq!(p.train.rows(), 4);
+        assert!(p.test.is_none());
+        let refused = |inputs: &[&str], columns: Vec<Vec<f64>>, target: Vec<f64>| {
+            Problem::from_columns("y", names(inputs), columns, target)
+                .unwrap_err()
+                .to_string()
+        };
+        let mut bad = x.clone();
+        bad[2] = f64::NAN;
+        assert_eq!(
+            refused(&["x"], vec![bad], y.clone()),
+            "`x` is NaN at row 2, column 0, not a finite number"
+        );
+        let mut bad_y = y.clone();
+        bad_y[1] = f64::INFINITY;
+        assert!(refused(&["x"], vec![x.clone()], bad_y).contains("at row 1"));
+        assert!(refused(&["x", "x"], vec![x.clone(), x.clone()], y.clone()).contains("twice"));
+        assert!(refused(&["y"], vec![x.clone()], y.clone()).contains("also an input"));
+        assert!(refused(&["x"], vec![vec![1.0]], y.clone()).contains("has 1 rows"));
+        assert!(refused(&["x"], vec![x.clone()], vec![2.0; 4]).contains("constant"));
+        assert!(refused(&[], vec![], y).contains("no input"));
+    }
 }

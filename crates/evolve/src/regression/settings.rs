@@ -72,6 +72,16 @@ impl std::str::FromStr for ConstantsChoice {
     }
 }
 
+impl std::fmt::Display for ConstantsChoice {
+    /// What [`FromStr`](std::str::FromStr) reads back: `auto` or the distribution.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConstantsChoice::Auto => write!(f, "auto"),
+            ConstantsChoice::Given(c) => write!(f, "{c}"),
+        }
+    }
+}
+
 /// One regression run's settings; the defaults are `gpcal regress`'s.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegressionSettings {

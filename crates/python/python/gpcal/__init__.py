@@ -1,0 +1,11 @@
+"""gpcal for Python: symbolic regression on gpcal's bytecode GP engine.
+
+    from gpcal import SymbolicRegressor
+    model = SymbolicRegressor(generations=20, random_state=1).fit(X, y)
+    model.model_, model.pareto_front_, model.predict(X)
+"""
+
+from ._native import __version__
+from ._regressor import SymbolicRegressor
+
+__all__ = ["SymbolicRegressor", "__version__"]

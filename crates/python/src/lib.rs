@@ -1,0 +1,179 @@
+//! `gpcal._native`: the Rust half of gpcal's Python package. It only turns
+//! arrays and dicts into the library's types, calls `gpcal_evolve::regression`
+//! and returns plain Python values (the estimator in `python/gpcal` keeps
+//! them, so a fitted estimator pickles as ordinary data).
+
+mod settings;
+
+use gpcal_evolve::model_file::ModelFile;
+use gpcal_evolve::regression::{Problem, Regression, fit};
+use gpcal_vm::{Dataset, Real, infix};
+use numpy::ndarray::ArrayView2;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// The columns of `x` (rows x inputs) as owned vectors, one per input.
+fn columns<T: Copy>(x: &ArrayView2<'_, T>) -> Vec<Vec<T>> {
+    x.columns().into_iter().map(|c| c.to_vec()).collect()
+}
+
+/// The library's settings defaults under the estimator's parameter names.
+#[pyfunction]
+fn default_settings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    settings::defaults(py)
+}
+
+/// Fit `y` from the columns of `x` named `names`, with `params` (see
+/// `default_settings`). Returns the fitted model as plain values: the model
+/// file's JSON (what `gpcal regress -o` writes), its formula, the Pareto
+/// front and the run's history.
+#[pyfunction]
+fn fit_regression<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    names: Vec<String>,
+    target: String,
+    params: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let run = settings::from_dict(params)?;
+    if run.precision == "f32" {
+        let (x, y): (PyReadonlyArray2<f32>, PyReadonlyArray1<f32>) = (x.extract()?, y.extract()?);
+        let problem = Problem::from_columns(
+            &target,
+            names,
+            columns(&x.as_array()),
+            y.as_array().to_vec(),
+        )
+        .map_err(value_error)?;
+        fit_problem(py, &problem, &run)
+    } else {
+        let (x, y): (PyReadonlyArray2<f64>, PyReadonlyArray1<f64>) = (x.extract()?, y.extract()?);
+        let problem = Problem::from_columns(
+            &target,
+            names,
+            columns(&x.as_array()),
+            y.as_array().to_vec(),
+        )
+        .map_err(value_error)?;
+        fit_problem(py, &problem, &run)
+    }
+}
+
+fn fit_problem<'py, T: Real + Into<f64>>(
+    py: Python<'py>,
+    problem: &Problem<T>,
+    run: &settings::RunSettings,
+) -> PyResult<Bound<'py, PyDict>> {
+    let config = run
+        .settings
+        .config(problem.inputs.len())
+        .map_err(|e| value_error(format!("{}: {}", e.field, e.message)))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(run.threads)
+        .build()
+        .map_err(value_error)?;
+    let selection = run.settings.selection;
+    // The fit holds no Python object: other Python threads run meanwhile.
+    let result: Regression = py
+        .detach(|| pool.install(|| fit(problem, &config, selection, None, &mut |_| Ok(()))))
+        .map_err(value_error)?;
+    let out = PyDict::new(py);
+    let file = result.model_file(&problem.target, &problem.inputs, &run.settings, &config);
+    out.set_item("model_json", file.to_json())?;
+    out.set_item("formula", result.formula(&problem.inputs))?;
+    out.set_item("chosen", result.chosen)?;
+    let front = PyList::empty(py);
+    for entry in &result.front {
+        let member = PyDict::new(py);
+        member.set_item("length", entry.length)?;
+        member.set_item("mse_train", entry.mse_train)?;
+        member.set_item("mse_test", entry.mse_test)?;
+        member.set_item("score", entry.score)?;
+        member.set_item("formula", entry.formula_text(&problem.inputs))?;
+        front.append(member)?;
+    }
+    out.set_item("front", front)?;
+    let history: Vec<f64> = result
+        .summary
+        .history
+        .iter()
+        .map(|g| g.best_fitness)
+        .collect();
+    out.set_item("history", history)?;
+    out.set_item("r2_train", result.train_scores.r2)?;
+    out.set_item("rmse_train", result.train_scores.rmse)?;
+    out.set_item("generations", result.summary.generations)?;
+    out.set_item("evaluations", result.summary.evaluations)?;
+    Ok(out)
+}
+
+/// A dataset of `x`'s columns named `names`, checked finite.
+fn dataset(x: &ArrayView2<'_, f64>, names: &[String]) -> PyResult<Dataset<f64>> {
+    if x.ncols() != names.len() {
+        return Err(value_error(format!(
+            "X has {} columns; the model reads {} ({})",
+            x.ncols(),
+            names.len(),
+            names.join(", ")
+        )));
+    }
+    if let Some(((row, column), v)) = x.indexed_iter().find(|(_, v)| !v.is_finite()) {
+        return Err(value_error(format!(
+            "X[{row}, {column}] (`{}`) is {v}, not a finite number",
+            names[column]
+        )));
+    }
+    Dataset::from_columns(names.to_vec(), columns(x)).map_err(value_error)
+}
+
+/// Predictions of the model in `model_json` (a model file) for `x`, whose
+/// columns are the model's inputs in order.
+#[pyfunction]
+fn predict<'py>(
+    py: Python<'py>,
+    model_json: &str,
+    x: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (file, model) = ModelFile::load(model_json, "the fitted model").map_err(value_error)?;
+    let data = dataset(&x.as_array(), &file.inputs)?;
+    let predicted = py.detach(|| model.predict(&data)).map_err(value_error)?;
+    Ok(predicted.into_pyarray(py))
+}
+
+/// The value of infix `formula` over `names` for every row of `x` (a front
+/// member predicts as printed).
+#[pyfunction]
+fn evaluate_formula<'py>(
+    py: Python<'py>,
+    formula: &str,
+    names: Vec<String>,
+    x: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let data = dataset(&x.as_array(), &names)?;
+    let program = infix::parse(formula, &names)
+        .map_err(value_error)?
+        .validate(names.len())
+        .map_err(value_error)?;
+    let mut out = vec![0.0; data.rows()];
+    program
+        .evaluate(&data, &mut out, &mut gpcal_vm::Scratch::new())
+        .map_err(value_error)?;
+    Ok(out.into_pyarray(py))
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(default_settings, m)?)?;
+    m.add_function(wrap_pyfunction!(fit_regression, m)?)?;
+    m.add_function(wrap_pyfunction!(predict, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_formula, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

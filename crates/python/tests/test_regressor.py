@@ -1,0 +1,183 @@
+"""gpcal.SymbolicRegressor as a scikit-learn user runs it."""
+
+import pickle
+
+import numpy as np
+import pytest
+
+import gpcal
+from gpcal import _native
+
+
+def koza1(n=200, seed=0, dtype=np.float64):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-1, 1, size=(n, 1)).astype(dtype)
+    y = (x[:, 0] ** 4 + x[:, 0] ** 3 + x[:, 0] ** 2 + x[:, 0]).astype(dtype)
+    return x, y
+
+
+def small(**kw):
+    return gpcal.SymbolicRegressor(population_size=200, generations=10, **kw)
+
+
+def test_defaults_are_the_librarys():
+    params = gpcal.SymbolicRegressor().get_params()
+    assert params == dict(_native.default_settings())
+
+
+def test_fits_koza1_and_every_front_formula_predicts_as_printed():
+    x, y = koza1()
+    model = small(select="accuracy").fit(x, y)
+    assert model.score(x, y) > 0.99
+    assert model.pareto_front_, "a front"
+    for i, member in enumerate(model.pareto_front_):
+        predicted = model.predict(x, member=i)
+        mse = float(np.mean((predicted - y) ** 2))
+        assert mse == pytest.approx(member["mse_train"], rel=1e-9, abs=1e-15)
+    # The model is the chosen member, and predicts what its formula says.
+    chosen = model.pareto_front_[model.chosen_]
+    assert model.model_ == chosen["formula"]
+    np.testing.assert_allclose(model.predict(x), model.predict(x, member=model.chosen_), rtol=1e-12, atol=1e-12)
+    assert len(model.history_) == model.n_generations_ + 1
+
+
+def test_same_seed_same_model_on_any_thread_count():
+    x, y = koza1()
+    one = small(random_state=7, n_threads=1).fit(x, y)
+    two = small(random_state=7, n_threads=2).fit(x, y)
+    assert one.model_json_ == two.model_json_
+    other = small(random_state=8, n_threads=2).fit(x, y)
+    assert other.model_json_ != one.model_json_
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+@pytest.mark.parametrize("order", ["C", "F"])
+def test_dtypes_and_layouts_give_the_same_model(dtype, order):
+    x, y = koza1()
+    reference = small().fit(x, y)
+    again = small().fit(np.asarray(x, dtype=dtype, order=order), np.asarray(y, dtype=dtype))
+    if dtype == np.float64:
+        assert again.model_json_ == reference.model_json_
+    else:
+        assert again.score(x, y) > 0.99
+
+
+def test_f32_precision_fits():
+    x, y = koza1()
+    assert small(precision="f32").fit(x, y).score(x, y) > 0.99
+
+
+def test_bad_input_is_a_value_error_naming_where():
+    x, y = koza1(20)
+    x[3, 0] = np.nan
+    with pytest.raises(ValueError, match="contains NaN at row 3, column 0"):
+        small().fit(x, y)
+    x, y = koza1(20)
+    y[5] = np.inf
+    with pytest.raises(ValueError, match="contains inf at row 5"):
+        small().fit(x, y)
+    with pytest.raises(ValueError, match="functions"):
+        small(functions="add,frobnicate").fit(*koza1(20))
+    with pytest.raises(ValueError, match="select"):
+        small(select="shortest").fit(*koza1(20))
+    with pytest.raises(ValueError, match="constant"):
+        small().fit(np.arange(20.0).reshape(-1, 1), np.ones(20))
+    with pytest.raises(ValueError, match="inconsistent numbers of samples"):
+        small().fit(np.ones((5, 1)), np.ones(4))
+    fitted = small().fit(*koza1(20))
+    with pytest.raises(ValueError, match="features"):
+        fitted.predict(np.ones((3, 2)))
+
+
+def test_pickle_round_trips():
+    x, y = koza1()
+    model = small().fit(x, y)
+    back = pickle.loads(pickle.dumps(model))
+    np.testing.assert_array_equal(back.predict(x), model.predict(x))
+    assert back.get_params() == model.get_params()
+
+
+def test_pandas_column_names_become_variable_names():
+    pd = pytest.importorskip("pandas")
+    x, y = koza1()
+    frame = pd.DataFrame({"speed": x[:, 0]})
+    model = small().fit(frame, y)
+    assert "speed" in model.model_
+    assert list(model.feature_names_in_) == ["speed"]
+
+
+def test_sympy_gives_the_formula():
+    sympy = pytest.importorskip("sympy")
+    x, y = koza1()
+    model = small().fit(x, y)
+    expression = model.sympy()
+    f = sympy.lambdify(sympy.Symbol("x0"), expression, "numpy")
+    np.testing.assert_allclose(f(x[:, 0]), model.predict(x), rtol=1e-9, atol=1e-9)
+
+
+def test_clone_and_set_params():
+    from sklearn.base import clone
+
+    model = small(random_state=3)
+    copy = clone(model)
+    assert copy.get_params() == model.get_params()
+    copy.set_params(generations=2)
+    assert copy.generations == 2 and model.generations == 10
+
+
+def gpcal_binary():
+    """The CLI built beside this package (`cargo test` builds target/debug/gpcal)."""
+    import os
+    import pathlib
+
+    if os.environ.get("GPCAL_BIN"):
+        return pathlib.Path(os.environ["GPCAL_BIN"])
+    root = pathlib.Path(__file__).resolve().parents[3]
+    for profile in ("debug", "release"):
+        candidate = root / "target" / profile / "gpcal"
+        if candidate.exists():
+            return candidate
+    return None
+
+
+def test_the_model_is_the_file_the_cli_writes(tmp_path):
+    import subprocess
+
+    binary = gpcal_binary()
+    if binary is None:
+        pytest.skip("no gpcal binary (build it with `cargo build -p gpcal-cli` or set GPCAL_BIN)")
+    x, y = koza1()
+    data = tmp_path / "koza1.csv"
+    data.write_text("x0,y\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in zip(x[:, 0], y)))
+    out = tmp_path / "model.json"
+    subprocess.run(
+        [str(binary), "regress", "--data", str(data), "--target", "y", "--population", "200",
+         "--generations", "10", "--seed", "4", "--quiet", "-o", str(out)],
+        check=True,
+    )
+    model = small(random_state=4).fit(x, y)
+    assert out.read_text() == model.model_json_
+
+
+def test_passes_scikit_learns_estimator_checks():
+    from sklearn.utils.estimator_checks import check_estimator
+
+    results = check_estimator(gpcal.SymbolicRegressor(population_size=50, generations=3), on_fail=None)
+    failed = [(r["check_name"], str(r["exception"])) for r in results if r["status"] == "failed"]
+    assert not failed, failed
+    skipped = {r["check_name"] for r in results if r["status"] == "skipped"}
+    # check_array_api_input runs only with SCIPY_ARRAY_API=1 and an array-API
+    # library installed; gpcal reads NumPy arrays (anything np.asarray takes).
+    assert skipped <= {"check_array_api_input"}, skipped
+
+
+def test_the_readme_quick_starts_run_as_written():
+    import pathlib
+    import re
+
+    here = pathlib.Path(__file__).resolve().parent
+    for readme in (here.parents[2] / "README.md", here.parent / "README.md"):
+        blocks = re.findall(r"```python\n(.*?)```", readme.read_text(), re.S)
+        assert blocks, f"{readme} has a Python quick start"
+        for block in blocks:
+            exec(compile(block, str(readme), "exec"), {})
