@@ -35,4 +35,7 @@ pub mod write;
 
 pub use error::{BadCell, CellProblem, TableError};
 pub use number::parse_number;
-pub use read::{Cells, Table, read_dataset, read_dataset_from, read_table, read_table_from};
+pub use read::{
+    Cells, Table, read_dataset, read_dataset_from, read_table, read_table_from,
+    read_table_keeping_text, read_table_keeping_text_from,
+};

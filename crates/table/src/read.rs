@@ -33,6 +33,9 @@ pub struct Table<T> {
 struct Column<T> {
     /// Empty once the column is known to hold text.
     values: Vec<T>,
+    /// Every cell as written, for the columns a caller asked to keep as text
+    /// (names, labels); `None` for the others, which cost nothing more.
+    cells: Option<Vec<String>>,
     /// The first cell that is not a number (the column is then text).
     text: Option<BadCell>,
     /// The first empty, `NaN`, infinite or out-of-range cell (kept as `NaN` or infinity).
@@ -76,6 +79,12 @@ impl<T: Real> Table<T> {
             name: shown(name),
             known: name_list(&self.names),
         })
+    }
+
+    /// Column `k`'s cells as written (trimmed), when it was read with
+    /// [`read_table_keeping_text`] naming it.
+    pub fn text_cells(&self, k: usize) -> Option<&[String]> {
+        self.columns[k].cells.as_deref()
     }
 
     /// Whether column `k` holds only numbers (possibly `NaN` or empty cells).
@@ -178,6 +187,20 @@ impl<T: Real> Table<T> {
 
 /// Read a CSV file: a header of column names, then rows of cells.
 pub fn read_table<T: Real>(path: &Path) -> Result<Table<T>, TableError> {
+    read_table_keeping_text(path, &[])
+}
+
+/// Read CSV text from any reader; `path` only labels errors.
+pub fn read_table_from<T: Real, R: Read>(reader: R, path: &Path) -> Result<Table<T>, TableError> {
+    read_in_chunks(reader, path, CHUNK_BYTES, &[])
+}
+
+/// [`read_table`], also keeping the cells of the columns named in `text`
+/// as written ([`Table::text_cells`]): labels such as a marker's name.
+pub fn read_table_keeping_text<T: Real>(
+    path: &Path,
+    text: &[&str],
+) -> Result<Table<T>, TableError> {
     let file = File::open(path).map_err(|reason| TableError::Io {
         path: path.to_owned(),
         reason,
@@ -188,12 +211,16 @@ pub fn read_table<T: Real>(path: &Path) -> Result<Table<T>, TableError> {
             reason: std::io::Error::new(std::io::ErrorKind::IsADirectory, "it is a directory"),
         });
     }
-    read_table_from(file, path)
+    read_in_chunks(file, path, CHUNK_BYTES, text)
 }
 
-/// Read CSV text from any reader; `path` only labels errors.
-pub fn read_table_from<T: Real, R: Read>(reader: R, path: &Path) -> Result<Table<T>, TableError> {
-    read_in_chunks(reader, path, CHUNK_BYTES)
+/// [`read_table_keeping_text`] from any reader; `path` only labels errors.
+pub fn read_table_keeping_text_from<T: Real, R: Read>(
+    reader: R,
+    path: &Path,
+    text: &[&str],
+) -> Result<Table<T>, TableError> {
+    read_in_chunks(reader, path, CHUNK_BYTES, text)
 }
 
 /// Read a CSV file whose every column must be finite numbers, as a dataset.
@@ -259,6 +286,7 @@ fn read_in_chunks<T: Real, R: Read>(
     reader: R,
     path: &Path,
     chunk_bytes: usize,
+    text: &[&str],
 ) -> Result<Table<T>, TableError> {
     let mut reader = BufReader::new(reader);
     let io_error = |reason: std::io::Error| {
@@ -284,13 +312,17 @@ fn read_in_chunks<T: Real, R: Read>(
         LineEnd::Newline => Box::new(reader),
         LineEnd::CarriageReturn => Box::new(CarriageReturns(reader)),
     };
+    let keep: Vec<bool> = names.iter().map(|n| text.contains(&n.as_str())).collect();
     let context = Context {
         path,
         names: &names,
+        keep: &keep,
     };
-    let mut columns: Vec<Column<T>> = (0..names.len())
-        .map(|_| Column {
+    let mut columns: Vec<Column<T>> = keep
+        .iter()
+        .map(|&kept| Column {
             values: Vec::new(),
+            cells: kept.then(Vec::new),
             text: None,
             invalid: None,
         })
@@ -365,6 +397,8 @@ const PIECE_BYTES: usize = 256 << 10;
 struct Context<'a> {
     path: &'a Path,
     names: &'a [String],
+    /// Per column: whether its cells are kept as text too.
+    keep: &'a [bool],
 }
 
 /// Read until `buffer` is full or the input ends; the number of bytes read.
@@ -433,6 +467,9 @@ fn parse_chunk<T: Real>(
             } else {
                 column.values = Vec::new();
             }
+            if let (Some(all), Some(more)) = (&mut column.cells, &mut values.cells) {
+                all.append(more);
+            }
         }
         blank_lines.extend(piece.blank_lines.iter().map(|b| b + lines));
         *rows += piece.lines - piece.blank_lines.len();
@@ -471,8 +508,9 @@ fn parse_piece<T: Real>(piece: &[u8], context: &Context) -> Result<Piece<T>, Tab
     };
     let width = context.names.len();
     let mut columns: Vec<Column<T>> = (0..width)
-        .map(|_| Column {
+        .map(|k| Column {
             values: Vec::with_capacity(piece.len() / (4 * width) + 1),
+            cells: context.keep[k].then(Vec::new),
             text: None,
             invalid: None,
         })
@@ -535,6 +573,9 @@ fn parse_piece<T: Real>(piece: &[u8], context: &Context) -> Result<Piece<T>, Tab
 /// Parse one cell onto its column, noting the first cell of each kind of trouble.
 #[inline]
 fn take_cell<T: Real>(column: &mut Column<T>, cell: &[u8], line: usize, name: &str) {
+    if let Some(cells) = &mut column.cells {
+        cells.push(String::from_utf8_lossy(cell).into_owned());
+    }
     if column.text.is_some() {
         return;
     }
@@ -587,6 +628,34 @@ mod tests {
 
     fn table(text: &str) -> Table<f64> {
         read_table_from(text.as_bytes(), Path::new("t.csv")).unwrap()
+    }
+
+    #[test]
+    fn text_columns_are_kept_as_written_when_asked() {
+        let text = "x,marker,note\n1,A,hello\n2, \"B, left\" ,x\n3,7,y\n";
+        let t: Table<f64> =
+            read_table_keeping_text_from(text.as_bytes(), Path::new("t.csv"), &["marker"]).unwrap();
+        let k = t.find("marker").unwrap();
+        assert_eq!(t.text_cells(k).unwrap(), ["A", "B, left", "7"]);
+        assert!(
+            t.text_cells(t.find("note").unwrap()).is_none(),
+            "only what was asked"
+        );
+        assert_eq!(t.column(0, Cells::Finite).unwrap(), [1.0, 2.0, 3.0]);
+        // Kept across the parallel pieces and chunks of a long file.
+        let long: String = std::iter::once("x,marker\n".to_string())
+            .chain((0..200_000).map(|i| format!("{i},m{}\n", i % 3)))
+            .collect();
+        let t: Table<f64> =
+            read_table_keeping_text_from(long.as_bytes(), Path::new("t.csv"), &["marker"]).unwrap();
+        let cells = t.text_cells(1).unwrap();
+        assert_eq!(cells.len(), 200_000);
+        assert!(
+            cells
+                .iter()
+                .enumerate()
+                .all(|(i, c)| *c == format!("m{}", i % 3))
+        );
     }
 
     #[test]
@@ -745,12 +814,12 @@ mod tests {
         assert_eq!(f32s.column(1)[2], 6.25);
         // Tiny chunks: lines cut at chunk ends, and lines longer than a chunk.
         for chunk in [7, 100, 4096] {
-            let small = read_in_chunks::<f64, _>(text.as_bytes(), Path::new("t.csv"), chunk)
+            let small = read_in_chunks::<f64, _>(text.as_bytes(), Path::new("t.csv"), chunk, &[])
                 .unwrap()
                 .into_dataset()
                 .unwrap();
             assert_eq!(small, d);
-            let err = read_in_chunks::<f64, _>(broken.as_bytes(), Path::new("t.csv"), chunk)
+            let err = read_in_chunks::<f64, _>(broken.as_bytes(), Path::new("t.csv"), chunk, &[])
                 .unwrap()
                 .into_dataset();
             assert!(err.unwrap_err().to_string().contains("line 45002"));
