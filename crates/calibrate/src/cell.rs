@@ -12,6 +12,8 @@
 use glam::DAffine3;
 use gpcal_kinematics::Robot;
 
+use crate::measurement::MeasurementSet;
+
 /// The frame targets are given in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -42,8 +44,12 @@ pub struct Cell {
     /// Device frame <- robot frame: everything the calibration found about
     /// where the robot stands.
     pub measurement_from_robot: DAffine3,
-    /// Flange <- marker: the point (and, with orientation, frame) measured.
+    /// Flange <- marker: the point (and, with orientation, frame) measured
+    /// (the first, when the device measured several).
     pub marker: DAffine3,
+    /// Every marker by name when the device measured several (the first is
+    /// `marker`); empty for one.
+    pub markers: Vec<(String, DAffine3)>,
 }
 
 impl Cell {
@@ -57,8 +63,65 @@ impl Cell {
         Cell {
             measurement_from_robot: measured.base * nominal.base.inverse(),
             marker: measured.tool,
+            markers: Vec::new(),
             robot,
         }
+    }
+
+    /// This cell with several markers: `names[k]` at `frames[k]` (flange <-
+    /// marker; the first is the measured chain's tool). One name or none
+    /// leaves the cell as it was.
+    pub fn with_markers(mut self, names: &[String], frames: &[DAffine3]) -> Cell {
+        if names.len() > 1 {
+            self.markers = names.iter().cloned().zip(frames.iter().copied()).collect();
+        }
+        self
+    }
+
+    /// The first marker's frame <- each marker a pose of `set` names, by name
+    /// (what [`MeasurementSet::with_marker_offsets`] takes). Refused when the
+    /// data and the cell do not name the same markers.
+    ///
+    /// [`MeasurementSet::with_marker_offsets`]: crate::measurement::MeasurementSet::with_marker_offsets
+    pub fn marker_offsets_for(&self, set: &MeasurementSet) -> Result<Vec<DAffine3>, String> {
+        let known: Vec<&str> = self.markers.iter().map(|(n, _)| n.as_str()).collect();
+        match (set.markers.is_empty(), self.markers.is_empty()) {
+            (true, true) => return Ok(vec![DAffine3::IDENTITY]),
+            (true, false) => {
+                return Err(format!(
+                    "the model was calibrated with markers {}: the data needs a `marker` column naming which",
+                    known.join(", ")
+                ));
+            }
+            _ => {}
+        }
+        let first = self.marker.inverse();
+        set.markers
+            .iter()
+            .map(|name| {
+                if self.markers.is_empty() {
+                    // One marker calibrated: a file naming it by one name still fits.
+                    return if set.markers.len() == 1 {
+                        Ok(DAffine3::IDENTITY)
+                    } else {
+                        Err(format!(
+                            "the data names markers {} but the model was calibrated with one",
+                            set.markers.join(", ")
+                        ))
+                    };
+                }
+                self.markers
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, frame)| first * *frame)
+                    .ok_or_else(|| {
+                        format!(
+                            "marker `{name}` is not one the model was calibrated with ({})",
+                            known.join(", ")
+                        )
+                    })
+            })
+            .collect()
     }
 
     /// The chain as the device sees it: based in its frame, the marker as tool.

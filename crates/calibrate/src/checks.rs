@@ -28,8 +28,10 @@ fn finite(set: &MeasurementSet) {
 /// `a` and `b` hold the same measurements (orientations to rounding).
 fn same_set(a: &MeasurementSet, b: &MeasurementSet) {
     assert_eq!(a.extra_names, b.extra_names);
+    assert_eq!(a.markers, b.markers);
     assert_eq!(a.len(), b.len());
     for (x, y) in a.measurements.iter().zip(&b.measurements) {
+        assert_eq!(x.marker, y.marker);
         assert_eq!(x.q, y.q);
         assert_eq!(x.position, y.position);
         assert_eq!(x.position_std, y.position_std);

@@ -28,6 +28,8 @@ pub struct Commander {
     nominal: Robot,
     model: Box<dyn PoseModel>,
     extra_inputs: Vec<String>,
+    /// The first marker <- the marker `Marker` targets are of (identity: the first).
+    aimed: DAffine3,
 }
 
 impl CalibrationModel {
@@ -38,6 +40,7 @@ impl CalibrationModel {
             nominal: self.registered_nominal(label)?,
             model: self.pose_model(label)?,
             extra_inputs: self.extra_inputs().to_vec(),
+            aimed: DAffine3::IDENTITY,
         })
     }
 }
@@ -46,6 +49,24 @@ impl Commander {
     /// The calibrated robot (its joints, limits, base and tool).
     pub fn robot(&self) -> &Robot {
         &self.cell.robot
+    }
+
+    /// Marker targets ([`TargetPoint::Marker`]) are of the marker `name`
+    /// (one the model was calibrated with), not the first.
+    pub fn aim_marker(&mut self, name: &str) -> Result<(), CalibrateError> {
+        let names: Vec<&str> = self.cell.markers.iter().map(|(n, _)| n.as_str()).collect();
+        let Some((_, frame)) = self.cell.markers.iter().find(|(n, _)| n == name) else {
+            return Err(CalibrateError::Options(if names.is_empty() {
+                format!("marker `{name}`: the model was calibrated with one unnamed marker")
+            } else {
+                format!(
+                    "marker `{name}` is not one the model was calibrated with ({})",
+                    names.join(", ")
+                )
+            }));
+        };
+        self.aimed = self.cell.marker.inverse() * *frame;
+        Ok(())
     }
 
     /// The extra inputs (columns beside the pose) the layer reads, in order.
@@ -90,7 +111,13 @@ impl Commander {
         let prepared: Vec<((DAffine3, Measurement), Option<String>)> = (0..targets.len())
             .into_par_iter()
             .map(|row| {
-                let target = self.cell.marker_target(&targets[row], frame, point);
+                let target = match point {
+                    // The first marker's pose that puts the aimed one there.
+                    TargetPoint::Marker => {
+                        self.cell.marker_target(&targets[row], frame, point) * self.aimed.inverse()
+                    }
+                    TargetPoint::Tool => self.cell.marker_target(&targets[row], frame, point),
+                };
                 let (near, why) = match self.nominal.ik(&target, seed) {
                     Ok(s) => (s.q.into_vec(), None),
                     Err(e) => (seed.to_vec(), Some(format!("nominal model: {e}"))),
@@ -101,6 +128,8 @@ impl Commander {
                     orientation: Some(target.matrix3),
                     position_std: None,
                     extra: extras.iter().map(|column| column[row]).collect(),
+                    marker: 0,
+                    marker_offset: glam::DAffine3::IDENTITY,
                 };
                 ((target, m), why)
             })

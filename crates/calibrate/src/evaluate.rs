@@ -130,7 +130,7 @@ pub fn forward_errors(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<f64> {
 pub fn forward_residuals(model: &dyn PoseModel, set: &MeasurementSet) -> Vec<Option<DVec3>> {
     set.measurements
         .iter()
-        .map(|m| model.predict(m).map(|p| m.position - p.translation))
+        .map(|m| model.predict(m).map(|p| m.position - m.marker_position(&p)))
         .collect()
 }
 
@@ -156,7 +156,7 @@ pub fn accuracy(model: &dyn PoseModel, set: &MeasurementSet, reality: &Reality) 
         .iter()
         .filter_map(|m| {
             let measured = m.orientation?;
-            let predicted = model.predict(m)?;
+            let predicted = model.predict(m)? * m.marker_offset;
             Some(angle_between(&measured, &predicted.matrix3).to_degrees())
         })
         .collect();
@@ -219,21 +219,25 @@ fn compensation_error(
 ) -> Option<f64> {
     let orientation: DMat3 = match m.orientation {
         Some(r) => r,
-        None => model.predict(m)?.matrix3,
+        None => (model.predict(m)? * m.marker_offset).matrix3,
     };
-    let target = DAffine3 {
+    // The measured marker's target, as the first marker's (what models command).
+    let target = m.first_marker_target(&DAffine3 {
         matrix3: orientation,
         translation: m.position,
-    };
+    });
     let q = model.command(&target, m)?;
     match reality {
         Reality::Simulated(simulator) => {
             let temperature = temperature.map_or(REFERENCE_C, |k| m.extra[k]);
-            let reached = simulator.reached(&q, temperature).ok()?;
+            let reached = simulator.reached_marker(&q, temperature, m.marker).ok()?;
             Some((reached.translation - m.position).length())
         }
         Reality::FirstOrder(robot) => {
-            let jacobian = robot.jacobian(&m.q).ok()?;
+            // The Jacobian at the measured marker (its lever arm, not the first's).
+            let mut at_marker = (*robot).clone();
+            at_marker.tool = robot.tool * m.marker_offset;
+            let jacobian = at_marker.jacobian(&m.q).ok()?;
             let mut moved = DVec3::ZERO;
             for (column, (a, b)) in jacobian.columns.iter().zip(q.iter().zip(&m.q)) {
                 moved += DVec3::new(column[0], column[1], column[2]) * (a - b);
@@ -271,10 +275,13 @@ mod tests {
             orientation: None,
             position_std: None,
             extra: Vec::new(),
+            marker: 0,
+            marker_offset: glam::DAffine3::IDENTITY,
         };
         let set = MeasurementSet {
             extra_names: Vec::new(),
             unreadable: Vec::new(),
+            markers: Vec::new(),
             measurements: vec![
                 // The stretched zero pose: elbow and wrist singular at once.
                 pose(vec![0.0, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0]),

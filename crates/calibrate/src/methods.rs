@@ -195,6 +195,10 @@ pub fn fit_all(
         let (calibration, base_s) = slot.as_ref().expect("filled above");
         let start = Instant::now();
         let base = &calibration.robot;
+        // The layers model the first marker; each pose's own marker is where
+        // this base placed it.
+        let placed = set.with_marker_offsets(&calibration.marker_offsets());
+        let set = &placed;
         let correction = match method {
             Method::Nominal | Method::Parametric => None,
             Method::GpInverse => Some(Correction::Inverse(InverseCorrection::fit(

@@ -13,22 +13,29 @@ use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
 use crate::methods::{Correction, Fitted};
 use crate::pose_model::PoseModel;
-use crate::truth::Frame;
+use crate::truth::{Frame, NamedMarker};
 
 pub const MODEL_FORMAT: &str = "gpcal-calibration";
-/// Version 3: `robot` keeps the description's base and tool, and the
-/// registration holds where the device's frame and the marker are (version
-/// 2 folded them into the robot's base and tool). Version 2 changed the
-/// correction features to the marker. Older files are refused: refit them.
-pub const MODEL_VERSION: u32 = 3;
+/// Version 4: the registration names every marker when the device measured
+/// several (version 3 files, one marker, are read as they are). Version 3:
+/// `robot` keeps the description's base and tool, and the registration holds
+/// where the device's frame and the marker are (version 2 folded them into
+/// the robot's base and tool). Older files are refused: refit them.
+pub const MODEL_VERSION: u32 = 4;
+/// The oldest version this build reads.
+const OLDEST_VERSION: u32 = 3;
 
 /// Where the measurement device and its marker are (see [`Cell`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Registration {
     /// Device frame <- robot frame.
     pub measurement_from_robot: Frame,
-    /// Flange <- marker (translation in m).
+    /// Flange <- marker (translation in m); the first when there are several.
     pub marker: Frame,
+    /// Every marker by name when the device measured several (the first is
+    /// `marker`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub markers: Vec<NamedMarker>,
 }
 
 /// One parameter's identified deviation.
@@ -114,7 +121,7 @@ impl CalibrationModel {
         validation: Option<&Accuracy>,
     ) -> Self {
         let c = &fitted.calibration;
-        let cell = Cell::from_measured(nominal, &c.robot);
+        let cell = Cell::from_measured(nominal, &c.robot).with_markers(&c.marker_names, &c.markers);
         CalibrationModel {
             format: MODEL_FORMAT.into(),
             version: MODEL_VERSION,
@@ -125,6 +132,14 @@ impl CalibrationModel {
             registration: Registration {
                 measurement_from_robot: Frame::from_affine(&cell.measurement_from_robot),
                 marker: Frame::from_affine(&cell.marker),
+                markers: cell
+                    .markers
+                    .iter()
+                    .map(|(name, frame)| NamedMarker {
+                        name: name.clone(),
+                        frame: Frame::from_affine(frame),
+                    })
+                    .collect(),
             },
             parameters: c
                 .estimates
@@ -200,9 +215,12 @@ impl CalibrationModel {
                 "format is `{format}`, expected `{MODEL_FORMAT}` (a model from `gpcal calibrate -o`)"
             )));
         }
-        if value.get("version").and_then(|v| v.as_u64()) != Some(u64::from(MODEL_VERSION)) {
+        let version = value.get("version").and_then(|v| v.as_u64());
+        if !version
+            .is_some_and(|v| (u64::from(OLDEST_VERSION)..=u64::from(MODEL_VERSION)).contains(&v))
+        {
             return Err(bad(format!(
-                "`version` is {}; this gpcal reads version {MODEL_VERSION} (refit with `gpcal calibrate -o`)",
+                "`version` is {}; this gpcal reads versions {OLDEST_VERSION} to {MODEL_VERSION} (refit with `gpcal calibrate -o`)",
                 value
                     .get("version")
                     .map_or("missing".to_string(), |v| v.to_string())
@@ -236,9 +254,11 @@ impl CalibrationModel {
         let Registration {
             measurement_from_robot: placement,
             marker,
+            markers,
         } = &self.registration;
         let numbers = [placement, marker]
             .into_iter()
+            .chain(markers.iter().map(|m| &m.frame))
             .flat_map(|f| f.xyz.iter().chain(&f.rpy));
         if let Some(v) = numbers.clone().find(|v| !v.is_finite()) {
             return Err(bad(format!(
@@ -250,10 +270,31 @@ impl CalibrationModel {
             .iter()
             .any(|v| v.abs() > crate::measurement_csv::MAX_POSITION_M)
             || marker.xyz.iter().any(|v| v.abs() > 10.0)
+            || markers
+                .iter()
+                .any(|m| m.frame.xyz.iter().any(|v| v.abs() > 10.0))
         {
             return Err(bad(
                 "`registration` puts the robot or marker beyond any measurement's reach".into(),
             ));
+        }
+        if let Some(first) = markers.first() {
+            let mut seen = std::collections::HashSet::new();
+            if first.frame != *marker || markers.len() < 2 {
+                return Err(bad(
+                    "`registration.markers` must list two or more markers, the first at `marker`"
+                        .into(),
+                ));
+            }
+            if let Some(m) = markers
+                .iter()
+                .find(|m| m.name.trim().is_empty() || !seen.insert(&m.name))
+            {
+                return Err(bad(format!(
+                    "`registration.markers`: the name `{}` is empty or given twice",
+                    m.name
+                )));
+            }
         }
         for p in &self.parameters {
             if ![p.nominal, p.delta, p.sigma].iter().all(|v| v.is_finite()) {
@@ -283,6 +324,12 @@ impl CalibrationModel {
             robot: self.calibrated_robot(path)?,
             measurement_from_robot: self.registration.measurement_from_robot.to_affine(),
             marker: self.registration.marker.to_affine(),
+            markers: self
+                .registration
+                .markers
+                .iter()
+                .map(|m| (m.name.clone(), m.frame.to_affine()))
+                .collect(),
         })
     }
 

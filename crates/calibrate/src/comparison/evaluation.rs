@@ -33,6 +33,12 @@ impl CalibrationModel {
         let set = set
             .with_extras(self.extra_inputs())
             .map_err(|e| CalibrateError::Options(format!("{data}: {e}")))?;
+        // Each pose's marker where the calibration placed it.
+        let offsets = self
+            .cell(label)?
+            .marker_offsets_for(&set)
+            .map_err(|e| CalibrateError::Options(format!("{data}: {e}")))?;
+        let set = set.with_marker_offsets(&offsets);
         if let Some(twin) = twin {
             twin.check_twin_of(&self.nominal_robot(label)?)?;
         }

@@ -165,9 +165,15 @@ pub fn compare(
         };
         let scoring = std::time::Instant::now();
         let model = fitted.model();
-        let train = accuracy(model.as_ref(), &poses.fit, &reality);
-        let validation = accuracy(model.as_ref(), &poses.validation, &reality);
-        let validation_residuals_m = forward_residuals(model.as_ref(), &poses.validation);
+        // Each pose's marker where this method placed it.
+        let offsets = fitted.calibration.marker_offsets();
+        let (fit_set, validation_set) = (
+            poses.fit.with_marker_offsets(&offsets),
+            poses.validation.with_marker_offsets(&offsets),
+        );
+        let train = accuracy(model.as_ref(), &fit_set, &reality);
+        let validation = accuracy(model.as_ref(), &validation_set, &reality);
+        let validation_residuals_m = forward_residuals(model.as_ref(), &validation_set);
         let validation_errors_m = validation_residuals_m
             .iter()
             .map(|r| r.map_or(f64::INFINITY, |r| r.length()))

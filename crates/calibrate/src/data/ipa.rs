@@ -94,6 +94,7 @@ pub fn parse_ipa(text: &str, path: &Path) -> Result<IpaImport, CalibrateError> {
         set: MeasurementSet {
             extra_names: vec![TEMPERATURE_COLUMN.into()],
             unreadable: Vec::new(),
+            markers: Vec::new(),
             measurements,
         },
         skipped,
@@ -220,6 +221,8 @@ impl<'a> IpaLayout<'a> {
             orientation: None,
             position_std: self.has_std.then(|| DVec3::new(mm(10), mm(11), mm(12))),
             extra: vec![values[9]],
+            marker: 0,
+            marker_offset: glam::DAffine3::IDENTITY,
         }))
     }
 }

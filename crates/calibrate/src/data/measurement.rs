@@ -1,6 +1,6 @@
 //! A measurement set: what the robot was commanded and where it was measured.
 
-use glam::{DMat3, DVec3};
+use glam::{DAffine3, DMat3, DVec3};
 
 /// One measured pose.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,6 +15,45 @@ pub struct Measurement {
     pub position_std: Option<DVec3>,
     /// Extra inputs (temperature, payload, ...), in the order of [`MeasurementSet::extra_names`].
     pub extra: Vec<f64>,
+    /// The marker measured, an index into [`MeasurementSet::markers`] (0
+    /// when the file names none).
+    pub marker: usize,
+    /// The first marker's frame <- this pose's marker, as the model being
+    /// fitted or scored places them: models predict the first marker, and
+    /// this carries a prediction to the marker measured. The identity for
+    /// the first marker and before a calibration placed the others.
+    pub marker_offset: DAffine3,
+}
+
+impl Measurement {
+    /// A pose measured with the first (or only) marker.
+    pub fn new(
+        q: Vec<f64>,
+        position: DVec3,
+        orientation: Option<DMat3>,
+        position_std: Option<DVec3>,
+        extra: Vec<f64>,
+    ) -> Measurement {
+        Measurement {
+            q,
+            position,
+            orientation,
+            position_std,
+            extra,
+            marker: 0,
+            marker_offset: DAffine3::IDENTITY,
+        }
+    }
+
+    /// The position of this pose's marker when the first marker is at `pose`.
+    pub fn marker_position(&self, pose: &DAffine3) -> DVec3 {
+        (*pose * self.marker_offset).translation
+    }
+
+    /// The first marker's pose that puts this pose's marker at `target`.
+    pub fn first_marker_target(&self, target: &DAffine3) -> DAffine3 {
+        *target * self.marker_offset.inverse()
+    }
 }
 
 /// Fewest distinct joint configurations a calibration accepts: fewer cannot
@@ -33,6 +72,9 @@ pub struct MeasurementSet {
     /// non-finite cells), with the reason: said if a model asks for one.
     pub unreadable: Vec<(String, String)>,
     pub measurements: Vec<Measurement>,
+    /// The markers' names in order of first appearance (the file's `marker`
+    /// column); empty when it has none (one marker).
+    pub markers: Vec<String>,
 }
 
 impl MeasurementSet {
@@ -42,6 +84,25 @@ impl MeasurementSet {
 
     pub fn is_empty(&self) -> bool {
         self.measurements.is_empty()
+    }
+
+    /// How many markers the poses were measured with.
+    pub fn marker_count(&self) -> usize {
+        self.markers.len().max(1)
+    }
+
+    /// Marker `k`'s name (`marker` when the file names none).
+    pub fn marker_name(&self, k: usize) -> &str {
+        self.markers.get(k).map_or("marker", String::as_str)
+    }
+
+    /// This set with `offsets[k]` (first marker <- marker `k`) on every pose of marker `k`.
+    pub fn with_marker_offsets(&self, offsets: &[DAffine3]) -> MeasurementSet {
+        let mut set = self.clone();
+        for m in &mut set.measurements {
+            m.marker_offset = offsets.get(m.marker).copied().unwrap_or(DAffine3::IDENTITY);
+        }
+        set
     }
 
     /// Joint count (every measurement has the same).
@@ -112,6 +173,7 @@ impl MeasurementSet {
                 .iter()
                 .map(|&i| self.measurements[i].clone())
                 .collect(),
+            markers: self.markers.clone(),
         }
     }
 }
@@ -144,6 +206,7 @@ impl MeasurementSet {
         Ok(MeasurementSet {
             extra_names: names.to_vec(),
             unreadable: self.unreadable.clone(),
+            markers: self.markers.clone(),
             measurements: self
                 .measurements
                 .iter()

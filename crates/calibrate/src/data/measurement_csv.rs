@@ -8,6 +8,7 @@
 //! | `x_m, y_m, z_m` (or `_mm`) | measured tool-point position, measurement frame |
 //! | `roll_rad, pitch_rad, yaw_rad` (or `_deg`), optional | measured orientation, fixed axes `Rz(yaw) Ry(pitch) Rx(roll)` |
 //! | `std_x_m, std_y_m, std_z_m` (or `_mm`), optional | per-axis standard deviation of the position |
+//! | `marker`, optional | the name of the marker (nest, target) measured, when several were |
 //! | anything else, e.g. `temperature_c` | extra inputs, kept by name |
 //!
 //! Units are read from each header, so files in mm and degrees load as they are;
@@ -30,6 +31,8 @@ use crate::measurement::{Measurement, MeasurementSet};
 pub const MAX_POSITION_M: f64 = 1000.0;
 /// Largest standard deviation a position may carry (m).
 pub const MAX_STD_M: f64 = 1.0;
+/// The column naming each pose's marker.
+pub const MARKER_COLUMN: &str = "marker";
 
 /// Reads a measurement file. `robot` checks the joint columns (count and
 /// units) and every commanded joint against its limits.
@@ -37,7 +40,7 @@ pub fn read_measurements(
     path: &Path,
     robot: Option<&Robot>,
 ) -> Result<MeasurementSet, CalibrateError> {
-    let table = gpcal_table::read_table::<f64>(path)?;
+    let table = gpcal_table::read_table_keeping_text::<f64>(path, &[MARKER_COLUMN])?;
     from_table(&table, robot)
 }
 
@@ -47,7 +50,11 @@ pub fn parse_measurements(
     path: &Path,
     robot: Option<&Robot>,
 ) -> Result<MeasurementSet, CalibrateError> {
-    let table = gpcal_table::read_table_from::<f64, _>(text.as_bytes(), path)?;
+    let table = gpcal_table::read_table_keeping_text_from::<f64, _>(
+        text.as_bytes(),
+        path,
+        &[MARKER_COLUMN],
+    )?;
     from_table(&table, robot)
 }
 
@@ -58,6 +65,8 @@ struct Layout {
     position: [Located; 3],
     orientation: Option<[Located; 3]>,
     std: Option<[Located; 3]>,
+    /// The `marker` column.
+    marker: Option<usize>,
     /// Other columns holding numbers: extra inputs, kept by name.
     extra: Vec<usize>,
     /// Other columns that do not (notes, ids): left out, with the reason.
@@ -233,6 +242,10 @@ impl Layout {
             Quantity::Length,
             "standard deviations need all of std_x, std_y and std_z columns",
         )?;
+        let marker = names.iter().position(|n| n == MARKER_COLUMN);
+        if let Some(k) = marker {
+            header.used[k] = true;
+        }
         let (extra, unreadable) = (0..names.len())
             .filter(|&i| !header.used[i])
             .partition(|&i| table.check(i, Cells::Finite).is_ok());
@@ -241,6 +254,7 @@ impl Layout {
             position,
             orientation,
             std,
+            marker,
             extra,
             unreadable,
         })
@@ -323,6 +337,8 @@ impl Rows<'_> {
             }),
             position_std,
             extra: extra.collect(),
+            marker: 0,
+            marker_offset: glam::DAffine3::IDENTITY,
         })
     }
 
@@ -367,11 +383,16 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
         layout: &layout,
         robot,
     };
-    let measurements = (0..table.rows())
+    let mut measurements: Vec<Measurement> = (0..table.rows())
         .map(|row| rows.measurement(row))
         .collect::<Result<_, _>>()?;
+    let markers = match layout.marker {
+        Some(k) => marker_names(table, k, &mut measurements)?,
+        None => Vec::new(),
+    };
     let names = table.names();
     Ok(MeasurementSet {
+        markers,
         extra_names: layout.extra.iter().map(|&i| names[i].clone()).collect(),
         unreadable: layout
             .unreadable
@@ -386,6 +407,38 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
             .collect(),
         measurements,
     })
+}
+
+/// The names in column `k` (kept as text), in order of first appearance,
+/// and each measurement's index among them; an empty name is refused.
+fn marker_names(
+    table: &Table<f64>,
+    k: usize,
+    measurements: &mut [Measurement],
+) -> Result<Vec<String>, CalibrateError> {
+    let cells = table
+        .text_cells(k)
+        .expect("the marker column is read as text");
+    let mut names: Vec<String> = Vec::new();
+    for (row, (m, cell)) in measurements.iter_mut().zip(cells).enumerate() {
+        let name = cell.trim();
+        if name.is_empty() {
+            return Err(CalibrateError::BadCell {
+                path: table.path().to_owned(),
+                line: table.line_of(row),
+                column: MARKER_COLUMN.into(),
+                message: "no marker name".into(),
+            });
+        }
+        m.marker = match names.iter().position(|n| n == name) {
+            Some(index) => index,
+            None => {
+                names.push(name.to_string());
+                names.len() - 1
+            }
+        };
+    }
+    Ok(names)
 }
 
 /// The set as CSV text in `units`. `kinds` gives each joint's kind (prismatic
@@ -408,6 +461,10 @@ pub fn write_measurements(set: &MeasurementSet, kinds: &[JointKind], units: Unit
         header.extend(["std_x", "std_y", "std_z"].map(|a| format!("{a}_{length}")));
     }
     header.extend(set.extra_names.iter().cloned());
+    let named = !set.markers.is_empty();
+    if named {
+        header.push(MARKER_COLUMN.into());
+    }
 
     let mut out = gpcal_table::write::header_line(&header);
     out.push('\n');
@@ -429,7 +486,10 @@ pub fn write_measurements(set: &MeasurementSet, kinds: &[JointKind], units: Unit
             cells.extend(s.to_array().map(to_length));
         }
         cells.extend(&m.extra);
-        let line: Vec<String> = cells.iter().map(|v| v.to_string()).collect();
+        let mut line: Vec<String> = cells.iter().map(|v| v.to_string()).collect();
+        if named {
+            line.push(gpcal_table::write::csv_field(set.marker_name(m.marker)));
+        }
         out.push_str(&line.join(","));
         out.push('\n');
     }

@@ -30,9 +30,9 @@ pub struct ParametricOptions {
     pub use_orientation: bool,
     /// Marker position on the flange (m) to start registration from.
     pub tool_guess: DVec3,
-    /// A known registration (base pose in the measurement frame, marker on the
-    /// flange) to start from instead of the closed-form one.
-    pub registration: Option<(DAffine3, DVec3)>,
+    /// A known registration (base pose in the measurement frame, each marker
+    /// on the flange) to start from instead of the closed-form one.
+    pub registration: Option<(DAffine3, Vec<DVec3>)>,
     /// An orientation error weighs like the displacement it causes at this lever arm (m).
     pub orientation_lever_m: f64,
     /// Standard deviation of a weak prior on each length deviation (m) and angle
@@ -94,8 +94,13 @@ pub struct ParametricCalibration {
     pub robot: Robot,
     /// The registered nominal robot the deviations apply to.
     pub registered: Robot,
-    /// The registration it started from: base pose in the measurement frame, marker on the flange.
-    pub registration: (DAffine3, DVec3),
+    /// The registration it started from: base pose in the measurement frame,
+    /// each marker on the flange.
+    pub registration: (DAffine3, Vec<DVec3>),
+    /// Flange <- each marker, identified (the first is `robot`'s tool).
+    pub markers: Vec<DAffine3>,
+    /// The markers' names as the measurements give them (empty for one).
+    pub marker_names: Vec<String>,
     pub estimates: Vec<Estimate>,
     pub identifiability: Identifiability,
     pub iterations: usize,
@@ -109,6 +114,13 @@ pub struct ParametricCalibration {
 }
 
 impl ParametricCalibration {
+    /// The first marker's frame <- each marker: what carries a prediction of
+    /// the first marker to the one a pose measured
+    /// ([`MeasurementSet::with_marker_offsets`]).
+    pub fn marker_offsets(&self) -> Vec<DAffine3> {
+        offsets_of(&self.markers)
+    }
+
     /// Names of the parameters fixed as unidentifiable.
     pub fn fixed_names(&self) -> Vec<String> {
         self.estimates
@@ -133,17 +145,28 @@ pub fn calibrate(
             nominal.dof()
         )));
     }
-    let (base, tool) = match options.registration {
-        Some(known) => known,
+    let (base, tools) = match &options.registration {
+        Some(known) => known.clone(),
         None => register(nominal, set, options.tool_guess)?,
     };
+    if tools.len() != set.marker_count() {
+        return Err(CalibrateError::Measurements(format!(
+            "the registration places {} marker(s); the poses name {}",
+            tools.len(),
+            set.marker_count()
+        )));
+    }
+    let markers: Vec<DAffine3> = tools
+        .iter()
+        .map(|t| DAffine3::from_translation(*t))
+        .collect();
     // The registration is of the bare chain (flange to link 0): its base is
     // the device's view of link 0, its tool the marker on the flange. The
     // description's own base and tool are not what the device saw.
     let mut registered = nominal.clone();
     registered.base = base;
-    registered.tool = DAffine3::from_translation(tool);
-    let problem = Problem::new(nominal, &registered, set, options)?;
+    registered.tool = markers[0];
+    let problem = Problem::new(nominal, &registered, &markers, set, options)?;
     let rows = problem.measurement_rows;
 
     // Identifiability is a property of the poses alone: leave the prior rows out.
@@ -154,6 +177,7 @@ pub fn calibrate(
         .into_owned();
     let identifiability = analyse(&start, set.len());
     let active = identifiability.active.clone();
+    check_markers_placed(&problem, &active, set)?;
     // Measurement standard deviations describe the device, not what the model
     // cannot explain. A short first fit measures the actual residual level; the
     // prior is then weighed against that level, so on real data (misfit well above
@@ -183,6 +207,7 @@ pub fn calibrate(
     let sigmas = standard_errors(&result.jacobian, result.cost, rows);
     let (chosen, deltas, coefficients) = problem.split(&active, &result.x);
     let mut robot = params::apply(&registered, &chosen, &deltas);
+    let identified_markers = params::apply_markers(&markers, &chosen, &deltas);
     robot.source = format!(
         "gpcal parametric calibration of {} on {} poses",
         nominal.name,
@@ -203,12 +228,15 @@ pub fn calibrate(
             }
         })
         .collect();
-    let rms_position_m = rms_position(&robot, set);
+    let offsets = offsets_of(&identified_markers);
+    let rms_position_m = rms_position(&robot, &set.with_marker_offsets(&offsets));
     let joint_error_coefficients = problem.joint_basis.is_some().then_some(coefficients);
     Ok(ParametricCalibration {
         robot,
         registered,
-        registration: (base, tool),
+        registration: (base, tools),
+        markers: identified_markers,
+        marker_names: set.markers.clone(),
         estimates,
         identifiability,
         iterations: result.iterations,
@@ -229,7 +257,8 @@ pub(crate) fn parameter_jacobian(robot: &Robot, set: &MeasurementSet) -> DMatrix
         joint_errors: false,
         ..ParametricOptions::default()
     };
-    let problem = Problem::new(robot, robot, set, &options)
+    let markers = [robot.tool];
+    let problem = Problem::new(robot, robot, &markers, set, &options)
         .expect("planning sets have more rows than parameters");
     let all: Vec<usize> = (0..problem.columns).collect();
     problem
@@ -244,6 +273,8 @@ pub(crate) fn parameter_jacobian(robot: &Robot, set: &MeasurementSet) -> DMatrix
 /// of every pose, plus a prior row per parameter.
 struct Problem<'a> {
     registered: &'a Robot,
+    /// Flange <- each marker as registered (the first is `registered`'s tool).
+    markers: &'a [DAffine3],
     set: &'a MeasurementSet,
     options: &'a ParametricOptions,
     parameters: Vec<Parameter>,
@@ -263,13 +294,14 @@ impl<'a> Problem<'a> {
     fn new(
         nominal: &Robot,
         registered: &'a Robot,
+        markers: &'a [DAffine3],
         set: &'a MeasurementSet,
         options: &'a ParametricOptions,
     ) -> Result<Problem<'a>, CalibrateError> {
         let orientation = options.use_orientation && set.has_orientation();
-        let parameters: Vec<Parameter> = params::layout(registered, orientation)
+        let parameters: Vec<Parameter> = params::layout(registered, markers.len(), orientation)
             .into_iter()
-            .filter(|p| options.geometry || matches!(p.part, Part::Base | Part::Tool))
+            .filter(|p| options.geometry || matches!(p.part, Part::Base | Part::Tool(_)))
             .collect();
         let rows_per_pose = if orientation { 6 } else { 3 };
         let measurement_rows = rows_per_pose * set.len();
@@ -298,6 +330,7 @@ impl<'a> Problem<'a> {
         let columns = geometric + joint_basis.as_ref().map_or(0, |b| b.dof() * TERMS);
         Ok(Problem {
             registered,
+            markers,
             set,
             options,
             parameters,
@@ -346,6 +379,8 @@ impl<'a> Problem<'a> {
     fn residuals(&self, active: &[usize], x: &[f64], prior_scale: f64) -> Vec<f64> {
         let (chosen, deltas, coefficients) = self.split(active, x);
         let robot = params::apply(self.registered, &chosen, &deltas);
+        // Each pose's marker, from the first (the robot's tool).
+        let offsets = offsets_of(&params::apply_markers(self.markers, &chosen, &deltas));
         let mut out = Vec::with_capacity(self.measurement_rows + x.len());
         for (i, (m, w)) in self.set.measurements.iter().zip(&self.weights).enumerate() {
             let pose = if self.basis_values.is_empty() {
@@ -359,6 +394,7 @@ impl<'a> Problem<'a> {
                 out.extend(std::iter::repeat_n(f64::INFINITY, self.rows_per_pose));
                 continue;
             };
+            let pose = pose * offsets[m.marker];
             out.extend(((pose.translation - m.position) * *w).to_array());
             if self.orientation
                 && let Some(measured) = m.orientation
@@ -399,13 +435,62 @@ fn standard_errors(jacobian: &DMatrix<f64>, cost: f64, rows: usize) -> Vec<f64> 
     }
 }
 
+/// The first marker's frame <- each of `markers` (flange <- marker).
+fn offsets_of(markers: &[DAffine3]) -> Vec<DAffine3> {
+    let first = markers[0].inverse();
+    markers.iter().map(|m| first * *m).collect()
+}
+
+/// Fewest poses each of several markers must be measured in.
+pub const MIN_POSES_PER_MARKER: usize = 3;
+
+/// Refuse a fit that cannot place every marker: a marker whose offset the
+/// poses cannot tell from the others' and the chain's (too few poses, or
+/// poses that do not turn the flange) would be fixed at its first guess.
+fn check_markers_placed(
+    problem: &Problem,
+    active: &[usize],
+    set: &MeasurementSet,
+) -> Result<(), CalibrateError> {
+    if set.marker_count() < 2 {
+        return Ok(());
+    }
+    // Fewer poses than three leave a marker's offset free to fit them exactly:
+    // it would say nothing, and its poses would look perfect.
+    for k in 0..set.marker_count() {
+        let poses = set.measurements.iter().filter(|m| m.marker == k).count();
+        if poses < MIN_POSES_PER_MARKER {
+            return Err(CalibrateError::Measurements(format!(
+                "marker `{}` is measured in {poses} pose(s): a marker needs at least {MIN_POSES_PER_MARKER} to be placed on the flange",
+                set.marker_name(k)
+            )));
+        }
+    }
+    for (k, p) in problem.parameters.iter().enumerate() {
+        if let Part::Tool(marker) = p.part
+            && !active.contains(&k)
+        {
+            let poses = set
+                .measurements
+                .iter()
+                .filter(|m| m.marker == marker)
+                .count();
+            return Err(CalibrateError::Measurements(format!(
+                "marker `{}`: its {poses} pose(s) cannot place it on the flange ({p} is not identifiable); measure it in more poses that turn the wrist",
+                set.marker_name(marker)
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn rms_position(robot: &Robot, set: &MeasurementSet) -> f64 {
     let sum: f64 = set
         .measurements
         .iter()
         .map(|m| {
             robot.fk(&m.q).map_or(f64::INFINITY, |p| {
-                (p.translation - m.position).length_squared()
+                (m.marker_position(&p) - m.position).length_squared()
             })
         })
         .sum();

@@ -5,7 +5,8 @@
 //! Hayati's `beta` where the next axis is nearly parallel, since DH's `d` is
 //! ill-defined there; `a, alpha, d` for modified DH; the six origin coordinates
 //! for URDF-style joints). Then the base (measurement frame to robot base, six
-//! numbers) and the tool point (three, or six when orientation is measured).
+//! numbers) and each marker on the flange (three, or six when orientation is
+//! measured): `tool.x` is the first marker's, `tool2.x` the second's.
 //! Deviations are in m and rad. Base and tool deviations act in their own frames
 //! (robot base, tool), so a base rotation about z is exactly a joint-1 offset on a
 //! DH robot; joint deviations act on the joint's own numbers.
@@ -21,7 +22,8 @@ pub enum Part {
     Base,
     /// Joint index, from 0.
     Joint(usize),
-    Tool,
+    /// A marker on the flange (the measured "tool"), by index from 0.
+    Tool(usize),
 }
 
 /// Which number of that part.
@@ -80,7 +82,8 @@ impl fmt::Display for Parameter {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.part {
             Part::Base => write!(f, "base.{}", self.quantity.label()),
-            Part::Tool => write!(f, "tool.{}", self.quantity.label()),
+            Part::Tool(0) => write!(f, "tool.{}", self.quantity.label()),
+            Part::Tool(k) => write!(f, "tool{}.{}", k + 1, self.quantity.label()),
             Part::Joint(i) => write!(f, "j{}.{}", i + 1, self.quantity.label()),
         }
     }
@@ -92,7 +95,12 @@ impl Parameter {
         let (part, quantity) = name.split_once('.')?;
         let part = match part {
             "base" => Part::Base,
-            "tool" => Part::Tool,
+            "tool" => Part::Tool(0),
+            _ if part.starts_with("tool") => {
+                let number: usize = part.strip_prefix("tool")?.parse().ok()?;
+                // `tool1` would be a second name for `tool`.
+                Part::Tool(number.checked_sub(1).filter(|&k| k > 0)?)
+            }
             _ => {
                 let index: usize = part.strip_prefix('j')?.parse().ok()?;
                 Part::Joint(index.checked_sub(1)?)
@@ -129,10 +137,11 @@ const POSE: [Quantity; 6] = [
 /// Consecutive axes closer to parallel than this get Hayati's `beta` (10 degrees).
 const NEARLY_PARALLEL_RAD: f64 = 0.1745;
 
-/// The parameters of `robot`: base, tool, then joints in order (the order in
-/// which identification prefers to keep them).
-/// `tool_orientation` adds the tool's rotation (only observable when orientation is measured).
-pub fn layout(robot: &Robot, tool_orientation: bool) -> Vec<Parameter> {
+/// The parameters of `robot` measured with `markers` markers: base, each
+/// marker, then joints in order (the order in which identification prefers to
+/// keep them). `tool_orientation` adds each marker's rotation (only observable
+/// when orientation is measured).
+pub fn layout(robot: &Robot, markers: usize, tool_orientation: bool) -> Vec<Parameter> {
     let mut out: Vec<Parameter> = POSE
         .iter()
         .map(|&quantity| Parameter {
@@ -145,10 +154,12 @@ pub fn layout(robot: &Robot, tool_orientation: bool) -> Vec<Parameter> {
     } else {
         &POSE[..3]
     };
-    out.extend(tool.iter().map(|&quantity| Parameter {
-        part: Part::Tool,
-        quantity,
-    }));
+    for k in 0..markers.max(1) {
+        out.extend(tool.iter().map(|&quantity| Parameter {
+            part: Part::Tool(k),
+            quantity,
+        }));
+    }
     let last = robot.joints.len().saturating_sub(1);
     for (i, joint) in robot.joints.iter().enumerate() {
         let mut push = |quantity| {
@@ -220,8 +231,37 @@ impl PoseDelta {
     }
 }
 
-/// `robot` with `deltas[k]` added to `parameters[k]`. A DH joint given a `beta`
-/// becomes a Hayati joint.
+/// `markers` (flange <- marker `k`) with the marker deviations among
+/// `parameters` applied; marker 0 is the robot's tool in [`apply`].
+pub fn apply_markers(
+    markers: &[DAffine3],
+    parameters: &[Parameter],
+    deltas: &[f64],
+) -> Vec<DAffine3> {
+    let mut changes: Vec<PoseDelta> = markers.iter().map(|_| PoseDelta::default()).collect();
+    for (parameter, &value) in parameters.iter().zip(deltas) {
+        if let Part::Tool(k) = parameter.part
+            && let Some(change) = changes.get_mut(k)
+        {
+            change.add(parameter.quantity, value);
+        }
+    }
+    markers
+        .iter()
+        .zip(&changes)
+        .map(|(m, d)| {
+            if d.any {
+                *m * small_transform(d.p, d.r)
+            } else {
+                *m
+            }
+        })
+        .collect()
+}
+
+/// `robot` with `deltas[k]` added to `parameters[k]` (its tool is the first
+/// marker; other markers' deviations are [`apply_markers`]'). A DH joint given
+/// a `beta` becomes a Hayati joint.
 pub fn apply(robot: &Robot, parameters: &[Parameter], deltas: &[f64]) -> Robot {
     let mut out = robot.clone();
     let mut base = PoseDelta::default();
@@ -230,7 +270,8 @@ pub fn apply(robot: &Robot, parameters: &[Parameter], deltas: &[f64]) -> Robot {
     for (parameter, &value) in parameters.iter().zip(deltas) {
         match parameter.part {
             Part::Base => base.add(parameter.quantity, value),
-            Part::Tool => tool.add(parameter.quantity, value),
+            Part::Tool(0) => tool.add(parameter.quantity, value),
+            Part::Tool(_) => {}
             Part::Joint(i) => {
                 let joint = &mut out.joints[i];
                 if parameter.quantity == Quantity::Offset {
@@ -313,9 +354,18 @@ mod tests {
     #[test]
     fn names_round_trip() {
         let robot = builtin("ur10").unwrap();
-        for p in layout(&robot, true) {
+        for p in layout(&robot, 3, true) {
             assert_eq!(Parameter::parse(&p.to_string()), Some(p));
         }
+        assert_eq!(
+            Parameter::parse("tool2.x").map(|p| p.part),
+            Some(Part::Tool(1))
+        );
+        assert_eq!(
+            Parameter::parse("tool1.x"),
+            None,
+            "the first marker is `tool`"
+        );
         assert_eq!(Parameter::parse("j0.d"), None);
         assert_eq!(Parameter::parse("base.q"), None);
     }
@@ -323,7 +373,7 @@ mod tests {
     #[test]
     fn beta_only_where_axes_are_nearly_parallel() {
         let names = |r: &str| -> Vec<String> {
-            layout(&builtin(r).unwrap(), false)
+            layout(&builtin(r).unwrap(), 1, false)
                 .iter()
                 .filter(|p| p.quantity == Quantity::Beta)
                 .map(|p| p.to_string())
@@ -336,7 +386,7 @@ mod tests {
     #[test]
     fn zero_deltas_change_nothing_and_deltas_move_the_tool() {
         let robot = builtin("puma560").unwrap();
-        let parameters = layout(&robot, false);
+        let parameters = layout(&robot, 1, false);
         let q = [0.3, -0.2, 0.5, 0.1, 0.7, -0.4];
         let same = apply(&robot, &parameters, &vec![0.0; parameters.len()]);
         assert!(

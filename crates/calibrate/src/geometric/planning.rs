@@ -124,6 +124,8 @@ fn candidate_set(
                 orientation: orientation.then_some(pose.matrix3),
                 position_std: None,
                 extra: Vec::new(),
+                marker: 0,
+                marker_offset: glam::DAffine3::IDENTITY,
             })
         })
         .collect::<Result<_, CalibrateError>>()?;
@@ -131,6 +133,7 @@ fn candidate_set(
         measurements,
         extra_names: Vec::new(),
         unreadable: Vec::new(),
+        markers: Vec::new(),
     })
 }
 

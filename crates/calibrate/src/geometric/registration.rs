@@ -49,20 +49,32 @@ pub fn kabsch(from: &[DVec3], to: &[DVec3]) -> DAffine3 {
     }
 }
 
-/// Base (measurement frame <- robot base) and marker position on the flange,
-/// from the nominal chain: alternately the best rigid fit of the predicted
-/// marker positions to the measured ones, and the marker offset that best
-/// explains the measurements given that fit (linear least squares).
-/// `tool_guess` (flange frame, m) starts the alternation.
+/// Base (measurement frame <- robot base) and each marker's position on the
+/// flange, from the nominal chain: alternately the best rigid fit of the
+/// predicted marker positions to the measured ones, and the marker offsets
+/// that best explain the measurements given that fit (linear least squares,
+/// each marker from its own poses). `tool_guess` (flange frame, m) starts
+/// every marker.
 pub fn register(
     robot: &Robot,
     set: &MeasurementSet,
     tool_guess: DVec3,
-) -> Result<(DAffine3, DVec3), CalibrateError> {
+) -> Result<(DAffine3, Vec<DVec3>), CalibrateError> {
     if set.len() < 3 {
         return Err(CalibrateError::Measurements(format!(
             "registration needs at least 3 poses, got {}",
             set.len()
+        )));
+    }
+    let markers = set.marker_count();
+    let mut count = vec![0usize; markers];
+    for m in &set.measurements {
+        count[m.marker] += 1;
+    }
+    if let Some(k) = count.iter().position(|&c| c == 0) {
+        return Err(CalibrateError::Measurements(format!(
+            "marker `{}` has no pose",
+            set.marker_name(k)
         )));
     }
     let mut chain = robot.clone();
@@ -74,28 +86,33 @@ pub fn register(
         .map(|m| chain.fk(&m.q))
         .collect::<Result<_, _>>()?;
     let measured: Vec<DVec3> = set.measurements.iter().map(|m| m.position).collect();
-    let mut tool = tool_guess;
+    let marker_of: Vec<usize> = set.measurements.iter().map(|m| m.marker).collect();
+    let mut tools = vec![tool_guess; markers];
     let mut base = DAffine3::IDENTITY;
     for _ in 0..200 {
-        let predicted: Vec<DVec3> = flanges.iter().map(|f| f.transform_point3(tool)).collect();
+        let predicted: Vec<DVec3> = flanges
+            .iter()
+            .zip(&marker_of)
+            .map(|(f, &k)| f.transform_point3(tools[k]))
+            .collect();
         base = kabsch(&predicted, &measured);
         // measured = R_b (R_f t + p_f) + p_b  =>  t = mean of (R_b R_f)ᵀ (measured - R_b p_f - p_b).
-        let next = flanges
-            .iter()
-            .zip(&measured)
-            .map(|(f, p)| {
-                let rotation = base.matrix3 * f.matrix3;
-                rotation.transpose() * (*p - base.transform_point3(f.translation))
-            })
-            .sum::<DVec3>()
-            / flanges.len() as f64;
-        let change = (next - tool).length();
-        tool = next;
+        let mut sums = vec![DVec3::ZERO; markers];
+        for ((f, p), &k) in flanges.iter().zip(&measured).zip(&marker_of) {
+            let rotation = base.matrix3 * f.matrix3;
+            sums[k] += rotation.transpose() * (*p - base.transform_point3(f.translation));
+        }
+        let mut change = 0.0f64;
+        for k in 0..markers {
+            let next = sums[k] / count[k] as f64;
+            change = change.max((next - tools[k]).length());
+            tools[k] = next;
+        }
         if change < 1e-12 {
             break;
         }
     }
-    Ok((base, tool))
+    Ok((base, tools))
 }
 
 #[cfg(test)]
@@ -129,6 +146,7 @@ mod tests {
         let set = MeasurementSet {
             extra_names: vec![],
             unreadable: Vec::new(),
+            markers: Vec::new(),
             measurements: (0..30)
                 .map(|i| {
                     let t = i as f64;
@@ -147,12 +165,32 @@ mod tests {
                         orientation: None,
                         position_std: None,
                         extra: vec![],
+                        marker: 0,
+                        marker_offset: glam::DAffine3::IDENTITY,
                     }
                 })
                 .collect(),
         };
-        let (found_base, found_marker) = register(&robot, &set, DVec3::ZERO).unwrap();
-        assert!((found_marker - marker).length() < 1e-9, "{found_marker}");
+        let (found_base, found_markers) = register(&robot, &set, DVec3::ZERO).unwrap();
+        assert!(
+            (found_markers[0] - marker).length() < 1e-9,
+            "{found_markers:?}"
+        );
+        assert!(found_base.abs_diff_eq(base, 1e-9));
+
+        // Two markers, each pose measured with one of them: both found.
+        let second = DVec3::new(0.08, 0.01, 0.05);
+        let mut two = set.clone();
+        two.markers = vec!["a".into(), "b".into()];
+        for (i, m) in two.measurements.iter_mut().enumerate() {
+            if i % 2 == 1 {
+                m.marker = 1;
+                m.position =
+                    base.transform_point3(robot.fk(&m.q).unwrap().transform_point3(second));
+            }
+        }
+        let (found_base, found) = register(&robot, &two, DVec3::ZERO).unwrap();
+        assert!((found[0] - marker).length() < 1e-9 && (found[1] - second).length() < 1e-9);
         assert!(found_base.abs_diff_eq(base, 1e-9));
     }
 }

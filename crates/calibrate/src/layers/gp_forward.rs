@@ -42,7 +42,7 @@ impl ForwardCorrection {
         let mut targets: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(set.len())).collect();
         let mut rows = Vec::with_capacity(set.len());
         for m in &set.measurements {
-            let predicted = base.fk(&m.q)?.translation;
+            let predicted = m.marker_position(&base.fk(&m.q)?);
             let error = to_base * (m.position - predicted);
             for (t, e) in targets.iter_mut().zip(error.to_array()) {
                 t.push(e);

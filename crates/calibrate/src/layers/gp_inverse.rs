@@ -53,17 +53,18 @@ pub fn base_ik(robot: &Robot, target: &DAffine3, near: &[f64]) -> Option<Vec<f64
     solve(robot, target, near, &Options::default()).ok()
 }
 
-/// The pose a measurement asks for: its measured position, and its measured
-/// orientation or else the one the commanded joints give on `robot`.
+/// The first marker's pose a measurement asks for: its measured position,
+/// and its measured orientation or else the one the commanded joints give on
+/// `robot`, carried from the pose's own marker to the first.
 pub fn target_of(robot: &Robot, m: &Measurement) -> Option<DAffine3> {
     let orientation: DMat3 = match m.orientation {
         Some(r) => r,
-        None => robot.fk(&m.q).ok()?.matrix3,
+        None => (robot.fk(&m.q).ok()? * m.marker_offset).matrix3,
     };
-    Some(DAffine3 {
+    Some(m.first_marker_target(&DAffine3 {
         matrix3: orientation,
         translation: m.position,
-    })
+    }))
 }
 
 /// Per joint, the functions its own error is made of at each pose: a
@@ -130,7 +131,10 @@ impl InverseCorrection {
         for (i, (q, _)) in &kept {
             let m = &set.measurements[*i];
             observed.push(m.q.iter().zip(q).map(|(c, b)| c - b).collect::<Vec<f64>>());
-            let jacobian = base.jacobian(q)?;
+            // At the measured marker: its lever arm, not the first's.
+            let mut at_marker = base.clone();
+            at_marker.tool = base.tool * m.marker_offset;
+            let jacobian = at_marker.jacobian(q)?;
             let measured = if m.orientation.is_some() { 6 } else { 3 };
             constraints.push(
                 (0..measured)

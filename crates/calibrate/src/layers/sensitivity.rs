@@ -56,7 +56,7 @@ impl Sensitivities {
     /// Joint geometry, joint offsets and the tool point of `robot` (the base
     /// is registered before any correction is fitted).
     pub fn new(robot: &Robot) -> Sensitivities {
-        let parameters: Vec<Parameter> = params::layout(robot, false)
+        let parameters: Vec<Parameter> = params::layout(robot, 1, false)
             .into_iter()
             .filter(|p| p.part != Part::Base)
             .collect();

@@ -22,7 +22,7 @@ use crate::measurement::{Measurement, MeasurementSet};
 use crate::params::{self, Parameter};
 use crate::singularity::conditioning;
 use crate::truth::{
-    Compliance, Frame, Harmonic, Noise, TRUTH_FORMAT, TRUTH_VERSION, Thermal, Truth,
+    Compliance, Frame, Harmonic, NamedMarker, Noise, TRUTH_FORMAT, TRUTH_VERSION, Thermal, Truth,
 };
 
 /// Which error sources the twin has.
@@ -87,6 +87,9 @@ pub struct SimulationOptions {
     pub orientation: bool,
     /// The flange-to-marker transform the user assumes.
     pub marker: DAffine3,
+    /// Several markers instead (name, nominal flange-to-marker transform):
+    /// every pose is measured with each, in this order. Empty: `marker` alone.
+    pub markers: Vec<(String, DAffine3)>,
     pub payload_kg: f64,
     pub seed: u64,
 }
@@ -112,6 +115,7 @@ impl Default for SimulationOptions {
             },
             orientation: false,
             marker: DAffine3::from_translation(DVec3::new(0.0, 0.0, 0.1)),
+            markers: Vec::new(),
             payload_kg: 0.0,
             seed: 1,
         }
@@ -127,6 +131,8 @@ pub struct Simulator {
     nominal: Robot,
     /// Nominal robot, true base and geometry and tool, at the reference temperature.
     geometric: Robot,
+    /// Flange <- each marker, true (the first is `geometric`'s tool).
+    markers: Vec<DAffine3>,
 }
 
 pub use crate::streams::stream;
@@ -169,11 +175,12 @@ impl Simulator {
             translation: DVec3::new(side(&mut rng), side(&mut rng), rng.random_range(-0.5..0.5)),
         };
 
+        let first_marker = options.markers.first().map_or(options.marker, |m| m.1);
         let mut placed = nominal.clone();
-        placed.tool = options.marker;
+        placed.tool = first_marker;
         let mut geometric = BTreeMap::new();
         if options.errors.geometric {
-            for parameter in params::layout(&placed, true) {
+            for parameter in params::layout(&placed, options.markers.len().max(1), true) {
                 if parameter.part == params::Part::Base {
                     continue;
                 }
@@ -233,7 +240,15 @@ impl Simulator {
             seed: options.seed,
             nominal: nominal.to_toml(),
             base: Frame::from_affine(&base),
-            marker: Frame::from_affine(&options.marker),
+            marker: Frame::from_affine(&first_marker),
+            markers: options
+                .markers
+                .iter()
+                .map(|(name, frame)| NamedMarker {
+                    name: name.clone(),
+                    frame: Frame::from_affine(frame),
+                })
+                .collect(),
             geometric,
             compliance,
             gear,
@@ -261,7 +276,8 @@ impl Simulator {
         for name in truth.geometric.keys() {
             let known = Parameter::parse(name).is_some_and(|p| match p.part {
                 params::Part::Joint(i) => i < nominal.dof(),
-                _ => true,
+                params::Part::Tool(k) => k < truth.marker_count(),
+                params::Part::Base => true,
             });
             if !known {
                 return Err(bad(format!("unknown geometric parameter `{name}`")));
@@ -302,11 +318,18 @@ impl Simulator {
             .filter_map(|(name, &v)| Some((Parameter::parse(name)?, v)))
             .unzip();
         let geometric = params::apply(&placed, &parameters, &deltas);
+        let nominal_markers: Vec<DAffine3> = if truth.markers.is_empty() {
+            vec![placed.tool]
+        } else {
+            truth.markers.iter().map(|m| m.frame.to_affine()).collect()
+        };
+        let markers = params::apply_markers(&nominal_markers, &parameters, &deltas);
         Simulator {
             source,
             truth,
             nominal,
             geometric,
+            markers,
         }
     }
 
@@ -384,6 +407,21 @@ impl Simulator {
         Ok(robot.fk(&self.actual_joints(q))?)
     }
 
+    /// The noise-free pose of marker `k` (of [`Truth::markers`]; 0 the first)
+    /// in the measurement frame when commanded `q`.
+    pub fn reached_marker(
+        &self,
+        q: &[f64],
+        temperature_c: f64,
+        k: usize,
+    ) -> Result<DAffine3, CalibrateError> {
+        let first = self.reached(q, temperature_c)?;
+        match k {
+            0 => Ok(first),
+            _ => Ok(first * self.markers[0].inverse() * self.markers[k]),
+        }
+    }
+
     /// The noise-free pose of the robot description's tool (TCP) in the
     /// measurement frame when commanded `q`: the true chain with the tool the
     /// user gave (no calibration measures it, so it is taken as exact).
@@ -402,9 +440,11 @@ impl Simulator {
     ) -> Result<MeasurementSet, CalibrateError> {
         let mut rng = stream(seed, 4);
         let noise = self.truth.noise;
-        let mut measurements = Vec::with_capacity(joints.len());
-        for (q, &temperature) in joints.iter().zip(temperatures) {
-            let pose = self.reached(q, temperature)?;
+        let mut measurements = Vec::with_capacity(joints.len() * self.markers.len());
+        let each = (0..joints.len()).flat_map(|i| (0..self.markers.len()).map(move |k| (i, k)));
+        for (i, marker) in each {
+            let (q, temperature) = (&joints[i], temperatures[i]);
+            let pose = self.reached_marker(q, temperature, marker)?;
             let jitter = |rng: &mut Pcg64Mcg, sigma: f64| {
                 DVec3::new(normal(rng), normal(rng), normal(rng)) * sigma
             };
@@ -425,11 +465,14 @@ impl Simulator {
                 orientation,
                 position_std: (noise.position_m > 0.0).then(|| DVec3::splat(noise.position_m)),
                 extra: vec![temperature],
+                marker,
+                marker_offset: glam::DAffine3::IDENTITY,
             });
         }
         Ok(MeasurementSet {
             extra_names: vec![crate::measurement::TEMPERATURE_COLUMN.into()],
             unreadable: Vec::new(),
+            markers: self.truth.markers.iter().map(|m| m.name.clone()).collect(),
             measurements,
         })
     }

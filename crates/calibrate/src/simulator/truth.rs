@@ -36,6 +36,14 @@ impl Frame {
     }
 }
 
+/// A marker the device measured, by the name the measurement file gives it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NamedMarker {
+    pub name: String,
+    /// Nominal flange-to-marker transform.
+    pub frame: Frame,
+}
+
 /// Joint compliance: each joint deflects by its gravity torque over its stiffness.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Compliance {
@@ -90,6 +98,11 @@ pub struct Truth {
     pub noise: Noise,
     /// Whether measurements include orientation.
     pub orientation: bool,
+    /// When the device measured several markers (every pose with each): their
+    /// names and nominal frames, the first being `marker`; their deviations
+    /// are `tool2.x`, `tool3.x`, ... in `geometric`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub markers: Vec<NamedMarker>,
 }
 
 impl Truth {
@@ -123,6 +136,7 @@ impl Truth {
             )));
         }
         truth.check_sizes().map_err(bad)?;
+        truth.check_markers().map_err(bad)?;
         Ok(truth)
     }
 
@@ -167,6 +181,33 @@ impl Truth {
             return Err("noise must not be negative".into());
         }
         Ok(())
+    }
+
+    /// Several markers: distinct non-empty names, the first at `marker`.
+    fn check_markers(&self) -> Result<(), String> {
+        let Some(first) = self.markers.first() else {
+            return Ok(());
+        };
+        if first.frame != self.marker {
+            return Err("`markers[0].frame` must be `marker` (the first marker)".into());
+        }
+        let mut seen = std::collections::HashSet::new();
+        for m in &self.markers {
+            if m.name.trim().is_empty() || !seen.insert(m.name.as_str()) {
+                return Err(format!("marker name `{}` is empty or given twice", m.name));
+            }
+            for v in m.frame.xyz {
+                if v.abs() > 10.0 {
+                    return Err(format!("marker `{}` is {v} m from the flange", m.name));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// How many markers the device measured.
+    pub fn marker_count(&self) -> usize {
+        self.markers.len().max(1)
     }
 
     pub fn nominal_robot(&self, path: &str) -> Result<Robot, CalibrateError> {

@@ -8,6 +8,7 @@ mod estimate;
 mod export;
 mod fuzz_corpus;
 mod ipa_ur10;
+mod markers;
 mod parametric;
 mod planning;
 mod round_trip;

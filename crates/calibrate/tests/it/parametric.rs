@@ -94,7 +94,7 @@ fn recovered_parameters_lie_within_three_sigma_of_the_truth() {
         // Same starting registration, so base and tool deviations share coordinates;
         // no prior, so the reference is the exact equivalent of the truth.
         let same_start = ParametricOptions {
-            registration: Some(noisy.registration),
+            registration: Some(noisy.registration.clone()),
             prior_length_m: f64::INFINITY,
             prior_angle_rad: f64::INFINITY,
             ..Default::default()

@@ -33,10 +33,13 @@ fn set(
                 orientation: orientation.then(|| rotation_from_rpy([v[10], v[11], v[12]])),
                 position_std: std.then(|| DVec3::new(v[13].abs() * 0.1 + 1e-6, 1e-5, 2e-5)),
                 extra: (0..extra_names.len()).map(|k| v[14 + k]).collect(),
+                marker: 0,
+                marker_offset: glam::DAffine3::IDENTITY,
             })
             .collect(),
         extra_names,
         unreadable: Vec::new(),
+        markers: Vec::new(),
     }
 }
 

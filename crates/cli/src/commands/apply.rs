@@ -31,6 +31,10 @@ pub struct ApplyArgs {
     /// what programs are written for) or marker (the point the device measured).
     #[arg(long, value_enum, default_value = "tool")]
     point: TargetPoint,
+    /// With `--point marker` and a model calibrated with several markers:
+    /// which marker the targets are of (default: the first).
+    #[arg(long)]
+    marker: Option<String>,
     /// Joint vector to choose the configuration nearest to (default: zeros).
     #[arg(long, allow_hyphen_values = true)]
     near: Option<String>,
@@ -49,7 +53,15 @@ pub fn run(args: ApplyArgs) -> Result<()> {
         .output("--output", &args.output)?;
     let label = args.model.display().to_string();
     let text = super::read_text(&args.model)?;
-    let commander = CalibrationModel::from_json(&text, &label)?.commander(&label)?;
+    let mut commander = CalibrationModel::from_json(&text, &label)?.commander(&label)?;
+    if let Some(name) = &args.marker {
+        if args.point != TargetPoint::Marker {
+            bail!("--marker {name}: targets of a marker need --point marker");
+        }
+        commander
+            .aim_marker(name)
+            .map_err(|e| anyhow::anyhow!("--marker: {e}"))?;
+    }
     let robot = commander.robot();
     let kinds = robot.joint_kinds();
     let units = args.units.units();

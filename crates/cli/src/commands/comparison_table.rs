@@ -238,7 +238,8 @@ pub fn print_all(comparison: &Comparison, nominal: &Robot, poses: &Poses) -> Res
         );
     }
     let best = comparison.best();
-    let cell = Cell::from_measured(nominal, &best.fitted.calibration.robot);
+    let c = &best.fitted.calibration;
+    let cell = Cell::from_measured(nominal, &c.robot).with_markers(&c.marker_names, &c.markers);
     print_cell(&cell, &best.fitted.calibration.estimates)?;
     Ok(cell)
 }
@@ -259,9 +260,16 @@ fn print_cell(cell: &Cell, estimates: &[Estimate]) -> Result<()> {
         "\ndevice frame <- robot frame: {}",
         frame(&cell.measurement_from_robot)
     );
-    say!("marker on the flange: {}", frame(&cell.marker));
-    // One marker cannot tell the last link's own geometry from its offset:
-    // what stays nominal there moves the tool, unseen, by its lever arm.
+    if cell.markers.is_empty() {
+        say!("marker on the flange: {}", frame(&cell.marker));
+    }
+    for (name, marker) in &cell.markers {
+        say!("marker `{name}` on the flange: {}", frame(marker));
+    }
+    // Markers whose offsets are fitted cannot tell the last link's own
+    // geometry from those offsets (a rigid change of the flange frame moves
+    // every marker alike): what stays nominal there moves the tool, unseen,
+    // by its lever arm.
     let last = cell.robot.dof().saturating_sub(1);
     let unseen: Vec<String> = estimates
         .iter()
@@ -271,7 +279,7 @@ fn print_cell(cell: &Cell, estimates: &[Estimate]) -> Result<()> {
     let apart = (cell.robot.tool.translation - cell.marker.translation).length();
     if !unseen.is_empty() && apart > 0.01 {
         warn!(
-            "warning: the tool is {:.0} mm from the marker and the poses could not identify {}: tool targets carry their nominal error (measure a second marker, or orientation, to place the flange)",
+            "warning: the tool is {:.0} mm from the marker and the poses could not identify {}: tool targets carry their nominal error (no marker can place what lies beyond the last joint's axis; measure with a marker at the tool point and aim at it with `apply --point marker`)",
             apart * 1e3,
             unseen.join(", ")
         );

@@ -59,8 +59,19 @@ pub struct SimulateArgs {
     #[arg(long, default_value_t = 0.0)]
     payload_kg: f64,
     /// Nominal marker position on the flange: "x,y,z" in mm.
-    #[arg(long, default_value = "0,0,100", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "0,0,100",
+        allow_hyphen_values = true,
+        conflicts_with = "marker"
+    )]
     marker_mm: String,
+    /// Several markers instead, each "NAME=x,y,z" (mm on the flange; give
+    /// the flag once per marker): every pose is measured with each, and the
+    /// file names which in its `marker` column. Markers apart on the flange
+    /// let a calibration place the flange itself, not only one point on it.
+    #[arg(long, allow_hyphen_values = true)]
+    marker: Vec<String>,
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Write the hidden errors (TOML) here.
@@ -172,6 +183,42 @@ fn check_bounds(args: &SimulateArgs) -> Result<()> {
     Ok(())
 }
 
+/// A marker position "x,y,z" in mm as a flange frame.
+fn parse_marker_mm(text: &str, flag: &str) -> Result<DAffine3> {
+    let marker = parse_list(text, 3, flag)?;
+    if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
+        bail!("{flag}: {v} mm is beyond 10 m from the flange");
+    }
+    Ok(DAffine3::from_translation(
+        DVec3::from_slice(&marker) * 1e-3,
+    ))
+}
+
+/// `--marker NAME=x,y,z` flags: distinct names, two or more of them.
+fn named_markers(flags: &[String]) -> Result<Vec<(String, DAffine3)>> {
+    let mut out: Vec<(String, DAffine3)> = Vec::with_capacity(flags.len());
+    for flag in flags {
+        let Some((name, xyz)) = flag.split_once('=') else {
+            bail!("--marker {flag}: give NAME=x,y,z (mm)");
+        };
+        let name = name.trim();
+        if name.is_empty() || name.contains(',') {
+            bail!("--marker {flag}: a marker needs a name without commas before `=`");
+        }
+        if out.iter().any(|(n, _)| n == name) {
+            bail!("--marker: `{name}` is given twice");
+        }
+        out.push((
+            name.to_string(),
+            parse_marker_mm(xyz, &format!("--marker {name}"))?,
+        ));
+    }
+    if out.len() == 1 {
+        bail!("--marker: give two or more (one marker is --marker-mm)");
+    }
+    Ok(out)
+}
+
 /// The twin: from a truth file, or drawn from the flags.
 fn twin(args: &SimulateArgs) -> Result<Simulator> {
     Ok(match &args.truth {
@@ -182,10 +229,8 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
         }
         None => {
             let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
-            let marker = parse_list(&args.marker_mm, 3, "--marker-mm")?;
-            if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
-                bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
-            }
+            let marker = parse_marker_mm(&args.marker_mm, "--marker-mm")?;
+            let markers = named_markers(&args.marker)?;
             let errors = ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?;
             if errors.compliance && !robot.masses.any() && args.payload_kg == 0.0 {
                 bail!(
@@ -200,7 +245,8 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
                 compliance_rad: args.compliance_mrad * 1e-3,
                 gear_amplitude_rad: args.gear_deg.to_radians(),
                 orientation: args.orientation,
-                marker: DAffine3::from_translation(DVec3::from_slice(&marker) * 1e-3),
+                marker,
+                markers,
                 payload_kg: args.payload_kg,
                 seed: args.seed,
                 ..SimulationOptions::default()

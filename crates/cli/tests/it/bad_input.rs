@@ -505,7 +505,7 @@ fn damaged_model_files_are_refused_by_every_command_that_reads_them() {
     let targets = b"x_m,y_m,z_m,roll_rad,pitch_rad,yaw_rad\n0.4,0.1,0.8,0,0,0\n";
     let m = demo("puma560-measurements.csv");
     let absurd = model_with("a = 0.4318", "a = 1e300");
-    let string_version = model_with("\"version\": 3", "\"version\": \"3\"");
+    let string_version = model_with("\"version\": 4", "\"version\": \"4\"");
     let five_joints = {
         let text = String::from_utf8(models().0.clone()).unwrap();
         let value: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -547,7 +547,7 @@ fn damaged_model_files_are_refused_by_every_command_that_reads_them() {
             "model-version-string",
             &[("cal.json", &string_version), ("m.csv", &m)],
             "evaluate --model cal.json --data m.csv",
-            "`version` is \"3\"",
+            "`version` is \"4\"",
         ),
         case(
             "model-marker-out-of-reach",

@@ -1169,3 +1169,238 @@ fn check_plots(dir: &std::path::Path, methods: &[serde_json::Value]) {
         1
     );
 }
+
+/// Several markers, as a cell with a marker plate measures them: `simulate
+/// --marker` names each pose's marker, `calibrate` places every one, the
+/// model scores new data at each pose's own marker, and `apply --point marker
+/// --marker B` aims at marker B (aiming at A with the same targets misses).
+#[test]
+fn several_markers_are_named_placed_and_aimed_at() {
+    use gpcal_calibrate::simulate::{Simulator, sample_joints, stream};
+    use gpcal_calibrate::truth::Truth;
+
+    let d = scratch("markers");
+    let (truth, fit, val, model) = (
+        d.join("truth.toml"),
+        d.join("fit.csv"),
+        d.join("val.csv"),
+        d.join("model.json"),
+    );
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "irb120",
+        "--poses",
+        "80",
+        "--marker",
+        "A=0,0,100",
+        "--marker",
+        "B=60,0,70",
+        "--seed",
+        "4",
+        "--save-truth",
+        s(&truth),
+        "-o",
+        s(&fit),
+    ]));
+    assert!(
+        std::fs::read_to_string(&fit)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .ends_with(",marker")
+    );
+    ok(&gpcal(&[
+        "simulate",
+        "--truth",
+        s(&truth),
+        "--poses",
+        "40",
+        "--seed",
+        "5",
+        "-o",
+        s(&val),
+    ]));
+    let table = ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "irb120",
+        "--data",
+        s(&fit),
+        "--validate",
+        s(&val),
+        "--truth",
+        s(&truth),
+        "--method",
+        "nominal,parametric",
+        "-o",
+        s(&model),
+    ]));
+    assert!(
+        table.contains("marker `A` on the flange") && table.contains("marker `B` on the flange"),
+        "{table}"
+    );
+    let scores = ok(&gpcal(&[
+        "evaluate",
+        "--model",
+        s(&model),
+        "--data",
+        s(&val),
+        "--truth",
+        s(&truth),
+    ]));
+    let forward_rms: f64 = scores
+        .lines()
+        .find(|l| l.starts_with("forward"))
+        .and_then(|l| l.split_whitespace().nth(4))
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(forward_rms < 0.05, "{scores}");
+
+    // Targets: where marker B truly is at known joints, in the device's frame.
+    let text = std::fs::read_to_string(&truth).unwrap();
+    let twin = Simulator::from_truth(Truth::from_toml(&text, "truth.toml").unwrap(), "truth.toml")
+        .unwrap();
+    let joints = sample_joints(twin.nominal(), 12, &mut stream(9, 1)).unwrap();
+    let mut targets = String::from("x,y,z,roll,pitch,yaw\n");
+    let mut wanted = Vec::new();
+    for q in &joints {
+        let pose = twin.reached_marker(q, 20.0, 1).unwrap();
+        let rpy = gpcal_kinematics::rpy_from_rotation(&pose.matrix3);
+        targets += &format!(
+            "{},{},{},{},{},{}\n",
+            pose.translation.x, pose.translation.y, pose.translation.z, rpy[0], rpy[1], rpy[2]
+        );
+        wanted.push(pose.translation);
+    }
+    let targets_file = d.join("targets.csv");
+    std::fs::write(&targets_file, targets).unwrap();
+    let miss = |marker: &str| -> f64 {
+        let out = d.join(format!("joints-{marker}.csv"));
+        ok(&gpcal(&[
+            "apply",
+            "--model",
+            s(&model),
+            "--targets",
+            s(&targets_file),
+            "--frame",
+            "measurement",
+            "--point",
+            "marker",
+            "--marker",
+            marker,
+            "--near",
+            "0,0,0,0,0,0",
+            "-o",
+            s(&out),
+        ]));
+        let text = std::fs::read_to_string(&out).unwrap();
+        let mut worst = 0.0f64;
+        for (line, want) in text.lines().skip(1).zip(&wanted) {
+            // A target the model finds no joints for has empty joint cells.
+            let Ok(q) = line
+                .split(',')
+                .skip(7)
+                .take(6)
+                .map(|v| v.parse::<f64>())
+                .collect::<Result<Vec<f64>, _>>()
+            else {
+                continue;
+            };
+            let got = twin.reached_marker(&q, 20.0, 1).unwrap().translation;
+            worst = worst.max((got - *want).length());
+        }
+        worst
+    };
+    let aimed = miss("B");
+    assert!(aimed < 1e-4, "marker B lands {aimed} m from its targets");
+    assert!(miss("A") > 0.03, "aiming marker A at B's targets must miss");
+
+    // Bad input, named: an unknown marker, a marker without --point marker,
+    // one --marker alone, a marker the model does not know in the data.
+    let bad = |args: &[&str], fragment: &str| {
+        let e = fails(&gpcal(args));
+        assert!(e.contains(fragment), "{args:?}: {e}");
+    };
+    let out = d.join("never.csv");
+    bad(
+        &[
+            "apply",
+            "--model",
+            s(&model),
+            "--targets",
+            s(&targets_file),
+            "--point",
+            "marker",
+            "--marker",
+            "Q",
+            "-o",
+            s(&out),
+        ],
+        "--marker: marker `Q` is not one the model was calibrated with (A, B)",
+    );
+    bad(
+        &[
+            "apply",
+            "--model",
+            s(&model),
+            "--targets",
+            s(&targets_file),
+            "--marker",
+            "B",
+            "-o",
+            s(&out),
+        ],
+        "--marker B: targets of a marker need --point marker",
+    );
+    bad(
+        &[
+            "simulate",
+            "--robot",
+            "irb120",
+            "--marker",
+            "A=0,0,100",
+            "-o",
+            s(&out),
+        ],
+        "--marker: give two or more",
+    );
+    bad(
+        &[
+            "simulate",
+            "--robot",
+            "irb120",
+            "--marker",
+            "A",
+            "--marker",
+            "B=1,2,3",
+            "-o",
+            s(&out),
+        ],
+        "give NAME=x,y,z",
+    );
+    let renamed = d.join("renamed.csv");
+    std::fs::write(
+        &renamed,
+        std::fs::read_to_string(&val)
+            .unwrap()
+            .replace(",B\n", ",Z\n"),
+    )
+    .unwrap();
+    bad(
+        &["evaluate", "--model", s(&model), "--data", s(&renamed)],
+        "marker `Z` is not one the model was calibrated with (A, B)",
+    );
+    let blank = d.join("blank.csv");
+    let text = std::fs::read_to_string(&val).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[3] = lines[3].rsplit_once(',').unwrap().0.to_string() + ",";
+    std::fs::write(&blank, lines.join("\n") + "\n").unwrap();
+    bad(
+        &["evaluate", "--model", s(&model), "--data", s(&blank)],
+        "line 4, column `marker`: no marker name",
+    );
+    assert!(!out.exists());
+}
