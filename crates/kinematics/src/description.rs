@@ -221,6 +221,33 @@ impl Robot {
         Robot::from_toml(&text, &path.display().to_string())
     }
 
+    /// A built-in robot by name, or a description file by path: URDF when
+    /// its name ends in `.urdf`, gpcal's TOML otherwise (what every `--robot`
+    /// and `gpcal.Robot(...)` takes).
+    pub fn load(spec: &str) -> Result<Robot, DescriptionError> {
+        if let Some(robot) = crate::builtin(spec) {
+            return Ok(robot);
+        }
+        let path = Path::new(spec);
+        if !path.exists() {
+            return Err(DescriptionError::Robot {
+                path: spec.to_string(),
+                message: format!(
+                    "neither a built-in robot ({}) nor a description file",
+                    crate::BUILTIN_NAMES.join(", ")
+                ),
+            });
+        }
+        let is_urdf = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+        if is_urdf {
+            Robot::from_urdf_file(path, None)
+        } else {
+            Robot::from_file(path)
+        }
+    }
+
     /// Parse description text; `path` labels errors.
     pub fn from_toml(text: &str, path: &str) -> Result<Robot, DescriptionError> {
         let file: RobotFile = toml::from_str(text).map_err(|e| DescriptionError::Syntax {

@@ -3,6 +3,7 @@
 //! and returns plain Python values (the estimator in `python/gpcal` keeps
 //! them, so a fitted estimator pickles as ordinary data).
 
+mod robot;
 mod settings;
 
 use gpcal_evolve::model_file::ModelFile;
@@ -174,6 +175,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fit_regression, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_formula, m)?)?;
+    m.add_class::<robot::PyRobot>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -2,7 +2,8 @@
 //! `a*x - a*x`, `1 * x`, `-(a - b)`, constant subtrees) rewritten away so
 //! a printed formula says what it computes.
 //!
-//! Every rewrite keeps the VM's f64 value bit for bit, so a simplified formula
+//! Every rewrite keeps the VM's f64 value bit for bit (up to the sign of a
+//! zero, which no VM operation tells apart), so a simplified formula
 //! evaluates exactly as its program: the arithmetic operations saturate
 //! (values stay finite), so `x - x == 0`, `x * 0 == 0`, `a - -b == a + b` and
 //! `-(a - b) == b - a` hold exactly, and reordering a commutative operation
@@ -152,14 +153,16 @@ fn weighted(variable: u16, weight: f64) -> Tree {
 }
 
 /// `-t` when `t` leads with a negative factor (a negative constant or
-/// weight, through products and quotients): the magnitude that `a - t`
-/// becomes `a + |t|` with, exactly (negation only flips the sign bit).
+/// weight, through products): the magnitude that `a - t` becomes `a + |t|`
+/// with, exactly (negation only flips the sign bit). Not through quotients:
+/// protected division answers 1 for a denominator near zero whatever the
+/// numerator's sign, so `(-a) / b` and `-(a / b)` differ there.
 fn negative_multiple(tree: &[Item]) -> Option<Tree> {
     match tree {
         [Item::Weighted(v, w)] if *w < 0.0 => Some(weighted(*v, -w)),
         [Item::Const(c)] if *c < 0.0 => Some(vec![Item::Const(-c)]),
         _ => match root(tree)? {
-            op @ (Op::Mul | Op::Div) => {
+            op @ Op::Mul => {
                 let parts = operands(tree);
                 let leading = negative_multiple(parts[0])?;
                 Some(binary_node(op, leading, parts[1].to_vec()))

@@ -230,3 +230,62 @@ fn a_marker_too_few_poses_place_is_refused_by_name() {
         "{e}"
     );
 }
+
+#[test]
+fn six_d_probes_are_placed_with_their_rotation() {
+    // Two probe frames on the flange, one turned; the device measures orientation too.
+    let nominal = builtin("puma560").unwrap();
+    let turned = DAffine3 {
+        matrix3: glam::DMat3::from_rotation_x(0.5) * glam::DMat3::from_rotation_z(-0.3),
+        translation: DVec3::new(0.06, -0.02, 0.05),
+    };
+    let options = SimulationOptions {
+        seed: 8,
+        orientation: true,
+        markers: vec![
+            (
+                "P".into(),
+                DAffine3::from_translation(DVec3::new(0.0, 0.0, 0.1)),
+            ),
+            ("Q".into(), turned),
+        ],
+        ..SimulationOptions::default()
+    };
+    let twin = Simulator::new(&nominal, &options);
+    let joints = sample_joints(&nominal, 90, &mut stream(8, 100)).unwrap();
+    let set = twin.measure(&joints, &vec![20.0; joints.len()], 8).unwrap();
+    assert!(set.has_orientation());
+    let fit = set.select(&(0..120).collect::<Vec<_>>());
+    let validation = set.select(&(120..180).collect::<Vec<_>>());
+    let c = calibrate(&nominal, &fit, &ParametricOptions::default()).unwrap();
+    let names: Vec<String> = c
+        .estimates
+        .iter()
+        .map(|e| e.parameter.to_string())
+        .collect();
+    assert!(
+        names.contains(&"tool2.rx".to_string()),
+        "each probe's rotation is a parameter"
+    );
+    // The probes' relative frame as placed is the true one.
+    let q = &fit.measurements[0].q;
+    let (p, q_frame) = (
+        twin.reached_marker(q, 20.0, 0).unwrap(),
+        twin.reached_marker(q, 20.0, 1).unwrap(),
+    );
+    let true_relative = p.inverse() * q_frame;
+    let placed = c.marker_offsets()[1];
+    assert!(
+        placed.matrix3.abs_diff_eq(true_relative.matrix3, 1e-4),
+        "{placed:?} vs {true_relative:?}"
+    );
+    assert!((placed.translation - true_relative.translation).length() < 5e-5);
+    let scored = accuracy(
+        &RobotModel { robot: &c.robot },
+        &validation.with_marker_offsets(&c.marker_offsets()),
+        &Reality::Simulated(&twin),
+    );
+    assert!(scored.forward.rms < 0.03, "{:?}", scored.forward);
+    let degrees = scored.orientation_deg.unwrap();
+    assert!(degrees.rms < 0.005, "orientation RMS {} deg", degrees.rms);
+}

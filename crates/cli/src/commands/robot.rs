@@ -1,8 +1,6 @@
 //! `gpcal robot list|show`: the built-in robots and description files.
 
-use std::path::Path;
-
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Subcommand;
 use gpcal_kinematics::{BUILTIN_NAMES, Robot, builtin};
 
@@ -20,26 +18,9 @@ pub enum RobotCommand {
     },
 }
 
-/// A built-in by name, or a description file by path.
+/// A built-in by name, or a description file by path (the library's rule).
 pub fn load_robot(spec: &str) -> Result<Robot> {
-    if let Some(robot) = builtin(spec) {
-        return Ok(robot);
-    }
-    let path = Path::new(spec);
-    if path.exists() {
-        let is_urdf = path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
-        return Ok(if is_urdf {
-            Robot::from_urdf_file(path, None)?
-        } else {
-            Robot::from_file(path)?
-        });
-    }
-    bail!(
-        "`{spec}` is neither a built-in robot ({}) nor a description file",
-        BUILTIN_NAMES.join(", ")
-    )
+    Ok(Robot::load(spec)?)
 }
 
 pub fn run(command: RobotCommand) -> Result<()> {

@@ -5,7 +5,7 @@
     model.model_, model.pareto_front_, model.predict(X)
 """
 
-from ._native import __version__
+from ._native import Robot, __version__
 from ._regressor import SymbolicRegressor
 
-__all__ = ["SymbolicRegressor", "__version__"]
+__all__ = ["Robot", "SymbolicRegressor", "__version__"]

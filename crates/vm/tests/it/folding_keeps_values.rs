@@ -45,7 +45,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
     /// Simplification for display: valid, never longer, and the same f64
-    /// value on every row, bit for bit.
+    /// value on every row, bit for bit up to the sign of a zero (`-(a - b)`
+    /// is `b - a`, but `-(0)` is `-0`; no VM operation answers differently
+    /// for the two zeros).
     #[test]
     fn simplified_programs_keep_their_values(seed in any::<u64>()) {
         let num_vars = 3;
@@ -58,7 +60,27 @@ proptest! {
             let x = row(&data, r);
             let want: f64 = evaluate_row(&original, &x, Kernels::Vm);
             let got: f64 = evaluate_row(&simplified, &x, Kernels::Vm);
-            prop_assert_eq!(got.to_bits(), want.to_bits(), "row {}: {} vs {}", r, got, want);
+            let same = got.to_bits() == want.to_bits() || (got == 0.0 && want == 0.0);
+            prop_assert!(same, "row {}: {} vs {}", r, got, want);
         }
+    }
+}
+
+/// A program whose `-(c / w)` simplification once flipped a protected
+/// division's sign (it answers 1 near a zero denominator, whatever the sign).
+#[test]
+fn simplification_leaves_protected_division_signs_alone() {
+    let num_vars = 3;
+    let original = program(13_083_128_476_933_177_648, num_vars, ALL_FUNCTIONS, 64);
+    let simplified = original.simplify();
+    let data: Dataset<f64> = dataset(13_083_128_476_933_177_648, num_vars, 50, 5.0);
+    for r in 0..data.rows() {
+        let x = row(&data, r);
+        let want: f64 = evaluate_row(&original, &x, Kernels::Vm);
+        let got: f64 = evaluate_row(&simplified, &x, Kernels::Vm);
+        assert!(
+            got.to_bits() == want.to_bits() || (got == 0.0 && want == 0.0),
+            "row {r}"
+        );
     }
 }
