@@ -3,6 +3,7 @@
 //! and returns plain Python values (the estimator in `python/gpcal` keeps
 //! them, so a fitted estimator pickles as ordinary data).
 
+mod calibration;
 mod robot;
 mod settings;
 
@@ -176,6 +177,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_formula, m)?)?;
     m.add_class::<robot::PyRobot>()?;
+    m.add_function(wrap_pyfunction!(calibration::calibrate_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::apply_model, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

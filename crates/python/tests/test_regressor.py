@@ -171,6 +171,22 @@ def test_passes_scikit_learns_estimator_checks():
     assert skipped <= {"check_array_api_input"}, skipped
 
 
+class _working_directory:
+    def __init__(self, path):
+        self.path = path
+
+    def __enter__(self):
+        import os
+
+        self.before = os.getcwd()
+        os.chdir(self.path)
+
+    def __exit__(self, *_):
+        import os
+
+        os.chdir(self.before)
+
+
 def test_the_readme_quick_starts_run_as_written():
     import pathlib
     import re
@@ -180,4 +196,6 @@ def test_the_readme_quick_starts_run_as_written():
         blocks = re.findall(r"```python\n(.*?)```", readme.read_text(), re.S)
         assert blocks, f"{readme} has a Python quick start"
         for block in blocks:
-            exec(compile(block, str(readme), "exec"), {})
+            # Quick starts name files relative to the repository's root.
+            with _working_directory(here.parents[2]):
+                exec(compile(block, str(readme), "exec"), {})

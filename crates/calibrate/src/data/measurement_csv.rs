@@ -409,6 +409,96 @@ fn from_table(table: &Table<f64>, robot: Option<&Robot>) -> Result<MeasurementSe
     })
 }
 
+/// Measurements from arrays in memory (a Python caller's), in SI: joints
+/// `q[i]`, positions `positions[i]` (m), and optionally orientations (3 x 3
+/// rotations, row-major), per-axis standard deviations (m), marker names and
+/// extra columns by name. They pass every check a measurement file does,
+/// with the same messages (rows counted from 0 as `row i`).
+pub fn from_arrays(
+    q: &[Vec<f64>],
+    positions: &[[f64; 3]],
+    orientations: Option<&[[f64; 9]]>,
+    std: Option<&[[f64; 3]]>,
+    markers: Option<&[String]>,
+    extra: &[(String, Vec<f64>)],
+    robot: &Robot,
+) -> Result<MeasurementSet, CalibrateError> {
+    let rows = q.len();
+    let label = "the arrays (line n is row n - 2)";
+    let mismatch = |what: &str, n: usize| {
+        Err(CalibrateError::Measurements(format!(
+            "{label}: {what} has {n} rows, q has {rows}"
+        )))
+    };
+    if positions.len() != rows {
+        return mismatch("positions", positions.len());
+    }
+    if let Some(o) = orientations.filter(|o| o.len() != rows) {
+        return mismatch("orientations", o.len());
+    }
+    if let Some(s) = std.filter(|s| s.len() != rows) {
+        return mismatch("std", s.len());
+    }
+    if let Some(m) = markers.filter(|m| m.len() != rows) {
+        return mismatch("markers", m.len());
+    }
+    if let Some((name, v)) = extra.iter().find(|(_, v)| v.len() != rows) {
+        return mismatch(&format!("extra column `{name}`"), v.len());
+    }
+    if let Some((i, row)) = q.iter().enumerate().find(|(_, r)| r.len() != robot.dof()) {
+        return Err(CalibrateError::Measurements(format!(
+            "{label}: q row {i} has {} joints, {} has {}",
+            row.len(),
+            robot.name,
+            robot.dof()
+        )));
+    }
+    let kinds = robot.joint_kinds();
+    // The file format is the one set of rules: the arrays are written as its
+    // text (every number in its shortest exact form) and read back.
+    let mut header: Vec<String> = (0..robot.dof())
+        .map(|i| match kinds[i] {
+            JointKind::Prismatic => format!("q{}_m", i + 1),
+            JointKind::Revolute => format!("q{}_rad", i + 1),
+        })
+        .collect();
+    header.extend(["x_m", "y_m", "z_m"].map(String::from));
+    if orientations.is_some() {
+        header.extend(["roll_rad", "pitch_rad", "yaw_rad"].map(String::from));
+    }
+    if std.is_some() {
+        header.extend(["std_x_m", "std_y_m", "std_z_m"].map(String::from));
+    }
+    header.extend(extra.iter().map(|(n, _)| n.clone()));
+    if markers.is_some() {
+        header.push(MARKER_COLUMN.into());
+    }
+    let mut text = gpcal_table::write::header_line(&header) + "\n";
+    for i in 0..rows {
+        let mut cells: Vec<String> = q[i].iter().map(|v| v.to_string()).collect();
+        cells.extend(positions[i].iter().map(|v| v.to_string()));
+        if let Some(o) = orientations {
+            let r = glam::DMat3::from_cols_array(&o[i]).transpose();
+            if !r.is_finite() || !(r.transpose() * r).abs_diff_eq(glam::DMat3::IDENTITY, 1e-6) {
+                return Err(CalibrateError::Measurements(format!(
+                    "{label}: orientation {i} is not a rotation matrix"
+                )));
+            }
+            cells.extend(rpy_from_rotation(&r).iter().map(|v| v.to_string()));
+        }
+        if let Some(s) = std {
+            cells.extend(s[i].iter().map(|v| v.to_string()));
+        }
+        cells.extend(extra.iter().map(|(_, v)| v[i].to_string()));
+        if let Some(m) = markers {
+            cells.push(gpcal_table::write::csv_field(&m[i]));
+        }
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    parse_measurements(&text, Path::new(label), Some(robot))
+}
+
 /// The names in column `k` (kept as text), in order of first appearance,
 /// and each measurement's index among them; an empty name is refused.
 fn marker_names(

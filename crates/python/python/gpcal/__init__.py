@@ -5,7 +5,16 @@
     model.model_, model.pareto_front_, model.predict(X)
 """
 
+from ._calibration import CalibrationModel, CalibrationResult, calibrate, load_model
 from ._native import Robot, __version__
 from ._regressor import SymbolicRegressor
 
-__all__ = ["Robot", "SymbolicRegressor", "__version__"]
+__all__ = [
+    "CalibrationModel",
+    "CalibrationResult",
+    "Robot",
+    "SymbolicRegressor",
+    "__version__",
+    "calibrate",
+    "load_model",
+]

@@ -1,0 +1,107 @@
+"""`gpcal.calibrate` and `CalibrationModel`: `gpcal calibrate` on arrays.
+
+The comparison's report and the best model travel as the JSON the CLI
+writes (`--report`, `-o`), so `CalibrationModel.save` writes a MODEL.json
+that `gpcal evaluate` and `gpcal apply` read, and `load_model` reads theirs.
+"""
+
+import json
+
+import numpy as np
+
+from . import _native
+
+
+class CalibrationModel:
+    """A calibrated robot in its cell, with its evolved layer if any."""
+
+    def __init__(self, text):
+        self._json = text
+        self._model = json.loads(text)
+
+    @property
+    def method(self):
+        return self._model["method"]
+
+    @property
+    def robot(self):
+        """The calibrated robot in its own frame, with the description's tool."""
+        return _native.Robot.from_toml(self._model["robot"])
+
+    @property
+    def parameters(self):
+        """Identified deviations: dicts of name, nominal, delta, sigma (m, rad), fixed."""
+        return self._model["parameters"]
+
+    def to_json(self):
+        return self._json
+
+    def save(self, path):
+        """Write the model as MODEL.json (what `gpcal calibrate -o` writes)."""
+        with open(path, "w") as f:
+            f.write(self._json)
+
+    def apply(self, targets, frame="robot", point="tool", marker=None, near=None):
+        """Joint commands for targets (4 x 4 or N x 4 x 4 poses, metres) of the
+        tool (or a marker) in the robot's (or the device's) frame. Returns
+        `(q, reached, why)`: q of shape (N, dof), NaN where no command reaches
+        the target, a boolean mask, and per target the reason it was not."""
+        poses = np.asarray(targets, dtype=np.float64)
+        single = poses.ndim == 2
+        poses = poses.reshape(-1, 4, 4) if single else poses
+        q, reached, why = _native.apply_model(
+            self._json, np.ascontiguousarray(poses), frame, point, marker,
+            None if near is None else [float(v) for v in near])
+        return (q[0], bool(reached[0]), why[0]) if single else (q, reached, why)
+
+    def __reduce__(self):
+        return (CalibrationModel, (self._json,))
+
+
+def load_model(path):
+    """A MODEL.json written by `gpcal calibrate -o` or `CalibrationModel.save`."""
+    with open(path) as f:
+        return CalibrationModel(f.read())
+
+
+class CalibrationResult:
+    """Every method's scores (`table`, the report's rows), the most accurate
+    method's name (`best`) and model (`model`), and the whole report."""
+
+    def __init__(self, report_json, model_json):
+        self.report = json.loads(report_json)
+        self.table = self.report["methods"]
+        self.model = CalibrationModel(model_json)
+        self.best = self.model.method
+
+    def __repr__(self):
+        rows = ", ".join(f"{m['method']} {m['val_rms_mm']:.4f} mm" for m in self.table)
+        return f"CalibrationResult(best={self.best!r}: {rows})"
+
+
+def calibrate(robot, q, positions, orientations=None, std=None, markers=None, methods="all",
+              holdout=0.3, split_seed=1, n_threads=0, **settings):
+    """Calibrate `robot` (a `gpcal.Robot`) on measured poses: commanded
+    joints `q` (N x dof), measured marker `positions` (N x 3, m, the
+    device's frame), optionally `orientations` (N x 3 x 3), per-axis `std`
+    (N x 3, m) and `markers` (N names). Every method of `methods` is fitted
+    on all but a `holdout` share and scored on it, as `gpcal calibrate`
+    does; keyword `settings` are the evolved layers' (population_size,
+    generations, max_length, random_state, local_search_iterations,
+    functions, gp_inputs)."""
+    def array(values, name, shape_tail):
+        if values is None:
+            return None
+        a = np.ascontiguousarray(values, dtype=np.float64)
+        if a.ndim != 1 + len(shape_tail) or tuple(a.shape[1:]) != shape_tail:
+            raise ValueError(f"{name} must be (N, {', '.join(map(str, shape_tail))}), got {a.shape}")
+        return a
+    q = array(q, "q", (robot.dof,))
+    positions = array(positions, "positions", (3,))
+    orientations = array(orientations, "orientations", (3, 3))
+    std = array(std, "std", (3,))
+    names = None if markers is None else [str(m) for m in markers]
+    report, model = _native.calibrate_arrays(
+        robot, q, positions, orientations, std, names, methods, float(holdout), int(split_seed),
+        int(n_threads), settings or None)
+    return CalibrationResult(report, model)
