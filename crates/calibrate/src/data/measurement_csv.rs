@@ -608,6 +608,48 @@ mod tests {
     }
 
     #[test]
+    fn arrays_read_as_their_file_would() {
+        let robot = gpcal_kinematics::builtin("puma560").unwrap();
+        let q = vec![
+            vec![0.1, -0.2, 0.3, 0.4, -0.5, 0.6],
+            vec![0.2, 0.1, -0.3, 0.0, 0.5, -1.0],
+        ];
+        let positions = [[1.0, 2.0, 3.0], [0.5, -0.25, 1e-3]];
+        let std = [[1e-5; 3], [2e-5; 3]];
+        let markers = ["A".to_string(), "B".to_string()];
+        let extra = [("temperature_c".to_string(), vec![20.5, 21.0])];
+        let set = from_arrays(
+            &q,
+            &positions,
+            None,
+            Some(&std),
+            Some(&markers),
+            &extra,
+            &robot,
+        )
+        .unwrap();
+        assert_eq!(set.measurements[1].q, q[1]);
+        assert_eq!(set.measurements[1].position.to_array(), positions[1]);
+        assert_eq!(set.markers, ["A", "B"]);
+        assert_eq!(set.extra_names, ["temperature_c"]);
+        let text = write_measurements(&set, &robot.joint_kinds(), Units::default());
+        let back = parse_measurements(&text, Path::new("m.csv"), Some(&robot)).unwrap();
+        assert_eq!(back, set);
+        // The file's rules, with the row named.
+        let mut bad = positions;
+        bad[1][2] = f64::NAN;
+        let e = from_arrays(&q, &bad, None, None, None, &[], &robot)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 3, column `z_m`"), "{e}");
+        let far = vec![vec![0.0, 0.0, 0.0, 0.0, 0.0, 99.0], q[1].clone()];
+        let e = from_arrays(&far, &positions, None, None, None, &[], &robot)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("outside") && e.contains("limits"), "{e}");
+    }
+
+    #[test]
     fn write_then_read_round_trips() {
         let set = parse_measurements(SAMPLE, Path::new("s.csv"), None).unwrap();
         for units in [
