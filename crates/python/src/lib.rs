@@ -83,9 +83,11 @@ fn fit_problem<'py, T: Real + Into<f64>>(
         .map_err(value_error)?;
     let selection = run.settings.selection;
     // The fit holds no Python object: other Python threads run meanwhile.
+    let started = std::time::Instant::now();
     let result: Regression = py
         .detach(|| pool.install(|| fit(problem, &config, selection, None, &mut |_| Ok(()))))
         .map_err(value_error)?;
+    let fit_s = started.elapsed().as_secs_f64();
     let out = PyDict::new(py);
     let file = result.model_file(&problem.target, &problem.inputs, &run.settings, &config);
     out.set_item("model_json", file.to_json())?;
@@ -113,6 +115,8 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     out.set_item("rmse_train", result.train_scores.rmse)?;
     out.set_item("generations", result.summary.generations)?;
     out.set_item("evaluations", result.summary.evaluations)?;
+    // The engine's own time: what the binding adds is the rest of `fit`'s.
+    out.set_item("fit_s", fit_s)?;
     Ok(out)
 }
 

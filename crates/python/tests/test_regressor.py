@@ -39,6 +39,7 @@ def test_fits_koza1_and_every_front_formula_predicts_as_printed():
     assert model.model_ == chosen["formula"]
     np.testing.assert_allclose(model.predict(x), model.predict(x, member=model.chosen_), rtol=1e-12, atol=1e-12)
     assert len(model.history_) == model.n_generations_ + 1
+    assert 0 < model.engine_seconds_
 
 
 def test_same_seed_same_model_on_any_thread_count():

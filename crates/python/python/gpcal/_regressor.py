@@ -41,7 +41,8 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
     After `fit`: `model_` (the chosen formula, scaling folded in),
     `pareto_front_` (a list of dicts: length, mse_train, score, formula; each
     formula predicts as printed), `history_` (best training MSE per
-    generation), `n_features_in_` and `feature_names_in_`.
+    generation), `n_features_in_`, `feature_names_in_` (for frames with
+    column names) and `engine_seconds_` (the engine's share of `fit`).
     """
 
     def __init__(
@@ -155,6 +156,7 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         self.history_ = result["history"]
         self.n_generations_ = result["generations"]
         self.n_evaluations_ = result["evaluations"]
+        self.engine_seconds_ = result["fit_s"]
         return self
 
     def _check_fitted(self):
