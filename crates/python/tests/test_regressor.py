@@ -200,3 +200,20 @@ def test_the_readme_quick_starts_run_as_written():
             # Quick starts name files relative to the repository's root.
             with _working_directory(here.parents[2]):
                 exec(compile(block, str(readme), "exec"), {})
+
+
+def test_works_without_scikit_learn():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; sys.modules['sklearn'] = None\n"
+        "import numpy as np, gpcal\n"
+        "x = np.linspace(-1, 1, 50).reshape(-1, 1); y = x[:, 0] ** 2\n"
+        "m = gpcal.SymbolicRegressor(population_size=100, generations=5).fit(x, y)\n"
+        "assert m.score(x, y) > 0.99, m.score(x, y)\n"
+        "assert m.set_params(generations=2).get_params()['generations'] == 2\n"
+        "print('ok')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.strip() == "ok", out.stderr

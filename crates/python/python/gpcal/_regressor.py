@@ -13,8 +13,29 @@ from . import _native
 try:  # scikit-learn is optional: without it the estimator still works.
     from sklearn.base import BaseEstimator, RegressorMixin
     from sklearn.utils.validation import check_is_fitted, validate_data
-except ImportError:  # pragma: no cover - exercised only without scikit-learn
-    BaseEstimator, RegressorMixin, validate_data, check_is_fitted = object, object, None, None
+except ImportError:  # without scikit-learn: the parts of its API the estimator offers
+    import inspect
+
+    validate_data, check_is_fitted = None, None
+
+    class BaseEstimator:
+        def get_params(self, deep=True):
+            names = inspect.signature(type(self).__init__).parameters
+            return {n: getattr(self, n) for n in names if n != "self"}
+
+        def set_params(self, **params):
+            known = self.get_params()
+            for name, value in params.items():
+                if name not in known:
+                    raise ValueError(f"{name}: not a parameter of {type(self).__name__}")
+                setattr(self, name, value)
+            return self
+
+    class RegressorMixin:
+        def score(self, X, y):
+            y = np.asarray(y, dtype=np.float64)
+            residual = y - self.predict(X)
+            return 1.0 - float(residual @ residual) / float(((y - y.mean()) ** 2).sum())
 
 
 def _check_finite(array, name):
