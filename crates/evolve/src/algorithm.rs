@@ -250,7 +250,7 @@ impl<T: Real + Into<f64>> Run<'_, T> {
 
     /// Whether the run ends at `generation`, whose best fitness is `best`:
     /// the generation count, the target fitness, the evaluation budget (the
-    /// next generation would exceed it) or the time limit.
+    /// next generation would exceed it), the time limit or a raised stop.
     fn should_stop(&self, generation: usize, best: f64) -> bool {
         let config = self.config;
         let n = config.population_size as u64;
@@ -262,6 +262,7 @@ impl<T: Real + Into<f64>> Run<'_, T> {
             || config
                 .time_limit
                 .is_some_and(|limit| self.started.elapsed() >= limit)
+            || config.stop.raised()
     }
 
     /// The population of `generation` from its parents (ranked best first

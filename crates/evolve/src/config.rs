@@ -36,6 +36,10 @@ pub struct Config {
     /// Stop after this much wall-clock time (checked between generations). The
     /// only setting that makes a run depend on the machine's speed.
     pub time_limit: Option<std::time::Duration>,
+    /// Raised from outside the run (Ctrl-C in an interactive caller): the
+    /// run ends after the current generation, with its best so far. Clones
+    /// of a config share it, so one signal stops every run made from them.
+    pub stop: StopSignal,
     /// Levenberg-Marquardt on the constants of new individuals (Lamarckian).
     pub local_search: Option<LocalSearch>,
     /// Score each generation on this many rows drawn afresh (seeded by the
@@ -70,6 +74,7 @@ impl Config {
             target_fitness: None,
             max_evaluations: None,
             time_limit: None,
+            stop: StopSignal::default(),
             local_search: None,
             sample_rows: None,
             replacement: Replacement::Generational,
@@ -112,6 +117,21 @@ impl Config {
 /// and each iteration costs a pass over the rows for every new individual,
 /// so more only stalls the run.
 pub const MAX_LOCAL_SEARCH_ITERATIONS: usize = 10_000;
+
+/// A request to end a run early, shared by every clone (see [`Config::stop`]).
+#[derive(Clone, Debug, Default)]
+pub struct StopSignal(std::sync::Arc<std::sync::atomic::AtomicBool>);
+
+impl StopSignal {
+    /// Ask the runs sharing this signal to end after their current generation.
+    pub fn raise(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn raised(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
 
 /// A setting that cannot make a run: which (by its parameter name, as the
 /// command line and the Python package spell it, `max_length`) and why.

@@ -49,7 +49,9 @@ pub mod search_settings;
 pub mod streams;
 
 pub use algorithm::{EngineError, GenerationStats, RunState, RunSummary, run, run_resumable};
-pub use config::{Config, ConfigError, MAX_LOCAL_SEARCH_ITERATIONS, PoleCheck, Replacement};
+pub use config::{
+    Config, ConfigError, MAX_LOCAL_SEARCH_ITERATIONS, PoleCheck, Replacement, StopSignal,
+};
 pub use evaluation::{Metric, fitness, intervals, sampled_poles};
 pub use front::ParetoFront;
 pub use individual::Individual;

@@ -73,20 +73,51 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     problem: &Problem<T>,
     run: &settings::RunSettings,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let config = run
+    let mut config = run
         .settings
         .config(problem.inputs.len())
         .map_err(|e| value_error(format!("{}: {}", e.field, e.message)))?;
+    let stop = gpcal_evolve::StopSignal::default();
+    config.stop = stop.clone();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(run.threads)
         .build()
         .map_err(value_error)?;
     let selection = run.settings.selection;
-    // The fit holds no Python object: other Python threads run meanwhile.
+    // The fit runs on a thread of its own and holds no Python object; this
+    // thread lets other Python threads run and looks for Ctrl-C meanwhile
+    // (only the main thread sees signals), which ends the fit after its
+    // current generation with the best so far.
     let started = std::time::Instant::now();
-    let result: Regression = py
-        .detach(|| pool.install(|| fit(problem, &config, selection, None, &mut |_| Ok(()))))
-        .map_err(value_error)?;
+    let mut interrupted = false;
+    let outcome = std::sync::Mutex::new(None);
+    let ready = std::sync::Condvar::new();
+    let result: Result<Regression, _> = std::thread::scope(|scope| {
+        scope.spawn(|| {
+            let fitted = pool.install(|| fit(problem, &config, selection, None, &mut |_| Ok(())));
+            *outcome.lock().expect("no panic holds it") = Some(fitted);
+            ready.notify_one();
+        });
+        let poll = std::time::Duration::from_millis(20);
+        loop {
+            // Returns the moment the fit does; wakes every `poll` to look for Ctrl-C.
+            let fitted = py.detach(|| {
+                let guard = outcome.lock().expect("no panic holds it");
+                let (mut guard, _) = ready
+                    .wait_timeout_while(guard, poll, |o| o.is_none())
+                    .expect("no panic holds it");
+                guard.take()
+            });
+            if let Some(fitted) = fitted {
+                break fitted;
+            }
+            if !interrupted && py.check_signals().is_err() {
+                interrupted = true;
+                stop.raise();
+            }
+        }
+    });
+    let result = result.map_err(value_error)?;
     let fit_s = started.elapsed().as_secs_f64();
     let out = PyDict::new(py);
     let file = result.model_file(&problem.target, &problem.inputs, &run.settings, &config);
@@ -117,6 +148,7 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     out.set_item("evaluations", result.summary.evaluations)?;
     // The engine's own time: what the binding adds is the rest of `fit`'s.
     out.set_item("fit_s", fit_s)?;
+    out.set_item("interrupted", interrupted)?;
     Ok(out)
 }
 

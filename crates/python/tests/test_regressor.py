@@ -217,3 +217,32 @@ def test_works_without_scikit_learn():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "ok", out.stderr
+
+
+def test_ctrl_c_ends_the_fit_with_the_best_so_far():
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = (
+        "import warnings, numpy as np, gpcal\n"
+        "x = np.linspace(-1, 1, 2000).reshape(-1, 1); y = x[:, 0] ** 3 + x[:, 0]\n"
+        "print('start', flush=True)\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    m = gpcal.SymbolicRegressor(population_size=500, generations=100000).fit(x, y)\n"
+        "print('generations', m.n_generations_, 'warned', len(caught), flush=True)\n"
+        "print('r2', m.score(x, y), flush=True)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    words = out.split()
+    generations = int(words[words.index("generations") + 1])
+    assert 0 < generations < 100000
+    assert words[words.index("warned") + 1] == "1"
+    assert float(words[words.index("r2") + 1]) > 0.9

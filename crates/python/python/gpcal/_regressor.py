@@ -178,6 +178,12 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         self.n_generations_ = result["generations"]
         self.n_evaluations_ = result["evaluations"]
         self.engine_seconds_ = result["fit_s"]
+        if result["interrupted"]:
+            import warnings
+
+            warnings.warn(
+                f"fit interrupted (Ctrl-C) after generation {result['generations']}: "
+                "the model is the best found so far", RuntimeWarning, stacklevel=2)
         return self
 
     def _check_fitted(self):
