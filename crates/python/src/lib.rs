@@ -36,6 +36,7 @@ fn default_settings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// file's JSON (what `gpcal regress -o` writes), its formula, the Pareto
 /// front and the run's history.
 #[pyfunction]
+#[pyo3(signature = (x, y, names, target, params, callback=None))]
 fn fit_regression<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
@@ -43,6 +44,7 @@ fn fit_regression<'py>(
     names: Vec<String>,
     target: String,
     params: &Bound<'py, PyDict>,
+    callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let run = settings::from_dict(params)?;
     if run.precision == "f32" {
@@ -54,7 +56,7 @@ fn fit_regression<'py>(
             y.as_array().to_vec(),
         )
         .map_err(value_error)?;
-        fit_problem(py, &problem, &run)
+        fit_problem(py, &problem, &run, callback)
     } else {
         let (x, y): (PyReadonlyArray2<f64>, PyReadonlyArray1<f64>) = (x.extract()?, y.extract()?);
         let problem = Problem::from_columns(
@@ -64,7 +66,7 @@ fn fit_regression<'py>(
             y.as_array().to_vec(),
         )
         .map_err(value_error)?;
-        fit_problem(py, &problem, &run)
+        fit_problem(py, &problem, &run, callback)
     }
 }
 
@@ -72,6 +74,7 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     py: Python<'py>,
     problem: &Problem<T>,
     run: &settings::RunSettings,
+    callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut config = run
         .settings
@@ -94,7 +97,25 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     let ready = std::sync::Condvar::new();
     let result: Result<Regression, _> = std::thread::scope(|scope| {
         scope.spawn(|| {
-            let fitted = pool.install(|| fit(problem, &config, selection, None, &mut |_| Ok(())));
+            // Each generation, `callback(generation, best training error,
+            // evaluations)` if given; an exception it raises ends the fit.
+            let mut observe = |state: &gpcal_evolve::RunState| -> Result<(), String> {
+                let Some(callback) = &callback else {
+                    return Ok(());
+                };
+                let best = state
+                    .population
+                    .iter()
+                    .map(|i| i.fitness)
+                    .fold(f64::INFINITY, f64::min);
+                Python::attach(|py| {
+                    callback
+                        .call1(py, (state.generation, best, state.evaluations))
+                        .map(|_| ())
+                        .map_err(|e| format!("the callback raised {e}"))
+                })
+            };
+            let fitted = pool.install(|| fit(problem, &config, selection, None, &mut observe));
             *outcome.lock().expect("no panic holds it") = Some(fitted);
             ready.notify_one();
         });

@@ -22,7 +22,29 @@ def small(**kw):
 
 def test_defaults_are_the_librarys():
     params = gpcal.SymbolicRegressor().get_params()
+    # Besides the engine's settings: how a fit reports its progress.
+    assert params.pop("verbose") is False and params.pop("callback") is None
     assert params == dict(_native.default_settings())
+
+
+def test_progress_reaches_a_callback_and_the_log(caplog):
+    import logging
+
+    x, y = koza1()
+    seen = []
+    small(callback=lambda g, best, evaluations: seen.append((g, best, evaluations))).fit(x, y)
+    assert [g for g, _, _ in seen] == list(range(11))
+    assert all(b >= a for (_, a, _), (_, b, _) in zip(seen[1:], seen)), "keep-best never gets worse"
+    with caplog.at_level(logging.INFO, logger="gpcal"):
+        small(verbose=True).fit(x, y)
+    assert sum("generation" in r.message for r in caplog.records) == 11
+
+    def stop(generation, best, evaluations):
+        if generation == 3:
+            raise RuntimeError("enough")
+
+    with pytest.raises(ValueError, match="the callback raised RuntimeError: enough"):
+        small(callback=stop).fit(x, y)
 
 
 def test_fits_koza1_and_every_front_formula_predicts_as_printed():

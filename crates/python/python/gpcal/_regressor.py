@@ -95,6 +95,8 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         select="best",
         precision="f64",
         n_threads=0,
+        verbose=False,
+        callback=None,
     ):
         self.population_size = population_size
         self.generations = generations
@@ -123,9 +125,11 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         self.select = select
         self.precision = precision
         self.n_threads = n_threads
+        self.verbose = verbose
+        self.callback = callback
 
     def _settings(self):
-        names = _native.default_settings().keys()
+        names = _native.default_settings().keys()  # verbose and callback are not the engine's
         settings = {name: getattr(self, name) for name in names}
         if settings["random_state"] is None:
             settings["random_state"] = 1
@@ -156,6 +160,24 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
             _check_finite(y, "y")
         return X, y
 
+    def _progress(self):
+        """What hears of each generation: `callback(generation, best, evaluations)`,
+        and with `verbose` the `gpcal` logger (INFO), one line per generation."""
+        if not self.verbose:
+            return self.callback
+        import logging
+
+        log = logging.getLogger("gpcal")
+        user = self.callback
+
+        def report(generation, best, evaluations):
+            log.info("generation %d/%d  best %.6e  %d evaluations", generation, self.generations,
+                     best, evaluations)
+            if user is not None:
+                user(generation, best, evaluations)
+
+        return report
+
     def fit(self, X, y):
         columns = getattr(X, "columns", None)
         X, y = self._validate(X, y)
@@ -167,7 +189,7 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
             names = [str(c) for c in columns]
         else:
             names = [f"x{i}" for i in range(X.shape[1])]
-        result = _native.fit_regression(X, y, names, "y", self._settings())
+        result = _native.fit_regression(X, y, names, "y", self._settings(), self._progress())
         self.n_features_in_ = X.shape[1]
         self._names_ = names
         self.model_json_ = result["model_json"]
