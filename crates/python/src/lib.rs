@@ -36,7 +36,7 @@ fn default_settings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// file's JSON (what `gpcal regress -o` writes), its formula, the Pareto
 /// front and the run's history.
 #[pyfunction]
-#[pyo3(signature = (x, y, names, target, params, callback=None))]
+#[pyo3(signature = (x, y, names, target, params, callback=None, resume=None))]
 fn fit_regression<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
@@ -45,8 +45,14 @@ fn fit_regression<'py>(
     target: String,
     params: &Bound<'py, PyDict>,
     callback: Option<Py<PyAny>>,
+    resume: Option<Vec<u8>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let run = settings::from_dict(params)?;
+    // A previous fit's final state (warm start): it continues that run.
+    let resume = resume
+        .map(|bytes| gpcal_evolve::checkpoint::decode(&bytes))
+        .transpose()
+        .map_err(|e| value_error(format!("warm start: {e}")))?;
     if run.precision == "f32" {
         let (x, y): (PyReadonlyArray2<f32>, PyReadonlyArray1<f32>) = (x.extract()?, y.extract()?);
         let problem = Problem::from_columns(
@@ -56,7 +62,7 @@ fn fit_regression<'py>(
             y.as_array().to_vec(),
         )
         .map_err(value_error)?;
-        fit_problem(py, &problem, &run, callback)
+        fit_problem(py, &problem, &run, callback, resume.clone())
     } else {
         let (x, y): (PyReadonlyArray2<f64>, PyReadonlyArray1<f64>) = (x.extract()?, y.extract()?);
         let problem = Problem::from_columns(
@@ -66,7 +72,7 @@ fn fit_regression<'py>(
             y.as_array().to_vec(),
         )
         .map_err(value_error)?;
-        fit_problem(py, &problem, &run, callback)
+        fit_problem(py, &problem, &run, callback, resume.clone())
     }
 }
 
@@ -75,6 +81,7 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     problem: &Problem<T>,
     run: &settings::RunSettings,
     callback: Option<Py<PyAny>>,
+    resume: Option<gpcal_evolve::RunState>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let mut config = run
         .settings
@@ -94,12 +101,15 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     let started = std::time::Instant::now();
     let mut interrupted = false;
     let outcome = std::sync::Mutex::new(None);
+    let last_state = std::sync::Mutex::new(None);
     let ready = std::sync::Condvar::new();
     let result: Result<Regression, _> = std::thread::scope(|scope| {
         scope.spawn(|| {
             // Each generation, `callback(generation, best training error,
             // evaluations)` if given; an exception it raises ends the fit.
             let mut observe = |state: &gpcal_evolve::RunState| -> Result<(), String> {
+                // The last state seen is the run's end: what a warm start continues.
+                *last_state.lock().expect("no panic holds it") = Some(state.clone());
                 let Some(callback) = &callback else {
                     return Ok(());
                 };
@@ -115,7 +125,7 @@ fn fit_problem<'py, T: Real + Into<f64>>(
                         .map_err(|e| format!("the callback raised {e}"))
                 })
             };
-            let fitted = pool.install(|| fit(problem, &config, selection, None, &mut observe));
+            let fitted = pool.install(|| fit(problem, &config, selection, resume, &mut observe));
             *outcome.lock().expect("no panic holds it") = Some(fitted);
             ready.notify_one();
         });
@@ -170,6 +180,9 @@ fn fit_problem<'py, T: Real + Into<f64>>(
     // The engine's own time: what the binding adds is the rest of `fit`'s.
     out.set_item("fit_s", fit_s)?;
     out.set_item("interrupted", interrupted)?;
+    let state = last_state.into_inner().expect("no panic holds it");
+    let state = state.map(|s| pyo3::types::PyBytes::new(py, &gpcal_evolve::checkpoint::encode(&s)));
+    out.set_item("state", state)?;
     Ok(out)
 }
 

@@ -24,6 +24,7 @@ def test_defaults_are_the_librarys():
     params = gpcal.SymbolicRegressor().get_params()
     # Besides the engine's settings: how a fit reports its progress.
     assert params.pop("verbose") is False and params.pop("callback") is None
+    assert params.pop("warm_start") is False
     assert params == dict(_native.default_settings())
 
 
@@ -268,3 +269,18 @@ def test_ctrl_c_ends_the_fit_with_the_best_so_far():
     assert 0 < generations < 100000
     assert words[words.index("warned") + 1] == "1"
     assert float(words[words.index("r2") + 1]) > 0.9
+
+
+def test_warm_start_continues_the_run_to_where_one_run_ends():
+    x, y = koza1()
+    whole = gpcal.SymbolicRegressor(population_size=200, generations=12).fit(x, y)
+    model = gpcal.SymbolicRegressor(population_size=200, generations=5, warm_start=True).fit(x, y)
+    model.set_params(generations=12).fit(x, y)
+    assert model.model_json_ == whole.model_json_
+    assert model.n_generations_ == 12
+    back = pickle.loads(pickle.dumps(model))
+    back.set_params(generations=15).fit(x, y)
+    assert back.n_generations_ == 15
+    # Other data is another run: refused, not silently restarted.
+    with pytest.raises(ValueError, match="warm start|data"):
+        model.set_params(generations=20).fit(x * 2, y)

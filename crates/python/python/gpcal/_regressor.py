@@ -97,6 +97,7 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         n_threads=0,
         verbose=False,
         callback=None,
+        warm_start=False,
     ):
         self.population_size = population_size
         self.generations = generations
@@ -127,6 +128,7 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         self.n_threads = n_threads
         self.verbose = verbose
         self.callback = callback
+        self.warm_start = warm_start
 
     def _settings(self):
         names = _native.default_settings().keys()  # verbose and callback are not the engine's
@@ -189,7 +191,11 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
             names = [str(c) for c in columns]
         else:
             names = [f"x{i}" for i in range(X.shape[1])]
-        result = _native.fit_regression(X, y, names, "y", self._settings(), self._progress())
+        # warm_start continues the previous fit's run (same data and settings,
+        # more generations): it ends where one run of them all would.
+        resume = getattr(self, "_state_", None) if self.warm_start else None
+        result = _native.fit_regression(X, y, names, "y", self._settings(), self._progress(), resume)
+        self._state_ = result["state"]
         self.n_features_in_ = X.shape[1]
         self._names_ = names
         self.model_json_ = result["model_json"]
