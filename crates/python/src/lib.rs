@@ -37,6 +37,8 @@ fn default_settings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// front and the run's history.
 #[pyfunction]
 #[pyo3(signature = (x, y, names, target, params, callback=None, resume=None))]
+// The arguments are Python's keywords, one each.
+#[allow(clippy::too_many_arguments)]
 fn fit_regression<'py>(
     py: Python<'py>,
     x: &Bound<'py, PyAny>,
