@@ -95,7 +95,6 @@ impl Cell {
             }
             _ => {}
         }
-        let first = self.marker.inverse();
         set.markers
             .iter()
             .map(|name| {
@@ -110,18 +109,29 @@ impl Cell {
                         ))
                     };
                 }
-                self.markers
-                    .iter()
-                    .find(|(n, _)| n == name)
-                    .map(|(_, frame)| first * *frame)
-                    .ok_or_else(|| {
-                        format!(
-                            "marker `{name}` is not one the model was calibrated with ({})",
-                            known.join(", ")
-                        )
-                    })
+                self.marker_offset(name)
             })
             .collect()
+    }
+
+    /// The first marker's frame <- the marker named `name`.
+    pub fn marker_offset(&self, name: &str) -> Result<DAffine3, String> {
+        let known: Vec<&str> = self.markers.iter().map(|(n, _)| n.as_str()).collect();
+        if known.is_empty() {
+            return Err(format!(
+                "marker `{name}`: the model was calibrated with one unnamed marker"
+            ));
+        }
+        self.markers
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, frame)| self.marker.inverse() * *frame)
+            .ok_or_else(|| {
+                format!(
+                    "marker `{name}` is not one the model was calibrated with ({})",
+                    known.join(", ")
+                )
+            })
     }
 
     /// The chain as the device sees it: based in its frame, the marker as tool.

@@ -54,18 +54,10 @@ impl Commander {
     /// Marker targets ([`TargetPoint::Marker`]) are of the marker `name`
     /// (one the model was calibrated with), not the first.
     pub fn aim_marker(&mut self, name: &str) -> Result<(), CalibrateError> {
-        let names: Vec<&str> = self.cell.markers.iter().map(|(n, _)| n.as_str()).collect();
-        let Some((_, frame)) = self.cell.markers.iter().find(|(n, _)| n == name) else {
-            return Err(CalibrateError::Options(if names.is_empty() {
-                format!("marker `{name}`: the model was calibrated with one unnamed marker")
-            } else {
-                format!(
-                    "marker `{name}` is not one the model was calibrated with ({})",
-                    names.join(", ")
-                )
-            }));
-        };
-        self.aimed = self.cell.marker.inverse() * *frame;
+        self.aimed = self
+            .cell
+            .marker_offset(name)
+            .map_err(CalibrateError::Options)?;
         Ok(())
     }
 

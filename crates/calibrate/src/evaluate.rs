@@ -235,9 +235,7 @@ fn compensation_error(
         }
         Reality::FirstOrder(robot) => {
             // The Jacobian at the measured marker (its lever arm, not the first's).
-            let mut at_marker = (*robot).clone();
-            at_marker.tool = robot.tool * m.marker_offset;
-            let jacobian = at_marker.jacobian(&m.q).ok()?;
+            let jacobian = m.robot_at_marker(robot).jacobian(&m.q).ok()?;
             let mut moved = DVec3::ZERO;
             for (column, (a, b)) in jacobian.columns.iter().zip(q.iter().zip(&m.q)) {
                 moved += DVec3::new(column[0], column[1], column[2]) * (a - b);

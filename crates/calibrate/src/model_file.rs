@@ -132,14 +132,7 @@ impl CalibrationModel {
             registration: Registration {
                 measurement_from_robot: Frame::from_affine(&cell.measurement_from_robot),
                 marker: Frame::from_affine(&cell.marker),
-                markers: cell
-                    .markers
-                    .iter()
-                    .map(|(name, frame)| NamedMarker {
-                        name: name.clone(),
-                        frame: Frame::from_affine(frame),
-                    })
-                    .collect(),
+                markers: NamedMarker::all(&cell.markers),
             },
             parameters: c
                 .estimates

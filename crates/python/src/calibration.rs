@@ -3,7 +3,6 @@
 //! results travel as the JSON the CLI writes (report and model file), so a
 //! Python caller and the CLI read the same documents.
 
-use glam::{DAffine3, DMat3, DVec3};
 use gpcal_calibrate::commands::{TargetFrame, TargetPoint};
 use gpcal_calibrate::comparison::{CompareOptions, ComparisonReport, Poses, Validation, compare};
 use gpcal_calibrate::gp_fit::GpSettings;
@@ -222,16 +221,7 @@ pub fn apply_model<'py>(
             view.shape()
         )));
     }
-    let poses: Vec<DAffine3> = (0..view.shape()[0])
-        .map(|i| DAffine3 {
-            matrix3: DMat3::from_cols(
-                DVec3::new(view[[i, 0, 0]], view[[i, 1, 0]], view[[i, 2, 0]]),
-                DVec3::new(view[[i, 0, 1]], view[[i, 1, 1]], view[[i, 2, 1]]),
-                DVec3::new(view[[i, 0, 2]], view[[i, 1, 2]], view[[i, 2, 2]]),
-            ),
-            translation: DVec3::new(view[[i, 0, 3]], view[[i, 1, 3]], view[[i, 2, 3]]),
-        })
-        .collect();
+    let poses = crate::robot::poses(&view)?;
     let rows = py
         .detach(|| commander.commands(&poses, frame, point, &[], &near))
         .map_err(value_error)?;

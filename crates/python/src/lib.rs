@@ -56,26 +56,29 @@ fn fit_regression<'py>(
         .transpose()
         .map_err(|e| value_error(format!("warm start: {e}")))?;
     if run.precision == "f32" {
-        let (x, y): (PyReadonlyArray2<f32>, PyReadonlyArray1<f32>) = (x.extract()?, y.extract()?);
-        let problem = Problem::from_columns(
-            &target,
-            names,
-            columns(&x.as_array()),
-            y.as_array().to_vec(),
-        )
-        .map_err(value_error)?;
-        fit_problem(py, &problem, &run, callback, resume.clone())
+        fit_arrays::<f32>(py, x, y, names, &target, &run, callback, resume)
     } else {
-        let (x, y): (PyReadonlyArray2<f64>, PyReadonlyArray1<f64>) = (x.extract()?, y.extract()?);
-        let problem = Problem::from_columns(
-            &target,
-            names,
-            columns(&x.as_array()),
-            y.as_array().to_vec(),
-        )
-        .map_err(value_error)?;
-        fit_problem(py, &problem, &run, callback, resume.clone())
+        fit_arrays::<f64>(py, x, y, names, &target, &run, callback, resume)
     }
+}
+
+/// [`fit_problem`] on `x` and `y` read as arrays of `T` (the fit's precision).
+#[allow(clippy::too_many_arguments)]
+fn fit_arrays<'py, T: Real + Into<f64> + numpy::Element>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    y: &Bound<'py, PyAny>,
+    names: Vec<String>,
+    target: &str,
+    run: &settings::RunSettings,
+    callback: Option<Py<PyAny>>,
+    resume: Option<gpcal_evolve::RunState>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (x, y): (PyReadonlyArray2<T>, PyReadonlyArray1<T>) = (x.extract()?, y.extract()?);
+    let problem =
+        Problem::from_columns(target, names, columns(&x.as_array()), y.as_array().to_vec())
+            .map_err(value_error)?;
+    fit_problem(py, &problem, run, callback, resume)
 }
 
 fn fit_problem<'py, T: Real + Into<f64>>(

@@ -30,8 +30,20 @@ fn matrices(poses: &[DAffine3]) -> Array3<f64> {
     })
 }
 
+/// One pose's array for one input (`single`), else the whole stack.
+fn one_or_all<'py>(py: Python<'py>, stack: Array3<f64>, single: bool) -> Bound<'py, PyAny> {
+    if single {
+        stack
+            .index_axis_move(numpy::ndarray::Axis(0), 0)
+            .into_pyarray(py)
+            .into_any()
+    } else {
+        stack.into_pyarray(py).into_any()
+    }
+}
+
 /// Each `4 x 4` matrix of `m` (rows x 4 x 4) as a pose; the rotation must be one.
-fn poses(m: &numpy::ndarray::ArrayView3<'_, f64>) -> PyResult<Vec<DAffine3>> {
+pub fn poses(m: &numpy::ndarray::ArrayView3<'_, f64>) -> PyResult<Vec<DAffine3>> {
     (0..m.shape()[0])
         .map(|i| {
             let at = |r: usize, c: usize| m[[i, r, c]];
@@ -189,13 +201,7 @@ impl PyRobot {
             })
             .map_err(value_error)?;
         let m = matrices(&poses);
-        Ok(if single {
-            m.index_axis_move(numpy::ndarray::Axis(0), 0)
-                .into_pyarray(py)
-                .into_any()
-        } else {
-            m.into_pyarray(py).into_any()
-        })
+        Ok(one_or_all(py, m, single))
     }
 
     /// Geometric Jacobians (6 x dof: linear velocity rows, then angular) at
@@ -219,13 +225,7 @@ impl PyRobot {
         let m = Array3::from_shape_fn((jacobians.len(), 6, dof), |(i, r, c)| {
             jacobians[i].get(r, c)
         });
-        Ok(if single {
-            m.index_axis_move(numpy::ndarray::Axis(0), 0)
-                .into_pyarray(py)
-                .into_any()
-        } else {
-            m.into_pyarray(py).into_any()
-        })
+        Ok(one_or_all(py, m, single))
     }
 
     /// Joint vectors for tool poses (4 x 4 or N x 4 x 4): per pose the

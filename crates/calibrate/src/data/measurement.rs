@@ -50,6 +50,14 @@ impl Measurement {
         (*pose * self.marker_offset).translation
     }
 
+    /// `robot` (whose tool is the first marker) with this pose's marker as its
+    /// tool: for Jacobians at the point measured, with its own lever arm.
+    pub fn robot_at_marker(&self, robot: &gpcal_kinematics::Robot) -> gpcal_kinematics::Robot {
+        let mut at_marker = robot.clone();
+        at_marker.tool = robot.tool * self.marker_offset;
+        at_marker
+    }
+
     /// The first marker's pose that puts this pose's marker at `target`.
     pub fn first_marker_target(&self, target: &DAffine3) -> DAffine3 {
         *target * self.marker_offset.inverse()

@@ -132,9 +132,7 @@ impl InverseCorrection {
             let m = &set.measurements[*i];
             observed.push(m.q.iter().zip(q).map(|(c, b)| c - b).collect::<Vec<f64>>());
             // At the measured marker: its lever arm, not the first's.
-            let mut at_marker = base.clone();
-            at_marker.tool = base.tool * m.marker_offset;
-            let jacobian = at_marker.jacobian(q)?;
+            let jacobian = m.robot_at_marker(base).jacobian(q)?;
             let measured = if m.orientation.is_some() { 6 } else { 3 };
             constraints.push(
                 (0..measured)

@@ -241,14 +241,7 @@ impl Simulator {
             nominal: nominal.to_toml(),
             base: Frame::from_affine(&base),
             marker: Frame::from_affine(&first_marker),
-            markers: options
-                .markers
-                .iter()
-                .map(|(name, frame)| NamedMarker {
-                    name: name.clone(),
-                    frame: Frame::from_affine(frame),
-                })
-                .collect(),
+            markers: NamedMarker::all(&options.markers),
             geometric,
             compliance,
             gear,

@@ -40,8 +40,21 @@ impl Frame {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NamedMarker {
     pub name: String,
-    /// Nominal flange-to-marker transform.
+    /// Flange-to-marker transform.
     pub frame: Frame,
+}
+
+impl NamedMarker {
+    /// Every `(name, flange <- marker)` of `markers`.
+    pub fn all(markers: &[(String, DAffine3)]) -> Vec<NamedMarker> {
+        markers
+            .iter()
+            .map(|(name, frame)| NamedMarker {
+                name: name.clone(),
+                frame: Frame::from_affine(frame),
+            })
+            .collect()
+    }
 }
 
 /// Joint compliance: each joint deflects by its gravity torque over its stiffness.

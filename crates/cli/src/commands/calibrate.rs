@@ -3,9 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Args;
-use glam::DVec3;
 use gpcal_calibrate::comparison::{CompareOptions, ComparisonReport, Poses, Validation, compare};
 use gpcal_calibrate::measurement_csv::read_measurements;
 use gpcal_calibrate::methods::Method;
@@ -16,7 +15,7 @@ use gpcal_calibrate::truth::Truth;
 use gpcal_calibrate::{CalibrateError, MeasurementSet};
 use gpcal_kinematics::Robot;
 
-use super::pose_io::parse_list;
+use super::pose_io::{parse_list, parse_marker_mm};
 use super::robot::load_robot;
 use crate::output::Outputs;
 
@@ -143,14 +142,11 @@ impl CalibrateArgs {
     }
 
     fn options(&self) -> Result<CompareOptions> {
-        let marker = parse_list(&self.marker_mm, 3, "--marker-mm")?;
-        if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
-            bail!("--marker-mm: {v} mm is beyond 10 m from the flange");
-        }
+        let marker = parse_marker_mm(&self.marker_mm, "--marker-mm")?;
         Ok(CompareOptions {
             parametric: ParametricOptions {
                 use_orientation: !self.no_orientation,
-                tool_guess: DVec3::from_slice(&marker) * 1e-3,
+                tool_guess: marker,
                 ..ParametricOptions::default()
             },
             gp: self.gp.settings()?,

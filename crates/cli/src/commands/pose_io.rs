@@ -26,6 +26,15 @@ impl UnitFlags {
 }
 
 /// Parse `"a,b,c"` into exactly `n` finite numbers; `what` names the flag in errors.
+/// A marker position on the flange, "x,y,z" in mm, as metres; within 10 m.
+pub fn parse_marker_mm(text: &str, flag: &str) -> Result<glam::DVec3> {
+    let marker = parse_list(text, 3, flag)?;
+    if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
+        bail!("{flag}: {v} mm is beyond 10 m from the flange");
+    }
+    Ok(glam::DVec3::from_slice(&marker) * 1e-3)
+}
+
 pub fn parse_list(text: &str, n: usize, what: &str) -> Result<Vec<f64>> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();
     if values.len() != n {

@@ -2,12 +2,12 @@
 
 use std::path::PathBuf;
 
-use super::pose_io::{UnitFlags, parse_list};
+use super::pose_io::{UnitFlags, parse_marker_mm};
 use super::robot::load_robot;
 use crate::output::Outputs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use glam::{DAffine3, DVec3};
+use glam::DAffine3;
 use gpcal_calibrate::measurement_csv::write_measurements;
 use gpcal_calibrate::pose_table::read_poses;
 use gpcal_calibrate::simulate::{
@@ -184,14 +184,8 @@ fn check_bounds(args: &SimulateArgs) -> Result<()> {
 }
 
 /// A marker position "x,y,z" in mm as a flange frame.
-fn parse_marker_mm(text: &str, flag: &str) -> Result<DAffine3> {
-    let marker = parse_list(text, 3, flag)?;
-    if let Some(v) = marker.iter().find(|v| v.abs() > 10_000.0) {
-        bail!("{flag}: {v} mm is beyond 10 m from the flange");
-    }
-    Ok(DAffine3::from_translation(
-        DVec3::from_slice(&marker) * 1e-3,
-    ))
+fn marker_frame(text: &str, flag: &str) -> Result<DAffine3> {
+    Ok(DAffine3::from_translation(parse_marker_mm(text, flag)?))
 }
 
 /// `--marker NAME=x,y,z` flags: distinct names, two or more of them.
@@ -210,7 +204,7 @@ fn named_markers(flags: &[String]) -> Result<Vec<(String, DAffine3)>> {
         }
         out.push((
             name.to_string(),
-            parse_marker_mm(xyz, &format!("--marker {name}"))?,
+            marker_frame(xyz, &format!("--marker {name}"))?,
         ));
     }
     if out.len() == 1 {
@@ -229,7 +223,7 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
         }
         None => {
             let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
-            let marker = parse_marker_mm(&args.marker_mm, "--marker-mm")?;
+            let marker = marker_frame(&args.marker_mm, "--marker-mm")?;
             let markers = named_markers(&args.marker)?;
             let errors = ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?;
             if errors.compliance && !robot.masses.any() && args.payload_kg == 0.0 {

@@ -8,15 +8,21 @@ use plotters::prelude::*;
 use super::PlotData;
 use super::style::{HEIGHT, Mark, WIDTH, canvas, colour, legend, log_range, tick};
 
+/// The log axis every method's errors fit on (mm).
+fn error_range(data: &PlotData) -> (f64, f64) {
+    log_range(
+        data.methods
+            .iter()
+            .flat_map(|m| m.errors_mm.iter().copied()),
+        1.0,
+    )
+}
+
 /// One step curve per method: the share of all validation poses whose error
 /// is at most x. Poses a model predicts nothing for never count, so such a
 /// curve ends below 1.
 pub fn cdf(data: &PlotData) -> Result<String> {
-    let all = data
-        .methods
-        .iter()
-        .flat_map(|m| m.errors_mm.iter().copied());
-    let (lo, hi) = log_range(all, 1.0);
+    let (lo, hi) = error_range(data);
     let mut svg = String::new();
     {
         let (plot, side) = canvas(&mut svg, (WIDTH, HEIGHT))?;
@@ -71,11 +77,7 @@ pub fn per_pose(data: &PlotData) -> Result<String> {
         .max()
         .unwrap_or(1)
         .max(1);
-    let all = data
-        .methods
-        .iter()
-        .flat_map(|m| m.errors_mm.iter().copied());
-    let (lo, hi) = log_range(all, 1.0);
+    let (lo, hi) = error_range(data);
     let mut svg = String::new();
     {
         let (plot, side) = canvas(&mut svg, (WIDTH, HEIGHT))?;
