@@ -40,7 +40,7 @@ fn bench_precision<T: Real + Into<f64>>(c: &mut Criterion, label: &str, narrow: 
     // The target's statistics are computed once per population, as the engine does.
     let stats = TargetStats::new(&target);
     group.bench_function(format!("fitness_10k_rows/{label}"), |b| {
-        b.iter(|| evaluate_with(&predictions, &target, &stats, Metric::Mse, true))
+        b.iter(|| evaluate_with(&predictions, &target, None, &stats, Metric::Mse, true))
     });
     group.sample_size(20);
     group.bench_function(

@@ -17,11 +17,12 @@ pub struct Scores {
 }
 
 impl Scores {
-    /// From the sums of squared errors and of squared deviations over `n` rows.
-    fn from_sums(sse: f64, sst: f64, n: usize) -> Scores {
+    /// From the sums of squared errors and of squared deviations over `n`
+    /// rows (or rows of that total weight).
+    fn from_sums(sse: f64, sst: f64, n: f64) -> Scores {
         Scores {
             r2: if sst > 0.0 { 1.0 - sse / sst } else { f64::NAN },
-            rmse: (sse / n.max(1) as f64).sqrt(),
+            rmse: (sse / n.max(1.0)).sqrt(),
         }
     }
 }
@@ -49,7 +50,17 @@ impl Model {
         const CHUNK: usize = 1 << 16;
         let program = ValidProgram::new(self.program.clone(), data.num_vars())?;
         let n = targets.len().min(data.rows());
-        let mean = targets[..n].iter().map(|&t| t.into()).sum::<f64>() / n.max(1) as f64;
+        // Weighted rows count by their weight (scikit-learn's weighted R^2).
+        let weights = data.weights();
+        let weight = |r: usize| weights.map_or(1.0, |w| w[r].into());
+        let total = match weights {
+            Some(w) => w[..n].iter().map(|&v| v.into()).sum::<f64>(),
+            None => n as f64,
+        };
+        let mean = match weights {
+            Some(_) => (0..n).map(|r| weight(r) * targets[r].into()).sum::<f64>() / total,
+            None => targets[..n].iter().map(|&t| t.into()).sum::<f64>() / n.max(1) as f64,
+        };
         let (a, b) = self.scaling;
         let (mut sse, mut sst) = (0.0, 0.0);
         let mut out = vec![T::ZERO; CHUNK.min(n)];
@@ -58,13 +69,14 @@ impl Model {
             let end = (start + CHUNK).min(n);
             let out = &mut out[..end - start];
             program.evaluate_rows(data, start..end, out, &mut scratch)?;
-            for (&p, &t) in out.iter().zip(&targets[start..end]) {
+            for (row, (&p, &t)) in (start..).zip(out.iter().zip(&targets[start..end])) {
                 let (p, t) = (a * p.into() + b, t.into());
-                sse += (p - t) * (p - t);
-                sst += (t - mean) * (t - mean);
+                let w = weight(row);
+                sse += w * ((p - t) * (p - t));
+                sst += w * ((t - mean) * (t - mean));
             }
         }
-        Ok(Scores::from_sums(sse, sst, n))
+        Ok(Scores::from_sums(sse, sst, total))
     }
 }
 
@@ -86,7 +98,7 @@ pub fn scores(predictions: &[f64], targets: &[f64]) -> Scores {
         .map(|(p, t)| (p - t) * (p - t))
         .sum();
     let sst: f64 = targets.iter().map(|t| (t - mean) * (t - mean)).sum();
-    Scores::from_sums(sse, sst, targets.len())
+    Scores::from_sums(sse, sst, targets.len() as f64)
 }
 
 #[cfg(test)]

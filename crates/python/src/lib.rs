@@ -36,7 +36,7 @@ fn default_settings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// file's JSON (what `gpcal regress -o` writes), its formula, the Pareto
 /// front and the run's history.
 #[pyfunction]
-#[pyo3(signature = (x, y, names, target, params, callback=None, resume=None))]
+#[pyo3(signature = (x, y, names, target, params, callback=None, resume=None, weights=None))]
 // The arguments are Python's keywords, one each.
 #[allow(clippy::too_many_arguments)]
 fn fit_regression<'py>(
@@ -48,6 +48,7 @@ fn fit_regression<'py>(
     params: &Bound<'py, PyDict>,
     callback: Option<Py<PyAny>>,
     resume: Option<Vec<u8>>,
+    weights: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let run = settings::from_dict(params)?;
     // A previous fit's final state (warm start): it continues that run.
@@ -56,18 +57,24 @@ fn fit_regression<'py>(
         .transpose()
         .map_err(|e| value_error(format!("warm start: {e}")))?;
     if run.precision == "f32" {
-        fit_arrays::<f32>(py, x, y, names, &target, &run, callback, resume)
+        fit_arrays::<f32>(py, (x, y, weights), names, &target, &run, callback, resume)
     } else {
-        fit_arrays::<f64>(py, x, y, names, &target, &run, callback, resume)
+        fit_arrays::<f64>(py, (x, y, weights), names, &target, &run, callback, resume)
     }
 }
 
-/// [`fit_problem`] on `x` and `y` read as arrays of `T` (the fit's precision).
-#[allow(clippy::too_many_arguments)]
+/// The arrays of a fit: inputs, target and (optional) row weights.
+type FitArrays<'a, 'py> = (
+    &'a Bound<'py, PyAny>,
+    &'a Bound<'py, PyAny>,
+    Option<&'a Bound<'py, PyAny>>,
+);
+
+/// [`fit_problem`] on `x`, `y` and the row weights read as arrays of `T`
+/// (the fit's precision).
 fn fit_arrays<'py, T: Real + Into<f64> + numpy::Element>(
     py: Python<'py>,
-    x: &Bound<'py, PyAny>,
-    y: &Bound<'py, PyAny>,
+    (x, y, weights): FitArrays<'_, 'py>,
     names: Vec<String>,
     target: &str,
     run: &settings::RunSettings,
@@ -75,9 +82,15 @@ fn fit_arrays<'py, T: Real + Into<f64> + numpy::Element>(
     resume: Option<gpcal_evolve::RunState>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (x, y): (PyReadonlyArray2<T>, PyReadonlyArray1<T>) = (x.extract()?, y.extract()?);
-    let problem =
+    let mut problem =
         Problem::from_columns(target, names, columns(&x.as_array()), y.as_array().to_vec())
             .map_err(value_error)?;
+    if let Some(weights) = weights {
+        let weights: PyReadonlyArray1<T> = weights.extract()?;
+        problem = problem
+            .with_weights(weights.as_array().to_vec())
+            .map_err(|e| value_error(format!("sample_weight: {e}")))?;
+    }
     fit_problem(py, &problem, run, callback, resume)
 }
 

@@ -284,3 +284,42 @@ def test_warm_start_continues_the_run_to_where_one_run_ends():
     # Other data is another run: refused, not silently restarted.
     with pytest.raises(ValueError, match="warm start|data"):
         model.set_params(generations=20).fit(x * 2, y)
+
+
+def test_sample_weight_of_ones_changes_nothing_and_zero_removes_rows():
+    x, y = koza1(n=300)
+    plain = small(select="accuracy").fit(x, y)
+    ones = small(select="accuracy").fit(x, y, sample_weight=np.ones(len(y)))
+    assert ones.model_json_ == plain.model_json_
+    assert small(select="accuracy").fit(x, y, sample_weight=1.0).model_json_ == plain.model_json_
+    # A third of the rows corrupted and weighted zero: the fit follows the rest.
+    corrupt = y.copy()
+    corrupt[::3] = 50.0
+    weights = np.ones(len(y))
+    weights[::3] = 0.0
+    clean = np.arange(len(y)) % 3 != 0
+    weighted = small(select="accuracy").fit(x, corrupt, sample_weight=weights)
+    assert weighted.score(x[clean], y[clean]) > 0.99
+    assert small(select="accuracy").fit(x, corrupt).score(x[clean], y[clean]) < 0.5
+    # The reported training error is the weighted one: the MSE over the rows that count.
+    best = min(m["mse_train"] for m in weighted.pareto_front_)
+    predicted = weighted.predict(x[clean], member=len(weighted.pareto_front_) - 1)
+    assert best == pytest.approx(float(np.mean((predicted - y[clean]) ** 2)), rel=1e-9, abs=1e-15)
+    # score() weighs its rows too (scikit-learn's weighted R^2).
+    assert weighted.score(x, corrupt, sample_weight=weights) == pytest.approx(weighted.score(x[clean], y[clean]))
+
+
+@pytest.mark.parametrize(
+    "weights, message",
+    [
+        (lambda n: -np.ones(n), r"sample_weight is -1.0 at row 0"),
+        (lambda n: np.r_[np.ones(n - 1), np.nan], rf"sample_weight contains NaN at row"),
+        (lambda n: np.ones(n - 1), r"sample_weight has shape \(\d+,\); it must be"),
+        (lambda n: np.ones((n, 2)), r"sample_weight has shape"),
+        (lambda n: np.zeros(n), r"zero for every row"),
+    ],
+)
+def test_bad_sample_weights_are_refused_by_row(weights, message):
+    x, y = koza1(n=50)
+    with pytest.raises(ValueError, match=message):
+        small().fit(x, y, sample_weight=weights(len(y)))

@@ -14,6 +14,10 @@ pub struct Dataset<T> {
     /// Per column, the largest magnitude (infinite if any cell is not finite):
     /// what the interpreter's overflow bounds start from.
     magnitudes: Vec<f64>,
+    /// Per row, how much it counts in a fit's error (scikit-learn's
+    /// `sample_weight`); `None`: every row alike. The interpreter never reads
+    /// them: they travel with the rows so a row subset keeps its weights.
+    weights: Option<Vec<T>>,
 }
 
 /// Per column, the largest `|v|`, infinite if any cell is NaN or infinite.
@@ -33,7 +37,7 @@ fn magnitudes<T: Real>(columns: &[Vec<T>]) -> Vec<f64> {
         .collect()
 }
 
-#[derive(Clone, Debug, PartialEq, Eq, Error)]
+#[derive(Clone, Debug, PartialEq, Error)]
 pub enum DatasetError {
     #[error("column `{name}` has {got} rows but column `{first}` has {want}")]
     RaggedColumns {
@@ -46,6 +50,12 @@ pub enum DatasetError {
     NameCount { names: usize, columns: usize },
     #[error("column name `{0}` appears twice")]
     DuplicateName(String),
+    #[error("{got} row weights for {rows} rows")]
+    WeightCount { got: usize, rows: usize },
+    #[error("the weight of row {row} is {value}; weights are finite and not negative")]
+    BadWeight { row: usize, value: f64 },
+    #[error("every row weight is zero; at least one row must count")]
+    ZeroWeights,
 }
 
 impl<T: Real> Dataset<T> {
@@ -79,7 +89,40 @@ impl<T: Real> Dataset<T> {
             columns,
             rows,
             magnitudes,
+            weights: None,
         })
+    }
+
+    /// These rows weighted by `weights` (one per row, finite, not negative,
+    /// not all zero). A weight of zero leaves its row out of the error; a
+    /// weight of 2 counts it as two copies would.
+    pub fn with_weights(mut self, weights: Vec<T>) -> Result<Self, DatasetError> {
+        if weights.len() != self.rows {
+            return Err(DatasetError::WeightCount {
+                got: weights.len(),
+                rows: self.rows,
+            });
+        }
+        if let Some((row, w)) = weights
+            .iter()
+            .enumerate()
+            .find(|(_, w)| !(w.is_finite() && w.to_f64() >= 0.0))
+        {
+            return Err(DatasetError::BadWeight {
+                row,
+                value: w.to_f64(),
+            });
+        }
+        if weights.iter().all(|w| w.to_f64() == 0.0) {
+            return Err(DatasetError::ZeroWeights);
+        }
+        self.weights = Some(weights);
+        Ok(self)
+    }
+
+    /// The rows' weights, when they are weighted.
+    pub fn weights(&self) -> Option<&[T]> {
+        self.weights.as_deref()
     }
 
     /// Columns named `x0, x1, ...`.
@@ -131,6 +174,10 @@ impl<T: Real> Dataset<T> {
             magnitudes: magnitudes(&columns),
             columns,
             rows: indices.len(),
+            weights: self
+                .weights
+                .as_ref()
+                .map(|w| indices.iter().map(|&r| w[r]).collect()),
         }
     }
 
@@ -141,10 +188,11 @@ impl<T: Real> Dataset<T> {
             columns: indices.iter().map(|&k| self.columns[k].clone()).collect(),
             rows: self.rows,
             magnitudes: indices.iter().map(|&k| self.magnitudes[k]).collect(),
+            weights: self.weights.clone(),
         }
     }
 
-    /// The names and columns, moved out (no copy).
+    /// The names and columns, moved out (no copy; the weights are dropped).
     pub fn into_parts(self) -> (Vec<String>, Vec<Vec<T>>) {
         (self.names, self.columns)
     }
@@ -159,6 +207,10 @@ impl<T: Real> Dataset<T> {
             let mut flags = keep.iter();
             column.retain(|_| *flags.next().unwrap_or(&false));
             column.shrink_to_fit();
+        }
+        if let Some(weights) = &mut self.weights {
+            let mut flags = keep.iter();
+            weights.retain(|_| *flags.next().unwrap_or(&false));
         }
         self.rows = keep.iter().filter(|&&k| k).count();
         self.magnitudes = magnitudes(&self.columns);
@@ -198,5 +250,32 @@ mod tests {
         assert_eq!(d.select_columns(&[0]).magnitudes(), [7.0]);
         d.retain_rows(&[true, false, true]);
         assert_eq!(d.magnitudes(), [3.0, f64::INFINITY]);
+    }
+
+    #[test]
+    fn weights_are_checked_and_follow_the_rows() {
+        let d = Dataset::from_unnamed_columns(vec![vec![1.0, 2.0, 3.0]]).unwrap();
+        assert_eq!(d.weights(), None);
+        assert_eq!(
+            d.clone().with_weights(vec![1.0, 2.0]),
+            Err(DatasetError::WeightCount { got: 2, rows: 3 })
+        );
+        assert!(matches!(
+            d.clone().with_weights(vec![1.0, -1.0, 0.0]),
+            Err(DatasetError::BadWeight { row: 1, .. })
+        ));
+        assert!(matches!(
+            d.clone().with_weights(vec![1.0, 1.0, f64::NAN]),
+            Err(DatasetError::BadWeight { row: 2, .. })
+        ));
+        assert_eq!(
+            d.clone().with_weights(vec![0.0; 3]),
+            Err(DatasetError::ZeroWeights)
+        );
+        let mut w = d.with_weights(vec![0.5, 0.0, 2.0]).unwrap();
+        assert_eq!(w.select_rows(&[2, 0]).weights(), Some(&[2.0, 0.5][..]));
+        assert_eq!(w.select_columns(&[0]).weights(), Some(&[0.5, 0.0, 2.0][..]));
+        w.retain_rows(&[false, true, true]);
+        assert_eq!(w.weights(), Some(&[0.0, 2.0][..]));
     }
 }

@@ -91,7 +91,8 @@ impl<T: Real + Into<f64>> Evaluator<T> {
                     .collect(),
             ),
         };
-        let stats = TargetStats::new(target);
+        let weights = data.weights();
+        let stats = TargetStats::weighted(target, weights);
         let scores = evaluate_population_with(
             &mut self.scratch,
             &valid,
@@ -104,6 +105,7 @@ impl<T: Real + Into<f64>> Evaluator<T> {
                 evaluate_with(
                     predictions,
                     target,
+                    weights,
                     &stats,
                     config.metric,
                     config.linear_scaling,

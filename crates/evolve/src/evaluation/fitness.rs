@@ -30,7 +30,7 @@ pub fn evaluate<T: Copy + Into<f64>>(
 ) -> (f64, (f64, f64)) {
     let n = predictions.len().min(targets.len());
     let stats = TargetStats::new(&targets[..n]);
-    evaluate_with(predictions, targets, &stats, metric, linear_scaling)
+    evaluate_with(predictions, targets, None, &stats, metric, linear_scaling)
 }
 
 /// The target's mean and sum of squared deviations: the same for every
@@ -40,25 +40,44 @@ pub struct TargetStats {
     mean: f64,
     spread: f64,
     rows: usize,
+    /// What the error sums are divided by: the row count, or with weights
+    /// their sum (a weighted mean error).
+    total: f64,
 }
 
 impl TargetStats {
     pub fn new<T: Copy + Into<f64>>(targets: &[T]) -> Self {
+        Self::weighted(targets, None)
+    }
+
+    /// The statistics with each row counted by its weight (one per target).
+    pub fn weighted<T: Copy + Into<f64>>(targets: &[T], weights: Option<&[T]>) -> Self {
         let rows = targets.len();
         // The same lanes as the prediction sums, so the bits do not depend on
         // whether the statistics were computed apart.
-        let [sum] = lane_sums(targets, targets, |t, _| [t]);
-        let mean = sum / rows.max(1) as f64;
-        let [spread] = lane_sums(targets, targets, |t, _| [(t - mean) * (t - mean)]);
-        TargetStats { mean, spread, rows }
+        let total = match weights {
+            None => rows as f64,
+            Some(w) => sums(w, w, None, |w, _| [w])[0],
+        };
+        let [sum] = sums(targets, targets, weights, |t, _| [t]);
+        let mean = sum / if rows == 0 { 1.0 } else { total };
+        let [spread] = sums(targets, targets, weights, |t, _| [(t - mean) * (t - mean)]);
+        TargetStats {
+            mean,
+            spread,
+            rows,
+            total,
+        }
     }
 }
 
-/// [`evaluate`] with the target's statistics computed beforehand (from the
-/// same `targets`, [`TargetStats::new`]).
+/// [`evaluate`] with each row counted by its weight when `weights` are
+/// given, and the target's statistics computed beforehand (from the same
+/// `targets` and `weights`, [`TargetStats::weighted`]).
 pub fn evaluate_with<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    weights: Option<&[T]>,
     stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
@@ -73,15 +92,15 @@ pub fn evaluate_with<T: Copy + Into<f64>>(
     match gpcal_vm::SimdLevel::detect() {
         // SAFETY: `detect` found these features on this CPU.
         gpcal_vm::SimdLevel::Avx512 => unsafe {
-            return evaluate_avx512(predictions, targets, stats, metric, linear_scaling);
+            return evaluate_avx512(predictions, targets, weights, stats, metric, linear_scaling);
         },
         // SAFETY: as above.
         gpcal_vm::SimdLevel::Avx2 => unsafe {
-            return evaluate_avx2(predictions, targets, stats, metric, linear_scaling);
+            return evaluate_avx2(predictions, targets, weights, stats, metric, linear_scaling);
         },
         gpcal_vm::SimdLevel::Baseline => {}
     }
-    evaluate_body(predictions, targets, stats, metric, linear_scaling)
+    evaluate_body(predictions, targets, weights, stats, metric, linear_scaling)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -89,11 +108,12 @@ pub fn evaluate_with<T: Copy + Into<f64>>(
 unsafe fn evaluate_avx512<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    weights: Option<&[T]>,
     stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
-    evaluate_body(predictions, targets, stats, metric, linear_scaling)
+    evaluate_body(predictions, targets, weights, stats, metric, linear_scaling)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -101,11 +121,12 @@ unsafe fn evaluate_avx512<T: Copy + Into<f64>>(
 unsafe fn evaluate_avx2<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    weights: Option<&[T]>,
     stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
 ) -> (f64, (f64, f64)) {
-    evaluate_body(predictions, targets, stats, metric, linear_scaling)
+    evaluate_body(predictions, targets, weights, stats, metric, linear_scaling)
 }
 
 /// Partial sums per total: lane i takes rows i mod LANES, so the loops
@@ -157,10 +178,65 @@ fn lane_sums<T: Copy + Into<f64>, const K: usize>(
     std::array::from_fn(|k| partial[k].iter().sum())
 }
 
+/// Adds `f(p, t)`, times each row's weight when there are weights, over all
+/// rows into `K` totals. A weight of 1 multiplies exactly, so weights of
+/// ones give the unweighted bits.
+#[inline(always)]
+fn sums<T: Copy + Into<f64>, const K: usize>(
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    f: impl Fn(f64, f64) -> [f64; K],
+) -> [f64; K] {
+    match weights {
+        None => lane_sums(predictions, targets, f),
+        Some(weights) => weighted_lane_sums(predictions, targets, weights, f),
+    }
+}
+
+/// [`lane_sums`] of `w * f(p, t)`: the same lanes, blocks and order.
+#[inline(always)]
+fn weighted_lane_sums<T: Copy + Into<f64>, const K: usize>(
+    predictions: &[T],
+    targets: &[T],
+    weights: &[T],
+    f: impl Fn(f64, f64) -> [f64; K],
+) -> [f64; K] {
+    let mut partial = [[0.0; LANES]; K];
+    let n = predictions.len().min(targets.len()).min(weights.len());
+    let whole = n - n % LANES;
+    for start in (0..whole).step_by(SUM_BLOCK) {
+        let end = (start + SUM_BLOCK).min(whole);
+        let (p_block, t_block) = (&predictions[start..end], &targets[start..end]);
+        let w_block = &weights[start..end];
+        for (k, lanes) in partial.iter_mut().enumerate() {
+            let rows = p_block
+                .chunks_exact(LANES)
+                .zip(t_block.chunks_exact(LANES))
+                .zip(w_block.chunks_exact(LANES));
+            for ((pc, tc), wc) in rows {
+                for i in 0..LANES {
+                    let w: f64 = wc[i].into();
+                    lanes[i] += w * f(pc[i].into(), tc[i].into())[k];
+                }
+            }
+        }
+    }
+    for i in whole..n {
+        let w: f64 = weights[i].into();
+        let values = f(predictions[i].into(), targets[i].into());
+        for k in 0..K {
+            partial[k][i - whole] += w * values[k];
+        }
+    }
+    std::array::from_fn(|k| partial[k].iter().sum())
+}
+
 #[inline(always)]
 fn evaluate_body<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
+    weights: Option<&[T]>,
     stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
@@ -169,15 +245,15 @@ fn evaluate_body<T: Copy + Into<f64>>(
     if n == 0 {
         return (f64::INFINITY, (1.0, 0.0));
     }
-    let [sum_p] = lane_sums(predictions, targets, |p, _| [p]);
+    let [sum_p] = sums(predictions, targets, weights, |p, _| [p]);
     // A non-finite prediction makes its sum non-finite (and so does an
     // overflowing one, whose error would be infinite anyway).
     if !sum_p.is_finite() {
         return (f64::INFINITY, (1.0, 0.0));
     }
-    let count = n as f64;
+    let count = stats.total;
     let (mean_p, mean_t, var_t) = (sum_p / count, stats.mean, stats.spread);
-    let [cov, var_p] = lane_sums(predictions, targets, |p, t| {
+    let [cov, var_p] = sums(predictions, targets, weights, |p, t| {
         let (dp, dt) = (p - mean_p, t - mean_t);
         [dp * dt, dp * dp]
     });
@@ -192,12 +268,12 @@ fn evaluate_body<T: Copy + Into<f64>>(
     };
     let (a, b) = scaling;
     let [sse, sae] = if metric == Metric::Mae {
-        lane_sums(predictions, targets, |p, t| {
+        sums(predictions, targets, weights, |p, t| {
             let r = a * p + b - t;
             [r * r, r.abs()]
         })
     } else {
-        let [sse] = lane_sums(predictions, targets, |p, t| {
+        let [sse] = sums(predictions, targets, weights, |p, t| {
             let r = a * p + b - t;
             [r * r]
         });

@@ -125,12 +125,14 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
     if current.evaluate(data, values, vm_scratch).is_err() {
         return unchanged(0);
     }
+    // With row weights (the data's), every sum below counts each row by its weight.
+    let weights = data.weights();
     let mut line = if scaling {
-        least_squares_line(values, target)
+        weighted_line(values, target, weights)
     } else {
         (1.0, 0.0)
     };
-    let mut cost = sse(values, target, line);
+    let mut cost = sse(values, target, weights, line);
     let (mut normal, mut gradient) = normal_equations(scratch, &current, line);
     let mut node_evals = cost_per_pass + jacobian_pass;
     let p = k + if scaling { 2 } else { 0 };
@@ -175,7 +177,7 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
             break;
         }
         node_evals += cost_per_pass;
-        let trial_cost = sse(values, target, trial_line);
+        let trial_cost = sse(values, target, weights, trial_line);
         if !(trial_cost.is_finite() && trial_cost < cost) {
             (lambda, growth) = (lambda * growth, growth * 2.0);
             continue;
@@ -230,8 +232,30 @@ const STEP_TOLERANCE: f64 = 1e-8;
 /// chains to hide the add latency; a fixed count keeps the bits the same at any SIMD width.
 const LANES: usize = 32;
 
-/// Sum of squared residuals `a v + b - t`, in [`LANES`] partial sums.
-fn sse<T: Real + Into<f64>>(values: &[T], target: &[f64], (a, b): (f64, f64)) -> f64 {
+/// Sum of squared residuals `a v + b - t` (each times its row's weight when
+/// weighted), in [`LANES`] partial sums.
+fn sse<T: Real + Into<f64>>(
+    values: &[T],
+    target: &[f64],
+    weights: Option<&[T]>,
+    (a, b): (f64, f64),
+) -> f64 {
+    if let Some(weights) = weights {
+        // The unweighted sum's lanes and tail, so weights of one give its bits.
+        let mut partial = [0.0; LANES];
+        let whole = values.len() - values.len() % LANES;
+        let term = |i: usize| {
+            let e = a * values[i].into() + b - target[i];
+            weights[i].into() * (e * e)
+        };
+        let tail: f64 = (whole..values.len()).map(term).sum();
+        for start in (0..whole).step_by(LANES) {
+            for (i, lane) in partial.iter_mut().enumerate() {
+                *lane += term(start + i);
+            }
+        }
+        return partial.iter().sum::<f64>() + tail;
+    }
     let mut partial = [0.0; LANES];
     let (vs, ts) = (values.chunks_exact(LANES), target.chunks_exact(LANES));
     let squared = |v: T, t: f64| {
@@ -250,6 +274,32 @@ fn sse<T: Real + Into<f64>>(values: &[T], target: &[f64], (a, b): (f64, f64)) ->
         }
     }
     partial.iter().sum::<f64>() + tail
+}
+
+/// The weighted least-squares `(slope, intercept)` of `target` on `values`,
+/// or [`least_squares_line`] without weights.
+fn weighted_line<T: Copy + Into<f64>>(
+    values: &[T],
+    target: &[f64],
+    weights: Option<&[T]>,
+) -> (f64, f64) {
+    let Some(weights) = weights else {
+        return least_squares_line(values, target);
+    };
+    let w = |i: usize| -> f64 { weights[i].into() };
+    let total: f64 = (0..values.len()).map(w).sum();
+    let mean_v = (0..values.len())
+        .map(|i| w(i) * values[i].into())
+        .sum::<f64>()
+        / total;
+    let mean_t = (0..values.len()).map(|i| w(i) * target[i]).sum::<f64>() / total;
+    let (mut cov, mut var) = (0.0, 0.0);
+    for (i, (v, t)) in values.iter().map(|&v| v.into()).zip(target).enumerate() {
+        cov += w(i) * (v - mean_v) * (t - mean_t);
+        var += w(i) * (v - mean_v) * (v - mean_v);
+    }
+    let slope = if var > 0.0 { cov / var } else { 0.0 };
+    (slope, mean_t - slope * mean_v)
 }
 
 /// The least-squares `(slope, intercept)` of `target` on `values`.

@@ -34,11 +34,15 @@ pub(crate) struct NormalScratch<T> {
     /// The block's columns in f64, `BLOCK` rows each (padding rows are zero).
     columns: Vec<f64>,
     tiles: Vec<Tile>,
+    /// With row weights, the block's `sqrt(w)` (one per row).
+    roots: Vec<f64>,
 }
 
 /// `J^T J` and `J^T r` at the program's constants for the residuals
 /// `r = a f + b - y` with `line = (a, b)`. Their Jacobian columns are
-/// `a df/dc_k`, then `f` and `1` when the scaling is fitted too.
+/// `a df/dc_k`, then `f` and `1` when the scaling is fitted too. With row
+/// weights `W` (the data's) they are `J^T W J` and `J^T W r`: every column's
+/// row is scaled by `sqrt(w)` before the Gram sums.
 pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
     scratch: &mut NormalScratch<T>,
     program: &ValidProgram,
@@ -73,8 +77,13 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
         &mut scratch.columns[..],
         &mut scratch.tiles[..],
     );
+    let weights = data.weights().map(|w| {
+        scratch.roots.resize(BLOCK, 0.0);
+        (w, &mut scratch.roots[..])
+    });
     let mut gram = Gram {
         target,
+        weights,
         k,
         scaling,
         line,
@@ -83,12 +92,20 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
         tiles,
     };
     match SimdLevel::detect() {
-        SimdLevel::Avx512 => {
-            constant_jacobian_blocks(gradient, program, data, rows, &mut Fused::<8, 4>(&mut gram))
-        }
-        SimdLevel::Avx2 => {
-            constant_jacobian_blocks(gradient, program, data, rows, &mut Fused::<4, 2>(&mut gram))
-        }
+        SimdLevel::Avx512 => constant_jacobian_blocks(
+            gradient,
+            program,
+            data,
+            rows,
+            &mut Fused::<_, 8, 4>(&mut gram),
+        ),
+        SimdLevel::Avx2 => constant_jacobian_blocks(
+            gradient,
+            program,
+            data,
+            rows,
+            &mut Fused::<_, 4, 2>(&mut gram),
+        ),
         SimdLevel::Baseline => {
             constant_jacobian_blocks(gradient, program, data, rows, &mut Plain(&mut gram))
         }
@@ -114,8 +131,10 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
 }
 
 /// The accumulation state shared by both sinks.
-struct Gram<'a> {
+struct Gram<'a, T> {
     target: &'a [f64],
+    /// The rows' weights and room for a block's square roots of them.
+    weights: Option<(&'a [T], &'a mut [f64])>,
     k: usize,
     scaling: bool,
     line: (f64, f64),
@@ -127,27 +146,29 @@ struct Gram<'a> {
 
 /// Sink for CPUs with FMA: every product fuses into its sum; a tile is
 /// summed in passes of `W` lanes by `J` columns (what the registers hold).
-struct Fused<'g, 'a, const W: usize, const J: usize>(&'g mut Gram<'a>);
+struct Fused<'g, 'a, T, const W: usize, const J: usize>(&'g mut Gram<'a, T>);
 /// Sink for CPUs without it (separate multiply and add, SSE2's two lanes).
-struct Plain<'g, 'a>(&'g mut Gram<'a>);
+struct Plain<'g, 'a, T>(&'g mut Gram<'a, T>);
 
-impl<T: Real + Into<f64>, const W: usize, const J: usize> JacobianSink<T> for Fused<'_, '_, W, J> {
+impl<T: Real + Into<f64>, const W: usize, const J: usize> JacobianSink<T>
+    for Fused<'_, '_, T, W, J>
+{
     #[inline(always)]
     fn block(&mut self, block: JacobianBlock<'_, T>) {
-        self.0.add_block::<T, true, W, J>(block);
+        self.0.add_block::<true, W, J>(block);
     }
 }
 
-impl<T: Real + Into<f64>> JacobianSink<T> for Plain<'_, '_> {
+impl<T: Real + Into<f64>> JacobianSink<T> for Plain<'_, '_, T> {
     #[inline(always)]
     fn block(&mut self, block: JacobianBlock<'_, T>) {
-        self.0.add_block::<T, false, 2, 2>(block);
+        self.0.add_block::<false, 2, 2>(block);
     }
 }
 
-impl Gram<'_> {
+impl<T: Real + Into<f64>> Gram<'_, T> {
     #[inline(always)]
-    fn add_block<T: Real + Into<f64>, const FUSED: bool, const W: usize, const J: usize>(
+    fn add_block<const FUSED: bool, const W: usize, const J: usize>(
         &mut self,
         block: JacobianBlock<'_, T>,
     ) {
@@ -179,6 +200,15 @@ impl Gram<'_> {
             *r = a * v.into() + b - t;
         }
         out[len..].fill(0.0);
+        if let Some((weights, roots)) = &mut self.weights {
+            let roots = &mut roots[..len];
+            widen(&weights[block.offset..block.offset + len], roots);
+            roots.iter_mut().for_each(|r| *r = r.sqrt());
+            for c in 0..=next {
+                let column = &mut self.columns[c * BLOCK..c * BLOCK + len];
+                column.iter_mut().zip(&*roots).for_each(|(v, r)| *v *= r);
+            }
+        }
         let side = self.tiles_per_side;
         for t1 in 0..side {
             for t2 in t1..side {
@@ -279,7 +309,16 @@ mod tests {
         .unwrap();
         let k = program.constants().len();
         let (values, jacobian) = constant_jacobian(&program, &data, 0..n);
-        for (scaling, line) in [(false, (1.0, 0.0)), (true, (1.7, -0.4))] {
+        // Row weights make them J^T W J and J^T W r.
+        let weights: Vec<f64> = (0..n).map(|i| ((i * 5) % 7) as f64 * 0.4).collect();
+        let weighted = data.clone().with_weights(weights.clone()).unwrap();
+        let cases = [
+            (false, (1.0, 0.0), &data, None),
+            (true, (1.7, -0.4), &data, None),
+            (true, (1.7, -0.4), &weighted, Some(&weights)),
+            (false, (1.0, 0.0), &weighted, Some(&weights)),
+        ];
+        for (scaling, line, data, weights) in cases {
             let (a, b) = line;
             let mut columns: Vec<Vec<f64>> = (0..k)
                 .map(|c| jacobian[c * n..(c + 1) * n].iter().map(|d| a * d).collect())
@@ -293,11 +332,12 @@ mod tests {
                 .zip(&target)
                 .map(|(v, t)| a * v + b - t)
                 .collect();
-            let dot = |u: &[f64], v: &[f64]| u.iter().zip(v).map(|(p, q)| p * q).sum::<f64>();
+            let weight = |i: usize| weights.map_or(1.0, |w| w[i]);
+            let dot = |u: &[f64], v: &[f64]| (0..n).map(|i| weight(i) * u[i] * v[i]).sum::<f64>();
             let (normal, along) = jacobian_normal_equations(
                 &mut NormalScratch::default(),
                 &program,
-                &data,
+                data,
                 &target,
                 scaling,
                 line,

@@ -112,7 +112,9 @@ fn data_digest<T: Real + Into<f64>>(data: &Dataset<T>, target: &[T]) -> String {
     let rows = data.rows();
     let step = rows.div_ceil(DIGEST_ROWS).max(1);
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
-    for column in data.columns().iter().map(Vec::as_slice).chain([target]) {
+    // Weights are part of the data (unweighted runs keep their old digest).
+    let columns = data.columns().iter().map(Vec::as_slice).chain([target]);
+    for column in columns.chain(data.weights()) {
         for value in column.iter().step_by(step) {
             for byte in Into::<f64>::into(*value).to_bits().to_le_bytes() {
                 hash = (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);

@@ -197,6 +197,24 @@ impl<T: Real> Problem<T> {
             inputs,
         })
     }
+
+    /// The problem with its training rows weighted (scikit-learn's
+    /// `sample_weight`): the fit minimises the weighted error, and the
+    /// training scores are weighted. Only for a problem without test rows,
+    /// whose training rows are the weights' rows in order.
+    pub fn with_weights(mut self, weights: Vec<T>) -> Result<Problem<T>, ProblemError> {
+        if self.test.is_some() {
+            return Err(ProblemError::Data(
+                "row weights are given for unsplit data only".into(),
+            ));
+        }
+        self.train = self
+            .train
+            .with_weights(weights)
+            .map_err(|e| ProblemError::Data(e.to_string()))?;
+        self.column_bytes += (self.train.rows() * std::mem::size_of::<T>()) as u64;
+        Ok(self)
+    }
 }
 
 /// The input names `spec` asks for (checked: distinct, not the target), and

@@ -5,3 +5,4 @@ mod engine;
 mod fuzz_corpus;
 mod operators_keep_programs_valid;
 mod regression_front;
+mod row_weights;

@@ -32,10 +32,13 @@ except ImportError:  # without scikit-learn: the parts of its API the estimator 
             return self
 
     class RegressorMixin:
-        def score(self, X, y):
+        def score(self, X, y, sample_weight=None):
+            """R^2 of the predictions (weighted by `sample_weight` when given)."""
             y = np.asarray(y, dtype=np.float64)
+            w = np.ones_like(y) if sample_weight is None else _weights(sample_weight, y[:, None])
+            mean = float((w * y).sum() / w.sum())
             residual = y - self.predict(X)
-            return 1.0 - float(residual @ residual) / float(((y - y.mean()) ** 2).sum())
+            return 1.0 - float((w * residual**2).sum()) / float((w * (y - mean) ** 2).sum())
 
 
 def _check_finite(array, name):
@@ -46,6 +49,28 @@ def _check_finite(array, name):
         what = "NaN" if np.isnan(array[where]) else "inf"
         place = f"row {where[0]}, column {where[1]}" if array.ndim == 2 else f"row {where[0]}"
         raise ValueError(f"{name} contains {what} at {place}: gpcal fits finite numbers only")
+
+
+def _weights(sample_weight, X):
+    """`sample_weight` as one weight per row of X in X's precision: a number
+    weights every row alike; otherwise a 1-D array-like of X's row count
+    whose entries are finite and not negative (the engine says so too; this
+    names the row before any copy is made)."""
+    rows = X.shape[0]
+    if np.isscalar(sample_weight):
+        weights = np.full(rows, sample_weight, dtype=X.dtype)
+    else:
+        weights = np.asarray(sample_weight, dtype=X.dtype)
+        if weights.ndim != 1 or weights.shape[0] != rows:
+            raise ValueError(
+                f"sample_weight has shape {weights.shape}; it must be ({rows},), one weight per row of X")
+    _check_finite(weights, "sample_weight")
+    negative = np.flatnonzero(weights < 0)
+    if negative.size:
+        raise ValueError(f"sample_weight is {weights[negative[0]]} at row {negative[0]}: weights are not negative")
+    if not (weights > 0).any():
+        raise ValueError("sample_weight is zero for every row: at least one row must count")
+    return weights
 
 
 def _plain(values, name, dtype, ndim):
@@ -180,11 +205,16 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
 
         return report
 
-    def fit(self, X, y):
+    def fit(self, X, y, sample_weight=None):
+        """Evolve a model of y from X's columns. With `sample_weight` (one
+        finite, non-negative weight per row, not all zero), every error the
+        search minimises counts a row by its weight: weight 0 leaves a row
+        out, weight 2 counts it twice."""
         columns = getattr(X, "columns", None)
         X, y = self._validate(X, y)
         if X.shape[0] != y.shape[0]:
             raise ValueError(f"X has {X.shape[0]} rows and y {y.shape[0]}")
+        weights = None if sample_weight is None else _weights(sample_weight, X)
         if X.shape[0] < 2:
             raise ValueError(f"n_samples={X.shape[0]}: gpcal needs at least 2 samples to fit")
         if columns is not None:
@@ -194,7 +224,8 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         # warm_start continues the previous fit's run (same data and settings,
         # more generations): it ends where one run of them all would.
         resume = getattr(self, "_state_", None) if self.warm_start else None
-        result = _native.fit_regression(X, y, names, "y", self._settings(), self._progress(), resume)
+        result = _native.fit_regression(X, y, names, "y", self._settings(), self._progress(), resume,
+                                        weights)
         self._state_ = result["state"]
         self.n_features_in_ = X.shape[1]
         self._names_ = names
