@@ -6,6 +6,7 @@
 mod calibration;
 mod robot;
 mod settings;
+mod simulation;
 
 use gpcal_evolve::model_file::ModelFile;
 use gpcal_evolve::regression::{Problem, Regression, fit};
@@ -265,6 +266,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(predict, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_formula, m)?)?;
     m.add_class::<robot::PyRobot>()?;
+    m.add_class::<simulation::PyTwin>()?;
     m.add_function(wrap_pyfunction!(calibration::calibrate_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::apply_model, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

@@ -18,7 +18,7 @@ pub struct PyRobot {
 }
 
 /// `rows x 4 x 4` homogeneous matrices of `poses`.
-fn matrices(poses: &[DAffine3]) -> Array3<f64> {
+pub fn matrices(poses: &[DAffine3]) -> Array3<f64> {
     Array3::from_shape_fn((poses.len(), 4, 4), |(i, r, c)| {
         let p = &poses[i];
         match (r, c) {

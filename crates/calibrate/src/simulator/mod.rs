@@ -15,6 +15,9 @@ use rand_distr::StandardNormal;
 use rand_pcg::Pcg64Mcg;
 
 pub mod truth;
+mod twin_spec;
+
+pub use twin_spec::{SpecError, TwinSpec};
 
 use crate::error::CalibrateError;
 use crate::gravity::MassModel;

@@ -25,7 +25,6 @@ impl UnitFlags {
     }
 }
 
-/// Parse `"a,b,c"` into exactly `n` finite numbers; `what` names the flag in errors.
 /// A marker position on the flange, "x,y,z" in mm, as metres; within 10 m.
 pub fn parse_marker_mm(text: &str, flag: &str) -> Result<glam::DVec3> {
     let marker = parse_list(text, 3, flag)?;
@@ -35,6 +34,7 @@ pub fn parse_marker_mm(text: &str, flag: &str) -> Result<glam::DVec3> {
     Ok(glam::DVec3::from_slice(&marker) * 1e-3)
 }
 
+/// Parse `"a,b,c"` into exactly `n` finite numbers; `what` names the flag in errors.
 pub fn parse_list(text: &str, n: usize, what: &str) -> Result<Vec<f64>> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();
     if values.len() != n {

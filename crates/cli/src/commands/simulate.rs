@@ -2,16 +2,15 @@
 
 use std::path::PathBuf;
 
-use super::pose_io::{UnitFlags, parse_marker_mm};
+use super::pose_io::{UnitFlags, parse_list};
 use super::robot::load_robot;
 use crate::output::Outputs;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use glam::DAffine3;
 use gpcal_calibrate::measurement_csv::write_measurements;
 use gpcal_calibrate::pose_table::read_poses;
 use gpcal_calibrate::simulate::{
-    ErrorKinds, SimulationOptions, Simulator, sample_joints, stream, temperature_profile,
+    ErrorKinds, Simulator, SpecError, TwinSpec, sample_joints, stream, temperature_profile,
 };
 use gpcal_calibrate::truth::Truth;
 
@@ -95,7 +94,6 @@ pub fn run(args: SimulateArgs) -> Result<()> {
         .input_opt("--targets", args.targets.as_deref())
         .output("--output", &args.output)?
         .output_opt("--save-truth", args.save_truth.as_deref())?;
-    check_bounds(&args)?;
     if args.targets.is_none() {
         if args.poses == 0 {
             bail!("--poses must be at least 1");
@@ -164,53 +162,54 @@ fn joints_for_targets(
     Ok(out)
 }
 
-/// Upper bounds far above any real robot's errors: beyond them a value is a
-/// typo, and the simulation (or a calibration of it) would overflow.
-fn check_bounds(args: &SimulateArgs) -> Result<()> {
-    for (name, value, most) in [
-        ("--noise-mm", args.noise_mm, 100.0),
-        ("--noise-deg", args.noise_deg, 5.0),
-        ("--length-sigma-mm", args.length_sigma_mm, 100.0),
-        ("--angle-sigma-deg", args.angle_sigma_deg, 5.0),
-        ("--compliance-mrad", args.compliance_mrad, 100.0),
-        ("--gear-deg", args.gear_deg, 5.0),
-        ("--payload-kg", args.payload_kg, 10_000.0),
-    ] {
-        if !(value.is_finite() && (0.0..=most).contains(&value)) {
-            bail!("{name} must be a number from 0 to {most}, got {value}");
-        }
-    }
-    Ok(())
+/// `--marker NAME=x,y,z` flags as (name, mm on the flange); the library
+/// checks the names and the count.
+fn named_markers(flags: &[String]) -> Result<Vec<(String, [f64; 3])>> {
+    flags
+        .iter()
+        .map(|flag| {
+            let Some((name, xyz)) = flag.split_once('=') else {
+                bail!("--marker {flag}: give NAME=x,y,z (mm)");
+            };
+            Ok((
+                name.trim().to_string(),
+                mm(xyz, &format!("--marker {}", name.trim()))?,
+            ))
+        })
+        .collect()
 }
 
-/// A marker position "x,y,z" in mm as a flange frame.
-fn marker_frame(text: &str, flag: &str) -> Result<DAffine3> {
-    Ok(DAffine3::from_translation(parse_marker_mm(text, flag)?))
+/// "x,y,z" as three numbers (mm; the library bounds them).
+fn mm(text: &str, flag: &str) -> Result<[f64; 3]> {
+    let v = parse_list(text, 3, flag)?;
+    Ok([v[0], v[1], v[2]])
 }
 
-/// `--marker NAME=x,y,z` flags: distinct names, two or more of them.
-fn named_markers(flags: &[String]) -> Result<Vec<(String, DAffine3)>> {
-    let mut out: Vec<(String, DAffine3)> = Vec::with_capacity(flags.len());
-    for flag in flags {
-        let Some((name, xyz)) = flag.split_once('=') else {
-            bail!("--marker {flag}: give NAME=x,y,z (mm)");
-        };
-        let name = name.trim();
-        if name.is_empty() || name.contains(',') {
-            bail!("--marker {flag}: a marker needs a name without commas before `=`");
-        }
-        if out.iter().any(|(n, _)| n == name) {
-            bail!("--marker: `{name}` is given twice");
-        }
-        out.push((
-            name.to_string(),
-            marker_frame(xyz, &format!("--marker {name}"))?,
-        ));
-    }
-    if out.len() == 1 {
-        bail!("--marker: give two or more (one marker is --marker-mm)");
-    }
-    Ok(out)
+/// The twin spec the flags describe (checked by the library against the robot).
+fn spec(args: &SimulateArgs) -> Result<TwinSpec> {
+    Ok(TwinSpec {
+        errors: ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?,
+        noise_mm: args.noise_mm,
+        noise_deg: args.noise_deg,
+        orientation: args.orientation,
+        length_sigma_mm: args.length_sigma_mm,
+        angle_sigma_deg: args.angle_sigma_deg,
+        compliance_mrad: args.compliance_mrad,
+        gear_deg: args.gear_deg,
+        payload_kg: args.payload_kg,
+        marker_mm: mm(&args.marker_mm, "--marker-mm")?,
+        markers: named_markers(&args.marker)?,
+        seed: args.seed,
+    })
+}
+
+/// A spec field's error under its flag's name (`noise_mm` is `--noise-mm`).
+fn flag_error(e: SpecError) -> anyhow::Error {
+    let flag = match e.field {
+        "markers" => "marker".to_string(),
+        field => field.replace('_', "-"),
+    };
+    anyhow::anyhow!("--{flag}: {}", e.message)
 }
 
 /// The twin: from a truth file, or drawn from the flags.
@@ -223,30 +222,7 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
         }
         None => {
             let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
-            let marker = marker_frame(&args.marker_mm, "--marker-mm")?;
-            let markers = named_markers(&args.marker)?;
-            let errors = ErrorKinds::parse(args.errors.as_deref().unwrap_or("geometric"))?;
-            if errors.compliance && !robot.masses.any() && args.payload_kg == 0.0 {
-                bail!(
-                    "--errors compliance: {} has no link masses or payload in its description (mass_kg and com per joint), and --payload-kg is 0: gravity would bend nothing",
-                    args.robot.as_deref().unwrap_or_default()
-                );
-            }
-            let mut options = SimulationOptions {
-                errors,
-                length_sigma_m: args.length_sigma_mm * 1e-3,
-                angle_sigma_rad: args.angle_sigma_deg.to_radians(),
-                compliance_rad: args.compliance_mrad * 1e-3,
-                gear_amplitude_rad: args.gear_deg.to_radians(),
-                orientation: args.orientation,
-                marker,
-                markers,
-                payload_kg: args.payload_kg,
-                seed: args.seed,
-                ..SimulationOptions::default()
-            };
-            options.noise.position_m = args.noise_mm * 1e-3;
-            options.noise.orientation_rad = args.noise_deg.to_radians();
+            let options = spec(args)?.options(&robot).map_err(flag_error)?;
             Simulator::new(&robot, &options)
         }
     })

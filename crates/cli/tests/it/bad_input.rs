@@ -288,7 +288,7 @@ fn absurd_values_are_refused_where_they_are_read() {
             "noise-1e300",
             &[],
             "simulate --robot puma560 --noise-mm 1e300 -o s.csv",
-            "--noise-mm must be a number from 0 to 100",
+            "--noise-mm: must be a number from 0 to 100",
         ),
         case(
             "std-zero",

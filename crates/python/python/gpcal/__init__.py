@@ -8,13 +8,17 @@
 from ._calibration import CalibrationModel, CalibrationResult, calibrate, load_model
 from ._native import Robot, __version__
 from ._regressor import SymbolicRegressor
+from ._simulation import Simulation, Twin, simulate
 
 __all__ = [
     "CalibrationModel",
     "CalibrationResult",
     "Robot",
+    "Simulation",
     "SymbolicRegressor",
+    "Twin",
     "__version__",
     "calibrate",
     "load_model",
+    "simulate",
 ]
