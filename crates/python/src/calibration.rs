@@ -6,16 +6,21 @@
 use gpcal_calibrate::commands::{TargetFrame, TargetPoint};
 use gpcal_calibrate::comparison::{CompareOptions, ComparisonReport, Poses, Validation, compare};
 use gpcal_calibrate::gp_fit::GpSettings;
-use gpcal_calibrate::measurement_csv::from_arrays;
+use gpcal_calibrate::measurement::MeasurementSet;
+use gpcal_calibrate::measurement_csv::{from_arrays, read_measurements};
 use gpcal_calibrate::methods::Method;
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::parametric::ParametricOptions;
+use gpcal_calibrate::progress::{FitProgress, ProgressSink};
+use gpcal_evolve::StopSignal;
 use gpcal_vm::Op;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::{Arc, Mutex};
 
+use crate::interrupt::run_interruptible;
 use crate::robot::PyRobot;
 use crate::value_error;
 
@@ -76,39 +81,34 @@ fn gp_settings(params: Option<&Bound<'_, PyDict>>) -> PyResult<GpSettings> {
     Ok(gp)
 }
 
-/// Calibrate `robot` on measured poses (every method of `methods`, scored
-/// on a held-out share): returns the comparison report's and the best
-/// model's JSON, as `gpcal calibrate --report` and `-o` write them.
-#[pyfunction]
-#[pyo3(signature = (robot, q, positions, orientations=None, std=None, markers=None,
-                    methods="all", holdout=0.3, split_seed=1, threads=0, settings=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn calibrate_arrays<'py>(
-    py: Python<'py>,
-    robot: &PyRobot,
-    q: PyReadonlyArray2<'py, f64>,
-    positions: PyReadonlyArray2<'py, f64>,
-    orientations: Option<PyReadonlyArray3<'py, f64>>,
-    std: Option<PyReadonlyArray2<'py, f64>>,
-    markers: Option<Vec<String>>,
-    methods: &str,
-    holdout: f64,
-    split_seed: u64,
-    threads: usize,
-    settings: Option<&Bound<'py, PyDict>>,
-) -> PyResult<(String, String)> {
-    let nominal = &robot.robot;
+/// A measurement set from a dict of arrays (`q`, `positions`, and
+/// optionally `orientations`, `std`, `markers`, `extra`: name -> column),
+/// checked as a measurement file is.
+fn measurement_set(
+    data: &Bound<'_, PyDict>,
+    nominal: &gpcal_kinematics::Robot,
+) -> PyResult<MeasurementSet> {
+    let item = |key: &str| -> PyResult<Option<Bound<'_, PyAny>>> {
+        Ok(data.get_item(key)?.filter(|v| !v.is_none()))
+    };
+    let required =
+        |key: &str| item(key)?.ok_or_else(|| value_error(format!("measurements need `{key}`")));
+    let q: PyReadonlyArray2<'_, f64> = required("q")?.extract()?;
     let joints: Vec<Vec<f64>> = q
         .as_array()
         .rows()
         .into_iter()
         .map(|r| r.to_vec())
         .collect();
+    let positions: PyReadonlyArray2<'_, f64> = required("positions")?.extract()?;
     let positions = rows::<3>(&positions, "positions")?;
-    let std = std.as_ref().map(|s| rows::<3>(s, "std")).transpose()?;
-    let orientations: Option<Vec<[f64; 9]>> = orientations
-        .as_ref()
-        .map(|o| {
+    let std = match item("std")? {
+        Some(s) => Some(rows::<3>(&s.extract()?, "std")?),
+        None => None,
+    };
+    let orientations: Option<Vec<[f64; 9]>> = match item("orientations")? {
+        Some(o) => {
+            let o: PyReadonlyArray3<'_, f64> = o.extract()?;
             let v = o.as_array();
             if v.shape()[1..] != [3, 3] {
                 return Err(value_error(format!(
@@ -116,42 +116,153 @@ pub fn calibrate_arrays<'py>(
                     v.shape()
                 )));
             }
-            Ok((0..v.shape()[0])
-                .map(|i| std::array::from_fn(|k| v[[i, k / 3, k % 3]]))
-                .collect())
-        })
-        .transpose()?;
-    let set = from_arrays(
+            Some(
+                (0..v.shape()[0])
+                    .map(|i| std::array::from_fn(|k| v[[i, k / 3, k % 3]]))
+                    .collect(),
+            )
+        }
+        None => None,
+    };
+    let markers: Option<Vec<String>> = item("markers")?.map(|m| m.extract()).transpose()?;
+    let extra: Vec<(String, Vec<f64>)> = match item("extra")? {
+        Some(e) => e
+            .cast::<PyDict>()?
+            .iter()
+            .map(|(k, v)| Ok((k.extract::<String>()?, v.extract::<Vec<f64>>()?)))
+            .collect::<PyResult<_>>()?,
+        None => Vec::new(),
+    };
+    from_arrays(
         &joints,
         &positions,
         orientations.as_deref(),
         std.as_deref(),
         markers.as_deref(),
-        &[],
+        &extra,
         nominal,
     )
-    .map_err(value_error)?;
+    .map_err(value_error)
+}
+
+/// A calibration's progress as Python sees it: a dict per step.
+fn progress_sink(
+    callback: Py<PyAny>,
+    failed: Arc<Mutex<Option<String>>>,
+    stop: StopSignal,
+) -> ProgressSink {
+    ProgressSink(Arc::new(move |step: &FitProgress| {
+        if failed.lock().expect("no panic holds it").is_some() {
+            return;
+        }
+        let outcome = Python::attach(|py| -> PyResult<()> {
+            let event = PyDict::new(py);
+            match *step {
+                FitProgress::Method { method, index, of } => {
+                    event.set_item("kind", "method")?;
+                    event.set_item("method", method)?;
+                    event.set_item("index", index)?;
+                    event.set_item("of", of)?;
+                }
+                FitProgress::Generations {
+                    search,
+                    searches,
+                    done,
+                    total,
+                } => {
+                    event.set_item("kind", "generations")?;
+                    event.set_item("search", search)?;
+                    event.set_item("searches", searches)?;
+                    event.set_item("done", done)?;
+                    event.set_item("total", total)?;
+                }
+            }
+            callback.call1(py, (event,)).map(|_| ())
+        });
+        if let Err(e) = outcome {
+            // An exception in the callback ends the calibration: the searches
+            // stop, and the caller raises it.
+            *failed.lock().expect("no panic holds it") = Some(format!("the callback raised {e}"));
+            stop.raise();
+        }
+    }))
+}
+
+/// Calibrate `robot` on the measurements in `data` (see [`measurement_set`];
+/// every method of `methods`), scored on the poses of `validate` (a dict of
+/// arrays, or a measurement file's path) or else a held-out share: returns
+/// the comparison report's and the best model's JSON, as `gpcal calibrate
+/// --report` and `-o` write them, and whether Ctrl-C cut the searches short.
+#[pyfunction]
+#[pyo3(signature = (robot, data, methods="all", holdout=0.3, split_seed=1, threads=0,
+                    settings=None, validate=None, callback=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn calibrate_arrays<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    data: &Bound<'py, PyDict>,
+    methods: &str,
+    holdout: f64,
+    split_seed: u64,
+    threads: usize,
+    settings: Option<&Bound<'py, PyDict>>,
+    validate: Option<&Bound<'py, PyAny>>,
+    callback: Option<Py<PyAny>>,
+) -> PyResult<(String, String, bool)> {
+    let nominal = &robot.robot;
+    let set = measurement_set(data, nominal)?;
     let methods = Method::parse_list(methods).map_err(value_error)?;
+    let mut gp = gp_settings(settings)?;
+    let stop = gp.stop.clone();
+    let failed = Arc::new(Mutex::new(None));
+    if let Some(callback) = callback {
+        gp.progress = Some(progress_sink(callback, failed.clone(), stop.clone()));
+    }
     let options = CompareOptions {
         parametric: ParametricOptions::default(),
-        gp: gp_settings(settings)?,
+        gp,
     };
-    let poses = Poses::new(
-        set,
-        "the arrays",
-        Validation::Holdout {
-            fraction: holdout,
-            seed: split_seed,
-        },
-    )
-    .map_err(value_error)?;
+    let (label, validation) = match validate {
+        None => (
+            "the arrays".to_string(),
+            Validation::Holdout {
+                fraction: holdout,
+                seed: split_seed,
+            },
+        ),
+        Some(v) if v.is_instance_of::<PyDict>() => (
+            "the arrays".to_string(),
+            Validation::Poses {
+                set: measurement_set(v.cast::<PyDict>()?, nominal)?,
+                label: "the validation arrays".into(),
+            },
+        ),
+        Some(v) => {
+            let path: std::path::PathBuf = v.extract().map_err(|_| {
+                value_error("validate: give a dict of arrays (as for the data) or a measurement file's path")
+            })?;
+            let set = read_measurements(&path, Some(nominal)).map_err(value_error)?;
+            (
+                "the arrays".to_string(),
+                Validation::Poses {
+                    set,
+                    label: path.display().to_string(),
+                },
+            )
+        }
+    };
+    let poses = Poses::new(set, &label, validation).map_err(value_error)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(value_error)?;
-    let comparison = py
-        .detach(|| pool.install(|| compare(&methods, nominal, &poses, &options, None)))
-        .map_err(value_error)?;
+    let (comparison, interrupted) = run_interruptible(py, &stop, || {
+        pool.install(|| compare(&methods, nominal, &poses, &options, None))
+    });
+    if let Some(message) = failed.lock().expect("no panic holds it").take() {
+        return Err(value_error(message));
+    }
+    let comparison = comparison.map_err(value_error)?;
     let best = comparison.best();
     let model = CalibrationModel::new(
         &best.fitted,
@@ -159,8 +270,8 @@ pub fn calibrate_arrays<'py>(
         poses.fit.len(),
         Some(&best.validation),
     );
-    let report = ComparisonReport::new(&comparison, &nominal.name, "the arrays", &poses);
-    Ok((report.to_json(), model.to_json()))
+    let report = ComparisonReport::new(&comparison, &nominal.name, &label, &poses);
+    Ok((report.to_json(), model.to_json(), interrupted))
 }
 
 /// Joint commands from the model in `model_json` for `targets` (N x 4 x 4,
@@ -168,7 +279,8 @@ pub fn calibrate_arrays<'py>(
 /// `frame` (`robot` or `measurement`), nearest `near`. Returns the joints
 /// (N x dof, NaN where none), a reached mask and, per target, why not ("" when reached).
 #[pyfunction]
-#[pyo3(signature = (model_json, targets, frame="robot", point="tool", marker=None, near=None))]
+#[pyo3(signature = (model_json, targets, frame="robot", point="tool", marker=None, near=None, extra=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn apply_model<'py>(
     py: Python<'py>,
     model_json: &str,
@@ -177,6 +289,7 @@ pub fn apply_model<'py>(
     point: &str,
     marker: Option<&str>,
     near: Option<Vec<f64>>,
+    extra: Option<std::collections::HashMap<String, Vec<f64>>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Vec<String>)> {
     let model = CalibrationModel::from_json(model_json, "the model").map_err(value_error)?;
     let mut commander = model.commander("the model").map_err(value_error)?;
@@ -206,12 +319,6 @@ pub fn apply_model<'py>(
         }
         commander.aim_marker(name).map_err(value_error)?;
     }
-    if !commander.extra_inputs().is_empty() {
-        return Err(value_error(format!(
-            "the model reads extra inputs ({}); apply them with the CLI's --targets columns",
-            commander.extra_inputs().join(", ")
-        )));
-    }
     let dof = commander.robot().dof();
     let near = near.unwrap_or_else(|| vec![0.0; dof]);
     let view = targets.as_array();
@@ -222,8 +329,37 @@ pub fn apply_model<'py>(
         )));
     }
     let poses = crate::robot::poses(&view)?;
+    // The values of the extra inputs the model reads (temperature, ...), one per target.
+    let extra = extra.unwrap_or_default();
+    let columns: Vec<&[f64]> = commander
+        .extra_inputs()
+        .iter()
+        .map(|name| match extra.get(name) {
+            Some(column) if column.len() == poses.len() && column.iter().all(|v| v.is_finite()) => {
+                Ok(column.as_slice())
+            }
+            Some(_) => Err(value_error(format!(
+                "extra `{name}`: give {} finite numbers, one per target",
+                poses.len()
+            ))),
+            None => Err(value_error(format!(
+                "the model reads extra inputs ({}): give them as extra={{name: values}}",
+                commander.extra_inputs().join(", ")
+            ))),
+        })
+        .collect::<PyResult<_>>()?;
+    if let Some(name) = extra.keys().find(|k| !commander.extra_inputs().contains(k)) {
+        return Err(value_error(format!(
+            "extra `{name}`: the model reads no such input (it reads: {})",
+            if commander.extra_inputs().is_empty() {
+                "none".to_string()
+            } else {
+                commander.extra_inputs().join(", ")
+            }
+        )));
+    }
     let rows = py
-        .detach(|| commander.commands(&poses, frame, point, &[], &near))
+        .detach(|| commander.commands(&poses, frame, point, &columns, &near))
         .map_err(value_error)?;
     let mut q = Array2::from_elem((rows.len(), dof), f64::NAN);
     let mut reached = vec![false; rows.len()];

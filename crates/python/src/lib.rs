@@ -4,12 +4,13 @@
 //! them, so a fitted estimator pickles as ordinary data).
 
 mod calibration;
+mod interrupt;
 mod robot;
 mod settings;
 mod simulation;
 
 use gpcal_evolve::model_file::ModelFile;
-use gpcal_evolve::regression::{Problem, Regression, fit};
+use gpcal_evolve::regression::{Problem, fit};
 use gpcal_vm::{Dataset, Real, infix};
 use numpy::ndarray::ArrayView2;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -113,59 +114,30 @@ fn fit_problem<'py, T: Real + Into<f64>>(
         .build()
         .map_err(value_error)?;
     let selection = run.settings.selection;
-    // The fit runs on a thread of its own and holds no Python object; this
-    // thread lets other Python threads run and looks for Ctrl-C meanwhile
-    // (only the main thread sees signals), which ends the fit after its
-    // current generation with the best so far.
     let started = std::time::Instant::now();
-    let mut interrupted = false;
-    let outcome = std::sync::Mutex::new(None);
     let last_state = std::sync::Mutex::new(None);
-    let ready = std::sync::Condvar::new();
-    let result: Result<Regression, _> = std::thread::scope(|scope| {
-        scope.spawn(|| {
-            // Each generation, `callback(generation, best training error,
-            // evaluations)` if given; an exception it raises ends the fit.
-            let mut observe = |state: &gpcal_evolve::RunState| -> Result<(), String> {
-                // The last state seen is the run's end: what a warm start continues.
-                *last_state.lock().expect("no panic holds it") = Some(state.clone());
-                let Some(callback) = &callback else {
-                    return Ok(());
-                };
-                let best = state
-                    .population
-                    .iter()
-                    .map(|i| i.fitness)
-                    .fold(f64::INFINITY, f64::min);
-                Python::attach(|py| {
-                    callback
-                        .call1(py, (state.generation, best, state.evaluations))
-                        .map(|_| ())
-                        .map_err(|e| format!("the callback raised {e}"))
-                })
+    let (result, interrupted) = interrupt::run_interruptible(py, &stop, || {
+        // Each generation, `callback(generation, best training error,
+        // evaluations)` if given; an exception it raises ends the fit.
+        let mut observe = |state: &gpcal_evolve::RunState| -> Result<(), String> {
+            // The last state seen is the run's end: what a warm start continues.
+            *last_state.lock().expect("no panic holds it") = Some(state.clone());
+            let Some(callback) = &callback else {
+                return Ok(());
             };
-            let fitted = pool.install(|| fit(problem, &config, selection, resume, &mut observe));
-            *outcome.lock().expect("no panic holds it") = Some(fitted);
-            ready.notify_one();
-        });
-        let poll = std::time::Duration::from_millis(20);
-        loop {
-            // Returns the moment the fit does; wakes every `poll` to look for Ctrl-C.
-            let fitted = py.detach(|| {
-                let guard = outcome.lock().expect("no panic holds it");
-                let (mut guard, _) = ready
-                    .wait_timeout_while(guard, poll, |o| o.is_none())
-                    .expect("no panic holds it");
-                guard.take()
-            });
-            if let Some(fitted) = fitted {
-                break fitted;
-            }
-            if !interrupted && py.check_signals().is_err() {
-                interrupted = true;
-                stop.raise();
-            }
-        }
+            let best = state
+                .population
+                .iter()
+                .map(|i| i.fitness)
+                .fold(f64::INFINITY, f64::min);
+            Python::attach(|py| {
+                callback
+                    .call1(py, (state.generation, best, state.evaluations))
+                    .map(|_| ())
+                    .map_err(|e| format!("the callback raised {e}"))
+            })
+        };
+        pool.install(|| fit(problem, &config, selection, resume, &mut observe))
     });
     let result = result.map_err(value_error)?;
     let fit_s = started.elapsed().as_secs_f64();

@@ -1,6 +1,7 @@
 """gpcal.calibrate and CalibrationModel: `gpcal calibrate` on arrays."""
 
 import pathlib
+import json
 import pickle
 import subprocess
 
@@ -89,3 +90,105 @@ def test_an_evolved_method_runs_from_python():
                              population_size=60, generations=3, random_state=2)
     hybrid = result.table[1]
     assert hybrid["method"] == "hybrid" and np.isfinite(hybrid["val_rms_mm"])
+
+
+def test_validation_poses_from_arrays_a_simulation_or_a_file_match_the_cli(tmp_path):
+    robot = gpcal.Robot("puma560")
+    fit = gpcal.simulate(robot, poses=80, seed=11)
+    # Other poses of the same twin: its truth, measured elsewhere in the workspace.
+    q_other, t_other = fit.twin.sample(40, seed=12)
+    other = fit.twin.measure(q_other, t_other, seed=12)
+    fit_csv, other_csv = tmp_path / "fit.csv", tmp_path / "other.csv"
+    fit.save(fit_csv)
+    other.save(other_csv)
+    models = [
+        gpcal.calibrate(robot, **fit.calibration_arrays(), methods="nominal,parametric", validate=v).model
+        for v in (other, other.calibration_arrays(), other_csv)
+    ]
+    assert models[0].to_json() == models[1].to_json() == models[2].to_json()
+    result = gpcal.calibrate(robot, **fit.calibration_arrays(), methods="nominal,parametric", validate=other)
+    assert result.report["split"] == "validation poses of the validation arrays"
+    assert (result.report["fit_poses"], result.report["validation_poses"]) == (80, 40)
+    binary = gpcal_binary()
+    if binary is None:
+        pytest.skip("no gpcal binary (build it with `cargo build -p gpcal-cli` or set GPCAL_BIN)")
+    out = tmp_path / "model.json"
+    subprocess.run([str(binary), "calibrate", "--robot", "puma560", "--data", str(fit_csv), "--validate",
+                    str(other_csv), "--method", "nominal,parametric", "--quiet", "-o", str(out)],
+                   check=True, capture_output=True)
+    # The same fit and scores; the file's label for the data differs (a path, not "the arrays").
+    cli = json.loads(out.read_text())
+    ours = json.loads(models[0].to_json())
+    assert cli["parameters"] == ours["parameters"]
+    assert cli["robot"] == ours["robot"]
+
+
+def test_extra_inputs_reach_the_layers_and_apply():
+    robot = gpcal.Robot("puma560")
+    sim = gpcal.simulate(robot, poses=60, seed=4, errors="geometric,thermal")
+    extra = {"temperature_c": sim.temperatures}
+    result = gpcal.calibrate(robot, **sim.calibration_arrays(), extra=extra, methods="hybrid",
+                             gp_inputs="joints,extra", population_size=40, generations=2)
+    model = result.model
+    targets = robot.fk(sim.q[:5])
+    assert json.loads(model.to_json())["correction"]["extra_names"] == ["temperature_c"]
+    with pytest.raises(ValueError, match="the model reads extra inputs"):
+        model.apply(targets)
+    q, reached, _ = model.apply(targets, extra={"temperature_c": sim.temperatures[:5]})
+    assert reached.all()
+    with pytest.raises(ValueError, match="one per target"):
+        model.apply(targets, extra={"temperature_c": sim.temperatures[:4]})
+    with pytest.raises(ValueError, match="extra `speed`: the model reads no such input"):
+        model.apply(targets, extra={"speed": np.ones(5), "temperature_c": sim.temperatures[:5]})
+    with pytest.raises(ValueError, match="temperature_c"):
+        gpcal.calibrate(robot, **sim.calibration_arrays(), extra={"temperature_c": sim.temperatures[:3]},
+                        methods="parametric")
+
+
+def test_progress_reaches_a_callback_and_an_exception_in_it_ends_the_calibration(caplog):
+    import logging
+
+    q, positions, std = demo()
+    robot = gpcal.Robot("puma560")
+    events = []
+    gpcal.calibrate(robot, q, positions, methods="parametric,gp-forward", population_size=40,
+                    generations=3, callback=events.append)
+    methods = [e["method"] for e in events if e["kind"] == "method"]
+    assert methods == ["parametric", "gp-forward"]
+    generations = [e for e in events if e["kind"] == "generations"]
+    assert generations and all(0 < e["done"] <= e["total"] for e in generations)
+    with caplog.at_level(logging.INFO, logger="gpcal"):
+        gpcal.calibrate(robot, q, positions, methods="parametric", verbose=True)
+    assert any("method 1/1: parametric" in r.message for r in caplog.records)
+
+    def fail(event):
+        if event["kind"] == "generations":
+            raise RuntimeError("enough")
+
+    with pytest.raises(ValueError, match="the callback raised RuntimeError: enough"):
+        gpcal.calibrate(robot, q, positions, methods="gp-forward", population_size=40, generations=50,
+                        callback=fail)
+
+
+def test_ctrl_c_ends_a_calibration_early_with_a_model():
+    import signal
+    import sys
+    import time
+
+    code = (
+        "import warnings, gpcal\n"
+        "sim = gpcal.simulate(gpcal.Robot('puma560'), poses=150, seed=2, errors='all')\n"
+        "print('start', flush=True)\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    r = gpcal.calibrate(gpcal.Robot('puma560'), **sim.calibration_arrays(), methods='gp-forward',\n"
+        "                        population_size=300, generations=100000)\n"
+        "print('warned', len(caught), 'best', r.best, flush=True)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    assert "warned 1 best gp-forward" in out, out

@@ -39,7 +39,7 @@ pub enum Validation {
 pub struct Poses {
     pub fit: MeasurementSet,
     pub validation: MeasurementSet,
-    /// `holdout 0.3 of FILE, split seed 1` or `validation file FILE`.
+    /// `holdout 0.3 of FILE, split seed 1` or `validation poses of FILE`.
     pub split: String,
 }
 
@@ -61,7 +61,7 @@ impl Poses {
                 Poses {
                     fit: data,
                     validation: set,
-                    split: format!("validation file {other}"),
+                    split: format!("validation poses of {other}"),
                 }
             }
             Validation::Holdout { fraction, seed } => {

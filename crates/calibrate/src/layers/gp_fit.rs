@@ -34,6 +34,10 @@ pub struct GpSettings {
     pub coupling_rounds: usize,
     /// Where the searches report their progress (`None`: nowhere).
     pub progress: Option<ProgressSink>,
+    /// Raised from outside (Ctrl-C in an interactive caller): every search
+    /// ends after its current generation with its best so far, so the
+    /// calibration finishes early with what it has.
+    pub stop: gpcal_evolve::StopSignal,
 }
 
 impl Default for GpSettings {
@@ -46,6 +50,7 @@ impl Default for GpSettings {
             selection_fraction: 0.15,
             coupling_rounds: 1,
             progress: None,
+            stop: gpcal_evolve::StopSignal::default(),
         }
     }
 }
@@ -83,6 +88,7 @@ impl GpSettings {
         );
         search.apply_to(&mut config, None);
         config.generations = generations;
+        config.stop = self.stop.clone();
         config
     }
 

@@ -76,6 +76,7 @@ impl GpArgs {
             selection_fraction: self.selection_fraction,
             coupling_rounds: self.coupling_rounds,
             progress: None,
+            stop: Default::default(),
         })
     }
 }
