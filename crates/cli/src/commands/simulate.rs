@@ -203,13 +203,17 @@ fn spec(args: &SimulateArgs) -> Result<TwinSpec> {
     })
 }
 
-/// A spec field's error under its flag's name (`noise_mm` is `--noise-mm`).
-fn flag_error(e: SpecError) -> anyhow::Error {
+/// A spec field's error under its flag's name (`noise_mm` is `--noise-mm`),
+/// naming the robot the flag was checked against (`--robot`'s argument).
+fn flag_error(e: SpecError, robot: &str) -> anyhow::Error {
     let flag = match e.field {
         "markers" => "marker".to_string(),
         field => field.replace('_', "-"),
     };
-    anyhow::anyhow!("--{flag}: {}", e.message)
+    match e.field {
+        "errors" => anyhow::anyhow!("--{flag}: {} (--robot {robot})", e.message),
+        _ => anyhow::anyhow!("--{flag}: {}", e.message),
+    }
 }
 
 /// The twin: from a truth file, or drawn from the flags.
@@ -221,8 +225,11 @@ fn twin(args: &SimulateArgs) -> Result<Simulator> {
             Simulator::from_truth(Truth::from_toml(&text, &label)?, &label)?
         }
         None => {
-            let robot = load_robot(args.robot.as_deref().unwrap_or_default())?;
-            let options = spec(args)?.options(&robot).map_err(flag_error)?;
+            let spec_text = args.robot.as_deref().unwrap_or_default();
+            let robot = load_robot(spec_text)?;
+            let options = spec(args)?
+                .options(&robot)
+                .map_err(|e| flag_error(e, spec_text))?;
             Simulator::new(&robot, &options)
         }
     })
