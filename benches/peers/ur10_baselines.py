@@ -8,12 +8,14 @@ fit's residuals from the joint angles.
 
 A.csv and D.csv are `gpcal import ipa` files of Series A (grid) and D (ISO
 cubes). A is subsampled to SUBSET poses (seeded) to keep a run short. Each
-row of the table is one case (series, split seed or cross-series), with
-the mean position error (mm) of every method on its validation poses.
+row of the table is one case (series and split seed), with the mean
+position error (mm) of every method on its validation poses. The two
+series were measured with the tracker and the marker placed differently
+(their registrations differ by metres and degrees), so a cross-series
+score needs the base and marker registered anew on the other series.
 """
 
 import sys
-import time
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -122,14 +124,12 @@ def mean_mm(predicted, measured):
 # ---- one case ----------------------------------------------------------------
 
 def case(fit, val):
-    """Every method's mean validation error (mm) and the hybrid's fit time."""
+    """Every method's mean validation error (mm)."""
     out = {}
-    started = time.perf_counter()
     result = gpcal.calibrate(UR10, fit["q"], fit["positions"], std=fit["std"],
                              methods="nominal,parametric,gp-inverse,hybrid",
                              validate=dict(q=val["q"], positions=val["positions"], std=val["std"]),
                              random_state=1)
-    gp_seconds = time.perf_counter() - started
     for row in result.table:
         out[row["method"]] = row["val_mean_mm"]
     dh = DhLeastSquares().fit(fit["q"], fit["positions"])
@@ -141,7 +141,6 @@ def case(fit, val):
     trees.fit(features(fit["q"]), fit["positions"] - dh.predict(fit["q"]))
     boxed = dh.predict(val["q"]) + trees.predict(features(val["q"]))
     out["extra-trees"] = mean_mm(boxed, val["positions"])
-    out["gpcal s"] = gp_seconds
     return out
 
 
@@ -151,13 +150,13 @@ def main():
     rng = np.random.default_rng(0)
     series["A"] = take(series["A"], np.sort(rng.choice(len(series["A"]["q"]), subset, replace=False)))
     methods = ["nominal", "parametric", "gp-inverse", "hybrid", "dh-lsq", "extra-trees"]
-    print("\t".join(["case", "fit poses", "validation poses"] + methods + ["hybrid / extra-trees", "gpcal s"]))
+    print("\t".join(["case", "fit poses", "validation poses"] + methods + ["hybrid / extra-trees"]))
 
     def emit(name, fit, val):
         out = case(fit, val)
         cells = [name, str(len(fit["q"])), str(len(val["q"]))]
         cells += [f"{out[m]:.3f}" for m in methods]
-        cells += [f"{out['hybrid'] / out['extra-trees']:.2f}", f"{out['gpcal s']:.0f}"]
+        cells += [f"{out['hybrid'] / out['extra-trees']:.2f}"]
         print("\t".join(cells), flush=True)
 
     for name in ("D", "A"):
@@ -167,8 +166,6 @@ def main():
             order = np.random.default_rng(seed).permutation(n)
             fit, val = take(data, np.sort(order[: n // 2])), take(data, np.sort(order[n // 2:]))
             emit(f"{name} 50/50 seed {seed}", fit, val)
-    emit("fit D, validate A", series["D"], series["A"])
-    emit("fit A, validate D", series["A"], series["D"])
 
 
 if __name__ == "__main__":

@@ -166,7 +166,7 @@ pub fn calibrate(
     let mut registered = nominal.clone();
     registered.base = base;
     registered.tool = markers[0];
-    let problem = Problem::new(nominal, &registered, &markers, set, options)?;
+    let mut problem = Problem::new(nominal, &registered, &markers, set, options)?;
     let rows = problem.measurement_rows;
 
     // Identifiability is a property of the poses alone: leave the prior rows out.
@@ -191,6 +191,11 @@ pub fn calibrate(
             ..options.lm.clone()
         },
     );
+    // Each pose then weighs by its device noise and the misfit together: with
+    // the tracker's own per-pose uncertainties (microns, spread a hundredfold)
+    // under a model misfit of tenths of a millimetre, weights from the device
+    // alone would let the few best-measured poses decide the fit.
+    problem.add_model_error(&active, &first.x);
     let misfit: f64 = problem.residuals(&active, &first.x, 0.0)[..rows]
         .iter()
         .map(|r| r * r)
@@ -344,6 +349,31 @@ impl<'a> Problem<'a> {
             measurement_rows,
             steps: vec![1e-6; columns],
         })
+    }
+
+    /// Weights from each pose's device standard deviation and, in
+    /// quadrature, the model error per axis: the mean square residual at `x`
+    /// beyond the device's variance (zero when the device noise explains it).
+    fn add_model_error(&mut self, active: &[usize], x: &[f64]) {
+        let residuals = self.residuals(active, x, 0.0);
+        let (mut excess, mut poses) = (DVec3::ZERO, 0.0);
+        for (i, w) in self.weights.iter().enumerate() {
+            let at = i * self.rows_per_pose;
+            let r = DVec3::from_slice(&residuals[at..at + 3]) / *w;
+            if r.is_finite() {
+                let std = w.recip();
+                excess += r * r - std * std;
+                poses += 1.0;
+            }
+        }
+        if poses == 0.0 {
+            return;
+        }
+        let model = (excess / poses).max(DVec3::ZERO);
+        for w in &mut self.weights {
+            let std = w.recip();
+            *w = (std * std + model).powf(-0.5);
+        }
     }
 
     /// The prior's standard deviation of column `k`.

@@ -172,3 +172,48 @@ fn measured_orientation_is_used_and_predicted() {
     let orientation = scores.orientation_deg.unwrap();
     assert!(orientation.rms < 0.005, "{orientation:?}");
 }
+
+/// Device uncertainties that vary a hundredfold between poses, under a
+/// misfit no geometry explains (compliance and gear errors): the fit weighs
+/// each pose by both, so the best-measured few do not decide it. Scored by
+/// the mean forward error on other poses of the same twin, it is as good as
+/// the fit that ignores the uncertainties.
+#[test]
+fn per_pose_uncertainties_do_not_let_a_few_poses_decide_the_fit() {
+    use glam::DVec3;
+    let nominal = builtin("puma560").unwrap();
+    let mut options = SimulationOptions {
+        seed: 5,
+        ..SimulationOptions::default()
+    };
+    options.errors.compliance = true;
+    options.errors.gear = true;
+    options.gear_amplitude_rad = 5e-4;
+    let twin = Simulator::new(&nominal, &options);
+    let joints = sample_joints(&nominal, 700, &mut stream(5, 100)).unwrap();
+    let set = twin.measure(&joints, &vec![20.0; joints.len()], 5).unwrap();
+    let mut fit = set.select(&(0..200).collect::<Vec<_>>());
+    let validation = set.select(&(200..700).collect::<Vec<_>>());
+    let mean_error = |fit: &gpcal_calibrate::MeasurementSet| {
+        let calibrated = calibrate(&nominal, fit, &ParametricOptions::default()).unwrap();
+        let errors = gpcal_calibrate::evaluate::forward_errors(&calibrated.robot, &validation);
+        errors.iter().sum::<f64>() / errors.len() as f64
+    };
+    for m in &mut fit.measurements {
+        m.position_std = None;
+    }
+    let plain = mean_error(&fit);
+    // Tracker-like uncertainties: 0.5 to 50 microns, unrelated to the misfit.
+    for (i, m) in fit.measurements.iter_mut().enumerate() {
+        let spread = 10f64.powf(((i * 37) % 100) as f64 / 50.0);
+        m.position_std = Some(DVec3::splat(0.5e-6 * spread));
+    }
+    let weighted = mean_error(&fit);
+    assert!(plain > 20e-6, "the twin needs a misfit: {plain}");
+    assert!(
+        weighted <= 1.02 * plain,
+        "{:.4} mm against {:.4} mm",
+        weighted * 1e3,
+        plain * 1e3
+    );
+}
