@@ -81,8 +81,15 @@ pub struct SimulationOptions {
     /// Joint deflection at the largest gravity torque of a random pose set (rad):
     /// sets each joint's stiffness.
     pub compliance_rad: f64,
+    /// How far each joint's stiffness strays from the one that gives
+    /// `compliance_rad`: a factor drawn log-uniformly in [1/spread, spread]
+    /// per joint (1: every joint deflects alike).
+    pub compliance_spread: f64,
     /// Largest amplitude of a gear harmonic (rad); each is drawn in [half, full].
     pub gear_amplitude_rad: f64,
+    /// Orders of the gear harmonics: `None` the first and second of every
+    /// joint; `Some(n)` two per joint of orders drawn from 1 to `n`.
+    pub gear_max_order: Option<u32>,
     pub expansion_per_k: f64,
     pub reference_c: f64,
     pub noise: Noise,
@@ -109,7 +116,9 @@ impl Default for SimulationOptions {
             length_sigma_m: 2e-4,
             angle_sigma_rad: 0.02f64.to_radians(),
             compliance_rad: 2e-4,
+            compliance_spread: 1.0,
             gear_amplitude_rad: 1e-4,
+            gear_max_order: None,
             expansion_per_k: 1.2e-5,
             reference_c: 20.0,
             noise: Noise {
@@ -210,12 +219,20 @@ impl Simulator {
                     *l = l.max(t.abs());
                 }
             }
+            // Its own stream: a spread of 1 leaves every other draw as it was.
+            let mut spread_rng = stream(options.seed, 6);
+            let spread = options.compliance_spread.max(1.0);
             Compliance {
                 stiffness_nm_per_rad: largest
                     .iter()
                     .map(|&t| {
+                        let factor = if spread > 1.0 {
+                            spread.powf(spread_rng.random_range(-1.0..1.0))
+                        } else {
+                            1.0
+                        };
                         if t > 1e-9 {
-                            t / options.compliance_rad
+                            t / (options.compliance_rad * factor)
                         } else {
                             1e12
                         }
@@ -225,9 +242,14 @@ impl Simulator {
             }
         });
         let mut gear = Vec::new();
+        let mut order_rng = stream(options.seed, 7);
         if options.errors.gear {
             for joint in 1..=nominal.dof() {
-                for order in [1.0, 2.0] {
+                let orders = match options.gear_max_order {
+                    None => [1.0, 2.0],
+                    Some(n) => [(); 2].map(|_| order_rng.random_range(1..=n.max(1)) as f64),
+                };
+                for order in orders {
                     gear.push(Harmonic {
                         joint,
                         order,

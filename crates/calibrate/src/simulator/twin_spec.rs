@@ -24,8 +24,12 @@ pub struct TwinSpec {
     pub angle_sigma_deg: f64,
     /// Joint deflection under the largest gravity torque (mrad): sets the stiffnesses.
     pub compliance_mrad: f64,
+    /// Each joint's stiffness off that by a factor up to this (log-uniform; 1: none).
+    pub compliance_spread: f64,
     /// Largest gear harmonic amplitude (degrees).
     pub gear_deg: f64,
+    /// Gear harmonics of random orders up to this (per joint, two); none: orders 1 and 2.
+    pub gear_max_order: Option<u32>,
     /// Payload at the tool point (kg), loading the compliant joints.
     pub payload_kg: f64,
     /// The marker's nominal position on the flange (mm).
@@ -50,7 +54,9 @@ impl Default for TwinSpec {
             length_sigma_mm: 0.2,
             angle_sigma_deg: 0.02,
             compliance_mrad: 0.2,
+            compliance_spread: 1.0,
             gear_deg: 0.0057,
+            gear_max_order: None,
             payload_kg: 0.0,
             marker_mm: [0.0, 0.0, 100.0],
             markers: Vec::new(),
@@ -88,6 +94,7 @@ impl TwinSpec {
             ("compliance_mrad", self.compliance_mrad, 100.0),
             ("gear_deg", self.gear_deg, 5.0),
             ("payload_kg", self.payload_kg, 10_000.0),
+            ("compliance_spread", self.compliance_spread, 100.0),
         ] {
             if !(value.is_finite() && (0.0..=most).contains(&value)) {
                 return Err(refuse(
@@ -95,6 +102,18 @@ impl TwinSpec {
                     format!("must be a number from 0 to {most}, got {value}"),
                 ));
             }
+        }
+        if self.compliance_spread < 1.0 {
+            return Err(refuse(
+                "compliance_spread",
+                format!("is a factor of 1 or more, got {}", self.compliance_spread),
+            ));
+        }
+        if let Some(n) = self.gear_max_order.filter(|n| !(1..=64).contains(n)) {
+            return Err(refuse(
+                "gear_max_order",
+                format!("must be 1 to 64, got {n}"),
+            ));
         }
         let marker = marker_frame(self.marker_mm, "marker_mm")?;
         let mut markers: Vec<(String, DAffine3)> = Vec::with_capacity(self.markers.len());
@@ -131,7 +150,9 @@ impl TwinSpec {
             length_sigma_m: self.length_sigma_mm * 1e-3,
             angle_sigma_rad: self.angle_sigma_deg.to_radians(),
             compliance_rad: self.compliance_mrad * 1e-3,
+            compliance_spread: self.compliance_spread,
             gear_amplitude_rad: self.gear_deg.to_radians(),
+            gear_max_order: self.gear_max_order,
             orientation: self.orientation,
             marker,
             markers,

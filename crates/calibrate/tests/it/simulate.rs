@@ -146,3 +146,53 @@ fn bad_truth_files_name_the_problem() {
     );
     assert!(error("format = ").contains("t.toml"));
 }
+
+/// Twins for a population: stiffness off per joint within the spread, gear
+/// harmonics of random orders up to the limit; without those settings the
+/// twin is the one it always was.
+#[test]
+fn stiffness_spread_and_random_gear_orders_vary_the_twin() {
+    let robot = builtin("puma560").unwrap();
+    let plain = only("compliance,gear");
+    let base = Simulator::new(&robot, &plain);
+    let spread = Simulator::new(
+        &robot,
+        &SimulationOptions {
+            compliance_spread: 4.0,
+            gear_max_order: Some(7),
+            ..plain.clone()
+        },
+    );
+    let stiffness = |t: &Simulator| {
+        t.truth()
+            .compliance
+            .as_ref()
+            .unwrap()
+            .stiffness_nm_per_rad
+            .clone()
+    };
+    let ratios: Vec<f64> = stiffness(&spread)
+        .iter()
+        .zip(stiffness(&base))
+        .filter(|(_, b)| *b < 1e11)
+        .map(|(s, b)| b / s)
+        .collect();
+    assert!(
+        ratios
+            .iter()
+            .all(|r| (0.25 - 1e-12..=4.0 + 1e-12).contains(r)),
+        "{ratios:?}"
+    );
+    assert!(ratios.iter().any(|r| (r - 1.0).abs() > 0.1), "{ratios:?}");
+    let orders: Vec<f64> = spread.truth().gear.iter().map(|h| h.order).collect();
+    assert!(
+        orders
+            .iter()
+            .all(|o| (1.0..=7.0).contains(o) && o.fract() == 0.0)
+    );
+    assert!(orders.iter().any(|&o| o > 2.0), "{orders:?}");
+    // The rest of the twin (geometry, base, phases' stream) is the plain one's.
+    assert_eq!(spread.truth().base, base.truth().base);
+    let again = Simulator::new(&robot, &plain);
+    assert_eq!(again.truth().to_toml(), base.truth().to_toml());
+}

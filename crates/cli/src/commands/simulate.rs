@@ -51,9 +51,17 @@ pub struct SimulateArgs {
     /// Joint deflection under the largest gravity torque (mrad): sets the stiffnesses.
     #[arg(long, default_value_t = 0.2)]
     compliance_mrad: f64,
+    /// Each joint's stiffness off that by a random factor up to this
+    /// (log-uniform per joint; 1: every joint deflects alike).
+    #[arg(long, default_value_t = 1.0)]
+    compliance_spread: f64,
     /// Largest gear harmonic amplitude (degrees).
     #[arg(long, default_value_t = 0.0057)]
     gear_deg: f64,
+    /// Gear harmonics of random orders from 1 to N (two per joint) instead
+    /// of the first and second.
+    #[arg(long, value_name = "N")]
+    gear_max_order: Option<u32>,
     /// Payload at the tool point (kg), loading the compliant joints.
     #[arg(long, default_value_t = 0.0)]
     payload_kg: f64,
@@ -195,7 +203,9 @@ fn spec(args: &SimulateArgs) -> Result<TwinSpec> {
         length_sigma_mm: args.length_sigma_mm,
         angle_sigma_deg: args.angle_sigma_deg,
         compliance_mrad: args.compliance_mrad,
+        compliance_spread: args.compliance_spread,
         gear_deg: args.gear_deg,
+        gear_max_order: args.gear_max_order,
         payload_kg: args.payload_kg,
         marker_mm: mm(&args.marker_mm, "--marker-mm")?,
         markers: named_markers(&args.marker)?,
