@@ -106,6 +106,65 @@ fn rows_of(a: &ArrayView2<'_, f64>) -> Vec<Vec<f64>> {
     a.rows().into_iter().map(|r| r.to_vec()).collect()
 }
 
+impl PyRobot {
+    /// [`PyRobot::ik`]'s nearest solutions (see there).
+    fn ik_nearest<'py>(
+        &self,
+        py: Python<'py>,
+        pose: PyReadonlyArrayDyn<'py, f64>,
+        near: Option<Vec<f64>>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let dof = self.robot.dof();
+        let near = near.unwrap_or_else(|| vec![0.0; dof]);
+        if near.len() != dof {
+            return Err(value_error(format!(
+                "near has {} joints, the robot {dof}",
+                near.len()
+            )));
+        }
+        let view = pose.as_array();
+        let single = pose.ndim() == 2;
+        let stacked = match view.shape() {
+            [4, 4] => view.to_shape((1, 4, 4)).map_err(value_error)?.to_owned(),
+            [_, 4, 4] => view
+                .to_shape((view.shape()[0], 4, 4))
+                .map_err(value_error)?
+                .to_owned(),
+            other => {
+                return Err(value_error(format!(
+                    "pose must be (4, 4) or (N, 4, 4), got {other:?}"
+                )));
+            }
+        };
+        let targets = poses(&stacked.view())?;
+        let robot = &self.robot;
+        let solved: Vec<_> = py.detach(|| targets.par_iter().map(|t| robot.ik(t, &near)).collect());
+        if single {
+            let s = solved
+                .into_iter()
+                .next()
+                .expect("one pose")
+                .map_err(value_error)?;
+            let q = s.q.into_vec().into_pyarray(py).into_any();
+            return Ok((q, true.into_pyobject(py)?.to_owned().into_any()));
+        }
+        let mut q = Array2::from_elem((targets.len(), dof), f64::NAN);
+        let mut reached = vec![false; targets.len()];
+        for (i, s) in solved.into_iter().enumerate() {
+            if let Ok(s) = s {
+                for (j, v) in s.q.into_vec().into_iter().enumerate() {
+                    q[[i, j]] = v;
+                }
+                reached[i] = true;
+            }
+        }
+        Ok((
+            q.into_pyarray(py).into_any(),
+            reached.into_pyarray(py).into_any(),
+        ))
+    }
+}
+
 #[pymethods]
 impl PyRobot {
     /// A built-in robot by name (`gpcal.Robot.builtins()`), or a description
@@ -231,62 +290,45 @@ impl PyRobot {
     /// Joint vectors for tool poses (4 x 4 or N x 4 x 4): per pose the
     /// solution nearest `near` (default zeros). Returns `(q, reached)`: q of
     /// shape (N, dof) (NaN where none) and a boolean mask; for one pose,
-    /// `(q, True)` or a ValueError saying why none.
-    #[pyo3(signature = (pose, near=None))]
+    /// `(q, True)` or a ValueError saying why none. With `all=True`, every
+    /// closed-form solution instead: per pose a list of (q, configuration)
+    /// (one list for one pose, a list of them for N).
+    #[pyo3(signature = (pose, near=None, all=false))]
     fn ik<'py>(
         &self,
         py: Python<'py>,
         pose: PyReadonlyArrayDyn<'py, f64>,
         near: Option<Vec<f64>>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let dof = self.robot.dof();
-        let near = near.unwrap_or_else(|| vec![0.0; dof]);
-        if near.len() != dof {
-            return Err(value_error(format!(
-                "near has {} joints, the robot {dof}",
-                near.len()
-            )));
-        }
-        let view = pose.as_array();
-        let single = pose.ndim() == 2;
-        let stacked = match view.shape() {
-            [4, 4] => view.to_shape((1, 4, 4)).map_err(value_error)?.to_owned(),
-            [_, 4, 4] => view
-                .to_shape((view.shape()[0], 4, 4))
-                .map_err(value_error)?
-                .to_owned(),
-            other => {
-                return Err(value_error(format!(
-                    "pose must be (4, 4) or (N, 4, 4), got {other:?}"
-                )));
-            }
-        };
-        let targets = poses(&stacked.view())?;
-        let robot = &self.robot;
-        let solved: Vec<_> = py.detach(|| targets.par_iter().map(|t| robot.ik(t, &near)).collect());
-        if single {
-            let s = solved
-                .into_iter()
-                .next()
-                .expect("one pose")
-                .map_err(value_error)?;
-            let q = s.q.into_vec().into_pyarray(py).into_any();
-            return Ok((q, true.into_pyobject(py)?.to_owned().into_any()));
-        }
-        let mut q = Array2::from_elem((targets.len(), dof), f64::NAN);
-        let mut reached = vec![false; targets.len()];
-        for (i, s) in solved.into_iter().enumerate() {
-            if let Ok(s) = s {
-                for (j, v) in s.q.into_vec().into_iter().enumerate() {
-                    q[[i, j]] = v;
+        all: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        if all {
+            let view = pose.as_array();
+            return match view.shape() {
+                [4, 4] => Ok(self.ik_all(pose)?.into_pyobject(py)?.into_any()),
+                [n, 4, 4] => {
+                    let stacked = view.to_shape((*n, 4, 4)).map_err(value_error)?.to_owned();
+                    let robot = &self.robot;
+                    let targets = poses(&stacked.view())?;
+                    let solved: Vec<_> =
+                        py.detach(|| targets.par_iter().map(|t| robot.ik_all(t)).collect());
+                    let mut out = Vec::with_capacity(solved.len());
+                    for (i, s) in solved.into_iter().enumerate() {
+                        let s = s.map_err(|e| value_error(format!("pose {i}: {e}")))?;
+                        out.push(
+                            s.into_iter()
+                                .map(|s| (s.q.into_vec(), s.configuration.label()))
+                                .collect::<Vec<_>>(),
+                        );
+                    }
+                    Ok(out.into_pyobject(py)?.into_any())
                 }
-                reached[i] = true;
-            }
+                other => Err(value_error(format!(
+                    "pose must be (4, 4) or (N, 4, 4), got {other:?}"
+                ))),
+            };
         }
-        Ok((
-            q.into_pyarray(py).into_any(),
-            reached.into_pyarray(py).into_any(),
-        ))
+        let (q, reached) = self.ik_nearest(py, pose, near)?;
+        Ok((q, reached).into_pyobject(py)?.into_any())
     }
 
     /// Every closed-form solution for one pose: a list of (q, configuration).

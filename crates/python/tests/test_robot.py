@@ -47,6 +47,15 @@ def test_ik_inverts_fk_and_the_jacobian_is_fks_derivative():
     assert ok is True
     np.testing.assert_allclose(robot.fk(q1), poses[3], atol=1e-9)
     assert len(robot.ik_all(poses[3])) >= 2, "a spherical wrist has several configurations"
+    # all=True: every solution of every pose, each reaching it.
+    assert robot.ik(poses[3], all=True) == robot.ik_all(poses[3])
+    every = robot.ik(poses[:4], all=True)
+    assert len(every) == 4
+    for pose, solutions in zip(poses[:4], every):
+        assert len(solutions) >= 2
+        for q_i, configuration in solutions:
+            assert isinstance(configuration, str)
+            np.testing.assert_allclose(robot.fk(np.array(q_i)), pose, atol=1e-9)
     # Linear rows of the Jacobian against central differences of fk.
     j = robot.jacobian(q[5])
     assert j.shape == (6, robot.dof)
