@@ -107,6 +107,11 @@ def test_bad_twin_settings_are_named(options, message):
         gpcal.Twin(gpcal.Robot("ur10"), **options)
 
 
+def test_none_means_the_default():
+    robot = gpcal.Robot("ur10")
+    assert gpcal.Twin(robot, markers=None, gear_max_order=None).truth() == gpcal.Twin(robot).truth()
+
+
 def test_bad_joints_are_named():
     twin = gpcal.Twin(gpcal.Robot("ur10"))
     with pytest.raises(ValueError, match=r"q must be \(N, 6\)"):

@@ -24,7 +24,9 @@ class Twin:
     name -> (x, y, z) mm: every pose is measured with each) and seed."""
 
     def __init__(self, robot, **options):
-        if "markers" in options and options["markers"] is not None:
+        # A keyword given as None means its default.
+        options = {k: v for k, v in options.items() if v is not None}
+        if "markers" in options:
             options["markers"] = [(str(n), tuple(float(v) for v in xyz))
                                   for n, xyz in dict(options["markers"]).items()]
         if "marker_mm" in options:
