@@ -48,9 +48,10 @@ def score(robot, twin, seed, fit_poses, test_poses):
     q, temperatures = twin.sample(fit_poses, seed)
     measured = twin.measure(q, temperatures, seed)
     q_test, _ = twin.sample(test_poses, seed + 500_000)
-    # Tested warm, at the temperatures the fit saw last.
-    t_test = np.full(test_poses, float(temperatures[-1]))
-    targets = np.stack([twin.reached(qi, temperature=t) for qi, t in zip(q_test, t_test)])
+    # Tested warm, at the temperature the fit saw last.
+    warm = float(temperatures[-1])
+    t_test = np.full(test_poses, warm)
+    targets = twin.reached(q_test, temperature=warm)
     misses = {}
     for method in METHODS:
         result = gpcal.calibrate(robot, **measured.calibration_arrays(),
@@ -60,7 +61,7 @@ def score(robot, twin, seed, fit_poses, test_poses):
         correction = json.loads(model.to_json()).get("correction") or {}
         extra = {"temperature_c": t_test} if correction.get("extra_names") else None
         commands, reached, _ = model.apply(targets, frame="measurement", point="marker", extra=extra)
-        landed = np.stack([twin.reached(c, temperature=t) for c, t in zip(commands[reached], t_test[reached])])
+        landed = twin.reached(commands[reached], temperature=warm)
         miss = np.linalg.norm(landed[:, :3, 3] - targets[reached][:, :3, 3], axis=1)
         misses[method] = float(miss.mean() * 1e3)
     return misses

@@ -102,6 +102,14 @@ impl PyRobot {
     }
 }
 
+/// Closed-form solutions as Python sees them: (q, configuration label).
+fn labelled(solutions: Vec<gpcal_kinematics::ik::Solution>) -> Vec<(Vec<f64>, String)> {
+    solutions
+        .into_iter()
+        .map(|s| (s.q.into_vec(), s.configuration.label()))
+        .collect()
+}
+
 fn rows_of(a: &ArrayView2<'_, f64>) -> Vec<Vec<f64>> {
     a.rows().into_iter().map(|r| r.to_vec()).collect()
 }
@@ -314,11 +322,7 @@ impl PyRobot {
                     let mut out = Vec::with_capacity(solved.len());
                     for (i, s) in solved.into_iter().enumerate() {
                         let s = s.map_err(|e| value_error(format!("pose {i}: {e}")))?;
-                        out.push(
-                            s.into_iter()
-                                .map(|s| (s.q.into_vec(), s.configuration.label()))
-                                .collect::<Vec<_>>(),
-                        );
+                        out.push(labelled(s));
                     }
                     Ok(out.into_pyobject(py)?.into_any())
                 }
@@ -342,11 +346,7 @@ impl PyRobot {
         }
         let stacked = view.to_shape((1, 4, 4)).map_err(value_error)?.to_owned();
         let target = poses(&stacked.view())?.remove(0);
-        let solutions = self.robot.ik_all(&target).map_err(value_error)?;
-        Ok(solutions
-            .into_iter()
-            .map(|s| (s.q.into_vec(), s.configuration.label()))
-            .collect())
+        Ok(labelled(self.robot.ik_all(&target).map_err(value_error)?))
     }
 
     fn __repr__(&self) -> String {

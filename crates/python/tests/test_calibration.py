@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import gpcal
-from test_regressor import gpcal_binary
+from test_regressor import gpcal_binary, interrupted_run
 
 DEMO = pathlib.Path(__file__).resolve().parents[3] / "data" / "puma560-measurements.csv"
 
@@ -171,10 +171,6 @@ def test_progress_reaches_a_callback_and_an_exception_in_it_ends_the_calibration
 
 
 def test_ctrl_c_ends_a_calibration_early_with_a_model():
-    import signal
-    import sys
-    import time
-
     code = (
         "import warnings, gpcal\n"
         "sim = gpcal.simulate(gpcal.Robot('puma560'), poses=150, seed=2, errors='all')\n"
@@ -185,10 +181,5 @@ def test_ctrl_c_ends_a_calibration_early_with_a_model():
         "                        population_size=300, generations=100000)\n"
         "print('warned', len(caught), 'best', r.best, flush=True)\n"
     )
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert proc.stdout.readline().strip() == "start"
-    time.sleep(3.0)
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
-    assert proc.returncode == 0, err
+    out = interrupted_run(code, 3.0)
     assert "warned 1 best gp-forward" in out, out

@@ -242,12 +242,24 @@ def test_works_without_scikit_learn():
     assert out.stdout.strip() == "ok", out.stderr
 
 
-def test_ctrl_c_ends_the_fit_with_the_best_so_far():
+def interrupted_run(code, after_s):
+    """Run `code` in a fresh Python, Ctrl-C it `after_s` seconds after it
+    prints `start`, and return its standard output (it must exit cleanly)."""
     import signal
     import subprocess
     import sys
     import time
 
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "start"
+    time.sleep(after_s)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    return out
+
+
+def test_ctrl_c_ends_the_fit_with_the_best_so_far():
     code = (
         "import warnings, numpy as np, gpcal\n"
         "x = np.linspace(-1, 1, 2000).reshape(-1, 1); y = x[:, 0] ** 3 + x[:, 0]\n"
@@ -258,13 +270,7 @@ def test_ctrl_c_ends_the_fit_with_the_best_so_far():
         "print('generations', m.n_generations_, 'warned', len(caught), flush=True)\n"
         "print('r2', m.score(x, y), flush=True)\n"
     )
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert proc.stdout.readline().strip() == "start"
-    time.sleep(2.0)
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=60)
-    assert proc.returncode == 0, err
-    words = out.split()
+    words = interrupted_run(code, 2.0).split()
     generations = int(words[words.index("generations") + 1])
     assert 0 < generations < 100000
     assert words[words.index("warned") + 1] == "1"
