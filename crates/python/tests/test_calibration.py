@@ -81,6 +81,10 @@ def test_bad_arrays_are_named():
         gpcal.calibrate(robot, q, positions, methods="hybrid", colour="red")
     with pytest.raises(ValueError, match="unknown method"):
         gpcal.calibrate(robot, q, positions, methods="magic")
+    with pytest.raises(ValueError, match="validate: give a dict of arrays"):
+        gpcal.calibrate(robot, q, positions, methods="parametric", validate=3)
+    with pytest.raises(ValueError, match="cannot read"):
+        gpcal.calibrate(robot, q, positions, methods="parametric", validate="/nonexistent/poses.csv")
 
 
 def test_an_evolved_method_runs_from_python():

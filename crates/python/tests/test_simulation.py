@@ -100,6 +100,8 @@ def test_several_markers_are_measured_and_reached_by_name():
         (dict(marker_mm=(0, 0, 1e9)), r"marker_mm: marker coordinates are mm within"),
         (dict(errors="heat"), r"heat"),
         (dict(speed=3), r"speed: not a twin setting"),
+        (dict(compliance_spread=0.5), r"compliance_spread: is a factor of 1 or more, got 0.5"),
+        (dict(gear_max_order=0), r"gear_max_order: must be 1 to 64, got 0"),
     ],
 )
 def test_bad_twin_settings_are_named(options, message):

@@ -291,6 +291,18 @@ fn absurd_values_are_refused_where_they_are_read() {
             "--noise-mm: must be a number from 0 to 100",
         ),
         case(
+            "spread-below-one",
+            &[],
+            "simulate --robot puma560 --compliance-spread 0.5 -o s.csv",
+            "--compliance-spread: is a factor of 1 or more, got 0.5",
+        ),
+        case(
+            "gear-order-zero",
+            &[],
+            "simulate --robot puma560 --gear-max-order 0 -o s.csv",
+            "--gear-max-order: must be 1 to 64, got 0",
+        ),
+        case(
             "std-zero",
             &[("m.csv", &demo_with("std_y_m", "0"))],
             "calibrate --robot puma560 --data m.csv",

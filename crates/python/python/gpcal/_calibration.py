@@ -148,7 +148,7 @@ def calibrate(robot, q, positions, orientations=None, std=None, markers=None, ex
         validate = validate.calibration_arrays()
     if isinstance(validate, dict):
         validate = _arrays(robot, **validate)
-    elif validate is not None:
+    elif isinstance(validate, os.PathLike):
         validate = os.fspath(validate)
     report, model, interrupted = _native.calibrate_arrays(
         robot, data, methods, float(holdout), int(split_seed), int(n_threads), settings or None,
