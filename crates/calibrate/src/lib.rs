@@ -65,9 +65,12 @@ pub const SVD_EPSILON: f64 = 5.0 * f64::EPSILON;
 pub use data::{ipa, measurement, measurement_csv, pose_table, split, units};
 pub use error::CalibrateError;
 pub use geometric::{
-    identifiability, joint_errors, lm, parametric, params, planning, registration, singularity,
+    identifiability, joint_error_choice, joint_errors, lm, parametric, params, planning,
+    registration, singularity,
 };
-pub use layers::{features, gp_fit, gp_forward, gp_inverse, joint_targets, sensitivity};
+pub use layers::{
+    features, gp_fit, gp_forward, gp_inverse, joint_model, joint_targets, sensitivity,
+};
 pub use measurement::{Measurement, MeasurementSet};
 /// The simulator under its old name, `gpcal_calibrate::simulate`.
 pub use simulator as simulate;

@@ -5,10 +5,11 @@ use std::time::Instant;
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
-use crate::features::FeatureSpec;
-use crate::gp_fit::{EvolvedProgram, GpSettings};
+use crate::features::{FeatureSpec, PoseInputs};
+use crate::gp_fit::{EvolvedProgram, GpSettings, predict_columns};
 use crate::gp_forward::ForwardCorrection;
 use crate::gp_inverse::InverseCorrection;
+use crate::joint_error_choice::{self, JointErrorChoice};
 use crate::measurement::MeasurementSet;
 use crate::parametric::{ParametricCalibration, ParametricOptions, calibrate};
 use crate::pose_model::PoseModel;
@@ -104,6 +105,16 @@ impl Correction {
         }
     }
 
+    /// Every output's (clamped) correction at `rows` of joints and extra
+    /// inputs (outer index: output).
+    pub fn values(&self, rows: &[PoseInputs]) -> Vec<Vec<f64>> {
+        let (features, names, programs) = match self {
+            Correction::Inverse(c) => (&c.features, &c.names, &c.programs),
+            Correction::Forward(c) => (&c.features, &c.names, &c.programs),
+        };
+        predict_columns(programs, names, &features.columns(rows))
+    }
+
     pub fn form(&self) -> &'static str {
         match self {
             Correction::Inverse(_) => "inverse",
@@ -118,6 +129,10 @@ impl Correction {
 pub struct Fitted {
     pub method: Method,
     pub calibration: ParametricCalibration,
+    /// The hybrid's held-out comparison of its base with and without the
+    /// joint error model (`None` for other methods, and where too few poses
+    /// let it run: the model is then kept).
+    pub joint_error_choice: Option<JointErrorChoice>,
     pub correction: Option<Correction>,
     /// Wall time of the fit (s): `base_s + layer_s`.
     pub fit_s: f64,
@@ -160,9 +175,11 @@ pub fn fit_all(
     options: &ParametricOptions,
     gp: &GpSettings,
 ) -> Result<Vec<Fitted>, CalibrateError> {
-    // Index 0: registration only; 1: with geometry; 2: geometry identified
-    // with the joint error model (the hybrids' base). Each with its fit time.
+    // Index 0: registration only; 1: with geometry; 2: the hybrids' base
+    // (geometry identified with the joint error model, where held-out poses
+    // show joint errors). Each with its fit time.
     let mut bases: [Option<(ParametricCalibration, f64)>; 3] = [None, None, None];
+    let mut choice: Option<Option<JointErrorChoice>> = None;
     let mut out = Vec::with_capacity(methods.len());
     for (index, &method) in methods.iter().enumerate() {
         if let Some(sink) = &gp.progress {
@@ -181,18 +198,39 @@ pub fn fit_all(
         // them); a forward layer would have to rebuild those in Cartesian
         // space, so the forward hybrid keeps the plain geometric fit.
         let joint_errors = method == Method::Hybrid;
-        let slot = &mut bases[usize::from(geometric) + usize::from(joint_errors)];
-        if slot.is_none() {
+        let base_of = |geometry: bool, joint_errors: bool| {
             let start = Instant::now();
             let options = ParametricOptions {
-                geometry: geometric,
+                geometry,
                 joint_errors,
                 ..options.clone()
             };
-            let calibration = calibrate(nominal, set, &options)?;
-            *slot = Some((calibration, start.elapsed().as_secs_f64()));
+            calibrate(nominal, set, &options).map(|c| (c, start.elapsed().as_secs_f64()))
+        };
+        let slot = usize::from(geometric) + usize::from(joint_errors);
+        if bases[slot].is_none() {
+            bases[slot] = Some(if joint_errors {
+                if bases[1].is_none() {
+                    bases[1] = Some(base_of(true, false)?);
+                }
+                // The joint error model only where held-out poses show joint
+                // errors: elsewhere it fits noise and bends the geometry with it.
+                let (plain, plain_s) = bases[1].as_ref().expect("filled above");
+                let start = Instant::now();
+                let chosen = joint_error_choice::choose(nominal, set, options, plain);
+                let check_s = plain_s + start.elapsed().as_secs_f64();
+                choice = Some(chosen);
+                if chosen.is_none_or(|c| c.kept) {
+                    let (calibration, s) = base_of(true, true)?;
+                    (calibration, s + check_s)
+                } else {
+                    (plain.clone(), check_s)
+                }
+            } else {
+                base_of(geometric, false)?
+            });
         }
-        let (calibration, base_s) = slot.as_ref().expect("filled above");
+        let (calibration, base_s) = bases[slot].as_ref().expect("filled above");
         let start = Instant::now();
         let base = &calibration.robot;
         // The layers model the first marker; each pose's own marker is where
@@ -201,8 +239,9 @@ pub fn fit_all(
         let set = &placed;
         let correction = match method {
             Method::Nominal | Method::Parametric => None,
+            // The paper's method: evolved programs alone.
             Method::GpInverse => Some(Correction::Inverse(InverseCorrection::fit(
-                base, nominal, set, gp,
+                base, nominal, set, gp, false,
             )?)),
             // Sensitivities stand in for the geometry a nominal base gets
             // wrong; over a calibrated one they are only more inputs to
@@ -217,8 +256,15 @@ pub fn fit_all(
                     },
                     ..gp.clone()
                 };
+                // The joint error model goes into the layer where its base
+                // was identified beside one (held-out poses showed joint errors).
+                let joint_model = calibration.joint_error_coefficients.is_some();
                 Some(Correction::Inverse(InverseCorrection::fit(
-                    base, nominal, set, &gp,
+                    base,
+                    nominal,
+                    set,
+                    &gp,
+                    joint_model,
                 )?))
             }
             Method::GpForward | Method::HybridForward => Some(Correction::Forward(
@@ -229,6 +275,7 @@ pub fn fit_all(
         out.push(Fitted {
             method,
             calibration: calibration.clone(),
+            joint_error_choice: if joint_errors { choice.flatten() } else { None },
             correction,
             fit_s: base_s + layer_s,
             base_s: *base_s,

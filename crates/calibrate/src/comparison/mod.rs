@@ -9,6 +9,7 @@
 //! ```
 
 mod evaluation;
+pub mod extrapolation;
 mod report;
 
 pub use evaluation::{Evaluation, EvaluationReport};
@@ -17,6 +18,8 @@ pub use report::{ComparisonReport, MethodReport, StatsReport};
 use gpcal_kinematics::Robot;
 
 use crate::error::CalibrateError;
+pub use extrapolation::{Extrapolation, OutputReach, extrapolation};
+
 use crate::evaluate::{Accuracy, Reality, accuracy, forward_residuals};
 use crate::gp_fit::GpSettings;
 use crate::measurement::MeasurementSet;
@@ -122,6 +125,8 @@ pub struct Scored {
     pub validation_residuals_m: Vec<Option<glam::DVec3>>,
     /// Wall time of scoring the fit and validation poses (s).
     pub scoring_s: f64,
+    /// The evolved layer's corrections away from the fitting poses.
+    pub extrapolation: Option<Extrapolation>,
 }
 
 /// Every method's scores, in the order asked for.
@@ -179,6 +184,10 @@ pub fn compare(
             .map(|r| r.map_or(f64::INFINITY, |r| r.length()))
             .collect();
         drop(model);
+        let extrapolation = fitted
+            .correction
+            .as_ref()
+            .map(|c| extrapolation(c, nominal, &poses.fit));
         scored.push(Scored {
             fitted,
             train,
@@ -186,6 +195,7 @@ pub fn compare(
             validation_errors_m,
             validation_residuals_m,
             scoring_s: scoring.elapsed().as_secs_f64(),
+            extrapolation,
         });
     }
     let compensation_basis = match twin {

@@ -72,14 +72,48 @@ pub struct ParameterReport {
     pub sigma: f64,
 }
 
+/// Held-out RMS position error with and without the joint error model, and
+/// whether it was kept.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointErrorCheckReport {
+    pub kept: bool,
+    pub with_rms_mm: f64,
+    pub without_rms_mm: f64,
+}
+
+/// An evolved layer away from its fitting poses (values in `unit`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ExtrapolationReport {
+    pub outputs: Vec<ReachReport>,
+    /// Poses drawn outside the fitting poses' joint ranges.
+    pub poses: usize,
+    pub unit: &'static str,
+}
+
+/// One output's largest |correction| on the fitting poses and outside them,
+/// and the bound its clamp allows.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReachReport {
+    pub bound: f64,
+    pub fitted_max: f64,
+    pub output: String,
+    pub outside_max: f64,
+}
+
 /// One method in the report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MethodReport {
     pub compensation_mm: StatsReport,
     pub condition_number: Option<f64>,
+    /// The evolved layer's largest corrections on poses outside the fitting
+    /// poses' joint ranges, beside their largest on the fitting poses.
+    pub extrapolation: Option<ExtrapolationReport>,
     pub fit_s: f64,
     pub fixed: Vec<String>,
     pub iterations: usize,
+    /// The hybrid's held-out comparison of its base with and without the
+    /// joint error model.
+    pub joint_error_check: Option<JointErrorCheckReport>,
     pub joint_errors_rad: Option<Vec<JointErrorTerm>>,
     pub method: &'static str,
     pub observability_o1: f64,
@@ -106,9 +140,31 @@ impl From<&Scored> for MethodReport {
         MethodReport {
             compensation_mm: (&s.validation.compensation).into(),
             condition_number: condition.is_finite().then_some(condition),
+            extrapolation: s.extrapolation.as_ref().map(|e| ExtrapolationReport {
+                poses: e.poses,
+                unit: match &s.fitted.correction {
+                    Some(crate::methods::Correction::Forward(_)) => "m",
+                    _ => "rad",
+                },
+                outputs: e
+                    .outputs
+                    .iter()
+                    .map(|o| ReachReport {
+                        bound: o.bound,
+                        fitted_max: o.fitted_max,
+                        output: o.output.clone(),
+                        outside_max: o.outside_max,
+                    })
+                    .collect(),
+            }),
             fit_s: s.fitted.fit_s,
             fixed: c.fixed_names(),
             iterations: c.iterations,
+            joint_error_check: s.fitted.joint_error_choice.map(|c| JointErrorCheckReport {
+                kept: c.kept,
+                with_rms_mm: c.with_rms_m * 1e3,
+                without_rms_mm: c.without_rms_m * 1e3,
+            }),
             joint_errors_rad: c.joint_error_coefficients.as_ref().map(|k| {
                 joint_errors::terms(k)
                     .into_iter()

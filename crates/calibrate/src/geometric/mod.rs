@@ -5,6 +5,7 @@
 //! and the choice of poses that identify the parameters best.
 
 pub mod identifiability;
+pub mod joint_error_choice;
 pub mod joint_errors;
 pub mod lm;
 pub mod parametric;

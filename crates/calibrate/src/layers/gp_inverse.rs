@@ -17,9 +17,10 @@ use rayon::prelude::*;
 use crate::error::CalibrateError;
 use crate::features::{Features, PoseInputs, measured_chain};
 use crate::gp_fit::{
-    EvolvedProgram, GpSettings, LayerBudget, fit_outputs, predict_columns, predict_row,
+    EvolvedProgram, GpSettings, LayerBudget, bounds_of, fit_outputs, predict_columns, predict_row,
 };
 use crate::joint_errors::{JointErrorBasis, OFFSET_PRIOR_RAD, PRIOR_RAD, TERMS};
+use crate::joint_model::JointModel;
 use crate::joint_targets::JointTargets;
 use crate::measurement::{Measurement, MeasurementSet};
 use crate::pose_model::PoseModel;
@@ -83,12 +84,16 @@ fn joint_basis(basis: &JointErrorBasis, rows: &[PoseInputs]) -> Vec<Vec<Vec<f64>
 }
 
 impl InverseCorrection {
-    /// Fits corrections of `base`'s IK on `set`; torques come from `nominal`'s masses.
+    /// Fits corrections of `base`'s IK on `set`; torques come from `nominal`'s
+    /// masses. With `joint_model` (and a layer of the joint angles, not the
+    /// sensitivities) each joint's correction is the joint error model
+    /// ([`JointModel`]) plus an evolved program of what it leaves.
     pub fn fit(
         base: &Robot,
         nominal: &Robot,
         set: &MeasurementSet,
         settings: &GpSettings,
+        joint_model: bool,
     ) -> Result<InverseCorrection, CalibrateError> {
         // Deflections are Cartesian displacements: inputs for forward layers. In
         // joint space they only add ways to overfit (measured on the UR10 series).
@@ -153,8 +158,14 @@ impl InverseCorrection {
         // against 0.140 from the joint error model's targets). Programs of the
         // joint angles alone start from the joint-space error model that best
         // explains every pose, the way a robot's own joint errors would.
+        let physical = (joint_model && !features.per_joint())
+            .then(|| JointModel::fit(&joint_targets, &names, &columns[0], &rows, dof))
+            .flatten();
+        let physical_values = physical.as_ref().map(|m| m.values(&rows, &columns[0]));
         let mut targets = if features.per_joint() {
             joint_targets.least()
+        } else if let Some(values) = &physical_values {
+            joint_targets.nearest(values)
         } else {
             let basis = JointErrorBasis::new(nominal, rows.iter().map(|(q, _)| &q[..]));
             let prior = |k: usize| if k == 0 { OFFSET_PRIOR_RAD } else { PRIOR_RAD };
@@ -162,16 +173,32 @@ impl InverseCorrection {
         };
         // Further rounds let targets and programs settle together: move each
         // pose's target to the correction nearest the fit that still explains
-        // the measurement, and fit again.
+        // the measurement, and fit again. With the joint error model the
+        // programs fit what it leaves of each target.
         let budget = if features.per_joint() {
             LayerBudget::SENSITIVITIES
         } else {
             LayerBudget::GENERAL
         };
+        let beyond = |total: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            match &physical_values {
+                Some(model) => total
+                    .iter()
+                    .zip(model)
+                    .map(|(t, m)| t.iter().zip(m).map(|(a, b)| a - b).collect())
+                    .collect(),
+                None => total.to_vec(),
+            }
+        };
         let mut programs = Vec::new();
         for round in 0..settings.coupling_rounds.max(1) {
             if round > 0 {
-                let fit = predict_columns(&programs, &names, &columns);
+                let mut fit = predict_columns(&programs, &names, &columns);
+                if let Some(model) = &physical_values {
+                    for (f, m) in fit.iter_mut().zip(model) {
+                        f.iter_mut().zip(m).for_each(|(a, b)| *a += b);
+                    }
+                }
                 targets = joint_targets.nearest(&fit);
             }
             programs = fit_outputs(
@@ -180,8 +207,17 @@ impl InverseCorrection {
                 &names,
                 columns.clone(),
                 &outputs,
-                &targets,
+                &beyond(&targets),
             )?;
+        }
+        // One program per joint carries both parts (files, clamps and exports
+        // see a plain program); its clamp is the whole targets'.
+        if let Some(model) = &physical {
+            for (j, (p, t)) in programs.iter_mut().zip(&targets).enumerate() {
+                p.model = model.combined(j, &p.model);
+                p.infix = gpcal_vm::infix::print(&p.model.program, &names);
+                p.bounds = bounds_of(t);
+            }
         }
         Ok(InverseCorrection {
             base: base.clone(),

@@ -97,6 +97,34 @@ impl JointTargets {
         basis: &[Vec<Vec<f64>>],
         prior_rad: impl Fn(usize) -> f64,
     ) -> Vec<Vec<f64>> {
+        let Some(coefficients) = self.additive_coefficients(basis, |_, k| prior_rad(k)) else {
+            return self.least();
+        };
+        (0..self.dof)
+            .map(|j| {
+                (0..self.poses.len())
+                    .map(|i| {
+                        basis.get(j).map_or(0.0, |functions| {
+                            functions
+                                .iter()
+                                .zip(&coefficients[j])
+                                .map(|(f, c)| c * f[i])
+                                .sum()
+                        })
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The coefficients of [`additive`](Self::additive)'s model, per joint in
+    /// `basis` order (`prior_rad(j, k)`: joint j's term k); `None` when the
+    /// normal equations are singular.
+    pub fn additive_coefficients(
+        &self,
+        basis: &[Vec<Vec<f64>>],
+        prior_rad: impl Fn(usize, usize) -> f64,
+    ) -> Option<Vec<Vec<f64>>> {
         let offsets: Vec<usize> = basis
             .iter()
             .scan(0, |at, b| {
@@ -128,29 +156,22 @@ impl JointTargets {
         let mut normal = design.transpose() * &design;
         for (j, functions) in basis.iter().enumerate() {
             for k in 0..functions.len() {
-                let ratio = NOISE_M / prior_rad(k);
+                let ratio = NOISE_M / prior_rad(j, k);
                 normal[(offsets[j] + k, offsets[j] + k)] += ratio * ratio;
             }
         }
-        let coefficients = match normal.cholesky() {
-            Some(cholesky) => cholesky.solve(&(design.transpose() * rhs)),
-            None => return self.least(),
-        };
-        (0..self.dof)
-            .map(|j| {
-                (0..self.poses.len())
-                    .map(|i| {
-                        basis.get(j).map_or(0.0, |functions| {
-                            functions
-                                .iter()
-                                .enumerate()
-                                .map(|(k, f)| coefficients[offsets[j] + k] * f[i])
-                                .sum()
-                        })
-                    })
-                    .collect()
-            })
-            .collect()
+        let solution = normal.cholesky()?.solve(&(design.transpose() * rhs));
+        Some(
+            basis
+                .iter()
+                .enumerate()
+                .map(|(j, functions)| {
+                    (0..functions.len())
+                        .map(|k| solution[offsets[j] + k])
+                        .collect()
+                })
+                .collect(),
+        )
     }
 
     /// The smallest correction explaining each pose (the start, `fit = 0`).

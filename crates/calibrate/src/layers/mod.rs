@@ -7,5 +7,6 @@ pub mod features;
 pub mod gp_fit;
 pub mod gp_forward;
 pub mod gp_inverse;
+pub mod joint_model;
 pub mod joint_targets;
 pub mod sensitivity;

@@ -153,6 +153,100 @@ fn hybrid_adds_no_noise_when_geometry_explains_everything() {
     );
 }
 
+/// The hybrid identifies its geometry beside the joint error model only where
+/// held-out poses show joint errors. On an arm with geometric errors alone the
+/// model would fit the tracker's noise and bend the geometry with it (the
+/// hybrid's compensation was 3-4x parametric's there, both far below the
+/// noise); with compliance it is kept.
+#[test]
+fn the_joint_error_model_is_kept_only_where_held_out_poses_show_joint_errors() {
+    let nominal = builtin("irb120").unwrap();
+    for (errors, seed) in [
+        ("geometric", 21),
+        ("geometric", 22),
+        ("geometric,compliance", 21),
+    ] {
+        let data = twin_of("irb120", errors, seed, 250, 400);
+        let hybrid = fit(
+            Method::Hybrid,
+            &nominal,
+            &data.1,
+            &ParametricOptions::default(),
+            &quick_settings(),
+        )
+        .unwrap();
+        let check = hybrid
+            .joint_error_choice
+            .expect("250 poses are enough to check");
+        let joint_errors = errors.contains("compliance");
+        assert_eq!(check.kept, joint_errors, "{errors} seed {seed}: {check:?}");
+        assert_eq!(
+            hybrid.calibration.joint_error_coefficients.is_some(),
+            joint_errors
+        );
+        if joint_errors {
+            assert!(check.with_rms_m < 0.5 * check.without_rms_m, "{check:?}");
+        } else {
+            let score = |m: Method| compensation_of(m, &nominal, &data, &settings());
+            let (parametric, hybrid) = (score(Method::Parametric), score(Method::Hybrid));
+            // Within a tenth of the tracker's noise (0.01 mm): the layer's
+            // significance test lets little through.
+            assert!(
+                hybrid <= parametric + 0.001,
+                "{errors} seed {seed}: parametric {parametric} mm, hybrid {hybrid} mm"
+            );
+        }
+    }
+}
+
+/// A twin of `robot` measured on one half of its workspace (base joint
+/// below zero: `fit` poses) and validated on the other (`validate` poses).
+fn half_workspace_twin(
+    robot: &str,
+    errors: &str,
+    seed: u64,
+    fit: usize,
+    validate: usize,
+) -> (Simulator, MeasurementSet, MeasurementSet) {
+    let nominal = builtin(robot).unwrap();
+    let options = SimulationOptions {
+        errors: ErrorKinds::parse(errors).unwrap(),
+        seed,
+        ..SimulationOptions::default()
+    };
+    let twin = Simulator::new(&nominal, &options);
+    let joints = sample_joints(&nominal, 4 * (fit + validate), &mut stream(seed, 100)).unwrap();
+    let (mut near, mut far): (Vec<Vec<f64>>, Vec<Vec<f64>>) =
+        joints.into_iter().partition(|q| q[0] < 0.0);
+    near.truncate(fit);
+    far.truncate(validate);
+    assert_eq!((near.len(), far.len()), (fit, validate));
+    let measure = |joints: &[Vec<f64>]| {
+        let temperatures = vec![20.0; joints.len()];
+        twin.measure(joints, &temperatures, seed).unwrap()
+    };
+    let (fit_set, validation) = (measure(&near), measure(&far));
+    (twin, fit_set, validation)
+}
+
+/// A calibration is used away from where it was measured: fitted on one half
+/// of the workspace, the hybrid is no worse than parametric calibration on
+/// the other half (its corrections are clamped to what the fitting poses
+/// needed, and the joint error model it stands on is physical).
+#[test]
+fn away_from_its_poses_the_hybrid_is_no_worse_than_parametric() {
+    for robot in ["puma560", "irb120"] {
+        let data = half_workspace_twin(robot, "geometric,compliance,gear", 31, 250, 400);
+        let nominal = builtin(robot).unwrap();
+        let score = |m: Method| compensation_of(m, &nominal, &data, &settings());
+        let (parametric, hybrid) = (score(Method::Parametric), score(Method::Hybrid));
+        assert!(
+            hybrid <= parametric,
+            "{robot}: parametric {parametric} mm, hybrid {hybrid} mm on the half not measured"
+        );
+    }
+}
+
 /// The target: simulated Puma 560 and IRB 120 with geometric,
 /// compliance and gear errors and 0.01 mm noise, 200 calibration and 1,000
 /// validation poses, default settings: the hybrid's compensation RMS is at

@@ -117,6 +117,19 @@ fn print_identified(comparison: &Comparison) -> Result<()> {
         print_estimates(&c.estimates)?;
     }
     for s in &comparison.methods {
+        if let Some(check) = &s.fitted.joint_error_choice {
+            say!(
+                "{}: joint error model {} (held-out RMS {:.4} mm with it, {:.4} mm without)",
+                s.fitted.method.name(),
+                if check.kept {
+                    "kept"
+                } else {
+                    "left out: no joint errors the poses show"
+                },
+                check.with_rms_m * 1e3,
+                check.without_rms_m * 1e3
+            );
+        }
         if let Some(coefficients) = &s.fitted.calibration.joint_error_coefficients {
             let largest: Vec<String> = joint_errors::terms(coefficients)
                 .into_iter()
@@ -128,6 +141,31 @@ fn print_identified(comparison: &Comparison) -> Result<()> {
                 s.fitted.method.name(),
                 largest.join(", ")
             );
+        }
+    }
+    for s in &comparison.methods {
+        let Some(extrapolation) = &s.extrapolation else {
+            continue;
+        };
+        let unit = match &s.fitted.correction {
+            Some(gpcal_calibrate::methods::Correction::Forward(_)) => ("mm", 1e3),
+            _ => ("mrad", 1e3),
+        };
+        match extrapolation.worst() {
+            Some(o) if extrapolation.poses > 0 => say!(
+                "{}: away from the fitting poses ({} poses outside their joint ranges) the largest correction is {} {:.4} {} (on the fitting poses {:.4}, clamped at {:.4})",
+                s.fitted.method.name(),
+                extrapolation.poses,
+                o.output,
+                o.outside_max * unit.1,
+                unit.0,
+                o.fitted_max * unit.1,
+                o.bound * unit.1
+            ),
+            _ => say!(
+                "{}: the fitting poses span every joint's limits: no pose lies outside them",
+                s.fitted.method.name()
+            ),
         }
     }
     for s in &comparison.methods {
