@@ -959,13 +959,17 @@ fn calibrate_shows_progress_unless_quiet() {
         !hushed.contains("fitting hybrid") && !hushed.contains("% of its"),
         "{hushed}"
     );
-    // The same results (the table's last column is the fit's wall time).
+    // The same results (the table's last column is the fit's wall time;
+    // columns are padded to the widest time, so spacing is not compared).
     let results = |o: &std::process::Output| -> Vec<String> {
         ok(o)
             .lines()
-            .map(|l| match l.contains(" | ") {
-                true => l.rsplit_once(' ').map_or(l, |(head, _)| head).to_string(),
-                false => l.to_string(),
+            .map(|l| {
+                let mut words: Vec<&str> = l.split_whitespace().collect();
+                if l.contains(" | ") {
+                    words.pop();
+                }
+                words.join(" ")
             })
             .collect()
     };
