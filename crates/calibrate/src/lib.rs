@@ -52,6 +52,7 @@ pub mod methods;
 pub mod model_file;
 pub mod pose_model;
 pub mod progress;
+pub mod reregistration;
 pub mod simulator;
 mod streams;
 

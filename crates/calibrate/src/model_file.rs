@@ -347,9 +347,19 @@ impl CalibrationModel {
 
     /// The whole model (kinematics and evolved layer) for evaluation.
     pub fn pose_model(&self, path: &str) -> Result<Box<dyn PoseModel>, CalibrateError> {
+        Ok(match self.correction_layer(path)? {
+            Some(Correction::Inverse(c)) => Box::new(c),
+            Some(Correction::Forward(c)) => Box::new(c),
+            None => Box::new(self.measured_robot(path)?),
+        })
+    }
+
+    /// The evolved layer over the calibrated chain as the device sees it
+    /// (`None` for models without one).
+    pub fn correction_layer(&self, path: &str) -> Result<Option<Correction>, CalibrateError> {
         let robot = self.measured_robot(path)?;
         let Some(record) = &self.correction else {
-            return Ok(Box::new(robot));
+            return Ok(None);
         };
         let bad = |message: String| CalibrateError::BadFile {
             path: path.into(),
@@ -407,21 +417,21 @@ impl CalibrationModel {
                 bounds: (p.clamp[0], p.clamp[1]),
             });
         }
-        Ok(match record.form.as_str() {
-            "inverse" => Box::new(InverseCorrection {
+        Ok(Some(match record.form.as_str() {
+            "inverse" => Correction::Inverse(InverseCorrection {
                 base: robot,
                 features,
                 names,
                 programs,
                 skipped: 0,
             }),
-            _ => Box::new(ForwardCorrection {
+            _ => Correction::Forward(ForwardCorrection {
                 base: robot,
                 features,
                 names,
                 programs,
             }),
-        })
+        }))
     }
 
     /// Extra measurement columns the model reads, in order.

@@ -58,6 +58,8 @@ enum Command {
     Calibrate(Box<commands::calibrate::CalibrateArgs>),
     /// Score a saved calibration model on new measurements.
     Evaluate(commands::evaluate::EvaluateArgs),
+    /// Register a saved model anew in another setup (device or robot moved, marker remounted).
+    Reregister(commands::reregister::ReregisterArgs),
     /// Turn Cartesian targets into corrected joint commands with a saved model.
     Apply(commands::apply::ApplyArgs),
     /// Write a model's evolved correction layer as standalone C, Rust or Python, or as SymPy formulas.
@@ -96,6 +98,7 @@ fn run(command: Command) -> anyhow::Result<()> {
         Command::Import(command) => commands::import::run(command),
         Command::Calibrate(args) => commands::calibrate::run_calibrate(*args),
         Command::Evaluate(args) => commands::evaluate::run(args),
+        Command::Reregister(args) => commands::reregister::run(args),
         Command::Apply(args) => commands::apply::run(args),
         Command::Export(args) => commands::export::run(args),
     }

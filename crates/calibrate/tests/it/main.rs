@@ -11,5 +11,6 @@ mod ipa_ur10;
 mod markers;
 mod parametric;
 mod planning;
+mod reregistration;
 mod round_trip;
 mod simulate;

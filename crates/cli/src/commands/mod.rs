@@ -18,6 +18,7 @@ pub mod predict;
 pub mod progress;
 pub mod regress;
 pub mod regress_args;
+pub mod reregister;
 pub mod robot;
 pub mod search_args;
 pub mod simulate;

@@ -1408,3 +1408,150 @@ fn several_markers_are_named_placed_and_aimed_at() {
     );
     assert!(!out.exists());
 }
+
+/// `reregister` takes a model to a moved setup: fitted on poses of the
+/// moved device, it scores the moved poses as the model scored them in
+/// place; a failed run writes nothing.
+#[test]
+fn reregister_takes_a_model_to_a_moved_device() {
+    let dir = scratch("reregister");
+    let (fit, truth, val) = (
+        dir.join("fit.csv"),
+        dir.join("truth.toml"),
+        dir.join("val.csv"),
+    );
+    ok(&gpcal(&[
+        "simulate",
+        "--robot",
+        "puma560",
+        "--errors",
+        "geometric,gear",
+        "--poses",
+        "200",
+        "--seed",
+        "7",
+        "--save-truth",
+        s(&truth),
+        "-o",
+        s(&fit),
+    ]));
+    ok(&gpcal(&[
+        "simulate",
+        "--truth",
+        s(&truth),
+        "--poses",
+        "200",
+        "--seed",
+        "8",
+        "-o",
+        s(&val),
+    ]));
+    let model = dir.join("model.json");
+    ok(&gpcal(&[
+        "calibrate",
+        "--robot",
+        "puma560",
+        "--data",
+        s(&fit),
+        "--method",
+        "hybrid",
+        "--population",
+        "100",
+        "--generations",
+        "5",
+        "--quiet",
+        "-o",
+        s(&model),
+    ]));
+    // The validation poses seen from a device turned 90 degrees about z and
+    // shifted: (x, y, z) -> (-y + 1, x - 2, z + 0.5).
+    let text = std::fs::read_to_string(&val).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (x, y, z) = (column("x_m"), column("y_m"), column("z_m"));
+    let moved_rows: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let mut cells: Vec<String> = l.split(',').map(str::to_string).collect();
+            let v = |i: usize| cells[i].parse::<f64>().unwrap();
+            let (px, py, pz) = (v(x), v(y), v(z));
+            cells[x] = format!("{}", -py + 1.0);
+            cells[y] = format!("{}", px - 2.0);
+            cells[z] = format!("{}", pz + 0.5);
+            cells.join(",")
+        })
+        .collect();
+    let write = |name: &str, rows: &[String]| {
+        let path = dir.join(name);
+        std::fs::write(
+            &path,
+            format!("{}\n{}\n", header.join(","), rows.join("\n")),
+        )
+        .unwrap();
+        path
+    };
+    let original: Vec<String> = text.lines().skip(1).map(str::to_string).collect();
+    let (register_on, moved_check) = (
+        write("moved-a.csv", &moved_rows[..80]),
+        write("moved-b.csv", &moved_rows[80..]),
+    );
+    let in_place = write("in-place-b.csv", &original[80..]);
+    let moved_model = dir.join("moved.json");
+    let said = ok(&gpcal(&[
+        "reregister",
+        "--model",
+        s(&model),
+        "--data",
+        s(&register_on),
+        "-o",
+        s(&moved_model),
+    ]));
+    assert!(
+        said.contains("hybrid model registered on 80 poses"),
+        "{said}"
+    );
+    let forward_rms = |model: &Path, data: &Path| -> f64 {
+        let out = ok(&gpcal(&[
+            "evaluate",
+            "--model",
+            s(model),
+            "--data",
+            s(data),
+        ]));
+        let line = out
+            .lines()
+            .find(|l| l.starts_with("forward"))
+            .unwrap()
+            .to_string();
+        let words: Vec<&str> = line.split_whitespace().collect();
+        words[words.iter().position(|w| *w == "rms").unwrap() + 1]
+            .parse()
+            .unwrap()
+    };
+    let (before, after) = (
+        forward_rms(&model, &in_place),
+        forward_rms(&moved_model, &moved_check),
+    );
+    assert!(
+        after <= 1.2 * before + 0.002,
+        "in place {before} mm, moved {after} mm"
+    );
+    // A bad file: one line naming it, nothing written.
+    let missing = dir.join("missing.csv");
+    let out = dir.join("never.json");
+    let error = fails(&gpcal(&[
+        "reregister",
+        "--model",
+        s(&model),
+        "--data",
+        s(&missing),
+        "-o",
+        s(&out),
+    ]));
+    assert!(
+        error.contains("missing.csv") && error.lines().count() == 1,
+        "{error}"
+    );
+    assert!(!out.exists());
+}
