@@ -12,6 +12,7 @@ use gpcal_calibrate::methods::Method;
 use gpcal_calibrate::model_file::CalibrationModel;
 use gpcal_calibrate::parametric::ParametricOptions;
 use gpcal_calibrate::progress::{FitProgress, ProgressSink};
+use gpcal_calibrate::reregistration::reregistered;
 use gpcal_evolve::StopSignal;
 use gpcal_vm::Op;
 use numpy::ndarray::Array2;
@@ -272,6 +273,22 @@ pub fn calibrate_arrays<'py>(
     );
     let report = ComparisonReport::new(&comparison, &nominal.name, &label, &poses);
     Ok((report.to_json(), model.to_json(), interrupted))
+}
+
+/// The model in `model_json` registered anew on the measurements in `data`
+/// (see [`measurement_set`]) of another setup: device frame and markers
+/// fitted, the robot's calibration kept. Returns the new model's JSON.
+#[pyfunction]
+pub fn reregister_model(
+    py: Python<'_>,
+    model_json: &str,
+    data: &Bound<'_, PyDict>,
+) -> PyResult<String> {
+    let model = CalibrationModel::from_json(model_json, "the model").map_err(value_error)?;
+    let robot = model.calibrated_robot("the model").map_err(value_error)?;
+    let set = measurement_set(data, &robot)?;
+    let moved = py.detach(|| reregistered(&model, &set, "the model"));
+    Ok(moved.map_err(value_error)?.to_json())
 }
 
 /// Joint commands from the model in `model_json` for `targets` (N x 4 x 4,

@@ -120,3 +120,33 @@ def test_bad_joints_are_named():
         twin.reached(np.zeros((3, 5)))
     with pytest.raises(ValueError, match=r"q\[1, 2\] is NaN, not a finite number"):
         twin.measure(np.array([[0.0] * 6, [0, 0, np.nan, 0, 0, 0]]))
+
+
+def test_a_model_reregistered_in_a_moved_setup_commands_as_before():
+    robot = gpcal.Robot("puma560")
+    sim = gpcal.simulate(robot, poses=150, seed=7, errors="geometric,gear")
+    model = gpcal.calibrate(robot, **sim.calibration_arrays(), methods="parametric").model
+    # The device moved: turned about z and shifted.
+    turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    shift = np.array([1.0, -2.0, 0.5])
+    q_new, _ = sim.twin.sample(60, seed=70)
+    seen = sim.twin.measure(q_new, seed=70)
+    moved = model.reregistered(seen.q, seen.positions @ turn.T + shift, std=seen.std)
+    # The same physical targets, in the moved device's frame: the same commands.
+    q_test, _ = sim.twin.sample(30, seed=71)
+    targets = sim.twin.reached(q_test)
+    there = targets.copy()
+    there[:, :3, :3] = turn @ targets[:, :3, :3]
+    there[:, :3, 3] = targets[:, :3, 3] @ turn.T + shift
+    before, ok_before, _ = model.apply(targets, frame="measurement", point="marker")
+    after, ok_after, _ = moved.apply(there, frame="measurement", point="marker")
+    # (A target beyond the model's reach is so in either frame.)
+    np.testing.assert_array_equal(ok_after, ok_before)
+    assert ok_before.sum() >= 25
+    # Run the hidden arm at both: the moved model's commands land as well.
+    miss = lambda q: np.linalg.norm(
+        sim.twin.reached(q[ok_before])[:, :3, 3] - targets[ok_before][:, :3, 3], axis=1).mean()
+    assert miss(after) < 1.2 * miss(before) + 5e-6, (miss(before), miss(after))
+    assert moved.parameters == model.parameters
+    with pytest.raises(ValueError, match="positions"):
+        model.reregistered(seen.q, seen.positions[:, :2])

@@ -59,6 +59,15 @@ class CalibrationModel:
             None if near is None else [float(v) for v in near], extra)
         return (q[0], bool(reached[0]), why[0]) if single else (q, reached, why)
 
+    def reregistered(self, q, positions, orientations=None, std=None, markers=None, extra=None):
+        """This model in another setup (the device or the robot moved, the
+        marker remounted): the device frame and markers fitted anew on poses
+        measured there (arrays as for `calibrate`), everything about the
+        robot kept. A marker mounted at another point sees errors the
+        calibration could not: calibrate again for that."""
+        data = _arrays(self.robot, q, positions, orientations, std, markers, extra)
+        return CalibrationModel(_native.reregister_model(self._json, data))
+
     def __reduce__(self):
         return (CalibrationModel, (self._json,))
 
