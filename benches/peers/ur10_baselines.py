@@ -11,8 +11,10 @@ cubes). A is subsampled to SUBSET poses (seeded) to keep a run short. Each
 row of the table is one case (series and split seed), with the mean
 position error (mm) of every method on its validation poses. The two
 series were measured with the tracker and the marker placed differently
-(their registrations differ by metres and degrees), so a cross-series
-score needs the base and marker registered anew on the other series.
+(their registrations differ by metres and degrees), so a cross-series case
+fits on one series, registers every model anew on half of the other's poses
+(base frame and marker; the robot's calibration kept) and scores it on the
+other half.
 """
 
 import sys
@@ -116,6 +118,26 @@ class DhLeastSquares:
         theta, dh, R, t, marker = self.params
         return flange_points(q, dh, theta, marker) @ R.T + t
 
+    def reregistered(self, q, measured):
+        """This fit in another setup: the base frame and the marker fitted
+        anew on `measured` (the other tracker frame), the DH parameters kept."""
+        theta, dh, R, t, marker = self.params
+        R0, t0 = kabsch(flange_points(q, dh, theta, marker), measured)
+
+        def unpack(x):
+            return rotation(x[0:3]) @ R0, x[3:6], x[6:9]
+
+        def residual(x):
+            R, t, m = unpack(x)
+            return ((flange_points(q, dh, theta, m) @ R.T + t) - measured).ravel()
+
+        fit = least_squares(residual, np.concatenate([np.zeros(3), t0, marker]), method="lm",
+                            x_scale="jac", max_nfev=2000)
+        moved = DhLeastSquares()
+        moved.R0 = R0
+        moved.params = (theta, dh) + unpack(fit.x)
+        return moved
+
 
 def mean_mm(predicted, measured):
     return float(np.linalg.norm(predicted - measured, axis=1).mean() * 1e3)
@@ -144,6 +166,30 @@ def case(fit, val):
     return out
 
 
+def cross_case(fit, register, val):
+    """Fitted on one series, registered anew on `register` poses of another
+    (its tracker frame and marker) and scored on its `val` poses: every
+    method's mean validation error (mm). The black box's residuals are
+    vectors in the first series' frame: carried into the robot's frame and
+    out into the other's."""
+    out = {}
+    arrays = lambda d: dict(q=d["q"], positions=d["positions"], std=d["std"])
+    for method in ("nominal", "parametric", "gp-inverse", "hybrid"):
+        model = gpcal.calibrate(UR10, **arrays(fit), methods=method, random_state=1).model
+        moved = model.reregistered(**arrays(register))
+        out[method] = moved.evaluate(**arrays(val))["val_mean_mm"]
+    dh = DhLeastSquares().fit(fit["q"], fit["positions"])
+    there = dh.reregistered(register["q"], register["positions"])
+    out["dh-lsq"] = mean_mm(there.predict(val["q"]), val["positions"])
+    features = lambda q: np.column_stack([q, np.sin(q), np.cos(q)])
+    trees = ExtraTreesRegressor(n_estimators=300, min_samples_leaf=2, random_state=0, n_jobs=-1)
+    trees.fit(features(fit["q"]), fit["positions"] - dh.predict(fit["q"]))
+    R_fit, R_there = dh.params[2], there.params[2]
+    residual = trees.predict(features(val["q"])) @ R_fit @ R_there.T
+    out["extra-trees"] = mean_mm(there.predict(val["q"]) + residual, val["positions"])
+    return out
+
+
 def main():
     a_path, d_path, subset, seeds = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
     series = {"A": load(a_path), "D": load(d_path)}
@@ -152,8 +198,8 @@ def main():
     methods = ["nominal", "parametric", "gp-inverse", "hybrid", "dh-lsq", "extra-trees"]
     print("\t".join(["case", "fit poses", "validation poses"] + methods + ["hybrid / extra-trees"]))
 
-    def emit(name, fit, val):
-        out = case(fit, val)
+    def emit(name, fit, val, register=None):
+        out = case(fit, val) if register is None else cross_case(fit, register, val)
         cells = [name, str(len(fit["q"])), str(len(val["q"]))]
         cells += [f"{out[m]:.3f}" for m in methods]
         cells += [f"{out['hybrid'] / out['extra-trees']:.2f}"]
@@ -166,6 +212,18 @@ def main():
             order = np.random.default_rng(seed).permutation(n)
             fit, val = take(data, np.sort(order[: n // 2])), take(data, np.sort(order[n // 2:]))
             emit(f"{name} 50/50 seed {seed}", fit, val)
+    # Across series: fitted on one's fitting half, registered anew on the
+    # other's first half (its tracker frame and marker), scored on its second.
+    for source, target in (("A", "D"), ("D", "A")):
+        for seed in range(1, seeds + 1):
+            halves = []
+            for name in (source, target):
+                n = len(series[name]["q"])
+                order = np.random.default_rng(seed).permutation(n)
+                halves.append((take(series[name], np.sort(order[: n // 2])),
+                               take(series[name], np.sort(order[n // 2:]))))
+            (fit, _), (register, val) = halves
+            emit(f"fit {source}, registered and scored on {target}, seed {seed}", fit, val, register)
 
 
 if __name__ == "__main__":

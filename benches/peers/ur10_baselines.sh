@@ -2,7 +2,8 @@
 # gpcal's calibrations (nominal, parametric, gp-inverse, hybrid) against a
 # plain DH least-squares fit and a black box (extra-trees on the DH fit's
 # residuals) on the real UR10 series A (grid, a seeded subset) and D (ISO
-# cubes), 50/50 splits. Installs numpy, scipy, scikit-learn and this
+# cubes), 50/50 splits, and across series (fitted on one, registered anew on
+# half of the other's poses, scored on the rest). Installs numpy, scipy, scikit-learn and this
 # package (maturin) into benches/peers/.venv; writes
 # benches/results/ur10_baselines.json and regenerates docs/benchmarks.md.
 # Usage: benches/peers/ur10_baselines.sh [IPA_FOLDER] [A_SUBSET] [SEEDS]
@@ -29,6 +30,6 @@ trap 'rm -rf "$work"' EXIT
 python3 "$root/benches/result.py" ur10_baselines \
   "Real UR10: gpcal against plain DH least squares and a black box (extra-trees)" \
   "benches/peers/ur10_baselines.sh DATA $subset $seeds" \
-  "Millimetres: mean position error on the validation half of each 50/50 split (seeded). Series A: a seeded subset of $subset of its 11,910 grid poses; D: all 632 ISO-cube poses. dh-lsq: 24 DH parameters, base frame and marker by SciPy's Levenberg-Marquardt; extra-trees: scikit-learn's regressor (300 trees, leaves of 2) on the DH fit's residuals from q, sin q, cos q. gpcal at its defaults (random_state 1)." \
+  "Millimetres: mean position error on the validation half of each 50/50 split (seeded). Series A: a seeded subset of $subset of its 11,910 grid poses; D: all 632 ISO-cube poses. dh-lsq: 24 DH parameters, base frame and marker by SciPy's Levenberg-Marquardt; extra-trees: scikit-learn's regressor (300 trees, leaves of 2) on the DH fit's residuals from q, sin q, cos q. Across series: fitted on one series' fitting half, every model registered anew (base frame and marker; DH parameters or calibration kept; extra-trees residuals carried through the robot's frame) on the other's first half and scored on its second. gpcal at its defaults (random_state 1)." \
   < "$work/table.tsv"
 python3 "$root/benches/report.py"

@@ -4,7 +4,9 @@
 //! Python caller and the CLI read the same documents.
 
 use gpcal_calibrate::commands::{TargetFrame, TargetPoint};
-use gpcal_calibrate::comparison::{CompareOptions, ComparisonReport, Poses, Validation, compare};
+use gpcal_calibrate::comparison::{
+    CompareOptions, ComparisonReport, EvaluationReport, Poses, Validation, compare,
+};
 use gpcal_calibrate::gp_fit::GpSettings;
 use gpcal_calibrate::measurement::MeasurementSet;
 use gpcal_calibrate::measurement_csv::{from_arrays, read_measurements};
@@ -289,6 +291,24 @@ pub fn reregister_model(
     let set = measurement_set(data, &robot)?;
     let moved = py.detach(|| reregistered(&model, &set, "the model"));
     Ok(moved.map_err(value_error)?.to_json())
+}
+
+/// The evaluation report (JSON, as `gpcal evaluate --report` writes it) of
+/// the model in `model_json` on the measurements in `data` (see
+/// [`measurement_set`]): forward accuracy, and compensation to first order.
+#[pyfunction]
+pub fn evaluate_model(
+    py: Python<'_>,
+    model_json: &str,
+    data: &Bound<'_, PyDict>,
+) -> PyResult<String> {
+    let model = CalibrationModel::from_json(model_json, "the model").map_err(value_error)?;
+    let robot = model.calibrated_robot("the model").map_err(value_error)?;
+    let set = measurement_set(data, &robot)?;
+    let evaluation = py
+        .detach(|| model.evaluate("the model", &set, "the arrays", None))
+        .map_err(value_error)?;
+    Ok(EvaluationReport::new(&evaluation, "the model", &model.method, "the arrays").to_json())
 }
 
 /// Joint commands from the model in `model_json` for `targets` (N x 4 x 4,

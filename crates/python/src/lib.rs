@@ -242,6 +242,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calibration::calibrate_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::apply_model, m)?)?;
     m.add_function(wrap_pyfunction!(calibration::reregister_model, m)?)?;
+    m.add_function(wrap_pyfunction!(calibration::evaluate_model, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -187,3 +187,15 @@ def test_ctrl_c_ends_a_calibration_early_with_a_model():
     )
     out = interrupted_run(code, 3.0)
     assert "warned 1 best gp-forward" in out, out
+
+
+def test_evaluate_scores_a_model_as_its_calibration_did():
+    q, positions, std = demo()
+    validation = dict(q=q[200:], positions=positions[200:], std=std[200:])
+    result = gpcal.calibrate(gpcal.Robot("puma560"), q[:200], positions[:200], std=std[:200],
+                             methods="parametric", validate=validation)
+    report = result.model.evaluate(**validation)
+    assert report["poses"] == 100
+    assert report["val_mean_mm"] == pytest.approx(result.table[0]["val_mean_mm"], abs=1e-9)
+    with pytest.raises(ValueError, match="q"):
+        result.model.evaluate(q[:5, :3], positions[:5])

@@ -59,6 +59,13 @@ class CalibrationModel:
             None if near is None else [float(v) for v in near], extra)
         return (q[0], bool(reached[0]), why[0]) if single else (q, reached, why)
 
+    def evaluate(self, q, positions, orientations=None, std=None, markers=None, extra=None):
+        """The model scored on measured poses (arrays as for `calibrate`):
+        the report `gpcal evaluate --report` writes, as a dict (val_mean_mm,
+        val_rms_mm, ..., compensation_mm to first order)."""
+        data = _arrays(self.robot, q, positions, orientations, std, markers, extra)
+        return json.loads(_native.evaluate_model(self._json, data))
+
     def reregistered(self, q, positions, orientations=None, std=None, markers=None, extra=None):
         """This model in another setup (the device or the robot moved, the
         marker remounted): the device frame and markers fitted anew on poses
