@@ -25,6 +25,22 @@ use crate::truth::{Frame, NamedMarker};
 /// 1e-3 per step for corrections of a few milliradians), so a few suffice.
 const STEPS: usize = 6;
 
+/// A marker found further than this (m) from where the calibration had it
+/// was mounted elsewhere: the calibration never saw that point's lever arm.
+pub const MARKER_MOVED_M: f64 = 1e-3;
+
+/// How far (m) `moved`'s marker sits from `model`'s, when further than
+/// [`MARKER_MOVED_M`]: targets of it carry errors the calibration never saw.
+pub fn marker_moved(
+    model: &CalibrationModel,
+    moved: &CalibrationModel,
+    path: &str,
+) -> Result<Option<f64>, CalibrateError> {
+    let shift =
+        (moved.cell(path)?.marker.translation - model.cell(path)?.marker.translation).length();
+    Ok((shift > MARKER_MOVED_M).then_some(shift))
+}
+
 /// `model` registered anew on `set` (poses of the same robot measured in
 /// another setup): the returned model has `set`'s device frame and markers;
 /// everything the calibration found about the robot is `model`'s. Its

@@ -277,6 +277,17 @@ pub fn calibrate_arrays<'py>(
     Ok((report.to_json(), model.to_json(), interrupted))
 }
 
+/// The model in `model_json` and the measurements in `data` of its robot.
+fn model_and_poses(
+    model_json: &str,
+    data: &Bound<'_, PyDict>,
+) -> PyResult<(CalibrationModel, MeasurementSet)> {
+    let model = CalibrationModel::from_json(model_json, "the model").map_err(value_error)?;
+    let robot = model.calibrated_robot("the model").map_err(value_error)?;
+    let set = measurement_set(data, &robot)?;
+    Ok((model, set))
+}
+
 /// The model in `model_json` registered anew on the measurements in `data`
 /// (see [`measurement_set`]) of another setup: device frame and markers
 /// fitted, the robot's calibration kept. Returns the new model's JSON.
@@ -286,9 +297,7 @@ pub fn reregister_model(
     model_json: &str,
     data: &Bound<'_, PyDict>,
 ) -> PyResult<String> {
-    let model = CalibrationModel::from_json(model_json, "the model").map_err(value_error)?;
-    let robot = model.calibrated_robot("the model").map_err(value_error)?;
-    let set = measurement_set(data, &robot)?;
+    let (model, set) = model_and_poses(model_json, data)?;
     let moved = py.detach(|| reregistered(&model, &set, "the model"));
     Ok(moved.map_err(value_error)?.to_json())
 }
@@ -302,9 +311,7 @@ pub fn evaluate_model(
     model_json: &str,
     data: &Bound<'_, PyDict>,
 ) -> PyResult<String> {
-    let model = CalibrationModel::from_json(model_json, "the model").map_err(value_error)?;
-    let robot = model.calibrated_robot("the model").map_err(value_error)?;
-    let set = measurement_set(data, &robot)?;
+    let (model, set) = model_and_poses(model_json, data)?;
     let evaluation = py
         .detach(|| model.evaluate("the model", &set, "the arrays", None))
         .map_err(value_error)?;

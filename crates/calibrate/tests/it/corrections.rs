@@ -15,6 +15,18 @@ fn twin(errors: &str, seed: u64) -> (Simulator, MeasurementSet, MeasurementSet) 
     twin_of("puma560", errors, seed, 200, 400)
 }
 
+/// The nominal `robot` and its twin with `errors`, drawn from `seed`.
+fn simulator(robot: &str, errors: &str, seed: u64) -> (Robot, Simulator) {
+    let nominal = builtin(robot).unwrap();
+    let options = SimulationOptions {
+        errors: ErrorKinds::parse(errors).unwrap(),
+        seed,
+        ..SimulationOptions::default()
+    };
+    let twin = Simulator::new(&nominal, &options);
+    (nominal, twin)
+}
+
 /// A simulated twin of `robot` and `fit + validate` of its measured poses.
 fn twin_of(
     robot: &str,
@@ -23,16 +35,11 @@ fn twin_of(
     fit: usize,
     validate: usize,
 ) -> (Simulator, MeasurementSet, MeasurementSet) {
-    let nominal = builtin(robot).unwrap();
-    let options = SimulationOptions {
-        errors: ErrorKinds::parse(errors).unwrap(),
-        seed,
-        ..SimulationOptions::default()
-    };
-    let twin = Simulator::new(&nominal, &options);
+    let (nominal, twin) = simulator(robot, errors, seed);
     let total = fit + validate;
     let joints = sample_joints(&nominal, total, &mut stream(seed, 100)).unwrap();
-    let temperatures = temperature_profile(total, options.errors.thermal, 20.0, seed);
+    let thermal = ErrorKinds::parse(errors).unwrap().thermal;
+    let temperatures = temperature_profile(total, thermal, 20.0, seed);
     let set = twin.measure(&joints, &temperatures, seed).unwrap();
     let fit_set = set.select(&(0..fit).collect::<Vec<_>>());
     let validation = set.select(&(fit..total).collect::<Vec<_>>());
@@ -208,13 +215,7 @@ fn half_workspace_twin(
     fit: usize,
     validate: usize,
 ) -> (Simulator, MeasurementSet, MeasurementSet) {
-    let nominal = builtin(robot).unwrap();
-    let options = SimulationOptions {
-        errors: ErrorKinds::parse(errors).unwrap(),
-        seed,
-        ..SimulationOptions::default()
-    };
-    let twin = Simulator::new(&nominal, &options);
+    let (nominal, twin) = simulator(robot, errors, seed);
     let joints = sample_joints(&nominal, 4 * (fit + validate), &mut stream(seed, 100)).unwrap();
     let (mut near, mut far): (Vec<Vec<f64>>, Vec<Vec<f64>>) =
         joints.into_iter().partition(|q| q[0] < 0.0);

@@ -7,14 +7,10 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use gpcal_calibrate::model_file::CalibrationModel;
-use gpcal_calibrate::reregistration::reregistered;
+use gpcal_calibrate::reregistration::{marker_moved, reregistered};
 
 use super::calibrate::load_measurements;
 use crate::output::Outputs;
-
-/// A marker found further than this (m) from where the calibration had it
-/// was mounted elsewhere: the calibration did not see that point's lever arm.
-const MARKER_MOVED_M: f64 = 1e-3;
 
 #[derive(Args)]
 pub struct ReregisterArgs {
@@ -40,8 +36,7 @@ pub fn run(args: ReregisterArgs) -> Result<()> {
     let model = CalibrationModel::from_json(&super::read_text(&args.model)?, &label)?;
     let set = load_measurements(&args.data, &model.calibrated_robot(&label)?)?;
     let moved = reregistered(&model, &set, &label)?;
-    let (before, after) = (model.cell(&label)?, moved.cell(&label)?);
-    let frame = after.measurement_from_robot.translation * 1e3;
+    let frame = moved.cell(&label)?.measurement_from_robot.translation * 1e3;
     say!(
         "{} model registered on {} poses of {}: robot frame at [{:.3}, {:.3}, {:.3}] mm in the device's",
         model.method,
@@ -51,8 +46,7 @@ pub fn run(args: ReregisterArgs) -> Result<()> {
         frame.y,
         frame.z
     );
-    let shift = (after.marker.translation - before.marker.translation).length();
-    if shift > MARKER_MOVED_M {
+    if let Some(shift) = marker_moved(&model, &moved, &label)? {
         warn!(
             "warning: the marker sits {:.1} mm from where the calibration had it: a point marker identifies the flange only as far as its own lever arm shows, so targets of this marker carry errors the calibration never saw (calibrate again with it)",
             shift * 1e3
