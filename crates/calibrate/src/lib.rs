@@ -70,7 +70,7 @@ pub use geometric::{
     registration, singularity,
 };
 pub use layers::{
-    features, gp_fit, gp_forward, gp_inverse, joint_model, joint_targets, sensitivity,
+    blend, features, gp_fit, gp_forward, gp_inverse, joint_model, joint_targets, sensitivity,
 };
 pub use measurement::{Measurement, MeasurementSet};
 /// The simulator under its old name, `gpcal_calibrate::simulate`.

@@ -14,6 +14,7 @@ use gpcal_kinematics::Robot;
 use gpcal_kinematics::ik::numeric::{Options, solve};
 use rayon::prelude::*;
 
+use crate::blend::mean_of;
 use crate::error::CalibrateError;
 use crate::features::{Features, PoseInputs, measured_chain};
 use crate::gp_fit::{
@@ -86,8 +87,13 @@ fn joint_basis(basis: &JointErrorBasis, rows: &[PoseInputs]) -> Vec<Vec<Vec<f64>
 impl InverseCorrection {
     /// Fits corrections of `base`'s IK on `set`; torques come from `nominal`'s
     /// masses. With `joint_model` (and a layer of the joint angles, not the
-    /// sensitivities) each joint's correction is the joint error model
-    /// ([`JointModel`]) plus an evolved program of what it leaves.
+    /// sensitivities) each joint's correction is the mean of two: the joint
+    /// error model ([`JointModel`]) plus an evolved program of what it leaves,
+    /// and an evolved program of the whole correction. The first extrapolates
+    /// the way joint errors do (half-workspace twins: 2-7x smaller error than
+    /// the second), the second fits what the model's terms cannot; their
+    /// errors differ enough that the mean predicts held-out poses better than
+    /// either (UR10 Series D, five splits: docs/experiments.md).
     pub fn fit(
         base: &Robot,
         nominal: &Robot,
@@ -95,6 +101,33 @@ impl InverseCorrection {
         settings: &GpSettings,
         joint_model: bool,
     ) -> Result<InverseCorrection, CalibrateError> {
+        let (layer, modelled) = Self::fit_one(base, nominal, set, settings, joint_model)?;
+        if !modelled {
+            return Ok(layer);
+        }
+        let (alone, _) = Self::fit_one(base, nominal, set, settings, false)?;
+        Ok(layer.mean_with(&alone))
+    }
+
+    /// The mean of this layer and `other`, fitted over the same base and
+    /// inputs: one program per joint, clamped to the span of both clamps.
+    fn mean_with(mut self, other: &InverseCorrection) -> InverseCorrection {
+        for (p, q) in self.programs.iter_mut().zip(&other.programs) {
+            p.model = mean_of(&[&p.model, &q.model]);
+            p.infix = gpcal_vm::infix::print(&p.model.program, &self.names);
+            p.bounds = (p.bounds.0.min(q.bounds.0), p.bounds.1.max(q.bounds.1));
+        }
+        self
+    }
+
+    /// One layer, and whether the joint error model is in it.
+    fn fit_one(
+        base: &Robot,
+        nominal: &Robot,
+        set: &MeasurementSet,
+        settings: &GpSettings,
+        joint_model: bool,
+    ) -> Result<(InverseCorrection, bool), CalibrateError> {
         // Deflections are Cartesian displacements: inputs for forward layers. In
         // joint space they only add ways to overfit (measured on the UR10 series).
         let spec = crate::features::FeatureSpec {
@@ -219,13 +252,17 @@ impl InverseCorrection {
                 p.bounds = bounds_of(t);
             }
         }
-        Ok(InverseCorrection {
-            base: base.clone(),
-            features,
-            names,
-            programs,
-            skipped: missing,
-        })
+        let modelled = physical.is_some();
+        Ok((
+            InverseCorrection {
+                base: base.clone(),
+                features,
+                names,
+                programs,
+                skipped: missing,
+            },
+            modelled,
+        ))
     }
 
     /// The evolved correction at base joints `q` with extra inputs `extra`.

@@ -3,6 +3,7 @@
 //! the GP fitting and selection shared by both forms, and the inverse
 //! (per-joint IK) and forward (per-axis pose) corrections.
 
+pub mod blend;
 pub mod features;
 pub mod gp_fit;
 pub mod gp_forward;
