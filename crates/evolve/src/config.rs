@@ -4,6 +4,7 @@
 use thiserror::Error;
 
 use crate::evaluation::Metric;
+use crate::evaluation::program_log::ProgramLog;
 use crate::local_search::LocalSearch;
 use crate::operators::creator::Initialisation;
 use crate::operators::mutation::Mutation;
@@ -51,6 +52,9 @@ pub struct Config {
     /// Give the worst fitness to programs with a pole inside the box the
     /// data spans: protected division answers there with values no row checked.
     pub pole_check: PoleCheck,
+    /// Record every evaluated program here (benchmarks: the interpreter's
+    /// time on a run's own programs); `None` in runs that only evolve.
+    pub program_log: Option<ProgramLog>,
 }
 
 impl Config {
@@ -80,6 +84,7 @@ impl Config {
             replacement: Replacement::Generational,
             initialisation: Initialisation::RampedHalfAndHalf,
             pole_check: PoleCheck::Off,
+            program_log: None,
         }
     }
 }

@@ -47,6 +47,7 @@ pub mod regression;
 mod reinsertion;
 pub mod search_settings;
 pub mod streams;
+pub mod throughput;
 
 pub use algorithm::{EngineError, GenerationStats, RunState, RunSummary, run, run_resumable};
 pub use config::{

@@ -17,6 +17,9 @@ use crate::output::Outputs;
 pub enum BenchCommand {
     /// Time the bytecode VM (GPops/s = sum of program length x rows / seconds).
     Vm(VmArgs),
+    /// Time a whole `regress` run (same flags) against the VM alone on the
+    /// programs that run evaluated, over the same rows.
+    Run(Box<super::bench_run::RunArgs>),
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -94,7 +97,10 @@ const OPERON_SHARED: [Op; 11] = [
 ];
 
 pub fn run(command: BenchCommand) -> Result<()> {
-    let BenchCommand::Vm(args) = command;
+    let args = match command {
+        BenchCommand::Vm(args) => args,
+        BenchCommand::Run(args) => return super::bench_run::run(*args),
+    };
     let mut outputs = Outputs::new();
     outputs
         .input_opt("--programs", args.programs.as_deref())

@@ -1,5 +1,6 @@
 pub mod apply;
 pub mod bench;
+pub mod bench_run;
 pub mod calibrate;
 pub mod calibrate_outputs;
 pub mod calibrate_progress;

@@ -163,3 +163,59 @@ fn bench_vm_times_given_programs() {
     assert_eq!(report["rows"], 200);
     assert_eq!(report["set"], "given");
 }
+
+#[test]
+fn bench_run_times_a_whole_run_against_the_interpreter_on_its_programs() {
+    let data = workspace().join("data/koza1.csv");
+    let base = [
+        "bench",
+        "run",
+        "--data",
+        data.to_str().unwrap(),
+        "--target",
+        "y",
+        "--population",
+        "50",
+        "--generations",
+        "3",
+        "--repeats",
+        "1",
+        "--threads",
+        "1",
+    ];
+    let mut args = base.to_vec();
+    args.push("--json");
+    let run = gpcal(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    // Generation 0 and three generations of children (keep-best).
+    assert_eq!(report["programs"], 200);
+    assert_eq!(report["rows"], 200);
+    let share = report["share"].as_f64().unwrap();
+    assert!(share > 0.0 && share.is_finite(), "{report}");
+    let (run_gpops, vm_gpops) = (
+        report["run_gpops"].as_f64().unwrap(),
+        report["vm_gpops"].as_f64().unwrap(),
+    );
+    assert!(
+        (run_gpops / vm_gpops - share).abs() < 1e-9 * share,
+        "{report}"
+    );
+
+    // It writes nothing: an output flag is refused before any work.
+    let dir = scratch("bench-run");
+    let out = dir.join("model.json");
+    let mut args = base.to_vec();
+    args.extend(["-o", out.to_str().unwrap()]);
+    let run = gpcal(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !run.status.success() && stderr.contains("--output"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}

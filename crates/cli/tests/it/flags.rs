@@ -4,11 +4,12 @@
 
 use super::common::*;
 
-const COMMANDS: [&[&str]; 14] = [
+const COMMANDS: [&[&str]; 15] = [
     &["eval"],
     &["regress"],
     &["predict"],
     &["bench", "vm"],
+    &["bench", "run"],
     &["robot", "list"],
     &["fk"],
     &["ik"],

@@ -479,7 +479,8 @@ fn a_large_file_fits_in_less_than_twice_its_column_memory() {
 
 /// `--pole-check box` and `sample` refuse what divides by a term that crosses
 /// zero: `1 / x` on a grid that skips the axis is found exactly without
-/// them, and not with either.
+/// them; with either, the model stays bounded between the grid's points
+/// (where `1 / x` is not), however well it fits them.
 #[test]
 fn pole_check_refuses_division_by_a_range_holding_zero() {
     let d = scratch("poles");
@@ -516,11 +517,40 @@ fn pole_check_refuses_division_by_a_range_holding_zero() {
         assert_eq!(model["settings"]["pole_check"], check, "{model}");
         read_json(&report)
     };
+    // Between the grid's points, through the axis the grid skips.
+    let fine = d.join("fine.csv");
+    let mut text = String::from("x\n");
+    for i in 0..=2000 {
+        text.push_str(&format!("{}\n", -5.0 + 0.005 * i as f64));
+    }
+    std::fs::write(&fine, text).unwrap();
+    let largest = |check: &str| -> f64 {
+        let model = d.join(format!("m-{check}.json"));
+        let out = gpcal_ok(&[
+            "predict",
+            "--model",
+            model.to_str().unwrap(),
+            "--data",
+            fine.to_str().unwrap(),
+        ]);
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.parse::<f64>().unwrap().abs())
+            .fold(0.0, f64::max)
+    };
     let off = fit("off");
     assert!(off["r2_train"].as_f64().unwrap() > 0.9999, "{off}");
+    // The data's largest |y| is 5 (x = +-0.2); 1 / x reaches 200 at x = 0.005.
+    assert!(largest("off") > 100.0);
     for check in ["box", "sample"] {
         let on = fit(check);
-        assert!(on["r2_train"].as_f64().unwrap() < 0.99, "{check}: {on}");
+        let peak = largest(check);
+        assert!(
+            peak < 20.0,
+            "{check}: |model| reaches {peak} between the rows: {on}"
+        );
     }
 }
 

@@ -39,6 +39,9 @@ pub fn evaluate<T: Copy + Into<f64>>(
 pub struct TargetStats {
     mean: f64,
     spread: f64,
+    /// Sum of deviations from the mean (zero but for rounding; taken in the
+    /// prediction sums' lanes so centred sums use the same bits).
+    centred: f64,
     rows: usize,
     /// What the error sums are divided by: the row count, or with weights
     /// their sum (a weighted mean error).
@@ -61,10 +64,13 @@ impl TargetStats {
         };
         let [sum] = sums(targets, targets, weights, |t, _| [t]);
         let mean = sum / if rows == 0 { 1.0 } else { total };
-        let [spread] = sums(targets, targets, weights, |t, _| [(t - mean) * (t - mean)]);
+        let [centred, spread] = sums(targets, targets, weights, |t, _| {
+            [t - mean, (t - mean) * (t - mean)]
+        });
         TargetStats {
             mean,
             spread,
+            centred,
             rows,
             total,
         }
@@ -232,6 +238,73 @@ fn weighted_lane_sums<T: Copy + Into<f64>, const K: usize>(
     std::array::from_fn(|k| partial[k].iter().sum())
 }
 
+/// Partial sums per total of [`deviation_sums`]: its three totals of
+/// sixteen f64 lanes take twelve of AVX2's sixteen registers, so one pass
+/// carries all three without spilling (at 32 lanes it needed three passes).
+const DEVIATION_LANES: usize = 16;
+
+/// `sum w d`, `sum w d (t - mean_t)` and `sum w d^2` for `d = p - pivot`, in
+/// one pass of [`DEVIATION_LANES`] partial sums each (lane i takes rows i mod
+/// the lane count, so every SIMD width gives the same bits).
+#[inline(always)]
+fn deviation_sums<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    pivot: f64,
+    mean_t: f64,
+) -> [f64; 3] {
+    const L: usize = DEVIATION_LANES;
+    let mut partial = [[0.0f64; L]; 3];
+    let n = predictions.len().min(targets.len());
+    let whole = n - n % L;
+    let terms = |p: T, t: T| {
+        let d = p.into() - pivot;
+        let dt = t.into() - mean_t;
+        [d, d * dt, d * d]
+    };
+    match weights {
+        None => {
+            let rows = predictions[..whole]
+                .chunks_exact(L)
+                .zip(targets[..whole].chunks_exact(L));
+            for (pc, tc) in rows {
+                for i in 0..L {
+                    let [a, b, c] = terms(pc[i], tc[i]);
+                    partial[0][i] += a;
+                    partial[1][i] += b;
+                    partial[2][i] += c;
+                }
+            }
+            for i in whole..n {
+                let [a, b, c] = terms(predictions[i], targets[i]);
+                partial[0][i - whole] += a;
+                partial[1][i - whole] += b;
+                partial[2][i - whole] += c;
+            }
+        }
+        Some(weights) => {
+            // The same lanes; a weight of one multiplies exactly.
+            for i in 0..n {
+                let w: f64 = weights[i].into();
+                let [a, b, c] = terms(predictions[i], targets[i]);
+                let lane = if i < whole { i % L } else { i - whole };
+                partial[0][lane] += w * a;
+                partial[1][lane] += w * b;
+                partial[2][lane] += w * c;
+            }
+        }
+    }
+    partial.map(|lanes| lanes.iter().sum())
+}
+
+/// Fits whose closed-form squared error is below this share of the target's
+/// spread (R^2 above 0.999999) get it summed exactly over the rows. The
+/// closed form's error is the sums' rounding (about 1e-16 of the spread per
+/// lane's worth of rows) over the error it computes: below a millionth of the
+/// spread that would start to cost the digits that rank near-perfect fits.
+const EXACT_BELOW: f64 = 1e-6;
+
 #[inline(always)]
 fn evaluate_body<T: Copy + Into<f64>>(
     predictions: &[T],
@@ -245,18 +318,24 @@ fn evaluate_body<T: Copy + Into<f64>>(
     if n == 0 {
         return (f64::INFINITY, (1.0, 0.0));
     }
-    let [sum_p] = sums(predictions, targets, weights, |p, _| [p]);
+    // Deviations from the first prediction, a pivot among the values: their
+    // sums give the mean and the centred sums in one pass instead of two,
+    // and (the pivot being one of the values) the variance loses at most a
+    // factor of the row count in relative precision to the shift.
+    let pivot: f64 = predictions[0].into();
+    let (mean_t, var_t) = (stats.mean, stats.spread);
+    let [sum_d, sum_dt, sum_dd] = deviation_sums(predictions, targets, weights, pivot, mean_t);
     // A non-finite prediction makes its sum non-finite (and so does an
     // overflowing one, whose error would be infinite anyway).
-    if !sum_p.is_finite() {
+    if !(sum_d.is_finite() && sum_dd.is_finite() && pivot.is_finite()) {
         return (f64::INFINITY, (1.0, 0.0));
     }
     let count = stats.total;
-    let (mean_p, mean_t, var_t) = (sum_p / count, stats.mean, stats.spread);
-    let [cov, var_p] = sums(predictions, targets, weights, |p, t| {
-        let (dp, dt) = (p - mean_p, t - mean_t);
-        [dp * dt, dp * dp]
-    });
+    let mean_d = sum_d / count;
+    let mean_p = pivot + mean_d;
+    // sum w (d - mean_d)(t - mean_t) and sum w (d - mean_d)^2.
+    let cov = sum_dt - mean_d * stats.centred;
+    let var_p = (sum_dd - mean_d * sum_d).max(0.0);
     let scaling = if !linear_scaling {
         (1.0, 0.0)
     } else if var_p > 0.0 && var_p.is_finite() {
@@ -267,7 +346,18 @@ fn evaluate_body<T: Copy + Into<f64>>(
         (0.0, mean_t)
     };
     let (a, b) = scaling;
-    let [sse, sae] = if metric == Metric::Mae {
+    // With the least-squares line the squared error is var_t - cov^2 / var_p
+    // without a pass over the rows; its cancellation matters only for
+    // near-perfect fits, which get the exact pass below (and keep their digits).
+    let scaled = linear_scaling && var_p > 0.0 && var_p.is_finite() && metric != Metric::Mae;
+    let closed = if scaled {
+        (var_t - a * cov).max(0.0)
+    } else {
+        f64::NAN
+    };
+    let [sse, sae] = if scaled && closed > EXACT_BELOW * var_t {
+        [closed, 0.0]
+    } else if metric == Metric::Mae {
         sums(predictions, targets, weights, |p, t| {
             let r = a * p + b - t;
             [r * r, r.abs()]
@@ -374,6 +464,48 @@ mod tests {
         assert!((stats.mean - mean).abs() < 1e-12 * mean.abs());
         assert!((stats.spread - spread).abs() < 1e-12 * spread);
         assert_eq!(stats.rows, t.len());
+    }
+
+    /// The closed form and the one-pass deviation sums agree with a direct
+    /// two-pass computation, with an outlier as the pivot, and weights of
+    /// one give the unweighted bits.
+    #[test]
+    fn scaled_error_matches_the_direct_sums() {
+        let t: Vec<f64> = (0..1001)
+            .map(|i| (i as f64 * 0.7).sin() * 4.0 + 2.0)
+            .collect();
+        let mut p: Vec<f64> = t
+            .iter()
+            .enumerate()
+            .map(|(i, v)| 0.3 * v - 1.0 + (i as f64 * 1.3).cos())
+            .collect();
+        p[0] = 1e4;
+        let n = t.len() as f64;
+        let (mp, mt) = (p.iter().sum::<f64>() / n, t.iter().sum::<f64>() / n);
+        let cov: f64 = p.iter().zip(&t).map(|(a, b)| (a - mp) * (b - mt)).sum();
+        let var: f64 = p.iter().map(|a| (a - mp) * (a - mp)).sum();
+        let slope = cov / var;
+        let sse: f64 = p
+            .iter()
+            .zip(&t)
+            .map(|(a, b)| slope * (a - mp) + mt - b)
+            .map(|r| r * r)
+            .sum();
+        let (fitness, (a, b)) = evaluate(&p, &t, Metric::Mse, true);
+        assert!(
+            (a - slope).abs() < 1e-12 * slope.abs(),
+            "{a} against {slope}"
+        );
+        assert!((b - (mt - slope * mp)).abs() < 1e-10);
+        assert!(
+            (fitness - sse / n).abs() < 1e-10 * sse / n,
+            "{fitness} against {}",
+            sse / n
+        );
+        let ones = vec![1.0; t.len()];
+        let stats = TargetStats::weighted(&t, Some(&ones));
+        let weighted = evaluate_with(&p, &t, Some(&ones), &stats, Metric::Mse, true);
+        assert_eq!(weighted, evaluate(&p, &t, Metric::Mse, true));
     }
 
     #[test]

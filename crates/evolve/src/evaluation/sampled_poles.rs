@@ -15,7 +15,7 @@
 
 use gpcal_vm::interpreter::Scratch;
 use gpcal_vm::structure::subtree_lengths;
-use gpcal_vm::{Dataset, Op, Program, Real, ValidProgram};
+use gpcal_vm::{Dataset, Instr, Op, Program, Real, ValidProgram};
 use rand::RngExt;
 
 use super::intervals::column_ranges;
@@ -80,51 +80,81 @@ impl<T: Real + Into<f64>> PolePoints<T> {
     /// reads an input keeps one sign, clear of the protection threshold, at
     /// every point. `program` must be valid for the data's inputs.
     pub fn free_of_poles(&self, program: &Program, scratch: &mut PoleScratch<T>) -> bool {
-        let code = &program.code;
-        subtree_lengths(code, &mut scratch.lengths);
-        let protect: f64 = T::PROTECT.into();
-        for (at, instr) in code.iter().enumerate() {
-            if !matches!(instr.op, Op::Div | Op::Log) {
-                continue;
-            }
-            // Postfix: the last (or only) argument ends just before its function.
-            let end = at - 1;
-            let start = end + 1 - scratch.lengths[end] as usize;
-            let term = &code[start..=end];
-            if !term.iter().any(|i| matches!(i.op, Op::Var | Op::Weighted)) {
-                continue; // a constant: no pole, at worst a constant fallback
-            }
-            let sub = Program {
-                code: term.to_vec(),
-                constants: program.constants.clone(),
-            };
-            let Ok(sub) = ValidProgram::new(sub, self.points.num_vars()) else {
-                return false;
-            };
-            scratch.values.resize(self.points.rows(), T::ZERO);
-            if sub
-                .evaluate(&self.points, &mut scratch.values, &mut scratch.vm)
-                .is_err()
-            {
-                return false;
-            }
-            let mut signs = scratch.values.iter().map(|&v| {
-                let v: f64 = v.into();
-                if v > protect {
-                    1
-                } else if v < -protect {
-                    -1
-                } else {
-                    0
-                }
-            });
-            let first = signs.next().unwrap_or(1);
-            if first == 0 || signs.any(|s| s != first) {
-                return false;
-            }
-        }
-        true
+        pole_terms(program, &mut scratch.lengths)
+            .iter()
+            .all(|term| self.term_is_free(term, scratch))
     }
+
+    /// Whether one term ([`pole_terms`]) keeps one sign, clear of the
+    /// protection threshold, at every point.
+    pub fn term_is_free(&self, term: &Program, scratch: &mut PoleScratch<T>) -> bool {
+        let Ok(sub) = ValidProgram::new(term.clone(), self.points.num_vars()) else {
+            return false;
+        };
+        scratch.values.resize(self.points.rows(), T::ZERO);
+        if sub
+            .evaluate(&self.points, &mut scratch.values, &mut scratch.vm)
+            .is_err()
+        {
+            return false;
+        }
+        let protect: f64 = T::PROTECT.into();
+        let mut signs = scratch.values.iter().map(|&v| {
+            let v: f64 = v.into();
+            if v > protect {
+                1
+            } else if v < -protect {
+                -1
+            } else {
+                0
+            }
+        });
+        let first = signs.next().unwrap_or(1);
+        !(first == 0 || signs.any(|s| s != first))
+    }
+}
+
+/// The terms of `program` a pole can come from: every denominator and
+/// logarithm argument that reads an input, each as a program of its own with
+/// its constants renumbered in order of use, so the same subtree is the same
+/// term (equal code and pool) wherever it sits and whatever pool it came from.
+pub fn pole_terms(program: &Program, lengths: &mut Vec<u32>) -> Vec<Program> {
+    let code = &program.code;
+    subtree_lengths(code, lengths);
+    let mut terms = Vec::new();
+    for (at, instr) in code.iter().enumerate() {
+        if !matches!(instr.op, Op::Div | Op::Log) {
+            continue;
+        }
+        // Postfix: the last (or only) argument ends just before its function.
+        let end = at - 1;
+        let start = end + 1 - lengths[end] as usize;
+        let term = &code[start..=end];
+        if !term.iter().any(|i| matches!(i.op, Op::Var | Op::Weighted)) {
+            continue; // a constant: no pole, at worst a constant fallback
+        }
+        let mut constants = Vec::new();
+        let mut take = |index: u16| {
+            constants.push(
+                program
+                    .constants
+                    .get(index as usize)
+                    .copied()
+                    .unwrap_or(f64::NAN),
+            );
+            (constants.len() - 1) as u16
+        };
+        let renumbered = term
+            .iter()
+            .map(|&i| match i.op {
+                Op::Const => Instr::constant(take(i.arg)),
+                Op::Weighted => Instr::weighted(i.arg, take(i.weight)),
+                _ => i,
+            })
+            .collect();
+        terms.push(Program::new(renumbered, constants));
+    }
+    terms
 }
 
 #[cfg(test)]
