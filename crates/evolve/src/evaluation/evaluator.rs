@@ -4,6 +4,7 @@
 
 use gpcal_vm::population::{PopulationScratch, evaluate_population_with};
 use std::collections::{HashMap, HashSet};
+use std::hash::BuildHasherDefault;
 
 use gpcal_vm::{Dataset, Instr, Program, Real, ValidProgram};
 use rayon::prelude::*;
@@ -34,7 +35,7 @@ enum Poles<T> {
     /// children share most subtrees with their parents, so most of a
     /// generation's terms were checked before (the verdict depends on the
     /// term alone, so remembering it changes no result).
-    Sample(PolePoints<T>, HashMap<TermKey, bool>),
+    Sample(PolePoints<T>, TermMap<bool>),
 }
 
 /// A pole term ([`pole_terms`]) as a map key: its code and its constants' bits.
@@ -58,6 +59,32 @@ impl TermKey {
     }
 }
 
+/// A multiply-rotate hash (FxHash's) for term keys: std's SipHash guards
+/// maps against chosen collisions, which a run's own terms cannot mount, at
+/// several times the cost per word.
+#[derive(Default)]
+struct TermHasher(u64);
+
+impl std::hash::Hasher for TermHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7cc1_b727_220a_95);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+type TermMap<V> = HashMap<TermKey, V, BuildHasherDefault<TermHasher>>;
+
 /// Verdicts kept before the memory is cleared: a quarter million terms of a
 /// few dozen bytes each.
 const MAX_VERDICTS: usize = 1 << 18;
@@ -72,7 +99,7 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             poles: match config.pole_check {
                 PoleCheck::Off => Poles::Off,
                 PoleCheck::Box => Poles::Box(column_ranges(data.columns())),
-                PoleCheck::Sample => Poles::Sample(PolePoints::new(data), HashMap::new()),
+                PoleCheck::Sample => Poles::Sample(PolePoints::new(data), TermMap::default()),
             },
         }
     }
@@ -100,7 +127,7 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             return self.score(&config, &subset, &subset_target, programs, generation);
         }
         let valid: Vec<ValidProgram> = programs
-            .into_iter()
+            .into_par_iter()
             .map(|p| ValidProgram::new(p, data.num_vars()))
             .collect::<Result<_, _>>()?;
         let refused: Option<Vec<bool>> = match &mut self.poles {
@@ -117,16 +144,16 @@ impl<T: Real + Into<f64>> Evaluator<T> {
                 if verdicts.len() > MAX_VERDICTS {
                     verdicts.clear();
                 }
-                let mut lengths = Vec::new();
                 let terms: Vec<Vec<TermKey>> = valid
-                    .iter()
-                    .map(|p| {
-                        let terms = pole_terms(p.program(), &mut lengths);
+                    .par_iter()
+                    .map_init(Vec::new, |lengths, p| {
+                        let terms = pole_terms(p.program(), lengths);
                         terms.into_iter().map(TermKey::of).collect()
                     })
                     .collect();
                 let mut fresh: Vec<&TermKey> = Vec::new();
-                let mut seen: HashSet<&TermKey> = HashSet::new();
+                let mut seen: HashSet<&TermKey, BuildHasherDefault<TermHasher>> =
+                    HashSet::default();
                 for key in terms.iter().flatten() {
                     if !verdicts.contains_key(key) && seen.insert(key) {
                         fresh.push(key);
