@@ -5,6 +5,7 @@
 pub(crate) mod evaluator;
 pub mod fitness;
 pub mod intervals;
+mod pole_verdicts;
 pub mod program_log;
 pub mod sampled_poles;
 
