@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-use gpcal_vm::throughput::measure;
+use gpcal_vm::timing::measure;
 use gpcal_vm::{Dataset, Real, ValidProgram};
 
 use crate::algorithm::{EngineError, RunSummary, run};

@@ -61,6 +61,7 @@ mod simplify;
 pub mod structure;
 #[cfg(any(test, feature = "testing"))]
 pub mod throughput;
+pub mod timing;
 pub mod validate;
 
 pub use dataset::{Dataset, DatasetError};
