@@ -1,9 +1,12 @@
 //! Error measures between predictions and a target, with optional linear scaling.
 //!
-//! Fitness is always "lower is better"; R^2 is ranked as `1 - R^2`. The sums are
-//! taken in separate passes over centred values (means, then cross products,
-//! then residuals) so near-perfect fits keep their digits, which one-pass
-//! expanded sums lose to cancellation. Non-finite predictions (impossible for
+//! Fitness is always "lower is better"; R^2 is ranked as `1 - R^2`. Two passes:
+//! sums of deviations from the first prediction (a pivot among the values, so
+//! the centred sums keep their digits), then the residuals of the scaled
+//! predictions, summed directly so near-perfect fits keep theirs (a closed
+//! form from the first pass would lose them to cancellation, and its rounding
+//! made weighted rows and repeated rows rank programs differently).
+//! Non-finite predictions (impossible for
 //! valid programs on finite data, but cheap to guard) get the worst fitness,
 //! `f64::INFINITY`, never a NaN.
 
@@ -298,13 +301,6 @@ fn deviation_sums<T: Copy + Into<f64>>(
     partial.map(|lanes| lanes.iter().sum())
 }
 
-/// Fits whose closed-form squared error is below this share of the target's
-/// spread (R^2 above 0.999999) get it summed exactly over the rows. The
-/// closed form's error is the sums' rounding (about 1e-16 of the spread per
-/// lane's worth of rows) over the error it computes: below a millionth of the
-/// spread that would start to cost the digits that rank near-perfect fits.
-const EXACT_BELOW: f64 = 1e-6;
-
 #[inline(always)]
 fn evaluate_body<T: Copy + Into<f64>>(
     predictions: &[T],
@@ -346,18 +342,7 @@ fn evaluate_body<T: Copy + Into<f64>>(
         (0.0, mean_t)
     };
     let (a, b) = scaling;
-    // With the least-squares line the squared error is var_t - cov^2 / var_p
-    // without a pass over the rows; its cancellation matters only for
-    // near-perfect fits, which get the exact pass below (and keep their digits).
-    let scaled = linear_scaling && var_p > 0.0 && var_p.is_finite() && metric != Metric::Mae;
-    let closed = if scaled {
-        (var_t - a * cov).max(0.0)
-    } else {
-        f64::NAN
-    };
-    let [sse, sae] = if scaled && closed > EXACT_BELOW * var_t {
-        [closed, 0.0]
-    } else if metric == Metric::Mae {
+    let [sse, sae] = if metric == Metric::Mae {
         sums(predictions, targets, weights, |p, t| {
             let r = a * p + b - t;
             [r * r, r.abs()]
@@ -466,7 +451,7 @@ mod tests {
         assert_eq!(stats.rows, t.len());
     }
 
-    /// The closed form and the one-pass deviation sums agree with a direct
+    /// The one-pass deviation sums and the scaled error agree with a direct
     /// two-pass computation, with an outlier as the pivot, and weights of
     /// one give the unweighted bits.
     #[test]
