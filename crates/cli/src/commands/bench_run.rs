@@ -87,10 +87,7 @@ fn measure<T: gpcal_vm::Real + Into<f64>>(args: &RunArgs) -> Result<Report> {
     let r = &args.regress;
     let settings = r.settings()?;
     let table = gpcal_table::read_table::<T>(&r.data)?;
-    let problem = Problem::from_table(table, &r.spec()).map_err(|e| match e {
-        gpcal_evolve::regression::ProblemError::Setting(e) => super::flag_error(e),
-        other => other.into(),
-    })?;
+    let problem = Problem::from_table(table, &r.spec()).map_err(super::regress::problem_error)?;
     let config = settings
         .config(problem.inputs.len())
         .map_err(super::flag_error)?;

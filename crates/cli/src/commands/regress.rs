@@ -91,7 +91,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
 }
 
 /// A problem error, a setting said with its flag.
-fn problem_error(e: ProblemError) -> anyhow::Error {
+pub(super) fn problem_error(e: ProblemError) -> anyhow::Error {
     match e {
         ProblemError::Setting(e) => super::flag_error(e),
         other => other.into(),
