@@ -63,9 +63,11 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         }
         Ok(())
     };
+    let fit_started = Instant::now();
     let result = fit(&problem, &config, settings.selection, resume, &mut observer)
         .map_err(|e| fit_error(e, args.resume.as_deref()))?;
     progress.finish();
+    let fit_seconds = fit_started.elapsed().as_secs_f64();
     let wall = started.elapsed().as_secs_f64();
     print_result(&result, &problem.inputs, args.export)?;
     if let Some(path) = &args.output {
@@ -81,6 +83,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             &result,
             &problem.inputs,
             wall,
+            fit_seconds,
             threads,
             args.search.seed,
             problem.column_bytes,

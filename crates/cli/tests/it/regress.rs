@@ -63,6 +63,7 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
     let report: serde_json::Value = read_json(&report);
     for key in [
         "wall_s",
+        "fit_s",
         "generations",
         "evaluations",
         "node_evals",
@@ -81,6 +82,17 @@ fn regress_fits_koza1_and_predict_reproduces_the_model() {
     }
     assert!(report["r2_train"].as_f64().unwrap() > 0.99, "{report}");
     assert!(report["r2_test"].as_f64().unwrap() > 0.99, "{report}");
+    // The fit is part of the command, and the throughput is over the fit's time.
+    let (wall, fit) = (
+        report["wall_s"].as_f64().unwrap(),
+        report["fit_s"].as_f64().unwrap(),
+    );
+    assert!(fit > 0.0 && fit <= wall, "{report}");
+    let gpops = report["node_evals"].as_f64().unwrap() / fit / 1e9;
+    assert!(
+        (report["gpops"].as_f64().unwrap() - gpops).abs() <= 1e-9 * gpops,
+        "{report}"
+    );
 
     // predict on the same CSV reproduces the fit: R^2 over all rows is as good.
     let out = gpcal_ok(&[

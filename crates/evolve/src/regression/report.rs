@@ -7,11 +7,16 @@ use super::fit::Regression;
 /// A regression run's figures, as JSON.
 #[derive(Clone, Debug, Serialize)]
 pub struct RegressionReport {
+    /// The whole command: reading the data, the fit, writing.
     pub wall_s: f64,
+    /// The fit alone (evolution and choosing from the front): what grows
+    /// with rows and population, apart from parsing the file.
+    pub fit_s: f64,
     pub generations: usize,
     pub evaluations: u64,
     pub node_evals: u64,
     pub node_evals_local_search: u64,
+    /// `node_evals` per second of `fit_s`, in billions.
     pub gpops: f64,
     pub r2_train: f64,
     pub r2_test: Option<f64>,
@@ -46,12 +51,15 @@ pub struct FrontRow {
 }
 
 impl RegressionReport {
-    /// The report of `fit` over `inputs`, which took `wall_s` seconds on
-    /// `threads` threads with `seed`, its columns `column_bytes` long.
+    /// The report of `fit` over `inputs`, which took `fit_s` seconds of a
+    /// command's `wall_s` on `threads` threads with `seed`, its columns
+    /// `column_bytes` long.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         fit: &Regression,
         inputs: &[String],
         wall_s: f64,
+        fit_s: f64,
         threads: usize,
         seed: u64,
         column_bytes: u64,
@@ -59,11 +67,12 @@ impl RegressionReport {
         let summary = &fit.summary;
         RegressionReport {
             wall_s,
+            fit_s,
             generations: summary.generations,
             evaluations: summary.evaluations,
             node_evals: summary.node_evals,
             node_evals_local_search: summary.node_evals_local_search,
-            gpops: summary.node_evals as f64 / wall_s / 1e9,
+            gpops: summary.node_evals as f64 / fit_s.max(f64::MIN_POSITIVE) / 1e9,
             r2_train: fit.train_scores.r2,
             r2_test: fit.test_scores.map(|s| s.r2),
             rmse_train: fit.train_scores.rmse,
