@@ -45,6 +45,7 @@ pub mod data;
 pub mod error;
 pub mod evaluate;
 pub mod export;
+pub mod fleet;
 pub mod geometric;
 pub mod gravity;
 pub mod layers;

@@ -21,12 +21,26 @@ use crate::output::Outputs;
 
 #[derive(Args)]
 pub struct CalibrateArgs {
+    /// Calibrate every cell of this fleet file instead, each exactly as its
+    /// own `calibrate` would (same files, same bytes): a TOML file of
+    /// [defaults] and one [[cell]] table per robot, keys named as these
+    /// options, paths relative to the file (docs/formats.md). Nothing is
+    /// written unless every cell succeeds.
+    // Every other option of the command (the shared search flags by their
+    // group): a cell's options live in the fleet file.
+    #[arg(long, conflicts_with_all = [
+        "robot", "data", "method", "validate", "holdout", "split_seed", "truth",
+        "marker_mm", "no_orientation", "payload_kg", "payload_com_mm", "output",
+        "robot_out", "report", "plots", "generations", "functions", "gp_inputs",
+        "selection_fraction", "coupling_rounds", "SearchArgs",
+    ])]
+    fleet: Option<PathBuf>,
     /// Nominal robot: built-in name or description file.
-    #[arg(long)]
-    robot: String,
+    #[arg(long, required_unless_present = "fleet")]
+    robot: Option<String>,
     /// Measurement CSV (gpcal format; see `gpcal import` for others).
-    #[arg(long)]
-    data: PathBuf,
+    #[arg(long, required_unless_present = "fleet")]
+    data: Option<PathBuf>,
     /// Methods to fit and compare: nominal, parametric, gp-inverse, gp-forward,
     /// hybrid (parametric then evolved IK corrections), hybrid-forward, or all.
     #[arg(long, default_value = "all")]
@@ -104,14 +118,38 @@ pub(super) fn calibrate_error(e: CalibrateError) -> anyhow::Error {
 }
 
 impl CalibrateArgs {
-    /// Every file the run reads and writes, planned before any work.
-    fn outputs(&self, methods: &[Method]) -> Result<Outputs> {
-        let mut outputs = Outputs::new();
+    /// The methods `--method` names.
+    pub(super) fn methods(&self) -> Result<Vec<Method>> {
+        Ok(Method::parse_list(&self.method)?)
+    }
+
+    /// `--robot` (clap asks for it wherever `--fleet` is not given).
+    fn robot(&self) -> Result<&str> {
+        self.robot
+            .as_deref()
+            .ok_or_else(|| anyhow::anyhow!("--robot: required"))
+    }
+
+    /// `--data` (as `robot`).
+    fn data(&self) -> Result<&Path> {
+        self.data
+            .as_deref()
+            .ok_or_else(|| anyhow::anyhow!("--data: required"))
+    }
+
+    /// The files the run reads, into `outputs`.
+    pub(super) fn plan_inputs(&self, outputs: &mut Outputs) -> Result<()> {
         outputs
-            .input("--robot", self.robot.as_ref())
-            .input("--data", &self.data)
+            .input("--robot", self.robot()?.as_ref())
+            .input("--data", self.data()?)
             .input_opt("--validate", self.validate.as_deref())
-            .input_opt("--truth", self.truth.as_deref())
+            .input_opt("--truth", self.truth.as_deref());
+        Ok(())
+    }
+
+    /// The files the run writes, into `outputs` (after every input is in).
+    pub(super) fn plan_outputs(&self, outputs: &mut Outputs, methods: &[Method]) -> Result<()> {
+        outputs
             .output_opt("--output", self.output.as_deref())?
             .output_opt("--robot-out", self.robot_out.as_deref())?
             .output_opt("--report", self.report.as_deref())?;
@@ -121,12 +159,12 @@ impl CalibrateArgs {
                 outputs.output("--plots", &file)?;
             }
         }
-        Ok(outputs)
+        Ok(())
     }
 
     /// The robot to calibrate, with the payload the flags give.
     fn nominal(&self) -> Result<Robot> {
-        let mut robot = load_robot(&self.robot)?;
+        let mut robot = load_robot(self.robot()?)?;
         if let (Some(mass_kg), Some(com)) = (self.payload_kg, &self.payload_com_mm) {
             let com = parse_list(com, 3, "--payload-com-mm")?;
             robot.masses.payload = Some(gpcal_kinematics::Payload {
@@ -155,7 +193,8 @@ impl CalibrateArgs {
 
     /// The fitting and validation poses.
     fn poses(&self, nominal: &Robot) -> Result<Poses> {
-        let data = load_measurements(&self.data, nominal)?;
+        let path = self.data()?;
+        let data = load_measurements(path, nominal)?;
         let validation = match &self.validate {
             Some(path) => Validation::Poses {
                 set: load_measurements(path, nominal)?,
@@ -166,20 +205,43 @@ impl CalibrateArgs {
                 seed: self.split_seed,
             },
         };
-        Poses::new(data, &self.data.display().to_string(), validation).map_err(calibrate_error)
+        Poses::new(data, &path.display().to_string(), validation).map_err(calibrate_error)
     }
 }
 
 pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
-    let methods = Method::parse_list(&args.method)?;
-    let mut outputs = args.outputs(&methods)?;
+    if let Some(fleet) = &args.fleet {
+        return super::fleet::run_fleet(fleet);
+    }
+    let methods = args.methods()?;
+    let mut outputs = Outputs::new();
+    args.plan_inputs(&mut outputs)?;
+    args.plan_outputs(&mut outputs, &methods)?;
+    let saved = calibrate_into(&args, &methods, &mut outputs, true)?;
+    outputs.commit()?;
+    if let Some((path, method)) = saved {
+        note!("saved the {method} model -> {}", path.display());
+    }
+    Ok(())
+}
+
+/// One calibration: fits, prints its tables and stages its files in
+/// `outputs` (planned already); the path and method of the saved model.
+/// `progress`: show the fit's progress (unless `--quiet`).
+pub(super) fn calibrate_into(
+    args: &CalibrateArgs,
+    methods: &[Method],
+    outputs: &mut Outputs,
+    progress: bool,
+) -> Result<Option<(PathBuf, &'static str)>> {
     let nominal = args.nominal()?;
     let mut options = args.options()?;
     let poses = args.poses(&nominal)?;
     let twin = args.truth.as_deref().map(load_twin).transpose()?;
-    options.gp.progress = super::calibrate_progress::sink(crate::output::quiet());
-    let comparison = compare(&methods, &nominal, &poses, &options, twin.as_ref());
-    super::calibrate_progress::finish(crate::output::quiet());
+    let quiet = crate::output::quiet() || !progress;
+    options.gp.progress = super::calibrate_progress::sink(quiet);
+    let comparison = compare(methods, &nominal, &poses, &options, twin.as_ref());
+    super::calibrate_progress::finish(quiet);
     let comparison = comparison?;
     let cell = super::comparison_table::print_all(&comparison, &nominal, &poses)?;
     let best = comparison.best();
@@ -193,24 +255,19 @@ pub fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         outputs.stage(path, model.to_json());
     }
     if let Some(path) = &args.robot_out {
-        let text = super::calibrate_outputs::robot_text(&cell.robot, &args.robot, path)?;
+        let text = super::calibrate_outputs::robot_text(&cell.robot, args.robot()?, path)?;
         outputs.stage(path, text);
     }
     if let Some(dir) = &args.plots {
-        super::calibrate_outputs::write_plots(&mut outputs, dir, &comparison, &nominal, &poses)?;
+        super::calibrate_outputs::write_plots(outputs, dir, &comparison, &nominal, &poses)?;
     }
     if let Some(path) = &args.report {
-        let data = args.data.display().to_string();
+        let data = args.data()?.display().to_string();
         let report = ComparisonReport::new(&comparison, &nominal.name, &data, &poses);
         outputs.stage(path, report.to_json());
     }
-    outputs.commit()?;
-    if let Some(path) = &args.output {
-        note!(
-            "saved the {} model -> {}",
-            best.fitted.method.name(),
-            path.display()
-        );
-    }
-    Ok(())
+    Ok(args
+        .output
+        .clone()
+        .map(|path| (path, best.fitted.method.name())))
 }

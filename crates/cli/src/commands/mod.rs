@@ -9,6 +9,9 @@ pub mod eval;
 pub mod evaluate;
 pub mod export;
 pub mod fk;
+pub mod fleet;
+#[cfg(feature = "mpi")]
+pub mod fleet_mpi;
 pub mod gp_args;
 pub mod gp_flags;
 pub mod ik;

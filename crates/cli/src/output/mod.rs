@@ -6,6 +6,8 @@ mod files;
 mod stdout;
 
 pub use files::{Outputs, stage_or_print, write_now};
+#[cfg(feature = "mpi")]
+pub use stdout::captured;
 pub use stdout::print;
 
 use std::sync::atomic::{AtomicBool, Ordering};

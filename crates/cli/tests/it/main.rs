@@ -6,6 +6,7 @@ mod calibrate;
 mod common;
 mod eval_and_bench;
 mod flags;
+mod fleet;
 mod kinematics;
 mod output;
 mod regress;
