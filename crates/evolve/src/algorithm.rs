@@ -61,6 +61,8 @@ pub enum EngineError {
     Resume(String),
     #[error("{0}")]
     Observer(String),
+    #[error("migration: {0}")]
+    Migration(String),
 }
 
 /// Everything a run needs to go on from the start of a generation: the scored
@@ -101,6 +103,19 @@ pub fn run_resumable<T: Real + Into<f64>>(
     target: &[T],
     resume: Option<RunState>,
     observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
+) -> Result<RunSummary, EngineError> {
+    run_with(config, data, target, resume, observer, None)
+}
+
+/// [`run_resumable`], exchanging programs with other islands through
+/// `migration` when given ([`crate::islands`]).
+pub(crate) fn run_with<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    resume: Option<RunState>,
+    observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
+    mut migration: Option<Migrants<'_>>,
 ) -> Result<RunSummary, EngineError> {
     if config.population_size == 0 {
         return Err(EngineError::EmptyPopulation);
@@ -162,7 +177,22 @@ pub fn run_resumable<T: Real + Into<f64>>(
         state.generation += 1;
         let parents = std::mem::take(&mut state.population);
         state.population = run.step(parents, &order, state.generation as u64)?;
+        // After the step, so the next checkpoint holds the arrivals and a
+        // resumed run does not migrate twice.
+        if let Some(m) = migration.as_mut()
+            && state.generation.is_multiple_of(m.interval)
+        {
+            run.migrate(&mut state, m.count, &mut *m.transport)?;
+        }
     }
+}
+
+/// How an island trades programs: every `interval` generations its best
+/// `count` leave through `transport`, and what arrives replaces its worst.
+pub(crate) struct Migrants<'a> {
+    pub interval: usize,
+    pub count: usize,
+    pub transport: &'a mut dyn crate::islands::Migration,
 }
 
 /// One run's data and the parts that keep state between generations.
@@ -246,6 +276,48 @@ impl<T: Real + Into<f64>> Run<'_, T> {
         self.evaluator.node_evals = state.node_evals;
         self.search.node_evals = state.node_evals_local_search;
         Ok(RunState { settings, ..state })
+    }
+
+    /// Sends `state`'s best `count` programs through `transport` and puts
+    /// the arrivals, scored on this island's rows, in place of its worst.
+    fn migrate(
+        &mut self,
+        state: &mut RunState,
+        count: usize,
+        transport: &mut dyn crate::islands::Migration,
+    ) -> Result<(), EngineError> {
+        let order = ranking(&state.population);
+        let leaving = order[..count.min(order.len())]
+            .iter()
+            .map(|&i| state.population[i].program.clone())
+            .collect();
+        let arriving = transport
+            .exchange(state.generation, leaving)
+            .map_err(EngineError::Migration)?;
+        if arriving.len() > order.len() {
+            return Err(EngineError::Migration(format!(
+                "{} programs arrived for a population of {}",
+                arriving.len(),
+                order.len()
+            )));
+        }
+        // Another island's programs are checked as a checkpoint's are.
+        for (i, program) in arriving.iter().enumerate() {
+            fits_the_run(program, self.data.num_vars(), &self.config.limits).map_err(|reason| {
+                EngineError::Migration(format!("arriving program {i}: {reason}"))
+            })?;
+        }
+        let scored = self.evaluator.score(
+            self.config,
+            self.data,
+            self.target,
+            arriving,
+            state.generation as u64,
+        )?;
+        for (&slot, individual) in order.iter().rev().zip(scored) {
+            state.population[slot] = individual;
+        }
+        Ok(())
     }
 
     /// Whether the run ends at `generation`, whose best fitness is `best`:

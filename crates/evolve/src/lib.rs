@@ -37,6 +37,7 @@ pub mod config;
 pub mod evaluation;
 pub mod front;
 mod individual;
+pub mod islands;
 pub mod local_search;
 pub mod model;
 pub mod multi;

@@ -23,7 +23,7 @@ use crate::output::Outputs;
 pub struct CalibrateArgs {
     /// Calibrate every cell of this fleet file instead, each exactly as its
     /// own `calibrate` would (same files, same bytes): a TOML file of
-    /// [defaults] and one [[cell]] table per robot, keys named as these
+    /// `[defaults]` and one `[[cell]]` table per robot, keys named as these
     /// options, paths relative to the file (docs/formats.md). Nothing is
     /// written unless every cell succeeds.
     // Every other option of the command (the shared search flags by their
