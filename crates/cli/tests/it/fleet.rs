@@ -341,3 +341,24 @@ fn a_failing_rank_fails_the_job_and_nothing_is_written() {
         assert!(!dir.join(file).exists(), "{file} was written");
     }
 }
+
+/// The default build under an MPI launcher refuses a fleet rather than
+/// calibrate every cell on every rank.
+#[cfg(not(feature = "mpi"))]
+#[test]
+fn a_build_without_mpi_refuses_to_run_as_ranks() {
+    let dir = scratch("fleet-not-mpi");
+    std::fs::write(
+        dir.join("fleet.toml"),
+        "[[cell]]\nrobot = \"puma560\"\ndata = \"a.csv\"\n",
+    )
+    .unwrap();
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_gpcal"))
+        .current_dir(&dir)
+        .env("OMPI_COMM_WORLD_SIZE", "2")
+        .args(["calibrate", "--fleet", "fleet.toml"])
+        .output()
+        .unwrap();
+    let error = fails(&run);
+    assert!(error.contains("built without the `mpi` feature"), "{error}");
+}
