@@ -83,7 +83,7 @@ pub fn read_fleet(
     };
     let table: toml::Table = text
         .parse()
-        .map_err(|e: toml::de::Error| bad(one_line(&e.to_string())))?;
+        .map_err(|e| bad(gpcal_kinematics::description::toml_message(text, &e)))?;
     for key in table.keys() {
         if key != "defaults" && key != "cell" {
             return Err(bad(format!(
@@ -223,10 +223,6 @@ fn is_path(name: &str, value: &str) -> bool {
                 || value.contains(std::path::MAIN_SEPARATOR)
                 || value.ends_with(".toml")
                 || value.ends_with(".urdf")))
-}
-
-fn one_line(text: &str) -> String {
-    text.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 #[cfg(test)]

@@ -94,11 +94,19 @@ pub(super) fn run_cell(
     calibrate_into(&cell.args, &cell.methods, outputs, progress).with_context(|| cell.label.clone())
 }
 
-/// The rank count an MPI launcher (`mpirun`, `srun`) gave this process, if
-/// one started it.
+/// What MPI launchers (`mpirun`, `srun`) set in the processes they start,
+/// the rank count first.
+pub(super) const LAUNCHER_VARIABLES: [&str; 4] = [
+    "OMPI_COMM_WORLD_SIZE",
+    "PMI_SIZE",
+    "PMIX_RANK",
+    "MPI_LOCALNRANKS",
+];
+
+/// The rank count an MPI launcher gave this process, if one started it.
 #[cfg(not(feature = "mpi"))]
 fn launched_ranks() -> Option<usize> {
-    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+    LAUNCHER_VARIABLES[..2]
         .iter()
         .find_map(|name| std::env::var(name).ok()?.trim().parse().ok())
 }

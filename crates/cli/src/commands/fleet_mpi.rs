@@ -32,14 +32,9 @@ const FAILED: u8 = 2;
 /// Whether this process was started by an MPI launcher (`mpirun`, `srun`):
 /// only then does the fleet share its cells among ranks.
 pub(super) fn launched() -> bool {
-    [
-        "OMPI_COMM_WORLD_SIZE",
-        "PMI_SIZE",
-        "PMIX_RANK",
-        "MPI_LOCALNRANKS",
-    ]
-    .iter()
-    .any(|name| std::env::var_os(name).is_some())
+    super::fleet::LAUNCHER_VARIABLES
+        .iter()
+        .any(|name| std::env::var_os(name).is_some())
 }
 
 pub(super) fn run(cells: &[Planned], mut outputs: Outputs) -> Result<()> {
