@@ -123,6 +123,24 @@ impl Config {
 /// so more only stalls the run.
 pub const MAX_LOCAL_SEARCH_ITERATIONS: usize = 10_000;
 
+/// A time limit of `seconds`: positive, finite and within what a clock can
+/// count (the run adds it to its start instant, which would overflow).
+pub fn time_limit(seconds: f64) -> Result<std::time::Duration, String> {
+    // Huge values in exponent form, not three hundred digits.
+    let shown = if seconds.abs() >= 1e9 {
+        format!("{seconds:e}")
+    } else {
+        format!("{seconds}")
+    };
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return Err(format!("must be a number of seconds above 0, got {shown}"));
+    }
+    let limit = std::time::Duration::try_from_secs_f64(seconds)
+        .ok()
+        .filter(|d| !d.is_zero() && std::time::Instant::now().checked_add(*d).is_some());
+    limit.ok_or_else(|| format!("{shown} s is beyond what a clock can count"))
+}
+
 /// A request to end a run early, shared by every clone (see [`Config::stop`]).
 #[derive(Clone, Debug, Default)]
 pub struct StopSignal(std::sync::Arc<std::sync::atomic::AtomicBool>);

@@ -53,6 +53,7 @@ pub mod throughput;
 pub use algorithm::{EngineError, GenerationStats, RunState, RunSummary, run, run_resumable};
 pub use config::{
     Config, ConfigError, MAX_LOCAL_SEARCH_ITERATIONS, PoleCheck, Replacement, StopSignal,
+    time_limit,
 };
 pub use evaluation::{Metric, fitness, intervals, sampled_poles};
 pub use front::ParetoFront;

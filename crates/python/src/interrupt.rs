@@ -1,8 +1,12 @@
 //! Long work off the Python thread: it runs on a thread of its own (holding
 //! no Python object), while the calling thread lets other Python threads
 //! run and looks for Ctrl-C, which only the main thread sees. Ctrl-C raises
-//! the work's stop signal; the work then ends early with what it has.
+//! the work's stop signal; the work then ends early with what it has. A
+//! panic in the work is carried back to the calling thread (pyo3 raises it
+//! as `PanicException`) instead of leaving the caller waiting for a result
+//! that never comes.
 
+use std::panic::{AssertUnwindSafe, catch_unwind, resume_unwind};
 use std::sync::{Condvar, Mutex};
 use std::time::Duration;
 
@@ -23,7 +27,9 @@ pub fn run_interruptible<T: Send>(
     let mut interrupted = false;
     let result = std::thread::scope(|scope| {
         scope.spawn(|| {
-            let result = work();
+            // Unwind safety: `work`'s state is dropped with the thread and
+            // the panic is re-raised on the caller, so nothing half-done is seen.
+            let result = catch_unwind(AssertUnwindSafe(work));
             *outcome.lock().expect("no panic holds it") = Some(result);
             ready.notify_one();
         });
@@ -36,8 +42,10 @@ pub fn run_interruptible<T: Send>(
                     .expect("no panic holds it");
                 guard.take()
             });
-            if let Some(done) = done {
-                break done;
+            match done {
+                Some(Ok(done)) => break done,
+                Some(Err(panic)) => resume_unwind(panic),
+                None => {}
             }
             if !interrupted && py.check_signals().is_err() {
                 interrupted = true;

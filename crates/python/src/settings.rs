@@ -2,8 +2,6 @@
 //! `RegressionSettings`, and those settings' defaults as a dict: the
 //! estimator's defaults are the CLI's because both come from here.
 
-use std::time::Duration;
-
 use gpcal_evolve::regression::{
     ConstantsChoice, Init, InitialWeights, RegressionSettings, Selection,
 };
@@ -176,8 +174,7 @@ pub fn from_dict(params: &Bound<'_, PyDict>) -> PyResult<RunSettings> {
     s.search.seed = take!("random_state");
     let time_limit: Option<f64> = take!("time_limit");
     s.search.time_limit = match time_limit {
-        Some(t) if t.is_finite() && t > 0.0 => Some(Duration::from_secs_f64(t)),
-        Some(t) => return Err(bad("time_limit", format!("{t} s is not a positive time"))),
+        Some(t) => Some(gpcal_evolve::time_limit(t).map_err(|e| bad("time_limit", e))?),
         None => None,
     };
     s.max_evaluations = take!("max_evaluations");

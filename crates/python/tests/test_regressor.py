@@ -104,6 +104,10 @@ def test_bad_input_is_a_value_error_naming_where():
         small(functions="add,frobnicate").fit(*koza1(20))
     with pytest.raises(ValueError, match="select"):
         small(select="shortest").fit(*koza1(20))
+    # Time limits a clock cannot count are refused, not a panic.
+    for limit, message in [(-1.0, "above 0"), (float("nan"), "above 0"), (1e300, "clock can count")]:
+        with pytest.raises(ValueError, match=f"time_limit: .*{message}"):
+            small(time_limit=limit).fit(*koza1(20))
     with pytest.raises(ValueError, match="constant"):
         small().fit(np.arange(20.0).reshape(-1, 1), np.ones(20))
     with pytest.raises(ValueError, match="inconsistent numbers of samples"):
@@ -254,7 +258,13 @@ def interrupted_run(code, after_s):
     assert proc.stdout.readline().strip() == "start"
     time.sleep(after_s)
     proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
+    try:
+        out, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        # Show where it stood: a lost interrupt and a stuck worker look alike from here.
+        proc.kill()
+        out, err = proc.communicate()
+        pytest.fail(f"still running 120 s after Ctrl-C; stdout {out!r}, stderr {err[-2000:]!r}")
     assert proc.returncode == 0, err
     return out
 

@@ -100,15 +100,7 @@ pub fn check_fits(what: &str, bytes: u128) -> Result<()> {
 /// within what a clock can count.
 pub fn time_limit(flag: &str, seconds: Option<f64>) -> Result<Option<std::time::Duration>> {
     let Some(s) = seconds else { return Ok(None) };
-    if !(s.is_finite() && s >= 0.0) {
-        bail!("{flag} must be a number of seconds above 0, got {s}");
-    }
-    match std::time::Duration::try_from_secs_f64(s) {
-        Ok(d) if !d.is_zero() => Ok(Some(d)),
-        Ok(_) => bail!("{flag} must be a number of seconds above 0, got {s}"),
-        Err(_) => bail!(
-            "{flag} {} s is beyond what a clock can count",
-            gpcal_kinematics::validity::shown_number(s)
-        ),
-    }
+    gpcal_evolve::time_limit(s)
+        .map(Some)
+        .map_err(|e| anyhow::anyhow!("{flag} {e}"))
 }

@@ -175,6 +175,23 @@ fn budgets_and_targets_stop_the_run() {
     c.target_fitness = None;
     c.time_limit = Some(std::time::Duration::ZERO);
     assert_eq!(run(&c, &data, &y).unwrap().generations, 0);
+    // A stop raised before the run starts (Ctrl-C during setup) still ends it.
+    c.time_limit = None;
+    c.stop.raise();
+    assert_eq!(run(&c, &data, &y).unwrap().generations, 0);
+}
+
+#[test]
+fn time_limits_a_clock_cannot_count_are_refused() {
+    assert_eq!(
+        gpcal_evolve::time_limit(1.5),
+        Ok(std::time::Duration::from_millis(1500))
+    );
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY, 1e-12] {
+        assert!(gpcal_evolve::time_limit(bad).is_err(), "{bad}");
+    }
+    let huge = gpcal_evolve::time_limit(1e300).unwrap_err();
+    assert!(huge.contains("1e300") && huge.contains("clock"), "{huge}");
 }
 
 /// Scoring on a fresh sample of rows each generation still finds the formula,
