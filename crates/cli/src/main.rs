@@ -77,8 +77,10 @@ fn main() -> ExitCode {
     let result = commands::with_threads(cli.threads, move || run(command)).and_then(|r| r);
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // Another MPI rank already said what went wrong for the whole job.
+        Err(error) if error.is::<output::ReportedElsewhere>() => ExitCode::FAILURE,
         Err(error) => {
-            warn!("error: {}", one_line(&error));
+            warn!("error: {}", output::one_line(&error));
             ExitCode::FAILURE
         }
     }
@@ -116,26 +118,8 @@ fn clap_exit(e: &clap::Error) -> ExitCode {
     match output::print(&text) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            warn!("error: {}", one_line(&error));
+            warn!("error: {}", output::one_line(&error));
             ExitCode::FAILURE
         }
     }
-}
-
-/// The error and its causes on one line, each cause said once: library errors
-/// often repeat their cause in their own message.
-fn one_line(error: &anyhow::Error) -> String {
-    let mut text = String::new();
-    for cause in error.chain() {
-        let part = cause.to_string();
-        let part = part.split_whitespace().collect::<Vec<_>>().join(" ");
-        if part.is_empty() || text.contains(&part) {
-            continue;
-        }
-        if !text.is_empty() {
-            text.push_str(": ");
-        }
-        text.push_str(&part);
-    }
-    text
 }

@@ -138,7 +138,10 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
         evaluator: Evaluator::new(config, data),
         search: Search::new(config, data, target),
     };
-    let settings = run_settings(config, data, target);
+    let mut settings = run_settings(config, data, target);
+    if let Some(m) = &migration {
+        settings.push(migration_setting(m.interval, m.count));
+    }
     let mut state = match resume {
         Some(state) => run.resume(state, settings)?,
         None => run.start(settings)?,
@@ -163,7 +166,14 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
                 .sum::<usize>() as f64
                 / config.population_size as f64,
         });
-        if run.should_stop(state.generation, best.fitness) {
+        let mut stop = run.should_stop(state.generation, best.fitness);
+        if let Some(m) = migration.as_mut() {
+            stop = m
+                .transport
+                .agree_to_stop(stop)
+                .map_err(EngineError::Migration)?;
+        }
+        if stop {
             return Ok(RunSummary {
                 best: best.clone(),
                 generations: state.generation,
@@ -185,6 +195,52 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
             run.migrate(&mut state, m.count, &mut *m.transport)?;
         }
     }
+}
+
+/// Whether checkpoint `state` is of the run that `config` on data with
+/// `num_vars` variables and run `settings` ([`run_settings`]) makes: the same
+/// seed, population, settings and data, and programs this run could make.
+pub(crate) fn check_resume(
+    config: &Config,
+    num_vars: usize,
+    settings: &[(String, String)],
+    state: &RunState,
+) -> Result<(), EngineError> {
+    let n = config.population_size;
+    if state.seed != config.seed || state.population.len() != n {
+        return Err(EngineError::Resume(format!(
+            "the checkpoint is of a run with seed {} and population {}, this run has seed {} and population {n}",
+            state.seed,
+            state.population.len(),
+            config.seed
+        )));
+    }
+    if !state.settings.is_empty() {
+        let changed = differences(&state.settings, settings);
+        if !changed.is_empty() {
+            return Err(EngineError::Resume(format!(
+                "the checkpoint is of a run with other settings or data ({}); resume with those it was started with",
+                changed.join("; ")
+            )));
+        }
+    }
+    // The settings are the file's word; the programs must also fit the
+    // data and the limits, or a damaged file would reach the operators.
+    let members = state.population.iter().chain(state.front.members());
+    for (i, member) in members.enumerate() {
+        fits_the_run(&member.program, num_vars, &config.limits)
+            .map_err(|reason| EngineError::Resume(format!("checkpoint program {i}: {reason}")))?;
+    }
+    Ok(())
+}
+
+/// The run settings entry of an island's trading: an island resumes only
+/// into the trading it was checkpointed under.
+pub(crate) fn migration_setting(interval: usize, count: usize) -> (String, String) {
+    (
+        "migration".into(),
+        format!("every {interval} generations, {count} programs"),
+    )
 }
 
 /// How an island trades programs: every `interval` generations its best
@@ -239,39 +295,13 @@ impl<T: Real + Into<f64>> Run<'_, T> {
         })
     }
 
-    /// A checkpoint's state, once it is shown to be of this run: the same
-    /// seed, population, settings and data, and programs this run could make.
+    /// A checkpoint's state, once [`check_resume`] shows it is of this run.
     fn resume(
         &mut self,
         state: RunState,
         settings: Vec<(String, String)>,
     ) -> Result<RunState, EngineError> {
-        let (config, n) = (self.config, self.config.population_size);
-        if state.seed != config.seed || state.population.len() != n {
-            return Err(EngineError::Resume(format!(
-                "the checkpoint is of a run with seed {} and population {}, this run has seed {} and population {n}",
-                state.seed,
-                state.population.len(),
-                config.seed
-            )));
-        }
-        if !state.settings.is_empty() {
-            let changed = differences(&state.settings, &settings);
-            if !changed.is_empty() {
-                return Err(EngineError::Resume(format!(
-                    "the checkpoint is of a run with other settings or data ({}); resume with those it was started with",
-                    changed.join("; ")
-                )));
-            }
-        }
-        // The settings are the file's word; the programs must also fit the
-        // data and the limits, or a damaged file would reach the operators.
-        let members = state.population.iter().chain(state.front.members());
-        for (i, member) in members.enumerate() {
-            fits_the_run(&member.program, self.data.num_vars(), &config.limits).map_err(
-                |reason| EngineError::Resume(format!("checkpoint program {i}: {reason}")),
-            )?;
-        }
+        check_resume(self.config, self.data.num_vars(), &settings, &state)?;
         self.evaluator.evaluations = state.evaluations;
         self.evaluator.node_evals = state.node_evals;
         self.search.node_evals = state.node_evals_local_search;

@@ -8,8 +8,13 @@
 
 use gpcal_vm::{Dataset, Program, Real};
 
-use crate::algorithm::{EngineError, Migrants, RunState, RunSummary, run_with};
+use crate::algorithm::{
+    EngineError, GenerationStats, Migrants, RunState, RunSummary,
+    check_resume as check_resume_of_run, migration_setting, run_with,
+};
 use crate::config::Config;
+use crate::front::ParetoFront;
+use crate::individual::ranking;
 
 /// Carries programs between islands.
 pub trait Migration {
@@ -21,6 +26,12 @@ pub trait Migration {
         generation: usize,
         leaving: Vec<Program>,
     ) -> Result<Vec<Program>, String>;
+
+    /// Whether the islands stop at this generation, given whether this one
+    /// would (`mine`): every island must get the same answer, true when any
+    /// island's criteria are met, so all take the same steps and every
+    /// exchange has its partner.
+    fn agree_to_stop(&mut self, mine: bool) -> Result<bool, String>;
 }
 
 /// How often islands trade and how much.
@@ -30,6 +41,82 @@ pub struct IslandSettings {
     pub interval: usize,
     /// Programs each island sends at a migration: its best.
     pub migrants: usize,
+}
+
+impl IslandSettings {
+    /// Refused unless islands of `config`'s population can trade this way.
+    pub fn check(&self, config: &Config) -> Result<(), EngineError> {
+        if self.interval == 0 {
+            return Err(EngineError::Migration(
+                "the migration interval must be at least 1 generation".into(),
+            ));
+        }
+        if self.migrants > config.population_size {
+            return Err(EngineError::Migration(format!(
+                "{} migrants from a population of {}",
+                self.migrants, config.population_size
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Whether checkpoint `state` resumes island `config` (its seed the
+/// island's) trading as `settings` say on `data`: what [`run_island`]
+/// checks before its first generation, asked up front so that every island
+/// can agree to start before any waits on another.
+pub fn check_resume<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    settings: IslandSettings,
+    state: &RunState,
+) -> Result<(), EngineError> {
+    let mut expected = crate::run_settings::run_settings(config, data, target);
+    expected.push(migration_setting(settings.interval, settings.migrants));
+    check_resume_of_run(config, data.num_vars(), &expected, state)
+}
+
+/// Programs as bytes for another island: a count, then each program's
+/// length and its VM encoding (little-endian u64s).
+pub fn encode_programs(programs: &[Program]) -> Vec<u8> {
+    let mut out = (programs.len() as u64).to_le_bytes().to_vec();
+    for program in programs {
+        let bytes = program.encode();
+        out.extend_from_slice(&(bytes.len() as u64).to_le_bytes());
+        out.extend_from_slice(&bytes);
+    }
+    out
+}
+
+/// The programs [`encode_programs`] wrote; each checked only as bytes (the
+/// engine checks arrivals against the run before using them).
+pub fn decode_programs(bytes: &[u8]) -> Result<Vec<Program>, String> {
+    let word = |at: usize| -> Result<u64, String> {
+        let w = bytes
+            .get(at..at + 8)
+            .ok_or_else(|| format!("programs truncated at byte {at}"))?;
+        Ok(u64::from_le_bytes(w.try_into().expect("8 bytes")))
+    };
+    let count = word(0)?;
+    let mut at = 8;
+    let mut programs = Vec::new();
+    for i in 0..count {
+        let length = word(at)? as usize;
+        at += 8;
+        let code = bytes
+            .get(at..at.saturating_add(length))
+            .ok_or_else(|| format!("program {i} truncated at byte {at}"))?;
+        programs.push(Program::decode(code).map_err(|e| format!("program {i}: {e}"))?);
+        at += length;
+    }
+    if at != bytes.len() {
+        return Err(format!(
+            "{} byte(s) after the last program",
+            bytes.len() - at
+        ));
+    }
+    Ok(programs)
 }
 
 /// The seed of island `island` of a run seeded `seed`: island 0 keeps the
@@ -54,17 +141,7 @@ pub fn run_island<T: Real + Into<f64>>(
     settings: IslandSettings,
     migration: &mut dyn Migration,
 ) -> Result<RunSummary, EngineError> {
-    if settings.interval == 0 {
-        return Err(EngineError::Migration(
-            "the migration interval must be at least 1 generation".into(),
-        ));
-    }
-    if settings.migrants > config.population_size {
-        return Err(EngineError::Migration(format!(
-            "{} migrants from a population of {}",
-            settings.migrants, config.population_size
-        )));
-    }
+    settings.check(config)?;
     let migrants = Migrants {
         interval: settings.interval,
         count: settings.migrants,
@@ -73,12 +150,55 @@ pub fn run_island<T: Real + Into<f64>>(
     run_with(config, data, target, resume, observer, Some(migrants))
 }
 
+/// The islands' runs as one result: the best program over all islands
+/// (ranked as a population is: fitness, then length, then island order),
+/// every island's front offered to one front in island order, the work
+/// summed, and per generation the best fitness over the islands and their
+/// mean length. `None` for no islands.
+pub fn merge(islands: Vec<RunSummary>) -> Option<RunSummary> {
+    let bests: Vec<_> = islands.iter().map(|i| i.best.clone()).collect();
+    let best = bests.get(*ranking(&bests).first()?)?.clone();
+    let mut front = ParetoFront::new();
+    for island in &islands {
+        for member in island.front.members() {
+            front.offer(member);
+        }
+    }
+    let generations = islands.iter().map(|i| i.generations).max()?;
+    let longest = islands.iter().map(|i| i.history.len()).max()?;
+    let history = (0..longest)
+        .map(|g| {
+            let at: Vec<&GenerationStats> =
+                islands.iter().filter_map(|i| i.history.get(g)).collect();
+            GenerationStats {
+                generation: at[0].generation,
+                best_fitness: at
+                    .iter()
+                    .map(|s| s.best_fitness)
+                    .fold(f64::INFINITY, f64::min),
+                mean_length: at.iter().map(|s| s.mean_length).sum::<f64>() / at.len() as f64,
+            }
+        })
+        .collect();
+    let total = |work: fn(&RunSummary) -> u64| islands.iter().map(work).sum();
+    Some(RunSummary {
+        best,
+        generations,
+        evaluations: total(|i| i.evaluations),
+        node_evals: total(|i| i.node_evals),
+        node_evals_local_search: total(|i| i.node_evals_local_search),
+        history,
+        front,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::primitives::{Limits, PrimitiveSet};
     use gpcal_vm::Op;
     use std::sync::mpsc::{Receiver, Sender, channel};
+    use std::sync::{Arc, Barrier, Mutex};
 
     /// One island's end of an in-process ring: sends to the next island,
     /// receives from the previous; remembers what it sent when.
@@ -86,6 +206,9 @@ mod tests {
         next: Sender<Vec<Program>>,
         previous: Receiver<Vec<Program>>,
         sent: Vec<(usize, Vec<Program>)>,
+        /// Every island's stop votes by call, and the barrier they meet at.
+        votes: Arc<(Mutex<Vec<bool>>, Barrier)>,
+        calls: usize,
     }
 
     impl Migration for Ring {
@@ -97,6 +220,21 @@ mod tests {
             self.sent.push((generation, leaving.clone()));
             self.next.send(leaving).map_err(|e| e.to_string())?;
             self.previous.recv().map_err(|e| e.to_string())
+        }
+
+        fn agree_to_stop(&mut self, mine: bool) -> Result<bool, String> {
+            let (votes, barrier) = &*self.votes;
+            {
+                let mut votes = votes.lock().unwrap();
+                if votes.len() <= self.calls {
+                    votes.push(false);
+                }
+                votes[self.calls] |= mine;
+            }
+            barrier.wait();
+            let agreed = votes.lock().unwrap()[self.calls];
+            self.calls += 1;
+            Ok(agreed)
         }
     }
 
@@ -127,8 +265,14 @@ mod tests {
     type Outcome = (RunSummary, Vec<Vec<Program>>, Vec<(usize, Vec<Program>)>);
 
     fn islands(count: usize, settings: IslandSettings) -> Vec<Outcome> {
+        islands_until(count, settings, None)
+    }
+
+    /// [`islands`], each island's run ending once any reaches `target`.
+    fn islands_until(count: usize, settings: IslandSettings, goal: Option<f64>) -> Vec<Outcome> {
         let (data, target) = problem();
         let (senders, receivers): (Vec<_>, Vec<_>) = (0..count).map(|_| channel()).unzip();
+        let votes = Arc::new((Mutex::new(Vec::new()), Barrier::new(count)));
         let mut receivers: Vec<Option<Receiver<Vec<Program>>>> =
             receivers.into_iter().map(Some).collect();
         let rings: Vec<Ring> = (0..count)
@@ -136,6 +280,8 @@ mod tests {
                 next: senders[(i + 1) % count].clone(),
                 previous: receivers[i].take().unwrap(),
                 sent: Vec::new(),
+                votes: votes.clone(),
+                calls: 0,
             })
             .collect();
         std::thread::scope(|scope| {
@@ -146,8 +292,10 @@ mod tests {
                     let (data, target) = (&data, &target);
                     scope.spawn(move || {
                         let mut seen = Vec::new();
+                        let mut config = config(island_seed(5, i));
+                        config.target_fitness = goal;
                         let summary = run_island(
-                            &config(island_seed(5, i)),
+                            &config,
                             data,
                             target,
                             None,
@@ -233,6 +381,10 @@ mod tests {
                     constants: vec![],
                 }])
             }
+
+            fn agree_to_stop(&mut self, mine: bool) -> Result<bool, String> {
+                Ok(mine)
+            }
         }
         let run = |settings| {
             run_island(
@@ -268,5 +420,202 @@ mod tests {
             error.contains("61 migrants from a population of 60"),
             "{error}"
         );
+    }
+
+    #[test]
+    fn an_island_that_meets_its_target_stops_them_all() {
+        let (data, target) = problem();
+        // Without migrations each island is its plain run: the first
+        // generation where any island's best meets the target is where all stop.
+        let plain: Vec<RunSummary> = (0..3)
+            .map(|i| crate::run(&config(island_seed(5, i)), &data, &target).unwrap())
+            .collect();
+        let goal = plain[1].history[4].best_fitness;
+        let first = plain
+            .iter()
+            .filter_map(|p| p.history.iter().position(|h| h.best_fitness <= goal))
+            .min()
+            .unwrap();
+        let settings = IslandSettings {
+            interval: 100,
+            migrants: 2,
+        };
+        for (i, (summary, _, _)) in islands_until(3, settings, Some(goal)).iter().enumerate() {
+            assert_eq!(summary.generations, first, "island {i}");
+        }
+    }
+
+    #[test]
+    fn merged_islands_keep_the_best_and_every_front() {
+        let settings = IslandSettings {
+            interval: 3,
+            migrants: 4,
+        };
+        let runs: Vec<RunSummary> = islands(3, settings).into_iter().map(|o| o.0).collect();
+        let merged = merge(runs.clone()).unwrap();
+        let best = runs
+            .iter()
+            .map(|r| r.best.fitness)
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(merged.best.fitness.to_bits(), best.to_bits());
+        assert_eq!(
+            merged.evaluations,
+            runs.iter().map(|r| r.evaluations).sum::<u64>()
+        );
+        // Nothing on any island's front beats the merged front at its length or shorter.
+        for member in runs.iter().flat_map(|r| r.front.members()) {
+            assert!(merged.front.members().iter().any(|m| m.program.len() <= member.program.len()
+                && m.fitness <= member.fitness));
+        }
+        for (g, stats) in merged.history.iter().enumerate() {
+            let best = runs
+                .iter()
+                .map(|r| r.history[g].best_fitness)
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(
+                stats.best_fitness.to_bits(),
+                best.to_bits(),
+                "generation {g}"
+            );
+        }
+        assert!(merge(Vec::new()).is_none());
+    }
+
+    #[test]
+    fn islands_files_and_summaries_round_trip_and_refuse_damage() {
+        use crate::persistence::islands_file::{self, IslandsFileError};
+        let settings = IslandSettings {
+            interval: 3,
+            migrants: 4,
+        };
+        let runs: Vec<RunSummary> = islands(2, settings).into_iter().map(|o| o.0).collect();
+        for run in &runs {
+            let back = islands_file::decode_summary(&islands_file::encode_summary(run)).unwrap();
+            assert_eq!(back.best.program, run.best.program);
+            assert_eq!(back.front, run.front);
+            assert_eq!(back.history, run.history);
+            assert_eq!(
+                (back.generations, back.evaluations),
+                (run.generations, run.evaluations)
+            );
+        }
+        let states: Vec<Vec<u8>> = runs.iter().map(islands_file::encode_summary).collect();
+        let file = islands_file::encode(&states);
+        assert!(islands_file::is_islands(&file));
+        assert_eq!(islands_file::decode(&file).unwrap(), states);
+        assert!(matches!(
+            islands_file::decode(&file[..file.len() - 3]),
+            Err(IslandsFileError::Truncated(_) | IslandsFileError::Island { island: 1, .. })
+        ));
+        let mut longer = file.clone();
+        longer.push(0);
+        assert_eq!(
+            islands_file::decode(&longer),
+            Err(IslandsFileError::Trailing(1))
+        );
+        let mut damaged = file.clone();
+        damaged[16 + 8] = b'X';
+        assert!(matches!(
+            islands_file::decode(&damaged),
+            Err(IslandsFileError::Island { island: 0, .. })
+        ));
+        assert_eq!(
+            islands_file::decode(&states[0]),
+            Err(IslandsFileError::Magic)
+        );
+        let mut huge = file;
+        huge[8..16].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(matches!(
+            islands_file::decode(&huge),
+            Err(IslandsFileError::Truncated(_))
+        ));
+    }
+
+    #[test]
+    fn migrants_travel_as_bytes_and_damage_is_refused() {
+        let settings = IslandSettings {
+            interval: 3,
+            migrants: 4,
+        };
+        let runs = islands(2, settings);
+        let programs: Vec<Program> = runs[0]
+            .0
+            .front
+            .members()
+            .iter()
+            .map(|m| m.program.clone())
+            .collect();
+        let bytes = encode_programs(&programs);
+        assert_eq!(decode_programs(&bytes).unwrap(), programs);
+        assert_eq!(
+            decode_programs(&encode_programs(&[])).unwrap(),
+            Vec::<Program>::new()
+        );
+        assert!(
+            decode_programs(&bytes[..bytes.len() - 1])
+                .unwrap_err()
+                .contains("truncated")
+        );
+        let mut longer = bytes.clone();
+        longer.push(7);
+        assert!(
+            decode_programs(&longer)
+                .unwrap_err()
+                .contains("after the last program")
+        );
+        let mut huge = bytes;
+        huge[..8].copy_from_slice(&u64::MAX.to_le_bytes());
+        assert!(decode_programs(&huge).is_err());
+    }
+
+    #[test]
+    fn a_checkpoint_resumes_only_the_island_and_trading_it_came_from() {
+        let (data, target) = problem();
+        let settings = IslandSettings {
+            interval: 3,
+            migrants: 4,
+        };
+        let mut states = Vec::new();
+        let mut ring = Ring {
+            next: channel().0,
+            previous: channel().1,
+            sent: Vec::new(),
+            votes: Arc::new((Mutex::new(Vec::new()), Barrier::new(1))),
+            calls: 0,
+        };
+        // An island alone, stopped before its first migration.
+        let mut lone = config(island_seed(5, 1));
+        lone.generations = 2;
+        run_island(
+            &lone,
+            &data,
+            &target,
+            None,
+            &mut |s| {
+                states.push(s.clone());
+                Ok(())
+            },
+            settings,
+            &mut ring,
+        )
+        .unwrap();
+        let state = states.pop().unwrap();
+        let island = config(island_seed(5, 1));
+        check_resume(&island, &data, &target, settings, &state).unwrap();
+        let other = IslandSettings {
+            interval: 4,
+            ..settings
+        };
+        let error = check_resume(&island, &data, &target, other, &state)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            error.contains("migration: every 3 generations, 4 programs -> every 4"),
+            "{error}"
+        );
+        let error = check_resume(&config(island_seed(5, 2)), &data, &target, settings, &state)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("seed"), "{error}");
     }
 }

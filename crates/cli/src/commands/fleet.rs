@@ -35,14 +35,14 @@ pub(super) type Saved = (PathBuf, &'static str);
 
 pub fn run_fleet(path: &Path) -> Result<()> {
     #[cfg(not(feature = "mpi"))]
-    if let Some(ranks) = launched_ranks().filter(|&n| n > 1) {
+    if let Some(ranks) = super::launcher::launched_ranks().filter(|&n| n > 1) {
         anyhow::bail!(
             "--fleet: started as {ranks} MPI ranks, but this gpcal was built without the `mpi` feature: every rank would calibrate every cell (build with `--features mpi`, or run one process)"
         );
     }
     let (cells, mut outputs) = plan_fleet(path)?;
     #[cfg(feature = "mpi")]
-    if super::fleet_mpi::launched() {
+    if super::launcher::launched() {
         return super::fleet_mpi::run(&cells, outputs);
     }
     let mut saved = Vec::new();
@@ -92,23 +92,6 @@ pub(super) fn run_cell(
     let cell = &cells[i];
     say!("== {} of {}: {}", i + 1, cells.len(), cell.name);
     calibrate_into(&cell.args, &cell.methods, outputs, progress).with_context(|| cell.label.clone())
-}
-
-/// What MPI launchers (`mpirun`, `srun`) set in the processes they start,
-/// the rank count first.
-pub(super) const LAUNCHER_VARIABLES: [&str; 4] = [
-    "OMPI_COMM_WORLD_SIZE",
-    "PMI_SIZE",
-    "PMIX_RANK",
-    "MPI_LOCALNRANKS",
-];
-
-/// The rank count an MPI launcher gave this process, if one started it.
-#[cfg(not(feature = "mpi"))]
-fn launched_ranks() -> Option<usize> {
-    LAUNCHER_VARIABLES[..2]
-        .iter()
-        .find_map(|name| std::env::var(name).ok()?.trim().parse().ok())
 }
 
 pub(super) fn note_saved(saved: &[Saved]) {

@@ -9,8 +9,7 @@
 //! every cell succeeded (the ranks agree on that before any rank commits).
 //! A panic on any rank aborts the job instead of leaving the others waiting.
 
-use anyhow::{Result, anyhow, bail};
-use mpi::Threading;
+use anyhow::{Result, anyhow};
 use mpi::collective::SystemOperation;
 use mpi::topology::{Rank, SimpleCommunicator};
 use mpi::traits::*;
@@ -29,25 +28,11 @@ const FIRST: u8 = 0;
 const SUCCEEDED: u8 = 1;
 const FAILED: u8 = 2;
 
-/// Whether this process was started by an MPI launcher (`mpirun`, `srun`):
-/// only then does the fleet share its cells among ranks.
-pub(super) fn launched() -> bool {
-    super::fleet::LAUNCHER_VARIABLES
-        .iter()
-        .any(|name| std::env::var_os(name).is_some())
-}
-
 pub(super) fn run(cells: &[Planned], mut outputs: Outputs) -> Result<()> {
     // Rank 0's queue answers on its own thread while its main thread fits.
-    let (universe, threading) = mpi::initialize_with_threading(Threading::Multiple)
-        .ok_or_else(|| anyhow!("MPI: already initialised"))?;
+    let universe = super::mpi_job::start()?;
     let world = universe.world();
     let rank = world.rank();
-    if threading != Threading::Multiple {
-        // Every rank sees the same library, so every rank stops here alike.
-        bail!("rank {rank}: MPI offers {threading:?} threading; the fleet's queue needs Multiple");
-    }
-    abort_on_panic();
     let size = world.size();
     let mut work = || work_through(&world, cells, &mut outputs);
     let (failure, saved) = if rank == 0 {
@@ -69,13 +54,11 @@ pub(super) fn run(cells: &[Planned], mut outputs: Outputs) -> Result<()> {
     let mine = i32::from(failure.is_none());
     let mut all = 0i32;
     world.all_reduce_into(&mine, &mut all, SystemOperation::min());
-    if let Some(error) = failure {
-        return Err(error.context(format!("rank {rank}")));
-    }
     if all == 0 {
-        bail!(
-            "rank {rank}: a cell failed on another rank (its error says which); nothing was written"
-        );
+        // The failed ranks say why; the others only that the job failed.
+        let message =
+            failure.map(|error| crate::output::one_line(&error.context(format!("rank {rank}"))));
+        return Err(super::mpi_job::report_then_fail(&world, message));
     }
     outputs.commit()?;
     note_saved(&saved);
@@ -159,14 +142,4 @@ fn keep_queue(cells: usize, size: Rank) {
     for table in tables.iter().skip(printed).flatten() {
         let _ = print(table);
     }
-}
-
-/// A panic anywhere (a fitting thread included) aborts every rank: the
-/// others would otherwise wait for this one forever.
-fn abort_on_panic() {
-    let previous = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        previous(info);
-        SimpleCommunicator::world().abort(101);
-    }));
 }

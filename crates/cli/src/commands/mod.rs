@@ -16,12 +16,17 @@ pub mod gp_args;
 pub mod gp_flags;
 pub mod ik;
 pub mod import;
+pub mod launcher;
+#[cfg(feature = "mpi")]
+pub mod mpi_job;
 pub mod plan;
 pub mod pose_io;
 pub mod predict;
 pub mod progress;
 pub mod regress;
 pub mod regress_args;
+#[cfg(feature = "mpi")]
+pub mod regress_islands;
 pub mod reregister;
 pub mod robot;
 pub mod search_args;

@@ -7,7 +7,8 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use gpcal_evolve::EngineError;
 use gpcal_evolve::regression::{
-    FitError, Problem, ProblemError, Regression, RegressionReport, fit, hall_of_fame_csv,
+    FitError, Problem, ProblemError, Regression, RegressionReport, RegressionSettings,
+    hall_of_fame_csv,
 };
 use gpcal_vm::export::Language;
 
@@ -16,6 +17,19 @@ use super::regress_args::RegressArgs;
 use crate::output::{Outputs, write_now};
 
 pub fn run_regress(args: RegressArgs) -> Result<()> {
+    if args.distributed.is_some() {
+        #[cfg(feature = "mpi")]
+        return super::regress_islands::run(args);
+        #[cfg(not(feature = "mpi"))]
+        anyhow::bail!(
+            "--distributed needs a gpcal built with the `mpi` feature (cargo build --release --features mpi)"
+        );
+    }
+    if let Some(ranks) = super::launcher::launched_ranks().filter(|&n| n > 1) {
+        anyhow::bail!(
+            "started as {ranks} MPI ranks without --distributed: every rank would run the whole fit and write the same files (add --distributed islands, or run one process)"
+        );
+    }
     // The data is read in the evolution's precision: f32 halves the memory of a
     // large file and doubles the SIMD lanes; scores accumulate in f64 either way.
     match args.precision {
@@ -24,8 +38,16 @@ pub fn run_regress(args: RegressArgs) -> Result<()> {
     }
 }
 
-fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
-    let started = Instant::now();
+/// What a run reads, checks and plans before any evolution (on every rank
+/// of a distributed run alike).
+pub(super) struct Prepared<T> {
+    pub outputs: Outputs,
+    pub settings: RegressionSettings,
+    pub problem: Problem<T>,
+    pub config: gpcal_evolve::Config,
+}
+
+pub(super) fn prepare<T: gpcal_vm::Real + Into<f64>>(args: &RegressArgs) -> Result<Prepared<T>> {
     let mut outputs = Outputs::new();
     outputs
         .input("--data", &args.data)
@@ -38,7 +60,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     let settings = args.settings()?;
     let table = gpcal_table::read_table::<T>(&args.data)?;
     let problem = Problem::from_table(table, &args.spec()).map_err(problem_error)?;
-    note_left_out(&args, &problem);
+    note_left_out(args, &problem);
     let config = settings
         .config(problem.inputs.len())
         .map_err(super::flag_error)?;
@@ -49,10 +71,21 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         ),
         config.population_bytes(),
     )?;
-    let threads = rayon::current_num_threads();
+    Ok(Prepared {
+        outputs,
+        settings,
+        problem,
+        config,
+    })
+}
+
+fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
+    let started = Instant::now();
+    let prepared = prepare::<T>(&args)?;
     let resume = args.resume.as_deref().map(read_checkpoint).transpose()?;
     let every = args.checkpoint_every.max(1);
-    let progress = super::progress::Progress::new(crate::output::quiet(), config.generations);
+    let progress =
+        super::progress::Progress::new(crate::output::quiet(), prepared.config.generations);
     let mut observer = |state: &gpcal_evolve::RunState| -> Result<(), String> {
         progress.show(state);
         if let Some(path) = &args.checkpoint
@@ -64,9 +97,34 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
         Ok(())
     };
     let fit_started = Instant::now();
-    let result = fit(&problem, &config, settings.selection, resume, &mut observer)
-        .map_err(|e| fit_error(e, args.resume.as_deref()))?;
+    let summary = gpcal_evolve::run_resumable(
+        &prepared.config,
+        &prepared.problem.train,
+        &prepared.problem.train_target,
+        resume,
+        &mut observer,
+    )
+    .map_err(|e| fit_error(e.into(), args.resume.as_deref()))?;
     progress.finish();
+    conclude(&args, prepared, summary, started, fit_started)
+}
+
+/// The model the finished run gives, printed, and every output written.
+pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
+    args: &RegressArgs,
+    prepared: Prepared<T>,
+    summary: gpcal_evolve::RunSummary,
+    started: Instant,
+    fit_started: Instant,
+) -> Result<()> {
+    let Prepared {
+        mut outputs,
+        settings,
+        problem,
+        config,
+    } = prepared;
+    let result = Regression::from_run(&problem, summary, settings.selection)
+        .map_err(|e| fit_error(e, None))?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
     let wall = started.elapsed().as_secs_f64();
     print_result(&result, &problem.inputs, args.export)?;
@@ -84,7 +142,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
             &problem.inputs,
             wall,
             fit_seconds,
-            threads,
+            rayon::current_num_threads(),
             args.search.seed,
             problem.column_bytes,
         );
@@ -102,7 +160,7 @@ pub(super) fn problem_error(e: ProblemError) -> anyhow::Error {
 }
 
 /// An engine error; a checkpoint's said with its file.
-fn fit_error(e: FitError, resume: Option<&std::path::Path>) -> anyhow::Error {
+pub(super) fn fit_error(e: FitError, resume: Option<&std::path::Path>) -> anyhow::Error {
     match (&e, resume) {
         (FitError::Engine(EngineError::Resume(_)), Some(path)) => {
             anyhow::anyhow!("{}: {e}", path.display())
@@ -111,9 +169,19 @@ fn fit_error(e: FitError, resume: Option<&std::path::Path>) -> anyhow::Error {
     }
 }
 
-fn read_checkpoint(path: &std::path::Path) -> Result<gpcal_evolve::RunState> {
+pub(super) fn read_checkpoint(path: &std::path::Path) -> Result<gpcal_evolve::RunState> {
     let bytes = gpcal_table::files::read_bytes(path, 1 << 34)
         .with_context(|| format!("cannot read {}", path.display()))?;
+    if gpcal_evolve::persistence::islands_file::is_islands(&bytes) {
+        let islands = gpcal_evolve::persistence::islands_file::decode(&bytes)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        anyhow::bail!(
+            "{}: a checkpoint of {} islands: resume it with mpirun -n {} gpcal regress --distributed islands",
+            path.display(),
+            islands.len(),
+            islands.len()
+        );
+    }
     gpcal_evolve::checkpoint::decode(&bytes).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 

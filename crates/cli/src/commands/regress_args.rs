@@ -133,6 +133,30 @@ pub struct RegressArgs {
     /// MSE; `score`, the highest score.
     #[arg(long, default_value = "best")]
     pub select: Selection,
+    /// Share the run among MPI ranks (`mpirun -n P gpcal regress
+    /// --distributed islands ...`, a build with the `mpi` feature):
+    /// `islands`, each rank evolves a population of its own (seeded from
+    /// --seed and its rank) on all the rows, sending its best to the next
+    /// rank on a ring every --migration-interval generations; the model is
+    /// the best over the islands, the same for the same rank count. Rank 0
+    /// prints and writes every output; --checkpoint holds every island and
+    /// resumes with as many ranks.
+    #[arg(long, value_enum)]
+    pub distributed: Option<Distributed>,
+    /// Generations between migrations (islands): rare enough that islands
+    /// explore apart, often enough that a good find spreads.
+    #[arg(long, default_value_t = 10, requires = "distributed")]
+    pub migration_interval: usize,
+    /// Programs each island sends at a migration, its best; they replace
+    /// the receiving island's worst.
+    #[arg(long, default_value_t = 5, requires = "distributed")]
+    pub migrants: usize,
+}
+
+/// How a run is shared among MPI ranks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Distributed {
+    Islands,
 }
 
 impl RegressArgs {

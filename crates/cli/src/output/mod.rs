@@ -19,9 +19,46 @@ pub fn set_quiet(quiet: bool) {
     QUIET.store(quiet, Ordering::Relaxed);
 }
 
-/// Whether `--quiet` was given.
+/// Whether `--quiet` was given, or this process is [`silent`].
 pub fn quiet() -> bool {
-    QUIET.load(Ordering::Relaxed)
+    QUIET.load(Ordering::Relaxed) || silent()
+}
+
+/// Set on the MPI ranks that do not speak for a distributed job: rank 0
+/// prints its results, notes and errors once, not once per rank.
+static SILENT: AtomicBool = AtomicBool::new(false);
+
+#[cfg(feature = "mpi")]
+pub fn silenced() {
+    SILENT.store(true, Ordering::Relaxed);
+}
+
+pub fn silent() -> bool {
+    SILENT.load(Ordering::Relaxed)
+}
+
+/// An error that another MPI rank has reported for the whole job: this
+/// process exits failing without repeating it.
+#[derive(Debug, thiserror::Error)]
+#[error("reported by another rank")]
+pub struct ReportedElsewhere;
+
+/// The error and its causes on one line, each cause said once: library errors
+/// often repeat their cause in their own message.
+pub fn one_line(error: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in error.chain() {
+        let part = cause.to_string();
+        let part = part.split_whitespace().collect::<Vec<_>>().join(" ");
+        if part.is_empty() || text.contains(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }
 
 /// A line on standard error that `--quiet` silences (progress, notes). A
@@ -40,8 +77,10 @@ macro_rules! note {
 /// result the user must know is partial or not what they asked for).
 macro_rules! warn {
     ($($arg:tt)*) => {{
-        use std::io::Write as _;
-        let _ = writeln!(std::io::stderr(), $($arg)*);
+        if !$crate::output::silent() {
+            use std::io::Write as _;
+            let _ = writeln!(std::io::stderr(), $($arg)*);
+        }
     }};
 }
 

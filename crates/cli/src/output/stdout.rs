@@ -36,7 +36,7 @@ pub fn print(text: &str) -> Result<()> {
             .map(|buffer| buffer.push_str(text))
             .is_some()
     });
-    if held || CLOSED.load(Ordering::Relaxed) {
+    if held || CLOSED.load(Ordering::Relaxed) || super::silent() {
         return Ok(());
     }
     let mut out = io::stdout().lock();

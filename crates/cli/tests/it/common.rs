@@ -70,3 +70,17 @@ pub fn workspace() -> PathBuf {
 pub fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
+
+/// `gpcal` under `mpirun -n ranks` (Open MPI, oversubscribed: more ranks than cores).
+#[cfg(feature = "mpi")]
+pub fn mpirun(dir: &std::path::Path, ranks: &str, args: &[&str]) -> std::process::Output {
+    std::process::Command::new("mpirun")
+        .current_dir(dir)
+        // CI runs as root; Open MPI refuses that unless told.
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .args(["--oversubscribe", "-n", ranks, env!("CARGO_BIN_EXE_gpcal")])
+        .args(args)
+        .output()
+        .expect("mpirun runs (Open MPI's openmpi-bin)")
+}

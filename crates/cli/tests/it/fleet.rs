@@ -240,20 +240,6 @@ fn fleet_takes_no_calibrate_option_beside_it() {
     }
 }
 
-/// `gpcal` under `mpirun -n ranks` (Open MPI, oversubscribed: more ranks than cores).
-#[cfg(feature = "mpi")]
-fn mpirun(dir: &std::path::Path, ranks: &str, args: &[&str]) -> std::process::Output {
-    std::process::Command::new("mpirun")
-        .current_dir(dir)
-        // CI runs as root; Open MPI refuses that unless told.
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .args(["--oversubscribe", "-n", ranks, env!("CARGO_BIN_EXE_gpcal")])
-        .args(args)
-        .output()
-        .expect("mpirun runs (Open MPI's openmpi-bin)")
-}
-
 /// Over 2 and 3 ranks the cells' models are the bytes of the process that ran
 /// them alone; every table is printed once, in the fleet's order.
 #[cfg(feature = "mpi")]

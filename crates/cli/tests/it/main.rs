@@ -7,6 +7,7 @@ mod common;
 mod eval_and_bench;
 mod flags;
 mod fleet;
+mod islands;
 mod kinematics;
 mod output;
 mod regress;

@@ -51,36 +51,47 @@ pub fn fit<T: Real + Into<f64>>(
         resume,
         observer,
     )?;
-    let as_model = |i: &crate::Individual| Model {
-        program: i.program.clone(),
-        scaling: i.scaling,
-    };
-    let mut members: Vec<Model> = summary.front.members().iter().map(as_model).collect();
-    if members.is_empty() {
-        // Nothing finite was ever seen; the run's best still stands as the model.
-        members.push(as_model(&summary.best));
-    }
-    let front = score_front(&members, problem)?;
-    let chosen = select(&front, selection).expect("the front has a member");
-    let model = front[chosen].model.clone();
-    let train_scores = model.score(&problem.train, &problem.train_target)?;
-    let test_scores = problem
-        .test
-        .as_ref()
-        .map(|(data, target)| model.score(data, target))
-        .transpose()?;
-    Ok(Regression {
-        model,
-        summary,
-        train_scores,
-        test_scores,
-        front,
-        chosen,
-        selection,
-    })
+    Regression::from_run(problem, summary, selection)
 }
 
 impl Regression {
+    /// The regression a finished run of `problem` gives (one run's, or
+    /// islands' [`crate::islands::merge`]d): its front scored on the
+    /// training and test rows, and the member `selection` picks.
+    pub fn from_run<T: Real + Into<f64>>(
+        problem: &Problem<T>,
+        summary: RunSummary,
+        selection: Selection,
+    ) -> Result<Regression, FitError> {
+        let as_model = |i: &crate::Individual| Model {
+            program: i.program.clone(),
+            scaling: i.scaling,
+        };
+        let mut members: Vec<Model> = summary.front.members().iter().map(as_model).collect();
+        if members.is_empty() {
+            // Nothing finite was ever seen; the run's best still stands as the model.
+            members.push(as_model(&summary.best));
+        }
+        let front = score_front(&members, problem)?;
+        let chosen = select(&front, selection).expect("the front has a member");
+        let model = front[chosen].model.clone();
+        let train_scores = model.score(&problem.train, &problem.train_target)?;
+        let test_scores = problem
+            .test
+            .as_ref()
+            .map(|(data, target)| model.score(data, target))
+            .transpose()?;
+        Ok(Regression {
+            model,
+            summary,
+            train_scores,
+            test_scores,
+            front,
+            chosen,
+            selection,
+        })
+    }
+
     /// The model as one formula over `inputs` (scaling folded in), in full precision.
     pub fn formula(&self, inputs: &[String]) -> String {
         self.front[self.chosen].formula_text(inputs)
