@@ -110,7 +110,7 @@ fn keep_queue(cells: usize, size: Rank) {
     let mut tables: Vec<Option<String>> = vec![None; cells];
     let mut printed = 0;
     while finished < size {
-        let (message, status) = world.any_process().receive_vec_with_tag::<u8>(REQUEST);
+        let (message, status) = next_request(&world);
         if let Some((&outcome, rest)) = message.split_first()
             && outcome != FIRST
             && rest.len() >= 8
@@ -141,5 +141,23 @@ fn keep_queue(cells: usize, size: Rank) {
     // After a failure, what the other ranks finished is still shown.
     for table in tables.iter().skip(printed).flatten() {
         let _ = print(table);
+    }
+}
+
+/// How long rank 0's queue sleeps between looks for a request: short beside
+/// any cell's fit, and it keeps the queue's thread off the cores the fits use
+/// (a blocking MPI receive spins on a core until its message comes).
+const QUEUE_NAP: std::time::Duration = std::time::Duration::from_millis(2);
+
+/// The next request from any rank, and who sent it.
+fn next_request(world: &SimpleCommunicator) -> (Vec<u8>, mpi::point_to_point::Status) {
+    loop {
+        if let Some(request) = world
+            .any_process()
+            .immediate_matched_probe_with_tag(REQUEST)
+        {
+            return request.matched_receive_vec::<u8>();
+        }
+        std::thread::sleep(QUEUE_NAP);
     }
 }

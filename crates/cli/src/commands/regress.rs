@@ -106,7 +106,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     )
     .map_err(|e| fit_error(e.into(), args.resume.as_deref()))?;
     progress.finish();
-    conclude(&args, prepared, summary, started, fit_started)
+    conclude(&args, prepared, summary, started, fit_started, None)
 }
 
 /// The model the finished run gives, printed, and every output written.
@@ -116,6 +116,7 @@ pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
     summary: gpcal_evolve::RunSummary,
     started: Instant,
     fit_started: Instant,
+    islands: Option<gpcal_evolve::regression::IslandsReport>,
 ) -> Result<()> {
     let Prepared {
         mut outputs,
@@ -137,7 +138,7 @@ pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
         outputs.stage(path, csv);
     }
     if let Some(path) = &args.report {
-        let report = RegressionReport::new(
+        let mut report = RegressionReport::new(
             &result,
             &problem.inputs,
             wall,
@@ -146,6 +147,7 @@ pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
             args.search.seed,
             problem.column_bytes,
         );
+        report.islands = islands;
         outputs.stage(path, report.to_json());
     }
     outputs.commit()

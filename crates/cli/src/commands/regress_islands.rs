@@ -15,6 +15,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, anyhow, bail};
 use gpcal_evolve::islands::{self, IslandSettings, Migration, island_seed};
 use gpcal_evolve::persistence::islands_file;
+use gpcal_evolve::regression::IslandsReport;
 use gpcal_evolve::{RunState, checkpoint};
 use gpcal_vm::Program;
 use mpi::collective::SystemOperation;
@@ -136,7 +137,14 @@ fn islands_in<T: gpcal_vm::Real + Into<f64>>(
     let merged = islands::merge(runs).expect("a job has at least one rank");
     // The model file keeps the run's own seed, which island 0 has.
     prepared.config.seed = args.search.seed;
-    conclude(args, prepared, merged, started, fit_started)
+    let traded = IslandsReport {
+        ranks: size,
+        migration_interval: settings.interval,
+        migrants: settings.migrants,
+        migrations: ring.migrations,
+        bytes_sent: ring.bytes_sent,
+    };
+    conclude(args, prepared, merged, started, fit_started, Some(traded))
 }
 
 /// A migration setting refused, said with its flag.
@@ -207,6 +215,8 @@ struct Ring<'a> {
     world: &'a SimpleCommunicator,
     next: i32,
     previous: i32,
+    migrations: usize,
+    bytes_sent: u64,
 }
 
 impl<'a> Ring<'a> {
@@ -216,6 +226,8 @@ impl<'a> Ring<'a> {
             world,
             next: (rank + 1) % size,
             previous: (rank + size - 1) % size,
+            migrations: 0,
+            bytes_sent: 0,
         }
     }
 }
@@ -231,6 +243,8 @@ impl Migration for Ring<'_> {
             return Ok(Vec::new());
         }
         let bytes = islands::encode_programs(&leaving);
+        self.migrations += 1;
+        self.bytes_sent += 8 + bytes.len() as u64;
         let (next, previous) = (
             self.world.process_at_rank(self.next),
             self.world.process_at_rank(self.previous),

@@ -113,10 +113,33 @@ fn islands_reproduce_for_a_rank_count_and_one_island_is_the_plain_run() {
     );
     for ranks in ["2", "3"] {
         let (a, b) = (format!("n{ranks}a.json"), format!("n{ranks}b.json"));
-        let first = ok(&mpirun(&dir, ranks, &small_run(&a, &islands)));
+        let reported: Vec<&str> = islands
+            .iter()
+            .copied()
+            .chain(["--report", "r.json"])
+            .collect();
+        let first = ok(&mpirun(&dir, ranks, &small_run(&a, &reported)));
         ok(&mpirun(&dir, ranks, &small_run(&b, &islands)));
         assert!(read(&a) == read(&b), "{ranks} ranks: two runs, two models");
+        // Nor does the thread count per rank change the job.
+        let c = format!("n{ranks}c.json");
+        let mut threaded = small_run(&c, &islands);
+        threaded[1] = "2";
+        ok(&mpirun(&dir, ranks, &threaded));
+        assert!(
+            read(&a) == read(&c),
+            "{ranks} ranks: another thread count, another model"
+        );
         assert_eq!(first.matches("model:").count(), 1, "{first}");
+        // Eight generations, trading at 3 and 6.
+        let report: serde_json::Value = serde_json::from_slice(&read("r.json")).unwrap();
+        let traded = &report["islands"];
+        assert_eq!(traded["ranks"], ranks.parse::<u64>().unwrap(), "{report}");
+        assert_eq!(traded["migrations"], 2, "{report}");
+        assert!(
+            traded["bytes_sent"].as_u64().unwrap() > 2 * 5 * 8,
+            "{report}"
+        );
     }
 }
 

@@ -36,6 +36,23 @@ pub struct RegressionReport {
     pub column_bytes: u64,
     /// Accuracy against length over the run, shortest first.
     pub front: Vec<FrontRow>,
+    /// How the islands traded, for an island job (absent for one run).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub islands: Option<IslandsReport>,
+}
+
+/// How an island job's islands traded (`regress --distributed islands`):
+/// the figures a communication cost is reckoned from.
+#[derive(Clone, Debug, Serialize)]
+pub struct IslandsReport {
+    pub ranks: usize,
+    pub migration_interval: usize,
+    pub migrants: usize,
+    /// Migrations each island took part in.
+    pub migrations: usize,
+    /// Bytes island 0 sent its neighbour over the run (programs and their
+    /// lengths; the others send alike).
+    pub bytes_sent: u64,
 }
 
 /// One front member as the report shows it.
@@ -97,6 +114,7 @@ impl RegressionReport {
                     formula: e.formula_text(inputs),
                 })
                 .collect(),
+            islands: None,
         }
     }
 
