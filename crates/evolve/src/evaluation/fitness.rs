@@ -8,7 +8,11 @@
 //! made weighted rows and repeated rows rank programs differently).
 //! Non-finite predictions (impossible for
 //! valid programs on finite data, but cheap to guard) get the worst fitness,
-//! `f64::INFINITY`, never a NaN.
+//! `f64::INFINITY`, never a NaN. Every total is made of fixed chunks of
+//! rows added exactly ([`SUM_CHUNK`]), so a split of the rows at chunk
+//! boundaries scores every program to the same bits.
+
+use super::exact_sum::ExactSum;
 
 /// Which error to minimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -198,9 +202,49 @@ fn sums<T: Copy + Into<f64>, const K: usize>(
     f: impl Fn(f64, f64) -> [f64; K],
 ) -> [f64; K] {
     match weights {
-        None => lane_sums(predictions, targets, f),
-        Some(weights) => weighted_lane_sums(predictions, targets, weights, f),
+        None => {
+            let n = predictions.len().min(targets.len());
+            chunked(n, |r| lane_sums(&predictions[r.clone()], &targets[r], &f))
+        }
+        Some(weights) => {
+            let n = predictions.len().min(targets.len()).min(weights.len());
+            chunked(n, |r| {
+                let (p, t, w) = (&predictions[r.clone()], &targets[r.clone()], &weights[r]);
+                weighted_lane_sums(p, t, w, &f)
+            })
+        }
     }
+}
+
+/// Rows per chunk of every row sum: a total is the exact sum ([`ExactSum`])
+/// of its chunks' plain sums, so rows split at chunk boundaries (among
+/// threads, among MPI ranks) give the same bits as the whole. A multiple of
+/// [`SUM_BLOCK`] and of every lane count, so a chunk's lanes and blocks are
+/// the whole's; large enough that the exact additions cost nothing beside
+/// the chunk's own.
+pub const SUM_CHUNK: usize = 16 * SUM_BLOCK;
+const _: () =
+    assert!(SUM_CHUNK.is_multiple_of(SUM_BLOCK) && SUM_CHUNK.is_multiple_of(DEVIATION_LANES));
+
+/// `part`'s `K` totals over each chunk of `n` rows (given the chunk's row
+/// range), the chunks added exactly. One chunk is its own total, as its
+/// exact sum would be (zero signless, NaN canonical).
+#[inline(always)]
+fn chunked<const K: usize>(
+    n: usize,
+    part: impl Fn(std::ops::Range<usize>) -> [f64; K],
+) -> [f64; K] {
+    if n <= SUM_CHUNK {
+        return part(0..n).map(|v| if v.is_nan() { f64::NAN } else { v + 0.0 });
+    }
+    let mut totals: [ExactSum; K] = std::array::from_fn(|_| ExactSum::new());
+    for start in (0..n).step_by(SUM_CHUNK) {
+        let values = part(start..(start + SUM_CHUNK).min(n));
+        for (total, v) in totals.iter_mut().zip(values) {
+            total.add(v);
+        }
+    }
+    totals.map(|t| t.value())
 }
 
 /// [`lane_sums`] of `w * f(p, t)`: the same lanes, blocks and order.
@@ -251,6 +295,22 @@ const DEVIATION_LANES: usize = 16;
 /// the lane count, so every SIMD width gives the same bits).
 #[inline(always)]
 fn deviation_sums<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    pivot: f64,
+    mean_t: f64,
+) -> [f64; 3] {
+    let n = predictions.len().min(targets.len());
+    chunked(n, |r| {
+        let w = weights.map(|w| &w[r.clone()]);
+        deviation_sums_in(&predictions[r.clone()], &targets[r], w, pivot, mean_t)
+    })
+}
+
+/// [`deviation_sums`] over one chunk.
+#[inline(always)]
+fn deviation_sums_in<T: Copy + Into<f64>>(
     predictions: &[T],
     targets: &[T],
     weights: Option<&[T]>,
@@ -506,5 +566,37 @@ mod tests {
         // Constant predictions are scaled to the target mean.
         let (_, scaling) = evaluate(&[2.0, 2.0], &[1.0, 3.0], Metric::Mse, true);
         assert_eq!(scaling, (0.0, 2.0));
+    }
+
+    /// Totals are exact sums of fixed chunks: the chunks after the first
+    /// (which holds the pivot) in another order score to the same bits, as
+    /// rows split among ranks at chunk boundaries will.
+    #[test]
+    fn chunks_in_any_order_give_the_same_bits() {
+        let n = 3 * SUM_CHUNK + 17;
+        let p: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 1000) as f64 * 1e-3 + 1e6)
+            .collect();
+        let t: Vec<f64> = (0..n)
+            .map(|i| (i as f64 * 0.001).sin() * 3.0 + 1e6)
+            .collect();
+        let w: Vec<f64> = (0..n).map(|i| 1.0 + (i % 3) as f64).collect();
+        let reorder = |v: &[f64]| -> Vec<f64> {
+            let c: Vec<&[f64]> = v.chunks(SUM_CHUNK).collect();
+            [c[0], c[2], c[1], c[3]].concat()
+        };
+        let (p2, t2, w2) = (reorder(&p), reorder(&t), reorder(&w));
+        for metric in [Metric::Mse, Metric::Mae, Metric::R2] {
+            for weights in [None, Some(())] {
+                let (wa, wb) = match weights {
+                    None => (None, None),
+                    Some(()) => (Some(&w[..]), Some(&w2[..])),
+                };
+                let a = evaluate_with(&p, &t, wa, &TargetStats::weighted(&t, wa), metric, true);
+                let b = evaluate_with(&p2, &t2, wb, &TargetStats::weighted(&t2, wb), metric, true);
+                assert_eq!(a.0.to_bits(), b.0.to_bits(), "{metric:?}");
+                assert_eq!(a.1.0.to_bits(), b.1.0.to_bits(), "{metric:?}");
+            }
+        }
     }
 }

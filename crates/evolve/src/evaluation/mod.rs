@@ -3,6 +3,7 @@
 //! arithmetic over the data's box, sampled rows and box points).
 
 pub(crate) mod evaluator;
+pub mod exact_sum;
 pub mod fitness;
 pub mod intervals;
 mod pole_verdicts;
