@@ -39,42 +39,54 @@ impl Model {
 }
 
 impl Model {
-    /// R^2 and RMSE on `data` against `targets`, evaluated block by block: memory
-    /// stays one block whatever the row count (a fit on ten million rows scores
-    /// without a prediction column).
+    /// R^2 and RMSE on `data` against `targets`, evaluated chunk by chunk:
+    /// memory stays one chunk whatever the row count (a fit on ten million
+    /// rows scores without a prediction column), and the totals are the
+    /// fitness's exact sums of fixed chunks, the same however rows are split.
     pub fn score<T: Real + Into<f64>>(
         &self,
         data: &Dataset<T>,
         targets: &[T],
     ) -> Result<Scores, ModelError> {
-        const CHUNK: usize = 1 << 16;
+        use crate::evaluation::fitness::{SUM_CHUNK, chunked};
         let program = ValidProgram::new(self.program.clone(), data.num_vars())?;
         let n = targets.len().min(data.rows());
         // Weighted rows count by their weight (scikit-learn's weighted R^2).
         let weights = data.weights();
         let weight = |r: usize| weights.map_or(1.0, |w| w[r].into());
-        let total = match weights {
-            Some(w) => w[..n].iter().map(|&v| v.into()).sum::<f64>(),
-            None => n as f64,
-        };
-        let mean = match weights {
-            Some(_) => (0..n).map(|r| weight(r) * targets[r].into()).sum::<f64>() / total,
-            None => targets[..n].iter().map(|&t| t.into()).sum::<f64>() / n.max(1) as f64,
-        };
+        let [total, weighted_sum] = chunked(n, |rows| {
+            rows.fold([0.0, 0.0], |[w, s], r| {
+                [w + weight(r), s + weight(r) * targets[r].into()]
+            })
+        });
+        let total = if weights.is_some() { total } else { n as f64 };
+        let mean = weighted_sum
+            / if weights.is_some() {
+                total
+            } else {
+                n.max(1) as f64
+            };
         let (a, b) = self.scaling;
-        let (mut sse, mut sst) = (0.0, 0.0);
-        let mut out = vec![T::ZERO; CHUNK.min(n)];
+        let mut out = vec![T::ZERO; SUM_CHUNK.min(n)];
         let mut scratch = Scratch::new();
-        for start in (0..n).step_by(CHUNK) {
-            let end = (start + CHUNK).min(n);
-            let out = &mut out[..end - start];
-            program.evaluate_rows(data, start..end, out, &mut scratch)?;
-            for (row, (&p, &t)) in (start..).zip(out.iter().zip(&targets[start..end])) {
-                let (p, t) = (a * p.into() + b, t.into());
+        let mut failure = None;
+        let [sse, sst] = chunked(n, |rows| {
+            let out = &mut out[..rows.len()];
+            if let Err(e) = program.evaluate_rows(data, rows.clone(), out, &mut scratch) {
+                failure = Some(e);
+                return [f64::NAN; 2];
+            }
+            let (mut sse, mut sst) = (0.0, 0.0);
+            for (row, &p) in rows.zip(out.iter()) {
+                let (p, t) = (a * p.into() + b, targets[row].into());
                 let w = weight(row);
                 sse += w * ((p - t) * (p - t));
                 sst += w * ((t - mean) * (t - mean));
             }
+            [sse, sst]
+        });
+        if let Some(e) = failure {
+            return Err(e.into());
         }
         Ok(Scores::from_sums(sse, sst, total))
     }
@@ -124,5 +136,37 @@ mod tests {
             "{streamed:?} vs {whole:?}"
         );
         assert!((streamed.rmse - whole.rmse).abs() < 1e-9 * whole.rmse.max(1.0));
+    }
+
+    /// The totals are exact sums of fixed chunks: the chunks in another
+    /// order score to the same bits.
+    #[test]
+    fn chunks_in_any_order_score_the_same_bits() {
+        use crate::evaluation::fitness::SUM_CHUNK;
+        let rows = 3 * SUM_CHUNK;
+        let x: Vec<f64> = (0..rows).map(|i| (i as f64 * 0.37).sin() * 1e3).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|v| 2.0 * v * v + 0.1 + (v * 7.0).cos())
+            .collect();
+        let reorder = |v: &[f64]| -> Vec<f64> {
+            let c: Vec<&[f64]> = v.chunks(SUM_CHUNK).collect();
+            [c[2], c[0], c[1]].concat()
+        };
+        let model = Model {
+            program: gpcal_vm::infix::parse("x0 * x0", &["x0".to_string()]).unwrap(),
+            scaling: (1.9, 0.12),
+        };
+        let a = model
+            .score(&Dataset::from_unnamed_columns(vec![x.clone()]).unwrap(), &y)
+            .unwrap();
+        let b = model
+            .score(
+                &Dataset::from_unnamed_columns(vec![reorder(&x)]).unwrap(),
+                &reorder(&y),
+            )
+            .unwrap();
+        assert_eq!(a.r2.to_bits(), b.r2.to_bits());
+        assert_eq!(a.rmse.to_bits(), b.rmse.to_bits());
     }
 }

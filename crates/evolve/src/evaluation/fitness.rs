@@ -230,9 +230,9 @@ const _: () =
 /// range), the chunks added exactly. One chunk is its own total, as its
 /// exact sum would be (zero signless, NaN canonical).
 #[inline(always)]
-fn chunked<const K: usize>(
+pub(crate) fn chunked<const K: usize>(
     n: usize,
-    part: impl Fn(std::ops::Range<usize>) -> [f64; K],
+    mut part: impl FnMut(std::ops::Range<usize>) -> [f64; K],
 ) -> [f64; K] {
     if n <= SUM_CHUNK {
         return part(0..n).map(|v| if v.is_nan() { f64::NAN } else { v + 0.0 });
