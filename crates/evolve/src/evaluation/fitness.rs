@@ -219,7 +219,7 @@ fn sums<T: Copy + Into<f64>, const K: usize>(
 /// Rows per chunk of every row sum: a total is the exact sum ([`ExactSum`])
 /// of its chunks' plain sums, so rows split at chunk boundaries (among
 /// threads, among MPI ranks) give the same bits as the whole. A multiple of
-/// [`SUM_BLOCK`] and of every lane count, so a chunk's lanes and blocks are
+/// the summing block and of every lane count, so a chunk's lanes and blocks are
 /// the whole's; large enough that the exact additions cost nothing beside
 /// the chunk's own.
 pub const SUM_CHUNK: usize = 16 * SUM_BLOCK;
