@@ -12,7 +12,7 @@ use crate::algorithm::{
     EngineError, GenerationStats, Migrants, RunState, RunSummary,
     check_resume as check_resume_of_run, migration_setting, run_with,
 };
-use crate::config::Config;
+use crate::config::{Config, ConfigError};
 use crate::front::ParetoFront;
 use crate::individual::ranking;
 
@@ -44,18 +44,23 @@ pub struct IslandSettings {
 }
 
 impl IslandSettings {
-    /// Refused unless islands of `config`'s population can trade this way.
-    pub fn check(&self, config: &Config) -> Result<(), EngineError> {
+    /// Refused unless islands of `config`'s population can trade this way,
+    /// naming the setting as the command line does (`migration_interval`).
+    pub fn check(&self, config: &Config) -> Result<(), ConfigError> {
         if self.interval == 0 {
-            return Err(EngineError::Migration(
-                "the migration interval must be at least 1 generation".into(),
-            ));
+            return Err(ConfigError {
+                field: "migration_interval",
+                message: "the migration interval must be at least 1 generation".into(),
+            });
         }
         if self.migrants > config.population_size {
-            return Err(EngineError::Migration(format!(
-                "{} migrants from a population of {}",
-                self.migrants, config.population_size
-            )));
+            return Err(ConfigError {
+                field: "migrants",
+                message: format!(
+                    "{} migrants from a population of {}",
+                    self.migrants, config.population_size
+                ),
+            });
         }
         Ok(())
     }

@@ -65,7 +65,7 @@ fn islands_in<T: gpcal_vm::Real + Into<f64>>(
         prepared.config.seed = island_seed(args.search.seed, rank);
         settings
             .check(&prepared.config)
-            .map_err(island_flag_error)?;
+            .map_err(super::flag_error)?;
         // Rank 0 reads the checkpoint and hands each island its part.
         let saved = match (&args.resume, rank) {
             (Some(path), 0) => Some(read_islands(path, size)?),
@@ -145,17 +145,6 @@ fn islands_in<T: gpcal_vm::Real + Into<f64>>(
         bytes_sent: ring.bytes_sent,
     };
     conclude(args, prepared, merged, started, fit_started, Some(traded))
-}
-
-/// A migration setting refused, said with its flag.
-fn island_flag_error(e: gpcal_evolve::EngineError) -> anyhow::Error {
-    let text = e.to_string();
-    let flag = if text.contains("interval") {
-        "--migration-interval"
-    } else {
-        "--migrants"
-    };
-    anyhow!("{flag}: {}", text.trim_start_matches("migration: "))
 }
 
 /// Each island's checkpoint from the islands file at `path`, which must

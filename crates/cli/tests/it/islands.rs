@@ -287,3 +287,31 @@ fn a_rank_failing_mid_run_ends_the_job() {
     );
     assert!(!dir.join("m.json").exists());
 }
+
+/// Migration settings no island can trade by are refused by their flag,
+/// once for the job, before any island starts.
+#[cfg(feature = "mpi")]
+#[test]
+fn bad_migration_settings_are_refused_by_flag() {
+    let dir = scratch("islands-mpi-flags");
+    koza1_in(&dir);
+    for (more, said) in [
+        (
+            ["--migration-interval", "0"],
+            "--migration-interval: the migration interval must be at least 1",
+        ),
+        (
+            ["--migrants", "61"],
+            "--migrants: 61 migrants from a population of 60",
+        ),
+    ] {
+        let args: Vec<&str> = ["--distributed", "islands"]
+            .into_iter()
+            .chain(more)
+            .collect();
+        let error = fails(&mpirun(&dir, "2", &small_run("m.json", &args)));
+        assert!(error.contains(&format!("every rank: {said}")), "{error}");
+        assert_eq!(error.matches(said).count(), 1, "{error}");
+        assert!(!dir.join("m.json").exists());
+    }
+}
