@@ -29,6 +29,7 @@ mod fields;
 pub mod files;
 pub mod lists;
 mod number;
+pub mod parts;
 mod read;
 pub mod units;
 pub mod write;

@@ -27,6 +27,9 @@ pub struct Table<T> {
     rows: usize,
     /// File lines (1-based) of blank lines between data rows, in order.
     blank_lines: Vec<usize>,
+    /// File lines before the first data row's: the header, and for a part
+    /// of the file ([`crate::parts`]) every line of the parts before.
+    lines_before: usize,
 }
 
 #[derive(Clone, Debug)]
@@ -162,7 +165,7 @@ impl<T: Real> Table<T> {
 
     /// The 1-based file line of data row `row` (blank lines counted).
     pub fn line_of(&self, row: usize) -> usize {
-        let mut line = row + 2;
+        let mut line = row + self.lines_before + 1;
         for &blank in &self.blank_lines {
             if blank <= line {
                 line += 1;
@@ -268,7 +271,7 @@ fn parse_names(header: &[u8], path: &Path) -> Result<Vec<String>, TableError> {
 }
 
 /// Turns every `\r` into `\n`, for files whose lines end in a lone `\r`.
-struct CarriageReturns<R>(R);
+pub(crate) struct CarriageReturns<R>(pub(crate) R);
 
 impl<R: Read> Read for CarriageReturns<R> {
     fn read(&mut self, buffer: &mut [u8]) -> std::io::Result<usize> {
@@ -289,29 +292,58 @@ fn read_in_chunks<T: Real, R: Read>(
     text: &[&str],
 ) -> Result<Table<T>, TableError> {
     let mut reader = BufReader::new(reader);
-    let io_error = |reason: std::io::Error| {
-        if reason.get_ref().is_some_and(|e| e.is::<HeaderTooLong>()) {
-            TableError::HeaderTooLong {
-                path: path.to_owned(),
-                limit: MAX_HEADER_BYTES,
-            }
-        } else {
-            TableError::Io {
-                path: path.to_owned(),
-                reason,
-            }
-        }
+    let (names, line_end) = header_of(&mut reader, path)?;
+    let body: Box<dyn Read> = match line_end {
+        LineEnd::Newline => Box::new(reader),
+        LineEnd::CarriageReturn => Box::new(CarriageReturns(reader)),
     };
-    let Some((header, line_end)) = read_header(&mut reader).map_err(io_error)? else {
+    let table = read_body(body, path, names, chunk_bytes, text, 1)?;
+    if table.rows == 0 {
+        return Err(TableError::NoRows {
+            path: path.to_owned(),
+        });
+    }
+    Ok(table)
+}
+
+/// The column names of the header `reader` starts with (checked), and the
+/// file's line-end convention.
+pub(crate) fn header_of(
+    reader: &mut impl std::io::BufRead,
+    path: &Path,
+) -> Result<(Vec<String>, LineEnd), TableError> {
+    let Some((header, line_end)) = read_header(reader).map_err(|e| io_error(e, path))? else {
         return Err(TableError::Empty {
             path: path.to_owned(),
         });
     };
-    let names = parse_names(&header, path)?;
-    let mut body: Box<dyn Read> = match line_end {
-        LineEnd::Newline => Box::new(reader),
-        LineEnd::CarriageReturn => Box::new(CarriageReturns(reader)),
-    };
+    Ok((parse_names(&header, path)?, line_end))
+}
+
+pub(crate) fn io_error(reason: std::io::Error, path: &Path) -> TableError {
+    if reason.get_ref().is_some_and(|e| e.is::<HeaderTooLong>()) {
+        TableError::HeaderTooLong {
+            path: path.to_owned(),
+            limit: MAX_HEADER_BYTES,
+        }
+    } else {
+        TableError::Io {
+            path: path.to_owned(),
+            reason,
+        }
+    }
+}
+
+/// The data rows of `body` (`\n`-ended lines, the first being file line
+/// `lines_before + 1`) under the columns `names`; no rows is not an error here.
+pub(crate) fn read_body<T: Real>(
+    mut body: impl Read,
+    path: &Path,
+    names: Vec<String>,
+    chunk_bytes: usize,
+    text: &[&str],
+    first_lines: usize,
+) -> Result<Table<T>, TableError> {
     let keep: Vec<bool> = names.iter().map(|n| text.contains(&n.as_str())).collect();
     let context = Context {
         path,
@@ -332,11 +364,11 @@ fn read_in_chunks<T: Real, R: Read>(
     // Whole lines are taken a chunk at a time and parsed in parallel pieces;
     // memory is the columns plus one chunk, and the pieces join in file order.
     let mut buffer: Vec<u8> = Vec::with_capacity(chunk_bytes);
-    let mut lines_before = 1; // the header
+    let mut lines_before = first_lines;
     loop {
         let filled = buffer.len();
         buffer.resize(filled + chunk_bytes, 0);
-        let got = read_fully(&mut body, &mut buffer[filled..]).map_err(io_error)?;
+        let got = read_fully(&mut body, &mut buffer[filled..]).map_err(|e| io_error(e, path))?;
         buffer.truncate(filled + got);
         let at_end = got < chunk_bytes;
         let complete = if at_end {
@@ -369,11 +401,6 @@ fn read_in_chunks<T: Real, R: Read>(
             column.values.shrink_to_fit();
         }
     }
-    if rows == 0 {
-        return Err(TableError::NoRows {
-            path: path.to_owned(),
-        });
-    }
     let positions = names
         .iter()
         .enumerate()
@@ -386,11 +413,12 @@ fn read_in_chunks<T: Real, R: Read>(
         columns,
         rows,
         blank_lines,
+        lines_before: first_lines,
     })
 }
 
 /// Bytes read per chunk, and the size of the pieces a chunk is parsed in.
-const CHUNK_BYTES: usize = 8 << 20;
+pub(crate) const CHUNK_BYTES: usize = 8 << 20;
 const PIECE_BYTES: usize = 256 << 10;
 
 /// What every piece needs to parse and to name its errors.
