@@ -18,6 +18,7 @@ use crate::operators::selection::Rank;
 use crate::persistence::run_settings::{differences, run_settings};
 use crate::primitives::Limits;
 use crate::reinsertion::{keep_best, steady_state_insert};
+use crate::shards::Shard;
 use crate::streams::individual_rng;
 
 /// Per-generation figures.
@@ -63,6 +64,8 @@ pub enum EngineError {
     Observer(String),
     #[error("migration: {0}")]
     Migration(String),
+    #[error("{0}")]
+    Shards(String),
 }
 
 /// Everything a run needs to go on from the start of a generation: the scored
@@ -104,7 +107,61 @@ pub fn run_resumable<T: Real + Into<f64>>(
     resume: Option<RunState>,
     observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
 ) -> Result<RunSummary, EngineError> {
-    run_with(config, data, target, resume, observer, None)
+    run_with(config, data, target, resume, observer, None, None)
+}
+
+/// [`run_resumable`] on rows split among ranks: `data` and `target` are
+/// this rank's `shard` of them. Every rank runs this together (collective);
+/// each evaluates every program on its own rows, the totals over rows are
+/// every rank's added exactly, and every rank returns the run the single
+/// process makes on all the rows, to the bit, whatever the rank count.
+pub fn run_sharded<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    shard: &Shard,
+    resume: Option<RunState>,
+    observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
+) -> Result<RunSummary, EngineError> {
+    run_with(config, data, target, resume, observer, None, Some(shard))
+}
+
+/// What must hold on this rank before a sharded run's first collective
+/// call: the same everywhere or said by every rank.
+fn sharded_inputs<T>(config: &Config, data: &Dataset<T>, target: &[T]) -> Result<(), String>
+where
+    T: Real,
+{
+    if target.len() != data.rows() {
+        return Err(format!(
+            "the target has {} values but the rank's rows are {}",
+            target.len(),
+            data.rows()
+        ));
+    }
+    Ok(())
+}
+
+/// Every rank's outcome of a local check: `Ok` on every rank when all
+/// passed, else the same error on every rank naming the ranks that failed
+/// (the first failure's reason). Collective.
+pub(crate) fn agree(shard: &Shard, mine: Result<(), String>) -> Result<(), EngineError> {
+    let bytes = match &mine {
+        Ok(()) => Vec::new(),
+        Err(message) => message.as_bytes().to_vec(),
+    };
+    let all = shard.collective().gather(&bytes);
+    let failed: Vec<usize> = (0..all.len()).filter(|&r| !all[r].is_empty()).collect();
+    let Some(&first) = failed.first() else {
+        return Ok(());
+    };
+    let ranks: Vec<String> = failed.iter().map(usize::to_string).collect();
+    Err(EngineError::Shards(format!(
+        "rank{} {}: {}",
+        if failed.len() > 1 { "s" } else { "" },
+        ranks.join(", "),
+        String::from_utf8_lossy(&all[first])
+    )))
 }
 
 /// [`run_resumable`], exchanging programs with other islands through
@@ -116,12 +173,16 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
     resume: Option<RunState>,
     observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
     mut migration: Option<Migrants<'_>>,
+    shard: Option<&Shard>,
 ) -> Result<RunSummary, EngineError> {
+    if let Some(shard) = shard {
+        agree(shard, sharded_inputs(config, data, target))?;
+    }
     if config.population_size == 0 {
         return Err(EngineError::EmptyPopulation);
     }
     config.validate()?;
-    if data.rows() == 0 {
+    if shard.map_or(data.rows(), Shard::total_rows) == 0 {
         return Err(EngineError::NoRows);
     }
     if target.len() != data.rows() {
@@ -135,10 +196,14 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
         data,
         target,
         started: std::time::Instant::now(),
-        evaluator: Evaluator::new(config, data),
-        search: Search::new(config, data, target),
+        evaluator: Evaluator::new(config, data, target, shard),
+        search: Search::new(config, data, target, shard),
+        shard,
     };
-    let mut settings = run_settings(config, data, target);
+    let mut settings = match shard {
+        Some(shard) => crate::run_settings::run_settings_sharded(config, data, target, shard),
+        None => run_settings(config, data, target),
+    };
     if let Some(m) = &migration {
         settings.push(migration_setting(m.interval, m.count));
     }
@@ -167,6 +232,12 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
                 / config.population_size as f64,
         });
         let mut stop = run.should_stop(state.generation, best.fitness);
+        if let Some(shard) = shard {
+            // A time limit or a stop seen on one rank stops them all.
+            let mut votes = [i64::from(stop)];
+            shard.collective().sum(&mut votes);
+            stop = votes[0] > 0;
+        }
         if let Some(m) = migration.as_mut() {
             stop = m
                 .transport
@@ -259,6 +330,8 @@ struct Run<'a, T> {
     started: std::time::Instant,
     evaluator: Evaluator<T>,
     search: Search<'a, T>,
+    /// This rank's share of the rows in a data-parallel run.
+    shard: Option<&'a Shard<'a>>,
 }
 
 impl<T: Real + Into<f64>> Run<'_, T> {
@@ -277,10 +350,10 @@ impl<T: Real + Into<f64>> Run<'_, T> {
                 )
             })
             .collect();
-        let programs = self.search.improve(config, programs, 0, 0)?;
-        let population = self
-            .evaluator
-            .score(config, self.data, self.target, programs, 0)?;
+        let programs = self.search.improve(config, programs, 0, 0, self.shard)?;
+        let population =
+            self.evaluator
+                .score(config, self.data, self.target, programs, 0, self.shard)?;
         Ok(RunState {
             seed: config.seed,
             generation: 0,
@@ -343,6 +416,7 @@ impl<T: Real + Into<f64>> Run<'_, T> {
             self.target,
             arriving,
             state.generation as u64,
+            self.shard,
         )?;
         for (&slot, individual) in order.iter().rev().zip(scored) {
             state.population[slot] = individual;
@@ -402,9 +476,17 @@ impl<T: Real + Into<f64>> Run<'_, T> {
                 breed(config, &population, &ranks, generation, i as u64)
             })
             .collect();
-        let programs = self.search.improve(config, programs, generation, elites)?;
-        self.evaluator
-            .score(config, self.data, self.target, programs, generation)
+        let programs = self
+            .search
+            .improve(config, programs, generation, elites, self.shard)?;
+        self.evaluator.score(
+            config,
+            self.data,
+            self.target,
+            programs,
+            generation,
+            self.shard,
+        )
     }
 
     /// A full batch of children for keep-best and steady-state replacement,
@@ -423,18 +505,20 @@ impl<T: Real + Into<f64>> Run<'_, T> {
             .into_par_iter()
             .map(|i| breed(config, &population, ranks, generation, i as u64))
             .collect();
-        let children = self.search.improve(config, children, generation, 0)?;
+        let children = self
+            .search
+            .improve(config, children, generation, 0, self.shard)?;
         if config.sample_rows.is_none() {
             let children = self
                 .evaluator
-                .score(config, data, target, children, generation)?;
+                .score(config, data, target, children, generation, self.shard)?;
             return Ok((population, children));
         }
         let parents = population.into_iter().map(|i| i.program);
         let everyone = parents.chain(children).collect();
         let mut all = self
             .evaluator
-            .score(config, data, target, everyone, generation)?;
+            .score(config, data, target, everyone, generation, self.shard)?;
         let children = all.split_off(n);
         Ok((all, children))
     }

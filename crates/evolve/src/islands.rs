@@ -152,7 +152,7 @@ pub fn run_island<T: Real + Into<f64>>(
         count: settings.migrants,
         transport: migration,
     };
-    run_with(config, data, target, resume, observer, Some(migrants))
+    run_with(config, data, target, resume, observer, Some(migrants), None)
 }
 
 /// The islands' runs as one result: the best program over all islands

@@ -47,10 +47,13 @@ pub mod primitives;
 pub mod regression;
 mod reinsertion;
 pub mod search_settings;
+pub mod shards;
 pub mod streams;
 pub mod throughput;
 
-pub use algorithm::{EngineError, GenerationStats, RunState, RunSummary, run, run_resumable};
+pub use algorithm::{
+    EngineError, GenerationStats, RunState, RunSummary, run, run_resumable, run_sharded,
+};
 pub use config::{
     Config, ConfigError, MAX_LOCAL_SEARCH_ITERATIONS, PoleCheck, Replacement, StopSignal,
     time_limit,

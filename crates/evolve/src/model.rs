@@ -2,6 +2,9 @@
 
 use gpcal_vm::{Dataset, EvalError, Program, ProgramError, Real, Scratch, ValidProgram};
 
+use crate::evaluation::row_totals::{RowTotals, Whole};
+use crate::shards::Shard;
+
 /// `slope * program(inputs) + intercept`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
@@ -48,29 +51,55 @@ impl Model {
         data: &Dataset<T>,
         targets: &[T],
     ) -> Result<Scores, ModelError> {
-        use crate::evaluation::fitness::{SUM_CHUNK, chunked};
+        self.score_over(&Whole, data, targets)
+    }
+
+    /// [`Model::score`] over every rank's rows of a data-parallel run
+    /// (`data` and `targets` this rank's `shard`): the single process's
+    /// scores on all the rows, to the bit. Collective.
+    pub fn score_sharded<T: Real + Into<f64>>(
+        &self,
+        data: &Dataset<T>,
+        targets: &[T],
+        shard: &Shard,
+    ) -> Result<Scores, ModelError> {
+        self.score_over(shard, data, targets)
+    }
+
+    fn score_over<T: Real + Into<f64>>(
+        &self,
+        over: &impl RowTotals,
+        data: &Dataset<T>,
+        targets: &[T],
+    ) -> Result<Scores, ModelError> {
+        use crate::evaluation::fitness::SUM_CHUNK;
         let program = ValidProgram::new(self.program.clone(), data.num_vars())?;
         let n = targets.len().min(data.rows());
         // Weighted rows count by their weight (scikit-learn's weighted R^2).
         let weights = data.weights();
         let weight = |r: usize| weights.map_or(1.0, |w| w[r].into());
-        let [total, weighted_sum] = chunked(n, |rows| {
+        let [total, weighted_sum] = over.total(n, |rows| {
             rows.fold([0.0, 0.0], |[w, s], r| {
                 [w + weight(r), s + weight(r) * targets[r].into()]
             })
         });
-        let total = if weights.is_some() { total } else { n as f64 };
+        let rows = over.total_rows(n);
+        let total = if weights.is_some() {
+            total
+        } else {
+            rows as f64
+        };
         let mean = weighted_sum
             / if weights.is_some() {
                 total
             } else {
-                n.max(1) as f64
+                rows.max(1) as f64
             };
         let (a, b) = self.scaling;
         let mut out = vec![T::ZERO; SUM_CHUNK.min(n)];
         let mut scratch = Scratch::new();
         let mut failure = None;
-        let [sse, sst] = chunked(n, |rows| {
+        let [sse, sst] = over.total(n, |rows| {
             let out = &mut out[..rows.len()];
             if let Err(e) = program.evaluate_rows(data, rows.clone(), out, &mut scratch) {
                 failure = Some(e);

@@ -13,6 +13,8 @@
 //! boundaries scores every program to the same bits.
 
 use super::exact_sum::ExactSum;
+use super::row_totals::{RowTotals, Whole};
+use crate::shards::Shard;
 
 /// Which error to minimise.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,16 +64,34 @@ impl TargetStats {
 
     /// The statistics with each row counted by its weight (one per target).
     pub fn weighted<T: Copy + Into<f64>>(targets: &[T], weights: Option<&[T]>) -> Self {
-        let rows = targets.len();
+        Self::weighted_over(&Whole, targets, weights)
+    }
+
+    /// [`TargetStats::weighted`] over every rank's rows of a data-parallel
+    /// run (`targets` and `weights` this rank's). Collective.
+    pub fn sharded<T: Copy + Into<f64>>(
+        shard: &Shard,
+        targets: &[T],
+        weights: Option<&[T]>,
+    ) -> Self {
+        Self::weighted_over(shard, targets, weights)
+    }
+
+    fn weighted_over<T: Copy + Into<f64>>(
+        over: &impl RowTotals,
+        targets: &[T],
+        weights: Option<&[T]>,
+    ) -> Self {
+        let rows = over.total_rows(targets.len());
         // The same lanes as the prediction sums, so the bits do not depend on
         // whether the statistics were computed apart.
         let total = match weights {
             None => rows as f64,
-            Some(w) => sums(w, w, None, |w, _| [w])[0],
+            Some(w) => sums(over, w, w, None, |w, _| [w])[0],
         };
-        let [sum] = sums(targets, targets, weights, |t, _| [t]);
+        let [sum] = sums(over, targets, targets, weights, |t, _| [t]);
         let mean = sum / if rows == 0 { 1.0 } else { total };
-        let [centred, spread] = sums(targets, targets, weights, |t, _| {
+        let [centred, spread] = sums(over, targets, targets, weights, |t, _| {
             [t - mean, (t - mean) * (t - mean)]
         });
         TargetStats {
@@ -101,45 +121,98 @@ pub fn evaluate_with<T: Copy + Into<f64>>(
     // The same lanes and operations at every width (no fused multiply-adds),
     // so every CPU gets the same bits; wider vectors only take more lanes per
     // instruction.
+    let rows = Scored {
+        weights,
+        stats,
+        metric,
+        linear_scaling,
+        pivot: None,
+    };
+    dispatch(&Whole, predictions, targets, &rows)
+}
+
+/// [`evaluate_with`] over every rank's rows of a data-parallel run:
+/// `predictions`, `targets` and `weights` are this rank's, `stats` are over
+/// all ranks ([`TargetStats::sharded`]), `pivot` is the prediction at the
+/// run's first row (whichever rank holds it). Collective.
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate_sharded<T: Copy + Into<f64>>(
+    shard: &Shard,
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    stats: &TargetStats,
+    metric: Metric,
+    linear_scaling: bool,
+    pivot: f64,
+) -> (f64, (f64, f64)) {
+    debug_assert_eq!(
+        stats.rows,
+        shard.total_rows(),
+        "statistics of other targets"
+    );
+    let rows = Scored {
+        weights,
+        stats,
+        metric,
+        linear_scaling,
+        pivot: Some(pivot),
+    };
+    dispatch(shard, predictions, targets, &rows)
+}
+
+/// What a score takes besides the predictions and targets.
+struct Scored<'a, T> {
+    weights: Option<&'a [T]>,
+    stats: &'a TargetStats,
+    metric: Metric,
+    linear_scaling: bool,
+    /// The prediction the deviations are taken from; `None`: the first.
+    pivot: Option<f64>,
+}
+
+#[inline(always)]
+fn dispatch<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
+    predictions: &[T],
+    targets: &[T],
+    scored: &Scored<T>,
+) -> (f64, (f64, f64)) {
     #[cfg(target_arch = "x86_64")]
     match gpcal_vm::SimdLevel::detect() {
         // SAFETY: `detect` found these features on this CPU.
         gpcal_vm::SimdLevel::Avx512 => unsafe {
-            return evaluate_avx512(predictions, targets, weights, stats, metric, linear_scaling);
+            return evaluate_avx512(over, predictions, targets, scored);
         },
         // SAFETY: as above.
         gpcal_vm::SimdLevel::Avx2 => unsafe {
-            return evaluate_avx2(predictions, targets, weights, stats, metric, linear_scaling);
+            return evaluate_avx2(over, predictions, targets, scored);
         },
         gpcal_vm::SimdLevel::Baseline => {}
     }
-    evaluate_body(predictions, targets, weights, stats, metric, linear_scaling)
+    evaluate_body(over, predictions, targets, scored)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx2")]
 unsafe fn evaluate_avx512<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
     predictions: &[T],
     targets: &[T],
-    weights: Option<&[T]>,
-    stats: &TargetStats,
-    metric: Metric,
-    linear_scaling: bool,
+    scored: &Scored<T>,
 ) -> (f64, (f64, f64)) {
-    evaluate_body(predictions, targets, weights, stats, metric, linear_scaling)
+    evaluate_body(over, predictions, targets, scored)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn evaluate_avx2<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
     predictions: &[T],
     targets: &[T],
-    weights: Option<&[T]>,
-    stats: &TargetStats,
-    metric: Metric,
-    linear_scaling: bool,
+    scored: &Scored<T>,
 ) -> (f64, (f64, f64)) {
-    evaluate_body(predictions, targets, weights, stats, metric, linear_scaling)
+    evaluate_body(over, predictions, targets, scored)
 }
 
 /// Partial sums per total: lane i takes rows i mod LANES, so the loops
@@ -196,6 +269,7 @@ fn lane_sums<T: Copy + Into<f64>, const K: usize>(
 /// ones give the unweighted bits.
 #[inline(always)]
 fn sums<T: Copy + Into<f64>, const K: usize>(
+    over: &impl RowTotals,
     predictions: &[T],
     targets: &[T],
     weights: Option<&[T]>,
@@ -204,11 +278,11 @@ fn sums<T: Copy + Into<f64>, const K: usize>(
     match weights {
         None => {
             let n = predictions.len().min(targets.len());
-            chunked(n, |r| lane_sums(&predictions[r.clone()], &targets[r], &f))
+            over.total(n, |r| lane_sums(&predictions[r.clone()], &targets[r], &f))
         }
         Some(weights) => {
             let n = predictions.len().min(targets.len()).min(weights.len());
-            chunked(n, |r| {
+            over.total(n, |r| {
                 let (p, t, w) = (&predictions[r.clone()], &targets[r.clone()], &weights[r]);
                 weighted_lane_sums(p, t, w, &f)
             })
@@ -295,6 +369,7 @@ const DEVIATION_LANES: usize = 16;
 /// the lane count, so every SIMD width gives the same bits).
 #[inline(always)]
 fn deviation_sums<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
     predictions: &[T],
     targets: &[T],
     weights: Option<&[T]>,
@@ -302,7 +377,7 @@ fn deviation_sums<T: Copy + Into<f64>>(
     mean_t: f64,
 ) -> [f64; 3] {
     let n = predictions.len().min(targets.len());
-    chunked(n, |r| {
+    over.total(n, |r| {
         let w = weights.map(|w| &w[r.clone()]);
         deviation_sums_in(&predictions[r.clone()], &targets[r], w, pivot, mean_t)
     })
@@ -363,24 +438,29 @@ fn deviation_sums_in<T: Copy + Into<f64>>(
 
 #[inline(always)]
 fn evaluate_body<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
     predictions: &[T],
     targets: &[T],
-    weights: Option<&[T]>,
-    stats: &TargetStats,
-    metric: Metric,
-    linear_scaling: bool,
+    scored: &Scored<T>,
 ) -> (f64, (f64, f64)) {
-    let n = predictions.len();
-    if n == 0 {
+    let &Scored {
+        weights,
+        stats,
+        metric,
+        linear_scaling,
+        pivot,
+    } = scored;
+    if stats.rows == 0 {
         return (f64::INFINITY, (1.0, 0.0));
     }
     // Deviations from the first prediction, a pivot among the values: their
     // sums give the mean and the centred sums in one pass instead of two,
     // and (the pivot being one of the values) the variance loses at most a
     // factor of the row count in relative precision to the shift.
-    let pivot: f64 = predictions[0].into();
+    let pivot: f64 = pivot.unwrap_or_else(|| predictions[0].into());
     let (mean_t, var_t) = (stats.mean, stats.spread);
-    let [sum_d, sum_dt, sum_dd] = deviation_sums(predictions, targets, weights, pivot, mean_t);
+    let [sum_d, sum_dt, sum_dd] =
+        deviation_sums(over, predictions, targets, weights, pivot, mean_t);
     // A non-finite prediction makes its sum non-finite (and so does an
     // overflowing one, whose error would be infinite anyway).
     if !(sum_d.is_finite() && sum_dd.is_finite() && pivot.is_finite()) {
@@ -403,12 +483,12 @@ fn evaluate_body<T: Copy + Into<f64>>(
     };
     let (a, b) = scaling;
     let [sse, sae] = if metric == Metric::Mae {
-        sums(predictions, targets, weights, |p, t| {
+        sums(over, predictions, targets, weights, |p, t| {
             let r = a * p + b - t;
             [r * r, r.abs()]
         })
     } else {
-        let [sse] = sums(predictions, targets, weights, |p, t| {
+        let [sse] = sums(over, predictions, targets, weights, |p, t| {
             let r = a * p + b - t;
             [r * r]
         });

@@ -8,6 +8,7 @@ pub mod fitness;
 pub mod intervals;
 mod pole_verdicts;
 pub mod program_log;
+pub mod row_totals;
 pub mod sampled_poles;
 
 pub use fitness::Metric;

@@ -72,8 +72,12 @@ const MAX_VERDICTS: usize = 1 << 18;
 impl<T: Real + Into<f64>> PoleVerdicts<T> {
     /// Checks on `data`'s rows and box ([`PolePoints::new`]).
     pub(crate) fn new(data: &Dataset<T>) -> Self {
+        Self::at(PolePoints::new(data))
+    }
+
+    pub(crate) fn at(points: PolePoints<T>) -> Self {
         PoleVerdicts {
-            points: PolePoints::new(data),
+            points,
             verdicts: TermMap::default(),
         }
     }
@@ -153,10 +157,10 @@ mod tests {
             .map(|p| !points.free_of_poles(p, &mut PoleScratch::default()))
             .collect();
         assert!(fresh.iter().any(|r| *r) && fresh.iter().any(|r| !*r));
-        let mut evaluator = Evaluator::new(&config, &data);
+        let mut evaluator = Evaluator::new(&config, &data, &target, None);
         for round in 0..2 {
             let scored = evaluator
-                .score(&config, &data, &target, programs.clone(), round)
+                .score(&config, &data, &target, programs.clone(), round, None)
                 .unwrap();
             let refused: Vec<bool> = scored.iter().map(|i| i.fitness == f64::INFINITY).collect();
             assert_eq!(refused, fresh, "round {round}");

@@ -18,13 +18,22 @@ use gpcal_vm::structure::subtree_lengths;
 use gpcal_vm::{Dataset, Instr, Op, Program, Real, ValidProgram};
 use rand::RngExt;
 
-use super::intervals::column_ranges;
+use super::intervals::{Interval, column_ranges};
 use crate::streams::individual_rng;
 
 /// At most this many training rows are checked (evenly spaced), so the check
 /// costs the same on a million rows as on a thousand; as many random points
 /// of the box join them.
 pub const MAX_ROWS: usize = 1024;
+
+/// The rows of `n` the check takes: all, or [`MAX_ROWS`] evenly spaced.
+pub fn picked_rows(n: usize) -> Vec<usize> {
+    if n <= MAX_ROWS {
+        (0..n).collect()
+    } else {
+        (0..MAX_ROWS).map(|i| i * n / MAX_ROWS).collect()
+    }
+}
 
 /// The points a run's programs are checked on.
 pub struct PolePoints<T> {
@@ -53,17 +62,17 @@ impl<T: Real + Into<f64>> PolePoints<T> {
     /// [`MAX_ROWS`] points drawn uniformly from the box the rows span, from a
     /// fixed stream: the same points for any seed or thread count.
     pub fn new(data: &Dataset<T>) -> Self {
-        let n = data.rows();
-        let picked: Vec<usize> = if n <= MAX_ROWS {
-            (0..n).collect()
-        } else {
-            (0..MAX_ROWS).map(|i| i * n / MAX_ROWS).collect()
-        };
-        let (names, mut columns) = data.select_rows(&picked).into_parts();
-        let ranges = column_ranges(data.columns());
+        let rows = data.select_rows(&picked_rows(data.rows()));
+        Self::from_rows(rows, &column_ranges(data.columns()))
+    }
+
+    /// The points of data whose rows [`picked_rows`] picks are `rows` and
+    /// whose box is `ranges` (a data-parallel run gathers both from its ranks).
+    pub fn from_rows(rows: Dataset<T>, ranges: &[Interval]) -> Self {
+        let (names, mut columns) = rows.into_parts();
         let mut rng = individual_rng(0x504f_4c45_5f42_4f58, 0, 0);
         for _ in 0..MAX_ROWS {
-            for (column, range) in columns.iter_mut().zip(&ranges) {
+            for (column, range) in columns.iter_mut().zip(ranges) {
                 let v = if range.hi > range.lo {
                     rng.random_range(range.lo..=range.hi)
                 } else {

@@ -10,6 +10,8 @@ use gpcal_vm::{Dataset, Program, Real, ValidProgram};
 use nalgebra::{DMatrix, DVector};
 use normal_equations::{NormalScratch, jacobian_normal_equations};
 
+use crate::evaluation::row_totals::{RowTotals, Whole};
+
 /// How much local search a run does.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LocalSearch {
@@ -92,18 +94,38 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
+    optimise_constants_over(
+        &Whole, scratch, program, data, target, sample, iterations, scaling,
+    )
+}
+
+/// [`optimise_constants_in`] with its totals over rows made by `over`: for
+/// a data-parallel run's shard, over every rank's rows (collective; a
+/// `sample` is then the same gathered rows on every rank).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
+    over: &impl RowTotals,
+    scratch: &mut SearchScratch<T>,
+    program: &ValidProgram,
+    data: &Dataset<T>,
+    target: &[f64],
+    sample: Option<(&Dataset<T>, &[f64])>,
+    iterations: usize,
+    scaling: bool,
+) -> Optimised {
     let k = program.constants().len();
-    let rows = data.rows();
+    let rows = over.total_rows(data.rows());
     let cost_per_pass = (program.len() * rows) as u64;
-    let (jacobian_data, jacobian_target) = sample
-        .filter(|(d, t)| d.rows() > 0 && d.rows() == t.len())
-        .unwrap_or((data, target));
-    let jacobian_pass = (program.len() * jacobian_data.rows()) as u64;
-    let to_full = rows as f64 / jacobian_data.rows().max(1) as f64;
+    let sample = sample.filter(|(d, t)| d.rows() > 0 && d.rows() == t.len());
+    let jacobian_rows = sample.map_or(rows, |(d, _)| d.rows());
+    let jacobian_pass = (program.len() * jacobian_rows) as u64;
+    let to_full = rows as f64 / jacobian_rows.max(1) as f64;
     // Scaling by 1 (no sample) is exact, so one path serves both.
     let normal_equations = |scratch: &mut NormalScratch<T>, at: &ValidProgram, line| {
-        let (normal, gradient) =
-            jacobian_normal_equations(scratch, at, jacobian_data, jacobian_target, scaling, line);
+        let (normal, gradient) = match sample {
+            Some((d, t)) => jacobian_normal_equations(&Whole, scratch, at, d, t, scaling, line),
+            None => jacobian_normal_equations(over, scratch, at, data, target, scaling, line),
+        };
         (normal * to_full, gradient * to_full)
     };
     let unchanged = |node_evals| Optimised {
@@ -121,18 +143,18 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
     } = scratch;
     // The start's values set the scaling and the cost; then every trial
     // reuses the buffer (each evaluation overwrites all of it).
-    values.resize(rows, T::ZERO);
+    values.resize(data.rows(), T::ZERO);
     if current.evaluate(data, values, vm_scratch).is_err() {
         return unchanged(0);
     }
     // With row weights (the data's), every sum below counts each row by its weight.
     let weights = data.weights();
     let mut line = if scaling {
-        weighted_line(values, target, weights)
+        weighted_line(over, values, target, weights)
     } else {
         (1.0, 0.0)
     };
-    let mut cost = sse(values, target, weights, line);
+    let mut cost = sse(over, values, target, weights, line);
     let (mut normal, mut gradient) = normal_equations(scratch, &current, line);
     let mut node_evals = cost_per_pass + jacobian_pass;
     let p = k + if scaling { 2 } else { 0 };
@@ -177,7 +199,7 @@ pub fn optimise_constants_in<T: Real + Into<f64>>(
             break;
         }
         node_evals += cost_per_pass;
-        let trial_cost = sse(values, target, weights, trial_line);
+        let trial_cost = sse(over, values, target, weights, trial_line);
         if !(trial_cost.is_finite() && trial_cost < cost) {
             (lambda, growth) = (lambda * growth, growth * 2.0);
             continue;
@@ -233,8 +255,23 @@ const STEP_TOLERANCE: f64 = 1e-8;
 const LANES: usize = 32;
 
 /// Sum of squared residuals `a v + b - t` (each times its row's weight when
-/// weighted), in [`LANES`] partial sums.
+/// weighted), chunk by chunk ([`RowTotals`]).
 fn sse<T: Real + Into<f64>>(
+    over: &impl RowTotals,
+    values: &[T],
+    target: &[f64],
+    weights: Option<&[T]>,
+    line: (f64, f64),
+) -> f64 {
+    let [total] = over.total(values.len(), |r| {
+        let w = weights.map(|w| &w[r.clone()]);
+        [chunk_sse(&values[r.clone()], &target[r], w, line)]
+    });
+    total
+}
+
+/// [`sse`] over one chunk, in [`LANES`] partial sums.
+fn chunk_sse<T: Real + Into<f64>>(
     values: &[T],
     target: &[f64],
     weights: Option<&[T]>,
@@ -278,42 +315,54 @@ fn sse<T: Real + Into<f64>>(
 
 /// The weighted least-squares `(slope, intercept)` of `target` on `values`,
 /// or [`least_squares_line`] without weights.
+///
+/// Totals chunk by chunk ([`RowTotals`]): the means first, then the
+/// centred sums.
 fn weighted_line<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
     values: &[T],
     target: &[f64],
     weights: Option<&[T]>,
 ) -> (f64, f64) {
-    let Some(weights) = weights else {
-        return least_squares_line(values, target);
+    let n = values.len();
+    let w = |i: usize| -> f64 { weights.map_or(1.0, |w| w[i].into()) };
+    let [total, sum_v, sum_t] = over.total(n, |r| {
+        r.fold([0.0; 3], |[w_sum, v_sum, t_sum], i| match weights {
+            Some(_) => [
+                w_sum + w(i),
+                v_sum + w(i) * values[i].into(),
+                t_sum + w(i) * target[i],
+            ],
+            None => [w_sum, v_sum + values[i].into(), t_sum + target[i]],
+        })
+    });
+    let total = match weights {
+        Some(_) => total,
+        None => over.total_rows(n).max(1) as f64,
     };
-    let w = |i: usize| -> f64 { weights[i].into() };
-    let total: f64 = (0..values.len()).map(w).sum();
-    let mean_v = (0..values.len())
-        .map(|i| w(i) * values[i].into())
-        .sum::<f64>()
-        / total;
-    let mean_t = (0..values.len()).map(|i| w(i) * target[i]).sum::<f64>() / total;
-    let (mut cov, mut var) = (0.0, 0.0);
-    for (i, (v, t)) in values.iter().map(|&v| v.into()).zip(target).enumerate() {
-        cov += w(i) * (v - mean_v) * (t - mean_t);
-        var += w(i) * (v - mean_v) * (v - mean_v);
-    }
+    let (mean_v, mean_t) = (sum_v / total, sum_t / total);
+    let [cov, var] = over.total(n, |r| {
+        r.fold([0.0; 2], |[cov, var], i| {
+            let (v, t) = (values[i].into(), target[i]);
+            match weights {
+                Some(_) => [
+                    cov + w(i) * (v - mean_v) * (t - mean_t),
+                    var + w(i) * (v - mean_v) * (v - mean_v),
+                ],
+                None => [
+                    cov + (v - mean_v) * (t - mean_t),
+                    var + (v - mean_v) * (v - mean_v),
+                ],
+            }
+        })
+    });
     let slope = if var > 0.0 { cov / var } else { 0.0 };
     (slope, mean_t - slope * mean_v)
 }
 
 /// The least-squares `(slope, intercept)` of `target` on `values`.
 pub fn least_squares_line<T: Copy + Into<f64>>(values: &[T], target: &[f64]) -> (f64, f64) {
-    let n = values.len().max(1) as f64;
-    let mean_v = values.iter().map(|&v| v.into()).sum::<f64>() / n;
-    let mean_t = target.iter().sum::<f64>() / n;
-    let (mut cov, mut var) = (0.0, 0.0);
-    for (v, t) in values.iter().map(|&v| v.into()).zip(target) {
-        cov += (v - mean_v) * (t - mean_t);
-        var += (v - mean_v) * (v - mean_v);
-    }
-    let slope = if var > 0.0 { cov / var } else { 0.0 };
-    (slope, mean_t - slope * mean_v)
+    weighted_line(&Whole, values, target, None)
 }
 
 #[cfg(test)]

@@ -19,6 +19,8 @@ use gpcal_vm::gradient::{GradientScratch, JacobianBlock, JacobianSink, constant_
 use gpcal_vm::{BLOCK, Dataset, Real, SimdLevel, ValidProgram};
 use nalgebra::{DMatrix, DVector};
 
+use crate::evaluation::row_totals::RowTotals;
+
 /// Partial sums per entry of the Gram matrix (one f64 vector on AVX-512).
 const LANES: usize = 8;
 /// Columns per side of a tile: sixteen sums (in passes on AVX2, see above).
@@ -44,6 +46,7 @@ pub(crate) struct NormalScratch<T> {
 /// weights `W` (the data's) they are `J^T W J` and `J^T W r`: every column's
 /// row is scaled by `sqrt(w)` before the Gram sums.
 pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
+    over: &impl RowTotals,
     scratch: &mut NormalScratch<T>,
     program: &ValidProgram,
     data: &Dataset<T>,
@@ -68,10 +71,6 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
             .tiles
             .resize(tiles_per_side * tiles_per_side, ZERO_TILE);
     }
-    if data.rows() == 0 {
-        scratch.tiles.fill(ZERO_TILE);
-    }
-    let rows = 0..data.rows();
     let (gradient, columns, tiles) = (
         &mut scratch.gradient,
         &mut scratch.columns[..],
@@ -90,42 +89,61 @@ pub(crate) fn jacobian_normal_equations<T: Real + Into<f64>>(
         tiles_per_side,
         columns,
         tiles,
+        first: 0,
     };
-    match SimdLevel::detect() {
-        SimdLevel::Avx512 => constant_jacobian_blocks(
-            gradient,
-            program,
-            data,
-            rows,
-            &mut Fused::<_, 8, 4>(&mut gram),
-        ),
-        SimdLevel::Avx2 => constant_jacobian_blocks(
-            gradient,
-            program,
-            data,
-            rows,
-            &mut Fused::<_, 4, 2>(&mut gram),
-        ),
-        SimdLevel::Baseline => {
-            constant_jacobian_blocks(gradient, program, data, rows, &mut Plain(&mut gram))
+    // Per chunk of rows ([`RowTotals`]): the Gram entries `(c1, c2)`,
+    // `c1 <= c2 < p`, then `(c, p)` for `c < p` (the gradient's).
+    let level = SimdLevel::detect();
+    let mut entries = vec![0.0; p * (p + 1) / 2 + p];
+    over.totals(data.rows(), &mut entries, &mut |rows, out| {
+        gram.first = rows.start;
+        if rows.is_empty() {
+            gram.tiles.fill(ZERO_TILE);
         }
-    }
-    let entry = |c1: usize, c2: usize| -> f64 {
-        let (t1, t2) = (c1 / TILE, c2 / TILE);
-        gram.tiles[t1 * tiles_per_side + t2][c1 % TILE][c2 % TILE]
-            .iter()
-            .sum()
-    };
+        match level {
+            SimdLevel::Avx512 => constant_jacobian_blocks(
+                gradient,
+                program,
+                data,
+                rows,
+                &mut Fused::<_, 8, 4>(&mut gram),
+            ),
+            SimdLevel::Avx2 => constant_jacobian_blocks(
+                gradient,
+                program,
+                data,
+                rows,
+                &mut Fused::<_, 4, 2>(&mut gram),
+            ),
+            SimdLevel::Baseline => {
+                constant_jacobian_blocks(gradient, program, data, rows, &mut Plain(&mut gram))
+            }
+        }
+        let entry = |c1: usize, c2: usize| -> f64 {
+            let (t1, t2) = (c1 / TILE, c2 / TILE);
+            gram.tiles[t1 * tiles_per_side + t2][c1 % TILE][c2 % TILE]
+                .iter()
+                .sum()
+        };
+        let pairs = (0..p).flat_map(|c1| (c1..p).map(move |c2| (c1, c2)));
+        let along = (0..p).map(|c| (c, p));
+        for (slot, (c1, c2)) in out.iter_mut().zip(pairs.chain(along)) {
+            *slot = entry(c1, c2);
+        }
+    });
     let factor = |c: usize| if c < k { line.0 } else { 1.0 };
     let mut normal = DMatrix::zeros(p, p);
     let mut along = DVector::zeros(p);
+    let mut next = entries.iter();
     for c1 in 0..p {
         for c2 in c1..p {
-            let v = factor(c1) * factor(c2) * entry(c1, c2);
+            let v = factor(c1) * factor(c2) * next.next().unwrap();
             normal[(c1, c2)] = v;
             normal[(c2, c1)] = v;
         }
-        along[c1] = factor(c1) * entry(c1, p);
+    }
+    for c1 in 0..p {
+        along[c1] = factor(c1) * next.next().unwrap();
     }
     (normal, along)
 }
@@ -142,6 +160,8 @@ struct Gram<'a, T> {
     columns: &'a mut [f64],
     /// Upper-triangle tiles `(t1, t2)`, `t1 <= t2`, at `t1 * tiles_per_side + t2`.
     tiles: &'a mut [Tile],
+    /// The first row of the chunk being summed (blocks' offsets are from it).
+    first: usize,
 }
 
 /// Sink for CPUs with FMA: every product fuses into its sum; a tile is
@@ -194,7 +214,8 @@ impl<T: Real + Into<f64>> Gram<'_, T> {
             out[len..].fill(0.0);
             next += 2;
         }
-        let target = &self.target[block.offset..block.offset + len];
+        let at = self.first + block.offset;
+        let target = &self.target[at..at + len];
         let out = &mut self.columns[range(next)];
         for ((r, &v), &t) in out.iter_mut().zip(block.values).zip(target) {
             *r = a * v.into() + b - t;
@@ -202,7 +223,7 @@ impl<T: Real + Into<f64>> Gram<'_, T> {
         out[len..].fill(0.0);
         if let Some((weights, roots)) = &mut self.weights {
             let roots = &mut roots[..len];
-            widen(&weights[block.offset..block.offset + len], roots);
+            widen(&weights[at..at + len], roots);
             roots.iter_mut().for_each(|r| *r = r.sqrt());
             for c in 0..=next {
                 let column = &mut self.columns[c * BLOCK..c * BLOCK + len];
@@ -286,16 +307,23 @@ fn widen<T: Real + Into<f64>>(from: &[T], to: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::evaluation::row_totals::Whole;
     use gpcal_vm::gradient::constant_jacobian;
     use gpcal_vm::infix::parse;
 
     /// The tiled, block-by-block sums equal `J^T J` and `J^T r` formed
     /// directly from the whole Jacobian (to rounding), with and without scaling,
-    /// over a row count that leaves a partial block and a partial lane group.
+    /// over row counts that leave a partial block and a partial lane group.
     #[test]
     fn matches_the_normal_equations_of_the_whole_jacobian() {
+        // One chunk of rows, and several (the last partial).
+        for n in [1037, 2 * crate::evaluation::fitness::SUM_CHUNK + 1037] {
+            matches_the_whole_jacobian_over(n);
+        }
+    }
+
+    fn matches_the_whole_jacobian_over(n: usize) {
         let names = vec!["x".to_string(), "y".to_string()];
-        let n = 1037;
         let x: Vec<f64> = (0..n).map(|i| i as f64 / 200.0 - 2.5).collect();
         let y: Vec<f64> = (0..n).map(|i| ((i * 7) % 11) as f64 * 0.3 - 1.0).collect();
         let target: Vec<f64> = x.iter().zip(&y).map(|(a, b)| a.sin() * b + 0.3).collect();
@@ -335,6 +363,7 @@ mod tests {
             let weight = |i: usize| weights.map_or(1.0, |w| w[i]);
             let dot = |u: &[f64], v: &[f64]| (0..n).map(|i| weight(i) * u[i] * v[i]).sum::<f64>();
             let (normal, along) = jacobian_normal_equations(
+                &Whole,
                 &mut NormalScratch::default(),
                 &program,
                 data,
@@ -382,6 +411,7 @@ mod tests {
         let target = |n: usize| (0..n).map(|i| i as f64 * 0.01).collect::<Vec<f64>>();
         let mut reused = NormalScratch::default();
         jacobian_normal_equations(
+            &Whole,
             &mut reused,
             &large,
             &big_rows,
@@ -392,6 +422,7 @@ mod tests {
         for (data, n) in [(&few_rows, 93), (&data_of(0), 0)] {
             for scaling in [false, true] {
                 let fresh = jacobian_normal_equations(
+                    &Whole,
                     &mut NormalScratch::default(),
                     &small,
                     data,
@@ -400,6 +431,7 @@ mod tests {
                     (0.9, 0.3),
                 );
                 let again = jacobian_normal_equations(
+                    &Whole,
                     &mut reused,
                     &small,
                     data,

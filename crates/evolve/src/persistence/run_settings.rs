@@ -64,7 +64,13 @@ pub fn run_settings<T: Real + Into<f64>>(
                 config.initialisation, config.pole_check
             ),
         ),
-        ("data", data_digest(data, target)),
+        (
+            "data",
+            data_digest(data.rows(), &digest_rows(data.rows()), |rows| {
+                let target = rows.iter().map(|&r| target[r]).collect();
+                (data.select_rows(rows), target)
+            }),
+        ),
     ];
     entries
         .into_iter()
@@ -106,16 +112,49 @@ pub fn differences(checkpoint: &[(String, String)], run: &[(String, String)]) ->
         .collect()
 }
 
-/// `R rows x C columns, digest H`: FNV-1a over the bits of up to
-/// [`DIGEST_ROWS`] evenly spaced rows of every column and the target.
-fn data_digest<T: Real + Into<f64>>(data: &Dataset<T>, target: &[T]) -> String {
-    let rows = data.rows();
-    let step = rows.div_ceil(DIGEST_ROWS).max(1);
+/// [`run_settings`] of a data-parallel run, the data digest over every
+/// rank's rows (`data` and `target` this rank's). Collective.
+pub fn run_settings_sharded<T: Real + Into<f64>>(
+    config: &Config,
+    data: &Dataset<T>,
+    target: &[T],
+    shard: &crate::shards::Shard,
+) -> Vec<(String, String)> {
+    let mut settings = run_settings(config, &data.select_rows(&[]), &[]);
+    let rows = shard.total_rows();
+    let digest = data_digest(rows, &digest_rows(rows), |wanted| {
+        shard.gather_rows(data, target, wanted)
+    });
+    if let Some((_, value)) = settings.iter_mut().find(|(name, _)| name == "data") {
+        *value = digest;
+    }
+    settings
+}
+
+/// The rows the digest of `rows` rows reads: up to [`DIGEST_ROWS`], evenly spaced.
+fn digest_rows(rows: usize) -> Vec<usize> {
+    (0..rows)
+        .step_by(rows.div_ceil(DIGEST_ROWS).max(1))
+        .collect()
+}
+
+/// `R rows x C columns, digest H`: FNV-1a over the bits of the rows `picked`
+/// ([`digest_rows`]) of every column and the target, which `fetch` gives.
+fn data_digest<T: Real + Into<f64>>(
+    rows: usize,
+    picked: &[usize],
+    fetch: impl FnOnce(&[usize]) -> (Dataset<T>, Vec<T>),
+) -> String {
+    let (data, target) = fetch(picked);
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
     // Weights are part of the data (unweighted runs keep their old digest).
-    let columns = data.columns().iter().map(Vec::as_slice).chain([target]);
+    let columns = data
+        .columns()
+        .iter()
+        .map(Vec::as_slice)
+        .chain([&target[..]]);
     for column in columns.chain(data.weights()) {
-        for value in column.iter().step_by(step) {
+        for value in column {
             for byte in Into::<f64>::into(*value).to_bits().to_le_bytes() {
                 hash = (hash ^ u64::from(byte)).wrapping_mul(0x0000_0100_0000_01b3);
             }

@@ -4,7 +4,7 @@
 use gpcal_vm::Real;
 
 use super::Problem;
-use super::front::{FrontEntry, Selection, score_front, select};
+use super::front::{FrontEntry, Scorer, Selection, score_front_with, select};
 use crate::algorithm::{EngineError, RunState, RunSummary, run_resumable};
 use crate::config::Config;
 use crate::model::{Model, ModelError, Scores};
@@ -63,6 +63,27 @@ impl Regression {
         summary: RunSummary,
         selection: Selection,
     ) -> Result<Regression, FitError> {
+        let train = |m: &Model| m.score(&problem.train, &problem.train_target);
+        let test = problem
+            .test
+            .as_ref()
+            .map(|(data, target)| move |m: &Model| m.score(data, target));
+        Self::scored_by(
+            summary,
+            selection,
+            &train,
+            test.as_ref().map(|f| f as &Scorer),
+        )
+    }
+
+    /// [`Regression::from_run`] with the scores of a model on the training
+    /// and test rows from `train` and `test`.
+    pub(crate) fn scored_by(
+        summary: RunSummary,
+        selection: Selection,
+        train: &Scorer,
+        test: Option<&Scorer>,
+    ) -> Result<Regression, FitError> {
         let as_model = |i: &crate::Individual| Model {
             program: i.program.clone(),
             scaling: i.scaling,
@@ -72,15 +93,11 @@ impl Regression {
             // Nothing finite was ever seen; the run's best still stands as the model.
             members.push(as_model(&summary.best));
         }
-        let front = score_front(&members, problem)?;
+        let front = score_front_with(&members, train, test)?;
         let chosen = select(&front, selection).expect("the front has a member");
         let model = front[chosen].model.clone();
-        let train_scores = model.score(&problem.train, &problem.train_target)?;
-        let test_scores = problem
-            .test
-            .as_ref()
-            .map(|(data, target)| model.score(data, target))
-            .transpose()?;
+        let train_scores = train(&model)?;
+        let test_scores = test.map(|score| score(&model)).transpose()?;
         Ok(Regression {
             model,
             summary,

@@ -3,11 +3,9 @@
 //! as printed, what the member predicts), scored on every training and test
 //! row, PySR's score, the member a stated rule picks, and the hall-of-fame CSV.
 
-use gpcal_vm::{Instr, Op, Program, Real, infix};
+use gpcal_vm::{Instr, Op, Program, infix};
 
 use crate::model::{Model, ModelError, Scores};
-
-use super::Problem;
 
 /// Which front member becomes the model.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -97,20 +95,21 @@ pub fn scaled_formula(model: &Model) -> Program {
     program.simplify()
 }
 
-/// The front of `members` (sorted by length), each scored on `problem`'s rows.
-pub fn score_front<T: Real + Into<f64>>(
+/// How a model is scored on a part of the rows.
+pub(crate) type Scorer<'a> = dyn Fn(&Model) -> Result<Scores, ModelError> + 'a;
+
+/// The front of `members` (sorted by length), each scored on the training
+/// rows by `train` and (when there are any) the test rows by `test`.
+pub(crate) fn score_front_with(
     members: &[Model],
-    problem: &Problem<T>,
+    train: &Scorer,
+    test: Option<&Scorer>,
 ) -> Result<Vec<FrontEntry>, ModelError> {
     let mse = |s: Scores| s.rmse * s.rmse;
     let mut entries: Vec<FrontEntry> = Vec::with_capacity(members.len());
     for model in members {
-        let train = model.score(&problem.train, &problem.train_target)?;
-        let test = problem
-            .test
-            .as_ref()
-            .map(|(data, target)| model.score(data, target))
-            .transpose()?;
+        let train = train(model)?;
+        let test = test.map(|score| score(model)).transpose()?;
         let mse_train = mse(train);
         let score = match entries.last() {
             Some(previous) if model.program.len() > previous.length => {

@@ -24,6 +24,7 @@ mod front;
 mod problem;
 mod report;
 mod settings;
+mod sharded;
 mod split;
 
 pub use fit::{FitError, Regression, fit};
@@ -31,6 +32,7 @@ pub use front::{DISPLAY_DIGITS, FrontEntry, Selection, hall_of_fame_csv, scaled_
 pub use problem::{Problem, ProblemSpec};
 pub use report::{IslandsReport, RegressionReport, peak_memory_bytes};
 pub use settings::{ConstantsChoice, Init, InitialWeights, RegressionSettings};
+pub use sharded::{ProblemShard, fit_sharded, read_problem_shard};
 pub use split::{RowRange, RowSplit, Split};
 
 use crate::config::{Config, ConfigError};
@@ -50,7 +52,7 @@ pub enum ProblemError {
 }
 
 impl ProblemError {
-    fn new(field: &'static str, message: String) -> ProblemError {
+    pub(crate) fn new(field: &'static str, message: String) -> ProblemError {
         ProblemError::Setting(ConfigError { field, message })
     }
 }

@@ -224,12 +224,22 @@ fn input_names<T: Real>(
     spec: &ProblemSpec,
     target_index: usize,
 ) -> Result<(Vec<String>, Vec<String>), ProblemError> {
+    input_names_with(table.names(), |k| table.is_numeric(k), spec, target_index)
+}
+
+/// [`input_names`] of a table with columns `names`, `numeric` saying which are numbers.
+pub(super) fn input_names_with(
+    names: &[String],
+    numeric: impl Fn(usize) -> bool,
+    spec: &ProblemSpec,
+    target_index: usize,
+) -> Result<(Vec<String>, Vec<String>), ProblemError> {
     let Some(list) = &spec.inputs else {
         // Every numeric column but the target; text columns (ids, notes) are left out.
-        let (numeric, text): (Vec<usize>, Vec<usize>) = (0..table.names().len())
+        let (numeric, text): (Vec<usize>, Vec<usize>) = (0..names.len())
             .filter(|&k| k != target_index)
-            .partition(|&k| table.is_numeric(k));
-        let name = |k: &usize| table.names()[*k].clone();
+            .partition(|&k| numeric(k));
+        let name = |k: &usize| names[*k].clone();
         return Ok((
             numeric.iter().map(name).collect(),
             text.iter().map(name).collect(),

@@ -86,12 +86,43 @@ impl RowSplit {
         if self.test_rows.is_some() && self.holdout.is_some() {
             return Err(fail("holdout", "and test rows cannot both be given".into()));
         }
+        if let (None, Some(f)) = (self.test_rows, self.holdout) {
+            let train = self
+                .train_rows
+                .map(|r| r.within(rows, "train_rows"))
+                .transpose()?;
+            let split = self.held_out(train.unwrap_or(0..rows), f)?;
+            if split.train.is_empty() {
+                return Err(fail("train_rows", "no training rows".into()));
+            }
+            return Ok(split);
+        }
+        let (train, test) = self.ranges(rows)?;
+        Ok(Split {
+            train: train.into_iter().flatten().collect(),
+            test: test.collect(),
+        })
+    }
+
+    /// The split of `rows` rows as ranges: the training rows (one range, or
+    /// the rows before and after the test rows) and the test rows. A random
+    /// holdout has no ranges: refused, naming the setting.
+    pub fn ranges(&self, rows: usize) -> Result<(Vec<Range<usize>>, Range<usize>), ConfigError> {
+        if self.test_rows.is_some() && self.holdout.is_some() {
+            return Err(fail("holdout", "and test rows cannot both be given".into()));
+        }
+        if self.holdout.is_some() {
+            return Err(fail(
+                "holdout",
+                "draws rows from all over the file: give test rows (a range) instead".into(),
+            ));
+        }
         let train = self
             .train_rows
             .map(|r| r.within(rows, "train_rows"))
             .transpose()?;
-        let split = match (self.test_rows, self.holdout) {
-            (Some(t), _) => {
+        let (train, test) = match self.test_rows {
+            Some(t) => {
                 let test = t.within(rows, "test_rows")?;
                 if let Some(train) = &train
                     && train.start < test.end
@@ -106,24 +137,20 @@ impl RowSplit {
                     ));
                 }
                 let train = match train {
-                    Some(r) => r.collect(),
-                    None => (0..rows).filter(|r| !test.contains(r)).collect(),
+                    Some(r) => vec![r],
+                    None => [0..test.start, test.end..rows]
+                        .into_iter()
+                        .filter(|r| !r.is_empty())
+                        .collect(),
                 };
-                Split {
-                    train,
-                    test: test.collect(),
-                }
+                (train, test)
             }
-            (None, Some(f)) => self.held_out(train.unwrap_or(0..rows), f)?,
-            (None, None) => Split {
-                train: train.unwrap_or(0..rows).collect(),
-                test: Vec::new(),
-            },
+            None => (vec![train.unwrap_or(0..rows)], 0..0),
         };
-        if split.train.is_empty() {
+        if train.iter().all(|r| r.is_empty()) {
             return Err(fail("train_rows", "no training rows".into()));
         }
-        Ok(split)
+        Ok((train, test))
     }
 
     /// A random `fraction` of `rows` held out, drawn from the seed.

@@ -6,3 +6,5 @@ mod fuzz_corpus;
 mod operators_keep_programs_valid;
 mod regression_front;
 mod row_weights;
+mod sharded;
+mod sharded_regression;
