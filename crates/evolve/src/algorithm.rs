@@ -128,10 +128,7 @@ pub fn run_sharded<T: Real + Into<f64>>(
 
 /// What must hold on this rank before a sharded run's first collective
 /// call: the same everywhere or said by every rank.
-fn sharded_inputs<T>(config: &Config, data: &Dataset<T>, target: &[T]) -> Result<(), String>
-where
-    T: Real,
-{
+fn sharded_inputs<T: Real>(data: &Dataset<T>, target: &[T]) -> Result<(), String> {
     if target.len() != data.rows() {
         return Err(format!(
             "the target has {} values but the rank's rows are {}",
@@ -176,7 +173,7 @@ pub(crate) fn run_with<T: Real + Into<f64>>(
     shard: Option<&Shard>,
 ) -> Result<RunSummary, EngineError> {
     if let Some(shard) = shard {
-        agree(shard, sharded_inputs(config, data, target))?;
+        agree(shard, sharded_inputs(data, target))?;
     }
     if config.population_size == 0 {
         return Err(EngineError::EmptyPopulation);

@@ -43,6 +43,17 @@ pub struct IslandSettings {
     pub migrants: usize,
 }
 
+/// Rare enough migrations that islands explore apart, often enough that a
+/// good find spreads; a few programs, their best.
+impl Default for IslandSettings {
+    fn default() -> Self {
+        IslandSettings {
+            interval: 10,
+            migrants: 5,
+        }
+    }
+}
+
 impl IslandSettings {
     /// Refused unless islands of `config`'s population can trade this way,
     /// naming the setting as the command line does (`migration_interval`).

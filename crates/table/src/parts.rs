@@ -262,7 +262,8 @@ mod tests {
             }
             lines_before += part.lines;
         }
-        assert_eq!(errors, [whole.clone()]);
+        assert_eq!(errors.len(), 1);
+        assert_eq!(errors[0], whole);
         assert!(whole.contains("line 72"), "{whole}");
     }
 }

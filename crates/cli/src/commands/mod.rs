@@ -18,6 +18,8 @@ pub mod ik;
 pub mod import;
 pub mod launcher;
 #[cfg(feature = "mpi")]
+pub mod mpi_collective;
+#[cfg(feature = "mpi")]
 pub mod mpi_job;
 pub mod plan;
 pub mod pose_io;
@@ -25,6 +27,8 @@ pub mod predict;
 pub mod progress;
 pub mod regress;
 pub mod regress_args;
+#[cfg(feature = "mpi")]
+pub mod regress_data;
 #[cfg(feature = "mpi")]
 pub mod regress_islands;
 pub mod reregister;

@@ -17,9 +17,14 @@ use super::regress_args::RegressArgs;
 use crate::output::{Outputs, write_now};
 
 pub fn run_regress(args: RegressArgs) -> Result<()> {
-    if args.distributed.is_some() {
+    if let Some(mode) = args.distributed {
         #[cfg(feature = "mpi")]
-        return super::regress_islands::run(args);
+        return match mode {
+            super::regress_args::Distributed::Islands => super::regress_islands::run(args),
+            super::regress_args::Distributed::Data => super::regress_data::run(args),
+        };
+        #[cfg(not(feature = "mpi"))]
+        let _ = mode;
         #[cfg(not(feature = "mpi"))]
         anyhow::bail!(
             "--distributed needs a gpcal built with the `mpi` feature (cargo build --release --features mpi)"
@@ -47,7 +52,8 @@ pub(super) struct Prepared<T> {
     pub config: gpcal_evolve::Config,
 }
 
-pub(super) fn prepare<T: gpcal_vm::Real + Into<f64>>(args: &RegressArgs) -> Result<Prepared<T>> {
+/// The files a run reads and writes, checked before any is read.
+pub(super) fn outputs_of(args: &RegressArgs) -> Result<Outputs> {
     let mut outputs = Outputs::new();
     outputs
         .input("--data", &args.data)
@@ -57,6 +63,11 @@ pub(super) fn prepare<T: gpcal_vm::Real + Into<f64>>(args: &RegressArgs) -> Resu
         .output_opt("--output", args.output.as_deref())?
         .output_opt("--report", args.report.as_deref())?
         .output_opt("--front", args.front.as_deref())?;
+    Ok(outputs)
+}
+
+pub(super) fn prepare<T: gpcal_vm::Real + Into<f64>>(args: &RegressArgs) -> Result<Prepared<T>> {
+    let outputs = outputs_of(args)?;
     let settings = args.settings()?;
     let table = gpcal_table::read_table::<T>(&args.data)?;
     let problem = Problem::from_table(table, &args.spec()).map_err(problem_error)?;
@@ -106,17 +117,35 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     )
     .map_err(|e| fit_error(e.into(), args.resume.as_deref()))?;
     progress.finish();
-    conclude(&args, prepared, summary, started, fit_started, None)
+    let result = Regression::from_run(&prepared.problem, summary, prepared.settings.selection)
+        .map_err(|e| fit_error(e, None))?;
+    conclude(
+        &args,
+        prepared,
+        result,
+        started,
+        fit_started,
+        Distribution::None,
+    )
+}
+
+/// How a run was spread over processes, for its report.
+pub(super) enum Distribution {
+    None,
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    Islands(gpcal_evolve::regression::IslandsReport),
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    Data(gpcal_evolve::regression::DataParallelReport),
 }
 
 /// The model the finished run gives, printed, and every output written.
 pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
     args: &RegressArgs,
     prepared: Prepared<T>,
-    summary: gpcal_evolve::RunSummary,
+    result: Regression,
     started: Instant,
     fit_started: Instant,
-    islands: Option<gpcal_evolve::regression::IslandsReport>,
+    distribution: Distribution,
 ) -> Result<()> {
     let Prepared {
         mut outputs,
@@ -124,8 +153,6 @@ pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
         problem,
         config,
     } = prepared;
-    let result = Regression::from_run(&problem, summary, settings.selection)
-        .map_err(|e| fit_error(e, None))?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
     let wall = started.elapsed().as_secs_f64();
     print_result(&result, &problem.inputs, args.export)?;
@@ -147,7 +174,11 @@ pub(super) fn conclude<T: gpcal_vm::Real + Into<f64>>(
             args.search.seed,
             problem.column_bytes,
         );
-        report.islands = islands;
+        match distribution {
+            Distribution::None => {}
+            Distribution::Islands(traded) => report.islands = Some(traded),
+            Distribution::Data(shared) => report.data_parallel = Some(shared),
+        }
         outputs.stage(path, report.to_json());
     }
     outputs.commit()
@@ -188,7 +219,7 @@ pub(super) fn read_checkpoint(path: &std::path::Path) -> Result<gpcal_evolve::Ru
 }
 
 /// Notes on what the problem left out: text columns, rows with invalid cells.
-fn note_left_out<T>(args: &RegressArgs, problem: &Problem<T>) {
+pub(super) fn note_left_out<T>(args: &RegressArgs, problem: &Problem<T>) {
     if !problem.text_columns.is_empty() {
         note!(
             "note: {}: left out of the inputs, not numbers: {}",

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use gpcal_evolve::islands::IslandSettings;
 use gpcal_evolve::regression::{
     ConstantsChoice, InitialWeights, ProblemSpec, RegressionSettings, RowRange, RowSplit, Selection,
 };
@@ -134,32 +135,63 @@ pub struct RegressArgs {
     #[arg(long, default_value = "best")]
     pub select: Selection,
     /// Share the run among MPI ranks (`mpirun -n P gpcal regress
-    /// --distributed islands ...`, a build with the `mpi` feature):
-    /// `islands`, each rank evolves a population of its own (seeded from
-    /// --seed and its rank) on all the rows, sending its best to the next
-    /// rank on a ring every --migration-interval generations; the model is
-    /// the best over the islands, the same for the same rank count. Rank 0
-    /// prints and writes every output; --checkpoint holds every island and
-    /// resumes with as many ranks.
+    /// --distributed MODE ...`, a build with the `mpi` feature). `islands`:
+    /// each rank evolves a population of its own (seeded from --seed and its
+    /// rank) on all the rows, sending its best to the next rank on a ring
+    /// every --migration-interval generations; the model is the best over
+    /// the islands, the same for the same rank count; --checkpoint holds
+    /// every island and resumes with as many ranks. `data`: one population,
+    /// the rows shared among the ranks: each reads only its part of the file
+    /// and evaluates every program on its rows, the totals added exactly
+    /// across ranks, so the model is the one a single process makes, to the
+    /// bit, for any rank count (for files too large or slow for one machine;
+    /// a random --holdout is refused, --test-rows are a range). Rank 0
+    /// prints and writes every output.
     #[arg(long, value_enum)]
     pub distributed: Option<Distributed>,
-    /// Generations between migrations (islands): rare enough that islands
-    /// explore apart, often enough that a good find spreads.
-    #[arg(long, default_value_t = 10, requires = "distributed")]
-    pub migration_interval: usize,
+    /// Generations between migrations (islands; default 10): rare enough
+    /// that islands explore apart, often enough that a good find spreads.
+    #[arg(long, requires = "distributed")]
+    pub migration_interval: Option<usize>,
     /// Programs each island sends at a migration, its best; they replace
-    /// the receiving island's worst.
-    #[arg(long, default_value_t = 5, requires = "distributed")]
-    pub migrants: usize,
+    /// the receiving island's worst (islands; default 5).
+    #[arg(long, requires = "distributed")]
+    pub migrants: Option<usize>,
 }
 
 /// How a run is shared among MPI ranks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Distributed {
     Islands,
+    Data,
 }
 
 impl RegressArgs {
+    /// The islands' trading: the flags given, the rest the defaults.
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    pub(super) fn island_settings(&self) -> IslandSettings {
+        let defaults = IslandSettings::default();
+        IslandSettings {
+            interval: self.migration_interval.unwrap_or(defaults.interval),
+            migrants: self.migrants.unwrap_or(defaults.migrants),
+        }
+    }
+
+    /// Refused unless islands trade: migration flags elsewhere would be
+    /// silently ignored.
+    #[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+    pub(super) fn no_migration_flags(&self) -> Result<()> {
+        for (flag, given) in [
+            ("--migration-interval", self.migration_interval.is_some()),
+            ("--migrants", self.migrants.is_some()),
+        ] {
+            if given {
+                anyhow::bail!("{flag}: islands only trade with --distributed islands");
+            }
+        }
+        Ok(())
+    }
+
     pub(super) fn spec(&self) -> ProblemSpec {
         ProblemSpec {
             target: self.target.clone(),

@@ -13,7 +13,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, anyhow, bail};
-use gpcal_evolve::islands::{self, IslandSettings, Migration, island_seed};
+use gpcal_evolve::islands::{self, Migration, island_seed};
 use gpcal_evolve::persistence::islands_file;
 use gpcal_evolve::regression::IslandsReport;
 use gpcal_evolve::{RunState, checkpoint};
@@ -25,7 +25,7 @@ use mpi::traits::*;
 
 use super::Precision;
 use super::mpi_job::{abort_with, agree};
-use super::regress::{conclude, fit_error, prepare};
+use super::regress::{Distribution, conclude, fit_error, prepare};
 use super::regress_args::RegressArgs;
 use crate::output::write_now;
 
@@ -57,10 +57,7 @@ fn islands_in<T: gpcal_vm::Real + Into<f64>>(
 ) -> Result<()> {
     let started = Instant::now();
     let (rank, size) = (world.rank() as usize, world.size() as usize);
-    let settings = IslandSettings {
-        interval: args.migration_interval,
-        migrants: args.migrants,
-    };
+    let settings = args.island_settings();
     let setup = prepare::<T>(args).and_then(|mut prepared| {
         prepared.config.seed = island_seed(args.search.seed, rank);
         settings
@@ -144,7 +141,20 @@ fn islands_in<T: gpcal_vm::Real + Into<f64>>(
         migrations: ring.migrations,
         bytes_sent: ring.bytes_sent,
     };
-    conclude(args, prepared, merged, started, fit_started, Some(traded))
+    let result = gpcal_evolve::regression::Regression::from_run(
+        &prepared.problem,
+        merged,
+        prepared.settings.selection,
+    )
+    .map_err(|e| fit_error(e, None))?;
+    conclude(
+        args,
+        prepared,
+        result,
+        started,
+        fit_started,
+        Distribution::Islands(traded),
+    )
 }
 
 /// Each island's checkpoint from the islands file at `path`, which must

@@ -4,6 +4,8 @@
 mod bad_input;
 mod calibrate;
 mod common;
+#[cfg(feature = "mpi")]
+mod data_parallel;
 mod eval_and_bench;
 mod flags;
 mod fleet;

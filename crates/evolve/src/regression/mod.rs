@@ -30,7 +30,7 @@ mod split;
 pub use fit::{FitError, Regression, fit};
 pub use front::{DISPLAY_DIGITS, FrontEntry, Selection, hall_of_fame_csv, scaled_formula};
 pub use problem::{Problem, ProblemSpec};
-pub use report::{IslandsReport, RegressionReport, peak_memory_bytes};
+pub use report::{DataParallelReport, IslandsReport, RegressionReport, peak_memory_bytes};
 pub use settings::{ConstantsChoice, Init, InitialWeights, RegressionSettings};
 pub use sharded::{ProblemShard, fit_sharded, read_problem_shard};
 pub use split::{RowRange, RowSplit, Split};

@@ -39,6 +39,20 @@ pub struct RegressionReport {
     /// How the islands traded, for an island job (absent for one run).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub islands: Option<IslandsReport>,
+    /// How the rows were shared, for a data-parallel job (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub data_parallel: Option<DataParallelReport>,
+}
+
+/// How a data-parallel job shared its rows (`regress --distributed data`);
+/// `column_bytes` is then every rank's columns together.
+#[derive(Clone, Debug, Serialize)]
+pub struct DataParallelReport {
+    pub ranks: usize,
+    /// Training rows each rank held, by rank.
+    pub train_rows: Vec<usize>,
+    /// Each rank's peak resident memory, by rank (Linux; absent elsewhere).
+    pub peak_memory_bytes: Vec<Option<u64>>,
 }
 
 /// How an island job's islands traded (`regress --distributed islands`):
@@ -115,6 +129,7 @@ impl RegressionReport {
                 })
                 .collect(),
             islands: None,
+            data_parallel: None,
         }
     }
 

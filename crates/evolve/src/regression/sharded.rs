@@ -14,6 +14,7 @@ use super::ProblemError;
 use super::fit::{FitError, Regression};
 use super::front::{Scorer, Selection};
 use super::problem::{Problem, ProblemSpec, input_names_with};
+use super::report::DataParallelReport;
 use crate::algorithm::{EngineError, RunState, run_sharded};
 use crate::config::Config;
 use crate::model::Model;
@@ -29,6 +30,23 @@ pub struct ProblemShard<T> {
     pub train_rows: usize,
     /// Test rows over every rank.
     pub test_rows: usize,
+}
+
+impl<T: Real> ProblemShard<T> {
+    /// How the rows are shared, gathered from every rank for the run
+    /// report (collective; every rank returns the same).
+    pub fn data_parallel_report(&self, collective: &dyn Collective) -> DataParallelReport {
+        let memory = collective.gather(&super::peak_memory_bytes().unwrap_or(0).to_le_bytes());
+        DataParallelReport {
+            ranks: collective.ranks(),
+            train_rows: counts(collective, self.problem.train.rows()),
+            peak_memory_bytes: memory
+                .iter()
+                .map(|b| Some(u64::from_le_bytes(b[..8].try_into().expect("a byte count"))))
+                .map(|m| m.filter(|&m| m > 0))
+                .collect(),
+        }
+    }
 }
 
 /// This rank's share of the problem `spec` describes in the CSV file at
@@ -134,7 +152,7 @@ pub fn read_problem_shard<T: Real + Into<f64>>(
     let (test, test_target) = rebalance(collective, &dataset(test_columns), &test_target);
     let train_shard =
         Shard::new(train.rows(), collective).map_err(|e| ProblemError::Data(e.to_string()))?;
-    let [(lo, hi)] = train_shard.column_ranges(&[train_target.clone()])[..] else {
+    let [(lo, hi)] = train_shard.column_ranges(std::slice::from_ref(&train_target))[..] else {
         unreachable!("one column's range")
     };
     if lo == hi {

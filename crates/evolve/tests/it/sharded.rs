@@ -5,7 +5,7 @@
 
 use gpcal_evolve::fitness::SUM_CHUNK;
 use gpcal_evolve::local_search::LocalSearch;
-use gpcal_evolve::shards::{Alone, Shard, ThreadGroup};
+use gpcal_evolve::shards::{Shard, ThreadGroup};
 use gpcal_evolve::{
     Config, EngineError, Limits, Metric, PoleCheck, PrimitiveSet, Replacement, RunSummary, run,
     run_sharded,
