@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use gpcal_evolve::regression::{fit_sharded, read_problem_shard};
+use gpcal_evolve::shards::Metered;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 
@@ -48,7 +49,7 @@ fn data_in<T: gpcal_vm::Real + Into<f64>>(
     args: &RegressArgs,
 ) -> Result<()> {
     let started = Instant::now();
-    let ranks = MpiRanks(world);
+    let ranks = Metered::new(MpiRanks(world));
     let setup = args
         .no_migration_flags()
         .and_then(|()| outputs_of(args))
@@ -100,7 +101,7 @@ fn data_in<T: gpcal_vm::Real + Into<f64>>(
     )
     .map_err(|e| everyone_failed(world, fit_error(e, args.resume.as_deref())))?;
     progress.finish();
-    let shared = shard.data_parallel_report(&ranks);
+    let shared = shard.data_parallel_report(&ranks, ranks.traffic());
     if !is_root {
         return Ok(());
     }

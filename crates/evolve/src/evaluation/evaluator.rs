@@ -6,15 +6,24 @@ use gpcal_vm::population::{PopulationScratch, evaluate_population_with};
 use gpcal_vm::{Dataset, Program, Real, ValidProgram};
 use rayon::prelude::*;
 
-use super::fitness::{TargetStats, evaluate_sharded, evaluate_with};
+use super::fitness::{TargetStats, evaluate_pivoted, evaluate_with};
 use super::intervals::{Interval, column_ranges, free_of_poles};
 use super::pole_verdicts::PoleVerdicts;
 use super::sampled_poles::{PolePoints, picked_rows};
+use super::staged_totals::score_batch;
 use crate::algorithm::EngineError;
 use crate::config::{Config, PoleCheck};
 use crate::individual::Individual;
 use crate::shards::Shard;
 use crate::streams::individual_rng;
+
+/// Bytes of predictions a data-parallel rank holds at once for scoring.
+const PREDICTION_BUDGET_BYTES: usize = 64 << 20;
+
+/// Most programs a data-parallel rank scores per collective sum: enough
+/// that a generation's sums are a few dozen whatever the rows, few enough
+/// that a batch's exact sums (71 words per total) stay a small message.
+const SCORE_BATCH: usize = 32;
 
 /// Scores populations, keeping worker memory and the run's counters between generations.
 pub(crate) struct Evaluator<T> {
@@ -167,26 +176,46 @@ impl<T: Real + Into<f64>> Evaluator<T> {
         let weights = data.weights();
         let stats = TargetStats::sharded(shard, target, weights);
         let first = self.first_row.as_ref().expect("a sharded evaluator");
-        let mut scratch = gpcal_vm::Scratch::new();
-        let (mut predictions, mut at_first) = (vec![T::ZERO; data.rows()], [T::ZERO]);
+        let line = (config.metric, config.linear_scaling);
+        let rows = data.rows();
+        // As many programs' predictions at once as the budget holds, up to a
+        // batch: each stage of their scores is then one collective sum, not
+        // one each.
+        let fit = PREDICTION_BUDGET_BYTES / (rows.max(1) * std::mem::size_of::<T>());
+        let block = fit.clamp(1, SCORE_BATCH);
+        let mut predictions: Vec<Vec<T>> = Vec::new();
         let mut scores = Vec::with_capacity(valid.len());
-        for (i, program) in valid.iter().enumerate() {
-            if refused.as_ref().is_some_and(|r| r[i]) || first.rows() == 0 {
-                scores.push((f64::INFINITY, (1.0, 0.0)));
-                continue;
-            }
-            program.evaluate_rows(data, 0..data.rows(), &mut predictions, &mut scratch)?;
-            program.evaluate_rows(first, 0..1, &mut at_first, &mut scratch)?;
-            scores.push(evaluate_sharded(
-                shard,
-                &predictions,
-                target,
-                weights,
-                &stats,
-                config.metric,
-                config.linear_scaling,
-                at_first[0].into(),
-            ));
+        for (b, programs) in valid.chunks(block).enumerate() {
+            predictions.resize_with(programs.len(), || vec![T::ZERO; rows]);
+            let pivots: Vec<Option<f64>> = programs
+                .par_iter()
+                .zip(&mut predictions)
+                .enumerate()
+                .map_init(gpcal_vm::Scratch::new, |scratch, (i, (program, out))| {
+                    let refused = refused.as_ref().is_some_and(|r| r[b * block + i]);
+                    if refused || first.rows() == 0 {
+                        return Ok(None);
+                    }
+                    program.evaluate_rows(data, 0..rows, out, scratch)?;
+                    let mut at_first = [T::ZERO];
+                    program.evaluate_rows(first, 0..1, &mut at_first, scratch)?;
+                    Ok(Some(at_first[0].into()))
+                })
+                .collect::<Result<_, gpcal_vm::EvalError>>()?;
+            scores.extend(score_batch(shard, programs.len(), |i, over| {
+                match pivots[i] {
+                    None => (f64::INFINITY, (1.0, 0.0)),
+                    Some(pivot) => evaluate_pivoted(
+                        over,
+                        &predictions[i],
+                        target,
+                        weights,
+                        &stats,
+                        line,
+                        pivot,
+                    ),
+                }
+            }));
         }
         Ok(self.count(config, valid, scores, shard.total_rows()))
     }

@@ -146,9 +146,24 @@ pub fn evaluate_sharded<T: Copy + Into<f64>>(
     linear_scaling: bool,
     pivot: f64,
 ) -> (f64, (f64, f64)) {
+    let line = (metric, linear_scaling);
+    evaluate_pivoted(shard, predictions, targets, weights, stats, line, pivot)
+}
+
+/// [`evaluate_sharded`] with its totals made by `over`, the score's
+/// `(metric, linear scaling)` as `line`.
+pub(crate) fn evaluate_pivoted<T: Copy + Into<f64>>(
+    over: &impl RowTotals,
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    stats: &TargetStats,
+    (metric, linear_scaling): (Metric, bool),
+    pivot: f64,
+) -> (f64, (f64, f64)) {
     debug_assert_eq!(
         stats.rows,
-        shard.total_rows(),
+        over.total_rows(predictions.len()),
         "statistics of other targets"
     );
     let rows = Scored {
@@ -158,7 +173,7 @@ pub fn evaluate_sharded<T: Copy + Into<f64>>(
         linear_scaling,
         pivot: Some(pivot),
     };
-    dispatch(shard, predictions, targets, &rows)
+    dispatch(over, predictions, targets, &rows)
 }
 
 /// What a score takes besides the predictions and targets.

@@ -10,5 +10,6 @@ mod pole_verdicts;
 pub mod program_log;
 pub mod row_totals;
 pub mod sampled_poles;
+mod staged_totals;
 
 pub use fitness::Metric;

@@ -53,6 +53,10 @@ pub struct DataParallelReport {
     pub train_rows: Vec<usize>,
     /// Each rank's peak resident memory, by rank (Linux; absent elsewhere).
     pub peak_memory_bytes: Vec<Option<u64>>,
+    /// What rank 0 sent through the ranks' collective calls over the whole
+    /// job (reading the file, the run, scoring the front): the message
+    /// sizes a communication cost is reckoned from.
+    pub traffic: crate::shards::Traffic,
 }
 
 /// How an island job's islands traded (`regress --distributed islands`):

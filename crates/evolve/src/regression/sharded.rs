@@ -34,8 +34,13 @@ pub struct ProblemShard<T> {
 
 impl<T: Real> ProblemShard<T> {
     /// How the rows are shared, gathered from every rank for the run
-    /// report (collective; every rank returns the same).
-    pub fn data_parallel_report(&self, collective: &dyn Collective) -> DataParallelReport {
+    /// report, with rank 0's `traffic` (collective; every rank returns its
+    /// own `traffic` beside the same rest).
+    pub fn data_parallel_report(
+        &self,
+        collective: &dyn Collective,
+        traffic: crate::shards::Traffic,
+    ) -> DataParallelReport {
         let memory = collective.gather(&super::peak_memory_bytes().unwrap_or(0).to_le_bytes());
         DataParallelReport {
             ranks: collective.ranks(),
@@ -45,6 +50,7 @@ impl<T: Real> ProblemShard<T> {
                 .map(|b| Some(u64::from_le_bytes(b[..8].try_into().expect("a byte count"))))
                 .map(|m| m.filter(|&m| m > 0))
                 .collect(),
+            traffic,
         }
     }
 }

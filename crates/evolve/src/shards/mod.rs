@@ -5,7 +5,10 @@
 //! bit, for any rank count.
 
 pub mod collective;
+mod metered;
 mod shard;
 
 pub use collective::{Alone, Collective, ThreadGroup, ThreadRank};
+pub use metered::{Metered, Traffic};
+pub(crate) use shard::local_totals;
 pub use shard::{Shard, ShardError, rebalance};

@@ -120,25 +120,27 @@ impl<'a> Shard<'a> {
         out: &mut [f64],
         part: &mut dyn FnMut(std::ops::Range<usize>, &mut [f64]),
     ) {
-        let k = out.len();
-        let mut exact = vec![ExactSum::new(); k];
-        for start in (0..self.rows).step_by(SUM_CHUNK) {
-            part(start..(start + SUM_CHUNK).min(self.rows), out);
-            for (total, &v) in exact.iter_mut().zip(out.iter()) {
-                total.add(v);
-            }
-        }
-        let mut words = Vec::with_capacity(k * (LIMBS + 3));
-        for total in &mut exact {
+        let mut exact = local_totals(self.rows, out, part);
+        out.copy_from_slice(&self.reduce(&mut exact));
+    }
+
+    /// Every rank's `exact` added, limb by limb, as values: one collective
+    /// call for any number of totals.
+    pub(crate) fn reduce(&self, exact: &mut [ExactSum]) -> Vec<f64> {
+        let mut words = Vec::with_capacity(exact.len() * (LIMBS + 3));
+        for total in exact.iter_mut() {
             words.extend(total.limbs());
             words.extend(total.specials().map(i64::from));
         }
         self.collective.sum(&mut words);
-        for (value, words) in out.iter_mut().zip(words.chunks_exact(LIMBS + 3)) {
-            let limbs = words[..LIMBS].try_into().expect("a sum's limbs");
-            let specials = [words[LIMBS] > 0, words[LIMBS + 1] > 0, words[LIMBS + 2] > 0];
-            *value = ExactSum::from_parts(limbs, specials).value();
-        }
+        words
+            .chunks_exact(LIMBS + 3)
+            .map(|words| {
+                let limbs = words[..LIMBS].try_into().expect("a sum's limbs");
+                let specials = [words[LIMBS] > 0, words[LIMBS + 1] > 0, words[LIMBS + 2] > 0];
+                ExactSum::from_parts(limbs, specials).value()
+            })
+            .collect()
     }
 
     /// The rows at global indices `wanted` (ascending), from whichever
@@ -261,4 +263,22 @@ fn decode_rows<T: Real + Into<f64>>(like: &Dataset<T>, parts: &[Vec<u8>]) -> (Da
         data
     };
     (data, targets)
+}
+
+/// The exact sums over `rows` local rows of `part`'s plain sums over each
+/// chunk, one per entry of `out` (which `part` writes each chunk's sums
+/// into): [`Shard::totals`] before the ranks' are added.
+pub(crate) fn local_totals(
+    rows: usize,
+    out: &mut [f64],
+    part: &mut dyn FnMut(std::ops::Range<usize>, &mut [f64]),
+) -> Vec<ExactSum> {
+    let mut exact = vec![ExactSum::new(); out.len()];
+    for start in (0..rows).step_by(SUM_CHUNK) {
+        part(start..(start + SUM_CHUNK).min(rows), out);
+        for (total, &v) in exact.iter_mut().zip(out.iter()) {
+            total.add(v);
+        }
+    }
+    exact
 }
