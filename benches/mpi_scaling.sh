@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # What MPI ranks buy on this machine (the `mpi` build, Open MPI): an island
-# regression (`regress --distributed islands`) on 1 and 2 ranks beside the
-# one-process run on 1 and 2 threads, and a fleet of four simulated cells
-# (`calibrate --fleet`) on one rank of 2 threads against 2 ranks of 1. The
-# islands' report gives the bytes each island sent; the note turns them into
-# a communication cost per generation (latency and bandwidth of the
-# interconnect as parameters) against the compute per generation measured
-# here. Writes benches/results/mpi_scaling.json and regenerates
+# regression (`regress --distributed islands`) and a data-parallel one
+# (`--distributed data`, checked to write the one-process model's bytes) on
+# 1 and 2 ranks beside the one-process run on 1 and 2 threads, and a fleet
+# of four simulated cells (`calibrate --fleet`) on one rank of 2 threads
+# against 2 ranks of 1. The reports give the bytes the ranks sent; the note
+# turns them into a communication cost per generation (latency and
+# bandwidth of the interconnect as parameters) against the compute per
+# generation measured here, and so the rows per rank where more ranks stop
+# paying. Writes benches/results/mpi_scaling.json and regenerates
 # docs/benchmarks.md.
 # Usage: benches/mpi_scaling.sh [ROWS]   (default 100000)
 set -euo pipefail
@@ -40,35 +42,50 @@ with open(out, "w") as f:
 PY
 generations=20
 settings="--target y --population 500 --generations $generations --max-length 50 --functions add,sub,mul,div,sin,cos --local-search-iterations 0 --precision f32 --seed 1 --quiet"
-# One regression: prints its row of the table, tab-separated.
+# One regression: prints its row of the table, tab-separated. Mode `one`
+# is the plain run; `islands` and `data` the distributed ones.
 regress() {
-  local label=$1 ranks=$2 threads=$3
-  shift 3
-  local run=("$gpcal" --threads "$threads" regress --data "$work/data.csv" --report "$work/r.json")
-  if [ "$ranks" = 0 ]; then
+  local label=$1 mode=$2 ranks=$3 threads=$4
+  shift 4
+  local run=("$gpcal" --threads "$threads" regress --data "$work/data.csv" --report "$work/r.json"
+    --output "$work/model-$mode-$ranks.json")
+  if [ "$mode" = one ]; then
     # shellcheck disable=SC2086
     "${run[@]}" $settings > /dev/null
   else
     # shellcheck disable=SC2086
-    mpirun --oversubscribe -n "$ranks" "${run[@]}" $settings --distributed islands "$@" > /dev/null
+    mpirun --oversubscribe -n "$ranks" "${run[@]}" $settings --distributed "$mode" "$@" > /dev/null
   fi
   python3 - "$label" "$ranks" "$threads" "$work/r.json" <<'PY'
 import json, sys
 label, ranks, threads, path = sys.argv[1:5]
 r = json.load(open(path))
 islands = r.get("islands") or {}
-print("\t".join([label, str(max(int(ranks), 1)), threads, f"{r['fit_s']:.2f}", f"{r['evaluations']:,}",
-                 f"{r['gpops']:.2f}", f"{r['r2_train']:.4f}", str(islands.get("bytes_sent", 0)),
-                 str(islands.get("migrations", 0))]))
+traffic = (r.get("data_parallel") or {}).get("traffic") or {}
+sent = islands.get("bytes_sent", traffic.get("sum_bytes", 0) + traffic.get("gather_bytes", 0)
+                   + traffic.get("exchange_bytes", 0))
+messages = islands.get("migrations", traffic.get("sums", 0))
+print("\t".join([label, ranks, threads, f"{r['fit_s']:.2f}", f"{r['evaluations']:,}",
+                 f"{r['gpops']:.2f}", f"{r['r2_train']:.4f}", str(sent), str(messages)]))
 PY
 }
 {
-  echo -e "run\tranks\tthreads per rank\tfit s\tevaluations\tGPops/s\tR2 train\tbytes sent per island\tmigrations"
-  regress "one process" 0 1
-  regress "one process" 0 2
-  regress "islands" 1 1 --migration-interval 5 --migrants 5
-  regress "islands" 2 1 --migration-interval 5 --migrants 5
+  echo -e "run\tranks\tthreads per rank\tfit s\tevaluations\tGPops/s\tR2 train\tbytes sent per rank\tmigrations or sums"
+  regress "one process" one 1 1
+  regress "one process" one 1 2
+  regress "islands" islands 1 1 --migration-interval 5 --migrants 5
+  regress "islands" islands 2 1 --migration-interval 5 --migrants 5
+  regress "data-parallel" data 1 1
+  cp "$work/r.json" "$work/data-1.json"
+  regress "data-parallel" data 2 1
+  cp "$work/r.json" "$work/data-2.json"
 } > "$work/islands.tsv"
+for ranks in 1 2; do
+  cmp -s "$work/model-one-1.json" "$work/model-data-$ranks.json" || {
+    echo "mpi_scaling.sh: the data-parallel model on $ranks rank(s) differs from the one-process model" >&2
+    exit 1
+  }
+done
 
 # A fleet of four simulated cells, each a small calibration.
 for i in 1 2 3 4; do
@@ -107,33 +124,52 @@ for i in 1 2 3 4; do
   }
 done
 
-python3 - "$work/islands.tsv" "$generations" "$work/note.txt" <<'PY'
-import sys
+python3 - "$work/islands.tsv" "$generations" "$rows" "$work/data-1.json" "$work/data-2.json" "$work/note.txt" <<'PY'
+import json, math, sys
 lines = [l.split("\t") for l in open(sys.argv[1]).read().split("\n")[1:] if l]
-generations = int(sys.argv[2])
+generations, rows = int(sys.argv[2]), int(sys.argv[3])
+data1, data2 = (json.load(open(p)) for p in sys.argv[4:6])
 two = next(l for l in lines if l[0] == "islands" and l[1] == "2")
 fit_s, sent, migrations = float(two[3]), int(two[7]), int(two[8])
 compute = fit_s / generations
-# The ring: per migration one length and one message of programs to the
-# next rank (both at once, so a rank's cost does not grow with the rank
-# count); every generation one all-reduce of one byte (the stop vote),
-# log2(P) latencies deep.
 latency, bandwidth = 5e-6, 1e9  # a commodity cluster's interconnect: 5 us, 1 GB/s
+# Islands: per migration one length and one message of programs to the next
+# rank (both at once, so a rank's cost does not grow with the rank count);
+# every generation one all-reduce of one byte (the stop vote), log2(P)
+# latencies deep.
 per_migration = sent / max(migrations, 1)
-def comm(ranks):
-    import math
+def islands_comm(ranks):
     return (2 * latency + per_migration / bandwidth) * migrations / generations + latency * math.ceil(math.log2(max(ranks, 2)))
-note = (f"sin(x0)cos(x1) + x2 x3 - 0.5 x4^2, f32, population 500 per island, {generations} generations, "
-        "no local search; islands trade 5 programs every 5 generations. Islands multiply the programs "
-        "searched per generation by the rank count at the same wall time per generation (2 ranks of 1 "
-        "thread against one process of 1 thread); the fleet's models are the same bytes on 1 and 2 ranks. "
-        f"Communication per generation (a model, 5 us latency and 1 GB/s): {per_migration:.0f} bytes per "
-        f"migration, about {comm(2) * 1e6:.0f} us per generation on 2 ranks and {comm(1024) * 1e6:.0f} us on "
-        f"1024 (only the stop vote grows, as log2 P), against {compute * 1e3:.0f} ms of compute per "
-        "generation here: more islands keep paying until a generation's compute (rows x population x length "
-        "/ node rate) falls to tens of microseconds, i.e. for any data worth distributing.")
-open(sys.argv[3], "w").write(note)
+# Data-parallel: every generation its sums (all-reduces of exact sums, a
+# tree: 2 log2(P) latencies, each rank's bytes in and out twice); the
+# reading's gathers and exchanges happen once.
+traffic = data2["data_parallel"]["traffic"]
+sums_per_gen = traffic["sums"] / generations
+bytes_per_sum = traffic["sum_bytes"] / max(traffic["sums"], 1)
+def data_comm(ranks):
+    return sums_per_gen * (2 * latency * math.ceil(math.log2(max(ranks, 2))) + 2 * bytes_per_sum / bandwidth)
+# Compute per generation per row, from the one-rank data-parallel run.
+per_row = data1["fit_s"] / generations / rows
+def rows_that_pay(ranks):
+    # Rows per rank at which communication is a tenth of the compute.
+    return 10 * data_comm(ranks) / per_row
+note = (f"sin(x0)cos(x1) + x2 x3 - 0.5 x4^2, f32, {rows:,} rows, population 500 per island, "
+        f"{generations} generations, no local search; islands trade 5 programs every 5 generations. "
+        "Islands multiply the programs searched per generation by the rank count at the same wall time "
+        "per generation (2 ranks of 1 thread against one process of 1 thread); the data-parallel run "
+        "writes the one-process model's bytes on 1 and 2 ranks and splits each generation's rows between "
+        "them; the fleet's models are the same bytes on 1 and 2 ranks. "
+        "Communication per generation (a model, 5 us latency and 1 GB/s): islands "
+        f"{per_migration:.0f} bytes per migration, about {islands_comm(2) * 1e6:.0f} us per generation on 2 "
+        f"ranks and {islands_comm(1024) * 1e6:.0f} us on 1024, against {compute * 1e3:.0f} ms of compute per "
+        "generation here. Data-parallel: "
+        f"{sums_per_gen:.0f} sums of {bytes_per_sum:.0f} bytes per generation, about "
+        f"{data_comm(2) * 1e6:.0f} us per generation on 2 ranks and {data_comm(64) * 1e6:.0f} us on 64, against "
+        f"{per_row * 1e9:.0f} ns of compute per row per generation: ranks pay while each holds more than "
+        f"about {rows_that_pay(2):,.0f} rows (2 ranks) to {rows_that_pay(64):,.0f} rows (64 ranks), "
+        "where the communication is a tenth of the compute.")
+open(sys.argv[6], "w").write(note)
 PY
-python3 "$here/result.py" mpi_scaling "MPI ranks: island regression and fleet calibration" \
+python3 "$here/result.py" mpi_scaling "MPI ranks: island and data-parallel regression, fleet calibration" \
   "benches/mpi_scaling.sh $rows" "$(cat "$work/note.txt")" < "$work/islands.tsv"
 python3 "$here/report.py"
