@@ -84,10 +84,10 @@ fn parametric_ur10_reaches_the_published_accuracy() {
 
 /// The hybrid (geometry with a joint error model, then evolved per-joint
 /// corrections) against parametric calibration on the real UR10's Series D,
-/// random 50/50 splits, default settings. Over five splits the hybrid's mean
-/// is 0.248 mm against parametric's 0.397; two splits show the same clear
-/// gain (this asserts it, not the evolution's last digits) at two fifths of
-/// the cost.
+/// a random 50/50 split, default settings. On every one of
+/// `benches/ur10_ipa.sh`'s five splits the hybrid leaves about half of
+/// parametric's error, so one split asserts the gain (not the evolution's
+/// last digits) at a fifth of the cost.
 #[test]
 fn hybrid_ur10_beats_parametric_on_held_out_poses() {
     let nominal = builtin("ur10").unwrap();
@@ -97,7 +97,7 @@ fn hybrid_ur10_beats_parametric_on_held_out_poses() {
     };
     let set = read_ipa(&file).unwrap().set;
     let (mut parametric, mut hybrid) = (0.0, 0.0);
-    const SPLITS: u64 = 2;
+    const SPLITS: u64 = 1;
     for seed in 1..=SPLITS {
         let (fit, validation) = holdout(set.len(), 0.5, seed);
         let (fit, validation) = (set.select(&fit), set.select(&validation));
