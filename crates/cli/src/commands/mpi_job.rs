@@ -27,6 +27,16 @@ pub fn start() -> Result<Universe> {
     Ok(universe)
 }
 
+/// MPI started for a job whose rank 0 alone prints ([`start`], then every
+/// other rank's output silenced).
+pub fn start_printing_on_rank_0() -> Result<Universe> {
+    let universe = start()?;
+    if universe.world().rank() != 0 {
+        crate::output::silenced();
+    }
+    Ok(universe)
+}
+
 /// A panic anywhere (a fitting thread included) aborts every rank: the
 /// others would otherwise wait for this one forever.
 fn abort_on_panic() {

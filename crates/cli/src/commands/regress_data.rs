@@ -28,11 +28,8 @@ use super::regress_args::RegressArgs;
 use crate::output::{one_line, write_now};
 
 pub fn run(args: RegressArgs) -> Result<()> {
-    let universe = super::mpi_job::start()?;
+    let universe = super::mpi_job::start_printing_on_rank_0()?;
     let world = universe.world();
-    if world.rank() != 0 {
-        crate::output::silenced();
-    }
     match args.precision {
         Precision::F64 => data_in::<f64>(&world, &args),
         Precision::F32 => data_in::<f32>(&world, &args),

@@ -40,11 +40,8 @@ const RESUME: mpi::Tag = 54;
 const MAX_MIGRANT_BYTES: u64 = 1 << 32;
 
 pub fn run(args: RegressArgs) -> Result<()> {
-    let universe = super::mpi_job::start()?;
+    let universe = super::mpi_job::start_printing_on_rank_0()?;
     let world = universe.world();
-    if world.rank() != 0 {
-        crate::output::silenced();
-    }
     match args.precision {
         Precision::F64 => islands_in::<f64>(&world, &args),
         Precision::F32 => islands_in::<f32>(&world, &args),

@@ -22,6 +22,17 @@ pub struct ProblemSpec {
     pub drop_invalid: bool,
 }
 
+impl ProblemSpec {
+    /// The cells the used columns must hold.
+    pub(crate) fn cells(&self) -> Cells {
+        if self.drop_invalid {
+            Cells::AllowInvalid
+        } else {
+            Cells::Finite
+        }
+    }
+}
+
 /// Training (and test) data ready for the engine.
 #[derive(Clone, Debug)]
 pub struct Problem<T> {
@@ -46,26 +57,8 @@ impl<T: Real> Problem<T> {
         let where_ = table.path().display().to_string();
         let target_index = table.find(&spec.target)?;
         let (inputs, text_columns) = input_names(&table, spec, target_index)?;
-        if inputs.is_empty() {
-            return Err(ProblemError::new(
-                "inputs",
-                format!("{where_}: no input columns besides the target"),
-            ));
-        }
-        let input_indices: Vec<usize> = inputs
-            .iter()
-            .map(|n| table.find(n))
-            .collect::<Result<_, _>>()?;
-        let used: Vec<usize> = input_indices
-            .iter()
-            .copied()
-            .chain([target_index])
-            .collect();
-        let cells = if spec.drop_invalid {
-            Cells::AllowInvalid
-        } else {
-            Cells::Finite
-        };
+        let (input_indices, used) = used_columns(&table, &inputs, target_index)?;
+        let cells = spec.cells();
         table.check_all(&used, cells)?;
         // Rows the fit keeps: all, or with drop_invalid those finite in every used column.
         let keep: Vec<bool> = table.finite_rows(&used);
@@ -269,6 +262,34 @@ fn split_column<T: Copy>(column: Vec<T>, split: &Split, identity: bool) -> (Vec<
     }
     let pick = |rows: &[usize]| rows.iter().map(|&r| column[r]).collect::<Vec<T>>();
     (pick(&split.train), pick(&split.test))
+}
+
+/// The columns a fit reads from `table`: the inputs' indices, and those
+/// with the target's last; refused when there are no inputs.
+pub(crate) fn used_columns<T: Real>(
+    table: &Table<T>,
+    inputs: &[String],
+    target_index: usize,
+) -> Result<(Vec<usize>, Vec<usize>), ProblemError> {
+    if inputs.is_empty() {
+        return Err(ProblemError::new(
+            "inputs",
+            format!(
+                "{}: no input columns besides the target",
+                table.path().display()
+            ),
+        ));
+    }
+    let input_indices: Vec<usize> = inputs
+        .iter()
+        .map(|n| table.find(n))
+        .collect::<Result<_, _>>()?;
+    let used = input_indices
+        .iter()
+        .copied()
+        .chain([target_index])
+        .collect();
+    Ok((input_indices, used))
 }
 
 #[cfg(test)]

@@ -6,14 +6,13 @@
 
 use std::path::Path;
 
-use gpcal_table::Cells;
 use gpcal_table::parts::{read_table_part, table_part};
 use gpcal_vm::{Dataset, Real};
 
 use super::ProblemError;
 use super::fit::{FitError, Regression};
 use super::front::{Scorer, Selection};
-use super::problem::{Problem, ProblemSpec, input_names_with};
+use super::problem::{Problem, ProblemSpec, input_names_with, used_columns};
 use super::report::DataParallelReport;
 use crate::algorithm::{EngineError, RunState, run_sharded};
 use crate::config::Config;
@@ -89,25 +88,8 @@ pub fn read_problem_shard<T: Real + Into<f64>>(
     let numeric = |k: usize| all.iter().all(|f| f[k] == 1);
     let target_index = table.find(&spec.target)?;
     let (inputs, text_columns) = input_names_with(table.names(), numeric, spec, target_index)?;
-    if inputs.is_empty() {
-        return Err(ProblemError::Data(format!(
-            "{where_}: no input columns besides the target"
-        )));
-    }
-    let input_indices: Vec<usize> = inputs
-        .iter()
-        .map(|n| table.find(n))
-        .collect::<Result<_, _>>()?;
-    let used: Vec<usize> = input_indices
-        .iter()
-        .copied()
-        .chain([target_index])
-        .collect();
-    let cells = if spec.drop_invalid {
-        Cells::AllowInvalid
-    } else {
-        Cells::Finite
-    };
+    let (input_indices, used) = used_columns(&table, &inputs, target_index)?;
+    let cells = spec.cells();
     agreed(
         collective,
         table.check_all(&used, cells).map_err(Into::into),
