@@ -1,0 +1,2 @@
+//! Empty: it exists so the build dependency in Cargo.toml counts (see there).
+fn main() {}
