@@ -254,7 +254,16 @@ def interrupted_run(code, after_s):
     import sys
     import time
 
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Python leaves Ctrl-C ignored when it starts with SIGINT ignored, as
+    # every command of a background job in a shell does: give the child the
+    # terminal's default, whatever this process inherited.
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     assert proc.stdout.readline().strip() == "start"
     time.sleep(after_s)
     proc.send_signal(signal.SIGINT)
