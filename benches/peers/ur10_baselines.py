@@ -175,7 +175,11 @@ def cross_case(fit, register, val):
     out = {}
     arrays = lambda d: dict(q=d["q"], positions=d["positions"], std=d["std"])
     for method in ("nominal", "parametric", "gp-inverse", "hybrid"):
-        model = gpcal.calibrate(UR10, **arrays(fit), methods=method, random_state=1).model
+        # Scored on the other series' registration poses (a score not used):
+        # without validation poses gpcal would hold out a share of `fit`
+        # and fit on fewer poses than the baselines.
+        model = gpcal.calibrate(UR10, **arrays(fit), methods=method, validate=arrays(register),
+                                random_state=1).model
         moved = model.reregistered(**arrays(register))
         out[method] = moved.evaluate(**arrays(val))["val_mean_mm"]
     dh = DhLeastSquares().fit(fit["q"], fit["positions"])
