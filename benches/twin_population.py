@@ -29,7 +29,7 @@ def draw(robot_index, twin_index):
     seed = POPULATION_SEED + 1000 * robot_index + twin_index
     rng = np.random.default_rng(seed)
     loguniform = lambda low, high: float(np.exp(rng.uniform(np.log(low), np.log(high))))
-    kinds = ["geometric"] + [k for k in ("compliance", "gear", "thermal") if rng.random() < 0.6]
+    kinds = ["geometric"] + [k for k in ("compliance", "gear", "thermal", "backlash") if rng.random() < 0.6]
     settings = dict(
         errors=",".join(kinds),
         length_sigma_mm=loguniform(0.05, 0.5),
@@ -38,6 +38,7 @@ def draw(robot_index, twin_index):
         compliance_spread=3.0,
         gear_deg=loguniform(0.002, 0.02),
         gear_max_order=6,
+        backlash_deg=loguniform(0.005, 0.03),
         marker_mm=(rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(50, 200)),
     )
     return seed, settings

@@ -46,13 +46,14 @@ fn spec(options: Option<&Bound<'_, PyDict>>) -> PyResult<TwinSpec> {
             "gear_deg" => spec.gear_deg = value.extract().map_err(bad)?,
             "compliance_spread" => spec.compliance_spread = value.extract().map_err(bad)?,
             "gear_max_order" => spec.gear_max_order = value.extract().map_err(bad)?,
+            "backlash_deg" => spec.backlash_deg = value.extract().map_err(bad)?,
             "payload_kg" => spec.payload_kg = value.extract().map_err(bad)?,
             "marker_mm" => spec.marker_mm = value.extract().map_err(bad)?,
             "markers" => spec.markers = value.extract().map_err(bad)?,
             "seed" => spec.seed = value.extract().map_err(bad)?,
             other => {
                 return Err(value_error(format!(
-                    "{other}: not a twin setting (errors, noise_mm, noise_deg, orientation, length_sigma_mm, angle_sigma_deg, compliance_mrad, compliance_spread, gear_deg, gear_max_order, payload_kg, marker_mm, markers, seed)"
+                    "{other}: not a twin setting (errors, noise_mm, noise_deg, orientation, length_sigma_mm, angle_sigma_deg, compliance_mrad, compliance_spread, gear_deg, gear_max_order, backlash_deg, payload_kg, marker_mm, markers, seed)"
                 )));
             }
         }

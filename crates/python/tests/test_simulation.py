@@ -19,6 +19,8 @@ def test_simulate_writes_what_the_cli_writes(tmp_path):
         ([], {}),
         (["--errors", "all", "--orientation", "--noise-mm", "0.02", "--marker-mm", "10,-20,150"],
          dict(errors="all", orientation=True, noise_mm=0.02, marker_mm=(10, -20, 150))),
+        (["--errors", "geometric,backlash", "--backlash-deg", "0.03"],
+         dict(errors="geometric,backlash", backlash_deg=0.03)),
         (["--marker", "a=0,0,100", "--marker", "b=50,0,80"],
          dict(markers={"a": (0, 0, 100), "b": (50, 0, 80)})),
     ]:

@@ -2,8 +2,8 @@
 //! calibration method.
 //!
 //! Commanded joints `q` become the joints the robot really takes through gear
-//! transmission errors (harmonics of `q`) and compliance (gravity torque over
-//! stiffness); a geometrically perturbed, thermally grown chain turns those into
+//! transmission errors (harmonics of `q`), compliance (gravity torque over
+//! stiffness) and backlash (the gears' play, taken up by gravity); a geometrically perturbed, thermally grown chain turns those into
 //! the true tool pose in the measurement frame; the tracker adds noise.
 
 use std::collections::BTreeMap;
@@ -25,7 +25,8 @@ use crate::measurement::{Measurement, MeasurementSet};
 use crate::params::{self, Parameter};
 use crate::singularity::conditioning;
 use crate::truth::{
-    Compliance, Frame, Harmonic, NamedMarker, Noise, TRUTH_FORMAT, TRUTH_VERSION, Thermal, Truth,
+    Backlash, Compliance, Frame, Harmonic, NamedMarker, Noise, TRUTH_FORMAT, TRUTH_VERSION,
+    Thermal, Truth,
 };
 
 /// Which error sources the twin has.
@@ -35,6 +36,7 @@ pub struct ErrorKinds {
     pub compliance: bool,
     pub gear: bool,
     pub thermal: bool,
+    pub backlash: bool,
 }
 
 impl ErrorKinds {
@@ -43,17 +45,33 @@ impl ErrorKinds {
         compliance: true,
         gear: true,
         thermal: true,
+        backlash: true,
     };
 
-    /// Parses `geometric,compliance,gear,thermal` (any subset; `all`; `none`).
+    /// Geometric errors alone (the simulator's default).
+    pub const GEOMETRIC: ErrorKinds = ErrorKinds {
+        geometric: true,
+        compliance: false,
+        gear: false,
+        thermal: false,
+        backlash: false,
+    };
+
+    /// Parses `geometric,compliance,gear,thermal,backlash` (any subset; `all`; `none`).
     pub fn parse(text: &str) -> Result<ErrorKinds, CalibrateError> {
         let mut kinds = ErrorKinds {
             geometric: false,
-            compliance: false,
-            gear: false,
-            thermal: false,
+            ..ErrorKinds::GEOMETRIC
         };
-        const KNOWN: [&str; 6] = ["geometric", "compliance", "gear", "thermal", "all", "none"];
+        const KNOWN: [&str; 7] = [
+            "geometric",
+            "compliance",
+            "gear",
+            "thermal",
+            "backlash",
+            "all",
+            "none",
+        ];
         let chosen = gpcal_table::lists::choices(text, &KNOWN, "error kind")
             .map_err(CalibrateError::Options)?;
         for word in chosen {
@@ -62,6 +80,7 @@ impl ErrorKinds {
                 "compliance" => kinds.compliance = true,
                 "gear" => kinds.gear = true,
                 "thermal" => kinds.thermal = true,
+                "backlash" => kinds.backlash = true,
                 "all" => kinds = ErrorKinds::ALL,
                 _ => {}
             }
@@ -90,6 +109,9 @@ pub struct SimulationOptions {
     /// Orders of the gear harmonics: `None` the first and second of every
     /// joint; `Some(n)` two per joint of orders drawn from 1 to `n`.
     pub gear_max_order: Option<u32>,
+    /// Largest backlash (rad, a joint's whole play); each joint's is drawn
+    /// in [half, full].
+    pub backlash_rad: f64,
     pub expansion_per_k: f64,
     pub reference_c: f64,
     pub noise: Noise,
@@ -107,18 +129,15 @@ pub struct SimulationOptions {
 impl Default for SimulationOptions {
     fn default() -> Self {
         SimulationOptions {
-            errors: ErrorKinds {
-                geometric: true,
-                compliance: false,
-                gear: false,
-                thermal: false,
-            },
+            errors: ErrorKinds::GEOMETRIC,
             length_sigma_m: 2e-4,
             angle_sigma_rad: 0.02f64.to_radians(),
             compliance_rad: 2e-4,
             compliance_spread: 1.0,
             gear_amplitude_rad: 1e-4,
             gear_max_order: None,
+            // One arcminute: the play industrial reducers are sold with.
+            backlash_rad: (1.0f64 / 60.0).to_radians(),
             expansion_per_k: 1.2e-5,
             reference_c: 20.0,
             noise: Noise {
@@ -206,7 +225,7 @@ impl Simulator {
         }
 
         let mut rng = stream(options.seed, 2);
-        let compliance = options.errors.compliance.then(|| {
+        let loads = (options.errors.compliance || options.errors.backlash).then(|| {
             let mut masses = MassModel::for_robot(nominal);
             // A payload given for the simulation replaces the description's.
             if options.payload_kg > 0.0 {
@@ -219,6 +238,10 @@ impl Simulator {
                     *l = l.max(t.abs());
                 }
             }
+            (masses, largest)
+        });
+        let compliance = options.errors.compliance.then(|| {
+            let (masses, largest) = loads.clone().expect("drawn for compliance");
             // Its own stream: a spread of 1 leaves every other draw as it was.
             let mut spread_rng = stream(options.seed, 6);
             let spread = options.compliance_spread.max(1.0);
@@ -238,6 +261,25 @@ impl Simulator {
                         }
                     })
                     .collect(),
+                masses,
+            }
+        });
+        // Its own stream, so twins without backlash draw what they always did.
+        let backlash = options.errors.backlash.then(|| {
+            let (masses, largest) = loads.clone().expect("drawn for backlash");
+            let mut play_rng = stream(options.seed, 8);
+            Backlash {
+                // A joint gravity never loads has no side to settle on: its
+                // play is the approach's, which a static pose cannot show.
+                width_rad: largest
+                    .iter()
+                    .map(|&t| {
+                        let width = options.backlash_rad * play_rng.random_range(0.5..1.0);
+                        if t > 1e-9 { width } else { 0.0 }
+                    })
+                    .collect(),
+                // The flank changes over a twentieth of the joint's torque range.
+                transition_nm: largest.iter().map(|&t| (0.05 * t).max(1e-9)).collect(),
                 masses,
             }
         });
@@ -269,6 +311,7 @@ impl Simulator {
             markers: NamedMarker::all(&options.markers),
             geometric,
             compliance,
+            backlash,
             gear,
             thermal: options.errors.thermal.then_some(Thermal {
                 expansion_per_k: options.expansion_per_k,
@@ -309,6 +352,15 @@ impl Simulator {
         {
             return Err(bad(format!(
                 "compliance needs {} positive stiffnesses",
+                nominal.dof()
+            )));
+        }
+        if let Some(b) = &truth.backlash
+            && (b.width_rad.len() != nominal.dof() || b.transition_nm.len() != nominal.dof())
+        {
+            return Err(bad(format!(
+                "backlash needs {} widths and {} transitions",
+                nominal.dof(),
                 nominal.dof()
             )));
         }
@@ -364,13 +416,22 @@ impl Simulator {
         &self.geometric
     }
 
-    /// The joints the robot really takes when commanded `q`: gear errors, then
-    /// the compliant deflection under gravity at that pose.
+    /// The joints the robot really takes when commanded `q`: gear errors, the
+    /// gears' play taken up by gravity, then the compliant deflection under
+    /// gravity at that pose.
     pub fn actual_joints(&self, q: &[f64]) -> Vec<f64> {
         let mut actual = q.to_vec();
         for h in &self.truth.gear {
             let i = h.joint - 1;
             actual[i] += h.amplitude_rad * (h.order * q[i] + h.phase_rad).sin();
+        }
+        // Backlash takes up the load at the joints the gears deliver (before
+        // the links bend under it).
+        if let Some(b) = &self.truth.backlash {
+            let torques = b.masses.gravity_torques(&self.geometric, &actual);
+            for (a, offset) in actual.iter_mut().zip(b.offsets(&torques)) {
+                *a += offset;
+            }
         }
         if let Some(c) = &self.truth.compliance {
             let torques = c.masses.gravity_torques(&self.geometric, &actual);

@@ -64,6 +64,32 @@ pub struct Compliance {
     pub masses: MassModel,
 }
 
+/// Gear backlash: each joint's output has `width_rad` of play in its gears.
+/// Where gravity loads a joint the load holds it against one flank, half the
+/// width to the side the torque pushes; an unloaded joint stands mid-play
+/// (which flank a static pose ends on then depends on how it was approached,
+/// which no static calibration can see). The side changes smoothly over
+/// `transition_nm` of torque, as a real gear's flank contact does over its
+/// stiffness.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Backlash {
+    pub width_rad: Vec<f64>,
+    pub transition_nm: Vec<f64>,
+    pub masses: MassModel,
+}
+
+impl Backlash {
+    /// Each joint's offset at gravity torques `torques`: `width/2 tanh(t / transition)`.
+    pub fn offsets(&self, torques: &[f64]) -> Vec<f64> {
+        self.width_rad
+            .iter()
+            .zip(&self.transition_nm)
+            .zip(torques)
+            .map(|((w, t0), t)| 0.5 * w * (t / t0).tanh())
+            .collect()
+    }
+}
+
 /// One harmonic of a joint's transmission error: `amplitude * sin(order * q + phase)`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Harmonic {
@@ -106,6 +132,9 @@ pub struct Truth {
     /// tool deviations relative to `marker`.
     pub geometric: BTreeMap<String, f64>,
     pub compliance: Option<Compliance>,
+    /// Files before backlash was simulated have none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backlash: Option<Backlash>,
     pub gear: Vec<Harmonic>,
     pub thermal: Option<Thermal>,
     pub noise: Noise,
@@ -174,6 +203,19 @@ impl Truth {
         }
         for (name, &v) in &self.geometric {
             within(&format!("geometric.{name}"), v, 1.0, "(m or rad)")?;
+        }
+        if let Some(b) = &self.backlash {
+            for &w in &b.width_rad {
+                within("backlash.width_rad", w, 0.1, "rad")?;
+            }
+            if b.width_rad.iter().any(|w| *w < 0.0)
+                || b.transition_nm.iter().any(|t| t.is_nan() || *t <= 0.0)
+            {
+                return Err(
+                    "backlash widths must not be negative and its transitions must be positive"
+                        .into(),
+                );
+            }
         }
         for h in &self.gear {
             within("gear.amplitude_rad", h.amplitude_rad, 0.5, "rad")?;

@@ -30,6 +30,8 @@ pub struct TwinSpec {
     pub gear_deg: f64,
     /// Gear harmonics of random orders up to this (per joint, two); none: orders 1 and 2.
     pub gear_max_order: Option<u32>,
+    /// Largest backlash, a joint's whole play (degrees).
+    pub backlash_deg: f64,
     /// Payload at the tool point (kg), loading the compliant joints.
     pub payload_kg: f64,
     /// The marker's nominal position on the flange (mm).
@@ -42,12 +44,7 @@ pub struct TwinSpec {
 impl Default for TwinSpec {
     fn default() -> Self {
         TwinSpec {
-            errors: ErrorKinds {
-                geometric: true,
-                compliance: false,
-                gear: false,
-                thermal: false,
-            },
+            errors: ErrorKinds::GEOMETRIC,
             noise_mm: 0.01,
             noise_deg: 0.001,
             orientation: false,
@@ -57,6 +54,7 @@ impl Default for TwinSpec {
             compliance_spread: 1.0,
             gear_deg: 0.0057,
             gear_max_order: None,
+            backlash_deg: 1.0 / 60.0,
             payload_kg: 0.0,
             marker_mm: [0.0, 0.0, 100.0],
             markers: Vec::new(),
@@ -93,6 +91,7 @@ impl TwinSpec {
             ("angle_sigma_deg", self.angle_sigma_deg, 5.0),
             ("compliance_mrad", self.compliance_mrad, 100.0),
             ("gear_deg", self.gear_deg, 5.0),
+            ("backlash_deg", self.backlash_deg, 5.0),
             ("payload_kg", self.payload_kg, 10_000.0),
             ("compliance_spread", self.compliance_spread, 100.0),
         ] {
@@ -136,14 +135,29 @@ impl TwinSpec {
                 "give two or more, or one unnamed marker".into(),
             ));
         }
-        if self.errors.compliance && !robot.masses.any() && self.payload_kg == 0.0 {
-            return Err(refuse(
-                "errors",
-                format!(
-                    "compliance: {} has no link masses or payload in its description (mass_kg and com per joint) and there is no payload: gravity would bend nothing",
-                    robot.name
+        if !robot.masses.any() && self.payload_kg == 0.0 {
+            for (loaded, kind, effect) in [
+                (
+                    self.errors.compliance,
+                    "compliance",
+                    "gravity would bend nothing",
                 ),
-            ));
+                (
+                    self.errors.backlash,
+                    "backlash",
+                    "gravity would take up no play",
+                ),
+            ] {
+                if loaded {
+                    return Err(refuse(
+                        "errors",
+                        format!(
+                            "{kind}: {} has no link masses or payload in its description (mass_kg and com per joint) and there is no payload: {effect}",
+                            robot.name
+                        ),
+                    ));
+                }
+            }
         }
         let mut options = SimulationOptions {
             errors: self.errors,
@@ -153,6 +167,7 @@ impl TwinSpec {
             compliance_spread: self.compliance_spread,
             gear_amplitude_rad: self.gear_deg.to_radians(),
             gear_max_order: self.gear_max_order,
+            backlash_rad: self.backlash_deg.to_radians(),
             orientation: self.orientation,
             marker,
             markers,
@@ -193,6 +208,7 @@ mod tests {
         assert!((options.angle_sigma_rad - library.angle_sigma_rad).abs() < 1e-15);
         assert!((options.compliance_rad - library.compliance_rad).abs() < 1e-15);
         assert!((options.gear_amplitude_rad - library.gear_amplitude_rad).abs() < 1e-6);
+        assert!((options.backlash_rad - library.backlash_rad).abs() < 1e-15);
         assert!((options.noise.position_m - library.noise.position_m).abs() < 1e-15);
         assert!(options.marker.abs_diff_eq(library.marker, 1e-15));
     }
@@ -239,5 +255,33 @@ mod tests {
             }),
             "markers"
         );
+        assert_eq!(
+            field(TwinSpec {
+                backlash_deg: -0.1,
+                ..spec()
+            }),
+            "backlash_deg"
+        );
+    }
+
+    #[test]
+    fn gravity_errors_need_masses() {
+        let mut robot = gpcal_kinematics::builtin("ur10").unwrap();
+        robot.masses = Default::default();
+        for kind in ["compliance", "backlash"] {
+            let spec = TwinSpec {
+                errors: ErrorKinds::parse(kind).unwrap(),
+                ..TwinSpec::default()
+            };
+            let refused = spec.options(&robot).unwrap_err();
+            assert_eq!(refused.field, "errors");
+            assert!(refused.message.starts_with(kind), "{}", refused.message);
+            // A payload loads the joints instead.
+            let loaded = TwinSpec {
+                payload_kg: 5.0,
+                ..spec
+            };
+            assert!(loaded.options(&robot).is_ok());
+        }
     }
 }

@@ -28,6 +28,7 @@ fn the_truth_file_rebuilds_the_same_twin() {
             ..Default::default()
         },
     );
+    assert!(twin.truth().backlash.is_some() && twin.truth().compliance.is_some());
     let text = twin.truth().to_toml();
     let again =
         Simulator::from_truth(Truth::from_toml(&text, "t.toml").unwrap(), "t.toml").unwrap();
@@ -54,6 +55,45 @@ fn an_outstretched_arm_sags_under_gravity() {
         .inverse()
         .transform_vector3(sagged - rigid);
     assert!(local.z < -1e-5, "tool should drop, moved {local}");
+}
+
+/// Gravity holds each loaded joint against one flank of its gears' play:
+/// half the width, to the side the torque pushes, and never more; a joint
+/// gravity never loads (the Puma's vertical first axis) keeps no offset.
+#[test]
+fn backlash_takes_up_the_play_on_the_side_gravity_pushes() {
+    let robot = builtin("puma560").unwrap();
+    let twin = Simulator::new(&robot, &only("backlash"));
+    let backlash = twin.truth().backlash.clone().unwrap();
+    assert_eq!(backlash.width_rad[0], 0.0);
+    let largest = (1.0f64 / 60.0).to_radians();
+    assert!(
+        backlash.width_rad[1..3]
+            .iter()
+            .all(|w| (0.5 * largest..=largest).contains(w))
+    );
+    let mut sides = [[false; 2]; 6];
+    for q in sample_joints(&robot, 200, &mut stream(5, 1)).unwrap() {
+        let actual = twin.actual_joints(&q);
+        let torques = backlash.masses.gravity_torques(twin.true_geometry(), &q);
+        for i in 0..6 {
+            let (offset, half) = (actual[i] - q[i], 0.5 * backlash.width_rad[i]);
+            // `actual - q` rounds at q's scale.
+            let rounding = 4.0 * f64::EPSILON * q[i].abs();
+            assert!(
+                offset.abs() <= half + rounding,
+                "joint {}: {offset} beyond {half}",
+                i + 1
+            );
+            if torques[i].abs() > 10.0 * backlash.transition_nm[i] && half > 0.0 {
+                assert!((offset - half * torques[i].signum()).abs() < 1e-6 * half + rounding);
+                sides[i][usize::from(offset > 0.0)] = true;
+            }
+        }
+    }
+    // The shoulder and elbow are loaded both ways across the workspace.
+    assert_eq!(sides[1], [true, true]);
+    assert_eq!(sides[2], [true, true]);
 }
 
 #[test]
@@ -145,6 +185,8 @@ fn bad_truth_files_name_the_problem() {
         error(&good.replace("\"j2.a\"", "\"j9.a\"")).contains("unknown geometric parameter `j9.a`")
     );
     assert!(error("format = ").contains("t.toml"));
+    let wide = error(&good.replace("width_rad = [", "width_rad = [-1.0, "));
+    assert!(wide.contains("backlash"), "{wide}");
 }
 
 /// Twins for a population: stiffness off per joint within the spread, gear

@@ -22,7 +22,7 @@ pub struct SimulateArgs {
     /// Measure an existing twin (a file from --save-truth) instead of drawing a new one.
     #[arg(long, conflicts_with_all = ["robot", "errors"])]
     truth: Option<PathBuf>,
-    /// Error sources: any of geometric, compliance, gear, thermal (or all, none).
+    /// Error sources: any of geometric, compliance, gear, thermal, backlash (or all, none).
     #[arg(long, default_value = "geometric")]
     errors: Option<String>,
     /// Number of random poses (within limits, tool above the base plane, away from singularities).
@@ -62,6 +62,11 @@ pub struct SimulateArgs {
     /// of the first and second.
     #[arg(long, value_name = "N")]
     gear_max_order: Option<u32>,
+    /// Largest backlash, a joint's whole gear play (degrees; each joint's is
+    /// drawn from half that to all of it). Gravity holds a loaded joint
+    /// against one flank; an unloaded one stands mid-play.
+    #[arg(long, default_value_t = 1.0 / 60.0)]
+    backlash_deg: f64,
     /// Payload at the tool point (kg), loading the compliant joints.
     #[arg(long, default_value_t = 0.0)]
     payload_kg: f64,
@@ -206,6 +211,7 @@ fn spec(args: &SimulateArgs) -> Result<TwinSpec> {
         compliance_spread: args.compliance_spread,
         gear_deg: args.gear_deg,
         gear_max_order: args.gear_max_order,
+        backlash_deg: args.backlash_deg,
         payload_kg: args.payload_kg,
         marker_mm: mm(&args.marker_mm, "--marker-mm")?,
         markers: named_markers(&args.marker)?,

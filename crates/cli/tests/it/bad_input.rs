@@ -291,6 +291,12 @@ fn absurd_values_are_refused_where_they_are_read() {
             "--noise-mm: must be a number from 0 to 100",
         ),
         case(
+            "backlash-negative",
+            &[],
+            "simulate --robot puma560 --errors backlash --backlash-deg=-0.1 -o s.csv",
+            "--backlash-deg: must be a number from 0 to 5",
+        ),
+        case(
             "spread-below-one",
             &[],
             "simulate --robot puma560 --compliance-spread 0.5 -o s.csv",

@@ -16,11 +16,12 @@ from . import _native
 class Twin:
     """A twin of `robot` with hidden errors drawn from keyword settings
     (the library's defaults, those of `gpcal simulate`'s flags):
-    errors ("geometric", "compliance", "gear", "thermal", comma-separated,
+    errors ("geometric", "compliance", "gear", "thermal", "backlash", comma-separated,
     "all" or "none"), noise_mm, noise_deg, orientation (measure it too),
     length_sigma_mm, angle_sigma_deg, compliance_mrad, compliance_spread
     (each joint's stiffness off by a random factor up to this), gear_deg,
-    gear_max_order (harmonics of random orders up to this), payload_kg, marker_mm (x, y, z on the flange), markers (a dict of
+    gear_max_order (harmonics of random orders up to this), backlash_deg
+    (the largest whole gear play; gravity takes it up), payload_kg, marker_mm (x, y, z on the flange), markers (a dict of
     name -> (x, y, z) mm: every pose is measured with each) and seed."""
 
     def __init__(self, robot, **options):
