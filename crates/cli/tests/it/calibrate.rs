@@ -342,7 +342,7 @@ fn demo_measurements_regenerate() {
         "--robot",
         "puma560",
         "--errors",
-        "all",
+        "geometric,compliance,gear,thermal",
         "--poses",
         "300",
         "--seed",
