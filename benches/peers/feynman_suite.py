@@ -22,11 +22,8 @@ solution rates are over the noiseless runs only. Prints the summary table
 
 import csv
 import hashlib
-import json
-import os
 import re
 import signal
-import subprocess
 import sys
 import tempfile
 import time
@@ -34,7 +31,8 @@ import time
 import numpy as np
 import sympy
 
-GENERATIONS, POPULATION, MAX_LENGTH, MAX_DEPTH, TOURNAMENT = 20, 1000, 50, 10, 5
+from regress_peers import GENERATIONS, MAX_DEPTH, MAX_LENGTH, POPULATION, TOURNAMENT, gpcal_report, r2
+
 FUNCTIONS = "add,sub,mul,div,sin,cos,exp,log,sqrt"
 # Seconds sympy may spend deciding one model; longer counts as not solved.
 SYMBOLIC_TIMEOUT_S = 10
@@ -92,10 +90,6 @@ def generate(expr, variables, rows, noise, seed):
     return x, y
 
 
-def r2(y, p):
-    return 1.0 - float(np.sum((y - p) ** 2) / np.sum((y - y.mean()) ** 2))
-
-
 def rounded(expr):
     return expr.xreplace({n: sympy.Float(f"{float(n):.3g}") for n in expr.atoms(sympy.Float)})
 
@@ -128,18 +122,8 @@ def solves(model_text, truth):
 
 
 def run_gpcal(binary, x, y, n_train, lm, seed, work):
-    path = os.path.join(work, "data.csv")
-    names = [f"x{i}" for i in range(x.shape[1])]
-    np.savetxt(path, np.column_stack([x, y]), delimiter=",", header=",".join(names + ["y"]), comments="", fmt="%.17g")
-    report = os.path.join(work, "report.json")
-    args = [binary, "regress", "--data", path, "--target", "y", "--train-rows", f"0:{n_train}",
-            "--test-rows", f"{n_train}:{len(y)}", "--population", str(POPULATION), "--generations", str(GENERATIONS),
-            "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
-            "--functions", FUNCTIONS, "--local-search-iterations", str(lm), "--threads", "1", "--seed", str(seed),
-            "--select", "accuracy", "--precision", "f32", "--quiet", "--report", report]
-    subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
-    with open(report) as f:
-        r = json.load(f)
+    # f32 unless PEERS_GPCAL_PRECISION says otherwise, as in regress_peers.py.
+    r = gpcal_report(binary, x, y, n_train, 1, lm, seed, work, functions=FUNCTIONS)
     return r["r2_test"], r["model"], r["wall_s"]
 
 

@@ -47,7 +47,9 @@ def r2(y, p):
     return 1.0 - float(np.sum((y - p) ** 2) / np.sum((y - y.mean()) ** 2))
 
 
-def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
+def gpcal_report(binary, x, y, n_train, threads, lm, seed, work, functions="add,sub,mul,div,sin,cos"):
+    """The report of one `gpcal regress` run at this file's budget (rows
+    before `n_train` train, the rest test)."""
     path = os.path.join(work, "data.csv")
     names = [f"x{i}" for i in range(x.shape[1])]
     np.savetxt(path, np.column_stack([x, y]), delimiter=",", header=",".join(names + ["y"]), comments="", fmt="%.17g")
@@ -55,14 +57,18 @@ def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
     args = [binary, "regress", "--data", path, "--target", "y", "--train-rows", f"0:{n_train}",
             "--test-rows", f"{n_train}:{len(y)}", "--population", str(POPULATION), "--generations", str(GENERATIONS),
             "--max-length", str(MAX_LENGTH), "--max-depth", str(MAX_DEPTH), "--tournament", str(TOURNAMENT),
-            "--functions", "add,sub,mul,div,sin,cos",
+            "--functions", functions,
             "--local-search-iterations", str(lm), "--threads", str(threads), "--seed", str(seed), "--quiet",
             "--select", "accuracy",
             "--precision", os.environ.get("PEERS_GPCAL_PRECISION", "f32"),
             "--report", report]
     subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
     with open(report) as f:
-        r = json.load(f)
+        return json.load(f)
+
+
+def run_gpcal(binary, x, y, n_train, threads, lm, seed, work):
+    r = gpcal_report(binary, x, y, n_train, threads, lm, seed, work)
     return r["wall_s"], r["r2_test"], r["gpops"]
 
 
