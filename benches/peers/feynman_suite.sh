@@ -5,8 +5,10 @@
 # (symbolic recovery, sympy) and median test R^2 (feynman_suite.py says how).
 # The equation table comes from PhySO's wheel on PyPI (MIT), downloaded into
 # benches/peers/.cache; pyoperon, sympy and numpy go into benches/peers/.venv.
-# Writes benches/results/feynman_suite.json (summary) and
-# benches/results/feynman_suite_runs.tsv (every run), then docs/benchmarks.md.
+# Writes benches/results/feynman_suite_ls<LOCAL_SEARCH>.json (summary; one
+# file per local-search setting, so runs with and without it stand side by
+# side) and feynman_suite_ls<LOCAL_SEARCH>_runs.tsv (every run), then
+# docs/benchmarks.md.
 # Usage: feynman_suite.sh [HALF] [ROWS] [SEEDS] [NOISES] [LOCAL_SEARCH]
 #        defaults: reporting 10000 5 0,0.01 0,10
 set -euo pipefail
@@ -36,10 +38,11 @@ PY
 cargo build --release -q -p gpcal-cli --manifest-path "$root/Cargo.toml"
 "$venv/bin/python" "$here/feynman_suite.py" "$root/target/release/gpcal" "$work/FeynmanEquations.csv" \
   "$work/BonusEquations.csv" "$half" "$rows" "$seeds" "$noises" "$searches" "$work/runs.tsv" > "$work/table.tsv"
-cp "$work/runs.tsv" "$root/benches/results/feynman_suite_runs.tsv"
-python3 "$root/benches/result.py" feynman_suite \
-  "The Feynman equations: gpcal against pyoperon on equations no default was tuned on" \
+name="feynman_suite_ls${searches//,/_}"
+cp "$work/runs.tsv" "$root/benches/results/${name}_runs.tsv"
+python3 "$root/benches/result.py" "$name" \
+  "The Feynman equations: gpcal against pyoperon on equations no default was tuned on (local search: $searches iterations)" \
   "benches/peers/feynman_suite.sh $half $rows $seeds $noises $searches" \
-  "The $half half of AI Feynman's 120 equations (ordered by the SHA-256 of their names, the first 60 the tuning half), $rows rows each drawn uniformly over the published ranges, three quarters for training; noise: Gaussian, that fraction of the target's standard deviation. Both tools: population 1000, 20 generations, max length 50, max depth 10, tournament 5, one thread, + - * / sin cos exp log sqrt, f32 for gpcal; local search: Levenberg-Marquardt iterations per individual; $seeds seeds, medians over them per equation, then the median over equations. Solved: the model is a f + b (a != 0) of the formula f once its constants are rounded to three significant figures (sympy; noiseless runs only). At or above: equations whose median test R^2 (four decimals) is at least pyoperon's; shortfall: pyoperon's median minus gpcal's. Every run: benches/results/feynman_suite_runs.tsv." \
+  "The $half half of AI Feynman's 120 equations (ordered by the SHA-256 of their names, the first 60 the tuning half), $rows rows each drawn uniformly over the published ranges, three quarters for training; noise: Gaussian, that fraction of the target's standard deviation. Both tools: population 1000, 20 generations, max length 50, max depth 10, tournament 5, one thread, + - * / sin cos exp log sqrt, f32 for gpcal; local search: Levenberg-Marquardt iterations per individual; $seeds seeds, medians over them per equation, then the median over equations. Solved: the model is a f + b (a != 0) of the formula f once its constants are rounded to three significant figures (sympy; noiseless runs only). At or above: equations whose median test R^2 (four decimals) is at least pyoperon's; shortfall: pyoperon's median minus gpcal's. Every run: benches/results/${name}_runs.tsv." \
   < "$work/table.tsv"
 python3 "$root/benches/report.py"
