@@ -3,8 +3,9 @@
 //!
 //! Commanded joints `q` become the joints the robot really takes through gear
 //! transmission errors (harmonics of `q`), compliance (gravity torque over
-//! stiffness) and backlash (the gears' play, taken up by gravity); a geometrically perturbed, thermally grown chain turns those into
-//! the true tool pose in the measurement frame; the tracker adds noise.
+//! stiffness) and backlash (the gears' play, taken up by gravity); a
+//! geometrically perturbed, thermally grown chain turns those into the true
+//! tool pose in the measurement frame; the tracker adds noise.
 
 use std::collections::BTreeMap;
 

@@ -6,7 +6,7 @@ use gpcal_vm::population::{PopulationScratch, evaluate_population_with};
 use gpcal_vm::{Dataset, Program, Real, ValidProgram};
 use rayon::prelude::*;
 
-use super::fitness::{TargetStats, evaluate_pivoted, evaluate_with};
+use super::fitness::{TargetStats, evaluate_sharded, evaluate_with};
 use super::intervals::{Interval, column_ranges, free_of_poles};
 use super::pole_verdicts::PoleVerdicts;
 use super::sampled_poles::{PolePoints, picked_rows};
@@ -176,7 +176,6 @@ impl<T: Real + Into<f64>> Evaluator<T> {
         let weights = data.weights();
         let stats = TargetStats::sharded(shard, target, weights);
         let first = self.first_row.as_ref().expect("a sharded evaluator");
-        let line = (config.metric, config.linear_scaling);
         let rows = data.rows();
         // As many programs' predictions at once as the budget holds, up to a
         // batch: each stage of their scores is then one collective sum, not
@@ -205,13 +204,14 @@ impl<T: Real + Into<f64>> Evaluator<T> {
             scores.extend(score_batch(shard, programs.len(), |i, over| {
                 match pivots[i] {
                     None => (f64::INFINITY, (1.0, 0.0)),
-                    Some(pivot) => evaluate_pivoted(
+                    Some(pivot) => evaluate_sharded(
                         over,
                         &predictions[i],
                         target,
                         weights,
                         &stats,
-                        line,
+                        config.metric,
+                        config.linear_scaling,
                         pivot,
                     ),
                 }

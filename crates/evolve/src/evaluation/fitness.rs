@@ -131,34 +131,20 @@ pub fn evaluate_with<T: Copy + Into<f64>>(
     dispatch(&Whole, predictions, targets, &rows)
 }
 
-/// [`evaluate_with`] over every rank's rows of a data-parallel run:
+/// [`evaluate_with`] over every rank's rows of a data-parallel run, its
+/// totals made by `over` (the run's [`Shard`], or a batch's staged totals):
 /// `predictions`, `targets` and `weights` are this rank's, `stats` are over
 /// all ranks ([`TargetStats::sharded`]), `pivot` is the prediction at the
 /// run's first row (whichever rank holds it). Collective.
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_sharded<T: Copy + Into<f64>>(
-    shard: &Shard,
+    over: &impl RowTotals,
     predictions: &[T],
     targets: &[T],
     weights: Option<&[T]>,
     stats: &TargetStats,
     metric: Metric,
     linear_scaling: bool,
-    pivot: f64,
-) -> (f64, (f64, f64)) {
-    let line = (metric, linear_scaling);
-    evaluate_pivoted(shard, predictions, targets, weights, stats, line, pivot)
-}
-
-/// [`evaluate_sharded`] with its totals made by `over`, the score's
-/// `(metric, linear scaling)` as `line`.
-pub(crate) fn evaluate_pivoted<T: Copy + Into<f64>>(
-    over: &impl RowTotals,
-    predictions: &[T],
-    targets: &[T],
-    weights: Option<&[T]>,
-    stats: &TargetStats,
-    (metric, linear_scaling): (Metric, bool),
     pivot: f64,
 ) -> (f64, (f64, f64)) {
     debug_assert_eq!(
