@@ -68,4 +68,4 @@ pub use operators::mutation::Mutation;
 pub use operators::{creator, crossover, mutation, selection};
 pub use persistence::{checkpoint, model_file, run_settings};
 pub use primitives::{Constants, Limits, PrimitiveSet};
-pub use search_settings::{Init, SearchSettings};
+pub use search_settings::{Init, Precision, SearchSettings};

@@ -11,6 +11,15 @@ use crate::operators::creator::Initialisation;
 use crate::operators::mutation::Mutation;
 use crate::primitives::Limits;
 
+/// The floating-point type a search evaluates its programs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Precision {
+    /// Twice the SIMD lanes of f64.
+    F32,
+    F64,
+}
+
 /// How generation 0 is built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
@@ -53,6 +62,10 @@ pub struct SearchSettings {
     pub local_search_iterations: usize,
     /// Chance that a new program gets the local search.
     pub local_search_probability: f64,
+    /// Rows each local-search Jacobian is taken on: a fixed random sample of
+    /// the training rows, when there are more (0: all). Trial steps are still
+    /// accepted on all of them.
+    pub local_search_rows: usize,
 }
 
 impl Default for SearchSettings {
@@ -72,6 +85,7 @@ impl Default for SearchSettings {
             time_limit: None,
             local_search_iterations: 0,
             local_search_probability: 1.0,
+            local_search_rows: 5_000,
         }
     }
 }
@@ -79,12 +93,18 @@ impl Default for SearchSettings {
 impl SearchSettings {
     /// The calibration layers' defaults: longer programs, ramped
     /// half-and-half (what their figures were measured with), and local
-    /// search on, which real data needs.
+    /// search on, which real data needs. Calibrations run dozens of searches
+    /// on a few hundred rows, where the local search is nearly all the cost:
+    /// its Jacobians on a sample of 256 rows leave the same accuracy (a
+    /// population of 500 would halve the time again, but on the demo twin's
+    /// 200 poses it left the hybrid 40 % and the paper's method 30 % less
+    /// accurate).
     pub fn calibration() -> Self {
         SearchSettings {
             max_length: 60,
             init: Init::Ramped,
             local_search_iterations: 10,
+            local_search_rows: 256,
             ..SearchSettings::default()
         }
     }
@@ -95,9 +115,8 @@ impl SearchSettings {
     }
 
     /// Writes these into `config`: population, limits, tournament,
-    /// generation 0, mutations, seed, time limit and local search (its
-    /// Jacobian taken on `jacobian_rows` rows, `None`: all).
-    pub fn apply_to(&self, config: &mut Config, jacobian_rows: Option<usize>) {
+    /// generation 0, mutations, seed, time limit and local search.
+    pub fn apply_to(&self, config: &mut Config) {
         config.limits = Limits {
             max_length: self.max_length,
             max_depth: self.max_depth,
@@ -111,7 +130,7 @@ impl SearchSettings {
         config.local_search = (self.local_search_iterations > 0).then_some(LocalSearch {
             iterations: self.local_search_iterations,
             probability: self.local_search_probability,
-            jacobian_rows,
+            jacobian_rows: (self.local_search_rows > 0).then_some(self.local_search_rows),
         });
     }
 }

@@ -59,6 +59,19 @@ fn gp_settings(params: Option<&Bound<'_, PyDict>>) -> PyResult<GpSettings> {
             "local_search_iterations" => {
                 gp.search.local_search_iterations = value.extract().map_err(bad)?
             }
+            "local_search_rows" => gp.search.local_search_rows = value.extract().map_err(bad)?,
+            "precision" => {
+                let text: String = value.extract().map_err(bad)?;
+                gp.precision = match text.as_str() {
+                    "f32" => gpcal_evolve::Precision::F32,
+                    "f64" => gpcal_evolve::Precision::F64,
+                    _ => {
+                        return Err(value_error(format!(
+                            "precision: `{text}` is not f32 or f64"
+                        )));
+                    }
+                };
+            }
             "functions" => {
                 let text: String = value.extract().map_err(bad)?;
                 gp.functions = Some(
@@ -73,7 +86,7 @@ fn gp_settings(params: Option<&Bound<'_, PyDict>>) -> PyResult<GpSettings> {
             }
             other => {
                 return Err(value_error(format!(
-                    "{other}: not a calibration setting (population_size, generations, max_length, random_state, local_search_iterations, functions, gp_inputs)"
+                    "{other}: not a calibration setting (population_size, generations, max_length, random_state, local_search_iterations, local_search_rows, precision, functions, gp_inputs)"
                 )));
             }
         }

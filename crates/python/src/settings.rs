@@ -97,7 +97,7 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("init_max_length", s.search.init_max_length)?;
     d.set_item("weighted_variables", s.search.weighted_variables)?;
     d.set_item("local_search_iterations", s.search.local_search_iterations)?;
-    d.set_item("local_search_rows", s.local_search_rows)?;
+    d.set_item("local_search_rows", s.search.local_search_rows)?;
     d.set_item("random_state", s.search.seed)?;
     d.set_item("time_limit", s.search.time_limit.map(|t| t.as_secs_f64()))?;
     d.set_item("max_evaluations", s.max_evaluations)?;
@@ -170,7 +170,7 @@ pub fn from_dict(params: &Bound<'_, PyDict>) -> PyResult<RunSettings> {
     s.search.init_max_length = take!("init_max_length");
     s.search.weighted_variables = take!("weighted_variables");
     s.search.local_search_iterations = take!("local_search_iterations");
-    s.local_search_rows = take!("local_search_rows");
+    s.search.local_search_rows = take!("local_search_rows");
     s.search.seed = take!("random_state");
     let time_limit: Option<f64> = take!("time_limit");
     s.search.time_limit = match time_limit {

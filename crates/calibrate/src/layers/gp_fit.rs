@@ -5,8 +5,8 @@ use gpcal_evolve::Config;
 use gpcal_evolve::local_search::{least_squares_line, optimise_constants};
 use gpcal_evolve::model::Model;
 use gpcal_evolve::primitives::{Limits, PrimitiveSet};
-use gpcal_evolve::{RunSummary, SearchSettings, run_targets_observed};
-use gpcal_vm::{Dataset, Instr, Op, Program, ValidProgram};
+use gpcal_evolve::{Precision, RunSummary, SearchSettings, run_targets_observed};
+use gpcal_vm::{Dataset, Instr, Op, Program, Real, ValidProgram};
 
 use crate::progress::{GenerationCounter, ProgressSink};
 use crate::split::holdout;
@@ -32,6 +32,11 @@ pub struct GpSettings {
     /// move to the correction nearest the programs that still explains what
     /// was measured (1: the paper's fixed targets).
     pub coupling_rounds: usize,
+    /// What the searches evaluate in; the chosen programs are refitted and
+    /// predict in f64 whatever this is. f32 doubles the SIMD lanes, and the
+    /// corrections (a few milliradians, fitted to micro-radians) lose nothing
+    /// to its seven digits in the search.
+    pub precision: Precision,
     /// Where the searches report their progress (`None`: nowhere).
     pub progress: Option<ProgressSink>,
     /// Raised from outside (Ctrl-C in an interactive caller): every search
@@ -49,6 +54,7 @@ impl Default for GpSettings {
             inputs: FeatureSpec::default(),
             selection_fraction: 0.15,
             coupling_rounds: 1,
+            precision: Precision::F32,
             progress: None,
             stop: gpcal_evolve::StopSignal::default(),
         }
@@ -86,7 +92,7 @@ impl GpSettings {
                 max_depth: search.max_depth,
             },
         );
-        search.apply_to(&mut config, None);
+        search.apply_to(&mut config);
         config.generations = generations;
         config.stop = self.stop.clone();
         config
@@ -273,9 +279,21 @@ pub fn fit_outputs(
             searches.len(),
             generations * train_targets.len(),
         );
-        let runs =
-            run_targets_observed(&config, &train_refs, &train_targets, &|_, _| counter.tick())
-                .map_err(engine)?;
+        let observer = |_, _| counter.tick();
+        let runs = match settings.precision {
+            Precision::F64 => run_targets_observed(&config, &train_refs, &train_targets, &observer)
+                .map_err(engine)?,
+            Precision::F32 => {
+                let narrow = |d: &Dataset<f64>| narrowed::<f32>(d);
+                let train = train.iter().map(narrow).collect::<Result<Vec<_>, _>>()?;
+                let train_refs: Vec<&Dataset<f32>> = train.iter().collect();
+                let targets: Vec<Vec<f32>> = train_targets
+                    .iter()
+                    .map(|t| t.iter().map(|&v| f32::from_f64(v)).collect())
+                    .collect();
+                run_targets_observed(&config, &train_refs, &targets, &observer).map_err(engine)?
+            }
+        };
         runs_per_search.push(runs);
     }
     let mut out = Vec::with_capacity(outputs.len());
@@ -338,6 +356,28 @@ pub fn fit_outputs(
         });
     }
     Ok(out)
+}
+
+/// `data` in the search's precision `T`, row weights and all.
+fn narrowed<T: Real>(data: &Dataset<f64>) -> Result<Dataset<T>, CalibrateError> {
+    // Conversion saturates: anything beyond the largest `T` would be searched
+    // as that instead of itself.
+    let largest = T::from_f64(f64::MAX).to_f64();
+    for (name, column) in data.names().iter().zip(data.columns()) {
+        if let Some(v) = column.iter().find(|v| v.abs() > largest) {
+            return Err(CalibrateError::Options(format!(
+                "GP input `{name}` holds {v:e}, beyond the search's precision (use f64)"
+            )));
+        }
+    }
+    let convert = |column: &[f64]| column.iter().map(|&v| T::from_f64(v)).collect();
+    let columns = data.columns().iter().map(|c| convert(c)).collect();
+    let narrow = Dataset::from_columns(data.names().to_vec(), columns);
+    let narrow = match data.weights() {
+        Some(weights) => narrow.and_then(|d| d.with_weights(convert(weights))),
+        None => narrow,
+    };
+    narrow.map_err(|e| CalibrateError::Options(format!("GP inputs in the search's precision: {e}")))
 }
 
 /// Held-out poses per standard error a correction must beat no correction by.
@@ -550,5 +590,63 @@ mod tests {
             .sum::<f64>()
             / 200.0;
         assert!(mse < 0.05, "{} has MSE {mse}", fitted[0].infix);
+    }
+
+    /// A correction's size (milliradians) in either precision: the f32
+    /// search finds a structure whose f64 refit fits as the f64 search's does.
+    #[test]
+    fn either_precision_fits_a_correction() {
+        let q: Vec<f64> = (0..300).map(|i| 2.5 * wobble(i, 5.0)).collect();
+        let target: Vec<f64> = q.iter().map(|v| 2e-3 * v.cos() - 4e-4 * v).collect();
+        let names = vec!["q".to_string()];
+        let data = Dataset::from_columns(names.clone(), vec![q.clone()]).unwrap();
+        for precision in [Precision::F32, Precision::F64] {
+            let mut settings = GpSettings::sized(200, 10);
+            settings.precision = precision;
+            let fitted = fit_outputs(
+                &settings,
+                &LayerBudget::GENERAL,
+                &names,
+                vec![vec![q.clone()]],
+                &["q1"],
+                std::slice::from_ref(&target),
+            )
+            .unwrap();
+            let predicted = fitted[0].model.predict(&data).unwrap();
+            let rms = (predicted
+                .iter()
+                .zip(&target)
+                .map(|(p, t)| (p - t) * (p - t))
+                .sum::<f64>()
+                / 300.0)
+                .sqrt();
+            assert!(
+                rms < 1e-6,
+                "{precision:?}: {} leaves {rms} rad",
+                fitted[0].infix
+            );
+        }
+    }
+
+    /// An input f32 cannot hold is refused by name, not searched as the
+    /// largest f32.
+    #[test]
+    fn inputs_beyond_f32_are_refused_by_name() {
+        let names = vec!["q".to_string(), "pressure_pa".to_string()];
+        let q: Vec<f64> = (0..60).map(|i| wobble(i, 1.0)).collect();
+        let huge = vec![1e39; 60];
+        let result = fit_outputs(
+            &GpSettings::sized(50, 2),
+            &LayerBudget::GENERAL,
+            &names,
+            vec![vec![q.clone(), huge]],
+            &["q1"],
+            &[q],
+        );
+        let message = result.unwrap_err().to_string();
+        assert!(
+            message.contains("`pressure_pa`") && message.contains("f64"),
+            "{message}"
+        );
     }
 }

@@ -32,7 +32,7 @@ pub struct CalibrateArgs {
         "robot", "data", "method", "validate", "holdout", "split_seed", "truth",
         "marker_mm", "no_orientation", "payload_kg", "payload_com_mm", "output",
         "robot_out", "report", "plots", "generations", "functions", "gp_inputs",
-        "selection_fraction", "coupling_rounds", "SearchArgs",
+        "selection_fraction", "coupling_rounds", "precision", "SearchArgs",
     ])]
     fleet: Option<PathBuf>,
     /// Nominal robot: built-in name or description file.

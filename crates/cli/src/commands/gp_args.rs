@@ -12,7 +12,8 @@ use gpcal_calibrate::gp_fit::GpSettings;
 #[command(
     mut_arg("max_length", |a| a.default_value("60")),
     mut_arg("init", |a| a.default_value("ramped")),
-    mut_arg("local_search_iterations", |a| a.default_value("10"))
+    mut_arg("local_search_iterations", |a| a.default_value("10")),
+    mut_arg("local_search_rows", |a| a.default_value("256"))
 )]
 pub struct GpArgs {
     #[command(flatten)]
@@ -48,6 +49,10 @@ pub struct GpArgs {
     /// measured position (1: the seed paper's fixed targets).
     #[arg(long, default_value_t = 1)]
     coupling_rounds: usize,
+    /// Floating-point type the searches evaluate in (f32: twice the SIMD
+    /// lanes); the chosen programs are refitted, and predict, in f64.
+    #[arg(long, value_enum, default_value = "f32")]
+    precision: gpcal_evolve::Precision,
 }
 
 impl GpArgs {
@@ -75,6 +80,7 @@ impl GpArgs {
             inputs: FeatureSpec::parse(&self.gp_inputs)?,
             selection_fraction: self.selection_fraction,
             coupling_rounds: self.coupling_rounds,
+            precision: self.precision,
             progress: None,
             stop: Default::default(),
         })

@@ -37,14 +37,9 @@ pub mod search_args;
 pub mod simulate;
 
 use anyhow::{Result, bail};
-use clap::ValueEnum;
 
 /// Floating-point type used for evaluation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Precision {
-    F32,
-    F64,
-}
+pub use gpcal_evolve::Precision;
 
 /// Most threads `--threads` accepts per core: beyond, threads only queue, and
 /// a typo (an extra zero or three) would spawn without end.

@@ -67,13 +67,6 @@ pub struct RegressArgs {
     /// Stop before exceeding this many program evaluations.
     #[arg(long)]
     pub max_evaluations: Option<u64>,
-    /// Rows each local-search Jacobian is taken on: a fixed random sample of
-    /// the training rows, when there are more (0 = all). Trial steps are
-    /// still accepted on all training rows. The normal equations cost rows x
-    /// constants^2, and a few thousand rows estimate them as well as all
-    /// (the same accuracy for a fraction of the cost on large files).
-    #[arg(long, default_value_t = 5_000)]
-    pub local_search_rows: usize,
     /// Also print the best model as source code (inputs in the order of --inputs).
     #[arg(long, value_enum)]
     pub export: Option<Language>,
@@ -217,7 +210,6 @@ impl RegressArgs {
             initial_weights: self.initial_weights,
             constants: self.constants,
             max_evaluations: self.max_evaluations,
-            local_search_rows: self.local_search_rows,
             target_fitness: self.target_fitness,
             sample_rows: self.sample_rows,
             replacement: self.replacement,

@@ -52,6 +52,13 @@ pub struct SearchArgs {
     /// Probability that a new program gets local search.
     #[arg(long, default_value_t = 1.0)]
     pub local_search_probability: f64,
+    /// Rows each local-search Jacobian is taken on: a fixed random sample of
+    /// the training rows, when there are more (0 = all). Trial steps are
+    /// still accepted on all training rows. The normal equations cost rows x
+    /// constants^2, and a sample estimates them as well as all (the same
+    /// accuracy for a fraction of the cost).
+    #[arg(long, default_value_t = 5_000)]
+    pub local_search_rows: usize,
 }
 
 impl SearchArgs {
@@ -69,6 +76,7 @@ impl SearchArgs {
             time_limit: super::time_limit("--time-limit", self.time_limit)?,
             local_search_iterations: self.local_search_iterations,
             local_search_probability: self.local_search_probability,
+            local_search_rows: self.local_search_rows,
         })
     }
 }

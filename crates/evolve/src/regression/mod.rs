@@ -81,7 +81,7 @@ impl Regression {
             init_max_length: settings.search.init_max_length,
             linear_scaling: config.linear_scaling,
             local_search_iterations: settings.search.local_search_iterations,
-            local_search_rows: settings.local_search_rows,
+            local_search_rows: settings.search.local_search_rows,
             max_depth: settings.search.max_depth,
             max_length: settings.search.max_length,
             mutation_probability: settings.mutation_probability,

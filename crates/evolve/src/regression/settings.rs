@@ -95,8 +95,6 @@ pub struct RegressionSettings {
     pub initial_weights: InitialWeights,
     pub constants: ConstantsChoice,
     pub max_evaluations: Option<u64>,
-    /// Rows each local-search Jacobian is taken on (0: all).
-    pub local_search_rows: usize,
     pub target_fitness: Option<f64>,
     pub sample_rows: Option<usize>,
     pub replacement: Replacement,
@@ -118,7 +116,6 @@ impl Default for RegressionSettings {
             initial_weights: InitialWeights::Auto,
             constants: ConstantsChoice::Auto,
             max_evaluations: None,
-            local_search_rows: 5_000,
             target_fitness: None,
             sample_rows: None,
             replacement: base.replacement,
@@ -155,10 +152,7 @@ impl RegressionSettings {
             ..PrimitiveSet::new(&self.functions, inputs)
         };
         let mut config = Config::regression(set);
-        search.apply_to(
-            &mut config,
-            (self.local_search_rows > 0).then_some(self.local_search_rows),
-        );
+        search.apply_to(&mut config);
         config.generations = self.generations;
         config.crossover_probability = self.crossover_probability;
         config.mutation_probability = self.mutation_probability;
@@ -269,7 +263,7 @@ mod tests {
     fn the_search_defaults_are_the_regression_preset() {
         let preset = Config::regression(PrimitiveSet::new(&[Op::Add], 1));
         let mut config = preset.clone();
-        SearchSettings::default().apply_to(&mut config, None);
+        SearchSettings::default().apply_to(&mut config);
         assert_eq!(format!("{config:?}"), format!("{preset:?}"));
         let calibration = Config::calibration(
             PrimitiveSet::new(&[Op::Add], 1),
@@ -283,7 +277,7 @@ mod tests {
             local_search_iterations: 0,
             ..SearchSettings::calibration()
         }
-        .apply_to(&mut config, None);
+        .apply_to(&mut config);
         assert_eq!(format!("{config:?}"), format!("{calibration:?}"));
     }
 }

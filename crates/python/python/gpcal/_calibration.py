@@ -156,7 +156,8 @@ def calibrate(robot, q, positions, orientations=None, std=None, markers=None, ex
     calibration is used away from where it was measured), or else on a
     seeded `holdout` share, as `gpcal calibrate` does. Keyword `settings`
     are the evolved layers' (population_size, generations, max_length,
-    random_state, local_search_iterations, functions, gp_inputs). Progress
+    random_state, local_search_iterations, local_search_rows, precision
+    ("f32" or "f64"), functions, gp_inputs). Progress
     goes to `callback(event)` and, with `verbose`, the `gpcal` logger;
     Ctrl-C ends the searches early with what they have (with a warning)."""
     data = _arrays(robot, q, positions, orientations, std, markers, extra)
