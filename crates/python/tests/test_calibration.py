@@ -79,6 +79,8 @@ def test_bad_arrays_are_named():
         gpcal.calibrate(robot, q[:, :5], positions)
     with pytest.raises(ValueError, match="not a calibration setting"):
         gpcal.calibrate(robot, q, positions, methods="hybrid", colour="red")
+    with pytest.raises(ValueError, match="precision: `f16` is not f32 or f64"):
+        gpcal.calibrate(robot, q, positions, methods="hybrid", precision="f16")
     with pytest.raises(ValueError, match="unknown method"):
         gpcal.calibrate(robot, q, positions, methods="magic")
     with pytest.raises(ValueError, match="validate: give a dict of arrays"):
@@ -94,6 +96,12 @@ def test_an_evolved_method_runs_from_python():
                              population_size=60, generations=3, random_state=2)
     hybrid = result.table[1]
     assert hybrid["method"] == "hybrid" and np.isfinite(hybrid["val_rms_mm"])
+    # The search's precision and the local search's row sample are settings
+    # too: in f64 on every row the run is another, equally finite one.
+    wide = gpcal.calibrate(robot, q, positions, std=std, methods="hybrid",
+                           population_size=60, generations=3, random_state=2,
+                           precision="f64", local_search_rows=0)
+    assert np.isfinite(wide.table[0]["val_rms_mm"])
 
 
 def test_validation_poses_from_arrays_a_simulation_or_a_file_match_the_cli(tmp_path):
