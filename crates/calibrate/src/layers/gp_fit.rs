@@ -271,6 +271,20 @@ pub fn fit_outputs(
     let mut runs_per_search = Vec::new();
     let searches = budget.resolve(settings);
     let train_refs: Vec<&Dataset<f64>> = train.iter().collect();
+    // The f32 copy is made once, for every search.
+    let narrow = match settings.precision {
+        Precision::F64 => None,
+        Precision::F32 => Some((
+            train
+                .iter()
+                .map(narrowed::<f32>)
+                .collect::<Result<Vec<_>, _>>()?,
+            train_targets
+                .iter()
+                .map(|t| t.iter().map(|&v| f32::from_f64(v)).collect::<Vec<f32>>())
+                .collect::<Vec<_>>(),
+        )),
+    };
     for (search, (functions, generations)) in searches.iter().enumerate() {
         let config = settings.config(functions, *generations, names.len());
         let counter = GenerationCounter::new(
@@ -280,20 +294,14 @@ pub fn fit_outputs(
             generations * train_targets.len(),
         );
         let observer = |_, _| counter.tick();
-        let runs = match settings.precision {
-            Precision::F64 => run_targets_observed(&config, &train_refs, &train_targets, &observer)
-                .map_err(engine)?,
-            Precision::F32 => {
-                let narrow = |d: &Dataset<f64>| narrowed::<f32>(d);
-                let train = train.iter().map(narrow).collect::<Result<Vec<_>, _>>()?;
+        let runs = match &narrow {
+            None => run_targets_observed(&config, &train_refs, &train_targets, &observer),
+            Some((train, targets)) => {
                 let train_refs: Vec<&Dataset<f32>> = train.iter().collect();
-                let targets: Vec<Vec<f32>> = train_targets
-                    .iter()
-                    .map(|t| t.iter().map(|&v| f32::from_f64(v)).collect())
-                    .collect();
-                run_targets_observed(&config, &train_refs, &targets, &observer).map_err(engine)?
+                run_targets_observed(&config, &train_refs, targets, &observer)
             }
-        };
+        }
+        .map_err(engine)?;
         runs_per_search.push(runs);
     }
     let mut out = Vec::with_capacity(outputs.len());
