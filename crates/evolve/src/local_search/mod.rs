@@ -3,11 +3,12 @@
 //! derivatives. The improved constants are written back into the program
 //! (Lamarckian learning): children inherit them.
 
+mod damped_step;
 mod normal_equations;
 pub(crate) mod stage;
 
+use damped_step::DampedSolver;
 use gpcal_vm::{Dataset, Program, Real, ValidProgram};
-use nalgebra::{DMatrix, DVector};
 use normal_equations::{NormalScratch, jacobian_normal_equations};
 
 use crate::evaluation::row_totals::{RowTotals, Whole};
@@ -67,6 +68,7 @@ pub struct SearchScratch<T> {
     normal: NormalScratch<T>,
     vm: gpcal_vm::Scratch<T>,
     values: Vec<T>,
+    solver: DampedSolver,
 }
 
 impl<T: Real> Default for SearchScratch<T> {
@@ -75,6 +77,7 @@ impl<T: Real> Default for SearchScratch<T> {
             normal: NormalScratch::default(),
             vm: gpcal_vm::Scratch::new(),
             values: Vec::new(),
+            solver: DampedSolver::default(),
         }
     }
 }
@@ -122,11 +125,13 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
     let to_full = rows as f64 / jacobian_rows.max(1) as f64;
     // Scaling by 1 (no sample) is exact, so one path serves both.
     let normal_equations = |scratch: &mut NormalScratch<T>, at: &ValidProgram, line| {
-        let (normal, gradient) = match sample {
+        let (mut normal, mut gradient) = match sample {
             Some((d, t)) => jacobian_normal_equations(&Whole, scratch, at, d, t, scaling, line),
             None => jacobian_normal_equations(over, scratch, at, data, target, scaling, line),
         };
-        (normal * to_full, gradient * to_full)
+        normal *= to_full;
+        gradient *= to_full;
+        (normal, gradient)
     };
     let unchanged = |node_evals| Optimised {
         program: program.program().clone(),
@@ -135,11 +140,16 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
     if k == 0 || iterations == 0 || rows == 0 {
         return unchanged(0);
     }
+    // Trials reuse one program and one constants buffer: only the constants
+    // differ, and an accepted trial swaps places with the current program.
     let mut current = program.clone();
+    let mut trial = program.clone();
+    let mut constants = Vec::with_capacity(k);
     let SearchScratch {
         normal: scratch,
         vm: vm_scratch,
         values,
+        solver,
     } = scratch;
     // The start's values set the scaling and the cost; then every trial
     // reuses the buffer (each evaluation overwrites all of it).
@@ -165,26 +175,22 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
         if cost == 0.0 {
             break;
         }
-        let Some(step) = damped_step(&normal, &gradient, lambda, p) else {
+        let Some(step) = solver.solve(normal.as_slice(), gradient.as_slice(), lambda, p) else {
             (lambda, growth) = (lambda * growth, growth * 2.0);
             continue;
         };
+        let norm = step.iter().map(|s| s * s).sum::<f64>().sqrt();
         let size: f64 = current
             .constants()
             .iter()
             .map(|c| c * c)
             .sum::<f64>()
             .sqrt();
-        if step.norm() <= STEP_TOLERANCE * (size + STEP_TOLERANCE) {
+        if norm <= STEP_TOLERANCE * (size + STEP_TOLERANCE) {
             break;
         }
-        let constants: Vec<f64> = current
-            .constants()
-            .iter()
-            .zip(step.iter())
-            .map(|(c, s)| c + s)
-            .collect();
-        let mut trial = current.clone();
+        constants.clear();
+        constants.extend(current.constants().iter().zip(step).map(|(c, s)| c + s));
         if trial.set_constants(&constants).is_err() {
             break;
         }
@@ -209,9 +215,10 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
         let damping: f64 = (0..p)
             .map(|c| lambda * normal[(c, c)].max(1e-12) * step[c] * step[c])
             .sum();
-        let predicted = -gradient.dot(&step) + damping;
+        let along: f64 = gradient.iter().zip(step).map(|(g, s)| g * s).sum();
+        let predicted = -along + damping;
         let gain = (cost - trial_cost) / predicted.max(f64::MIN_POSITIVE);
-        current = trial;
+        std::mem::swap(&mut current, &mut trial);
         line = trial_line;
         cost = trial_cost;
         if iteration + 1 < iterations {
@@ -225,25 +232,6 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
         program: current.into_program(),
         node_evals,
     }
-}
-
-/// The Levenberg-Marquardt step `-(N + lambda diag(N))^-1 g` for the normal
-/// matrix `N` (`p` x `p`) and gradient `g`, if the damped matrix factors and
-/// the step is finite.
-fn damped_step(
-    normal: &DMatrix<f64>,
-    gradient: &DVector<f64>,
-    lambda: f64,
-    p: usize,
-) -> Option<DVector<f64>> {
-    let mut damped = normal.clone();
-    for c in 0..p {
-        damped[(c, c)] += lambda * normal[(c, c)].max(1e-12);
-    }
-    damped
-        .cholesky()
-        .map(|cholesky| cholesky.solve(&(-gradient)))
-        .filter(|step| step.iter().all(|s| s.is_finite()))
 }
 
 /// A step shorter than this, relative to the constants' norm, ends the search:
