@@ -113,7 +113,7 @@ fn fit_problem<'py, T: Real + Into<f64>>(
         .num_threads(run.threads)
         .build()
         .map_err(value_error)?;
-    let selection = run.settings.selection;
+    let choice = run.settings.choice();
     let started = std::time::Instant::now();
     let last_state = std::sync::Mutex::new(None);
     let (result, interrupted) = interrupt::run_interruptible(py, &stop, || {
@@ -137,7 +137,7 @@ fn fit_problem<'py, T: Real + Into<f64>>(
                     .map_err(|e| format!("the callback raised {e}"))
             })
         };
-        pool.install(|| fit(problem, &config, selection, resume, &mut observe))
+        pool.install(|| fit(problem, &config, choice, resume, &mut observe))
     });
     let result = result.map_err(value_error)?;
     let fit_s = started.elapsed().as_secs_f64();

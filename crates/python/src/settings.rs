@@ -106,6 +106,7 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("replacement", replacement_name(s.replacement))?;
     d.set_item("pole_check", pole_check_name(s.pole_check))?;
     d.set_item("select", s.selection.name())?;
+    d.set_item("prune", s.prune)?;
     d.set_item("precision", "f64")?;
     d.set_item("n_threads", 0usize)?;
     Ok(d)
@@ -202,6 +203,7 @@ pub fn from_dict(params: &Bound<'_, PyDict>) -> PyResult<RunSettings> {
     )?;
     let select: String = take!("select");
     s.selection = select.parse::<Selection>().map_err(|e| bad("select", e))?;
+    s.prune = take!("prune");
     let precision: String = take!("precision");
     if precision != "f32" && precision != "f64" {
         return Err(bad("precision", format!("`{precision}` is not f32 or f64")));

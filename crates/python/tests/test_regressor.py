@@ -348,3 +348,20 @@ def test_bad_sample_weights_are_refused_by_row(weights, message):
     x, y = koza1(n=50)
     with pytest.raises(ValueError, match=message):
         small().fit(x, y, sample_weight=weights(len(y)))
+
+
+def test_pruning_drops_what_changes_nothing():
+    # With local search an exact fit carries near-zero terms; pruned, the
+    # chosen member is shorter and scores the same on the training rows.
+    rng = np.random.default_rng(1)
+    x = rng.uniform(1, 5, size=(500, 3))
+    y = 1.5 * x[:, 0] * x[:, 1] / x[:, 2] + np.sin(x[:, 0])
+    settings = dict(functions="add,sub,mul,div,sin", local_search_iterations=10, random_state=3)
+    kept = small(prune=False, **settings).fit(x, y)
+    pruned = small(**settings).fit(x, y)
+    assert pruned.get_params()["prune"] is True
+    length = lambda m: m.pareto_front_[m.chosen_]["length"]
+    assert length(pruned) < length(kept)
+    assert pruned.score(x, y) >= kept.score(x, y) - 1e-12
+    with pytest.raises(ValueError, match="prune"):
+        small(prune="yes").fit(x, y)

@@ -117,7 +117,7 @@ fn regress_in<T: gpcal_vm::Real + Into<f64>>(args: RegressArgs) -> Result<()> {
     )
     .map_err(|e| fit_error(e.into(), args.resume.as_deref()))?;
     progress.finish();
-    let result = Regression::from_run(&prepared.problem, summary, prepared.settings.selection)
+    let result = Regression::from_run(&prepared.problem, summary, prepared.settings.choice())
         .map_err(|e| fit_error(e, None))?;
     conclude(
         &args,
@@ -245,8 +245,12 @@ fn print_result(result: &Regression, inputs: &[String], export: Option<Language>
     let model = &result.model;
     let chosen = &result.front[result.chosen];
     say!("model: {}", chosen.formula_display(inputs));
+    let pruned = match result.pruned_nodes {
+        0 => String::new(),
+        n => format!(" ({n} nodes that changed nothing pruned)"),
+    };
     say!(
-        "length {}, chosen by `{}` from the front; {} generations, {} evaluations",
+        "length {}{pruned}, chosen by `{}` from the front; {} generations, {} evaluations",
         model.program.len(),
         result.selection.name(),
         result.summary.generations,

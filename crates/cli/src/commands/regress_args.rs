@@ -127,6 +127,13 @@ pub struct RegressArgs {
     /// MSE; `score`, the highest score.
     #[arg(long, default_value = "best")]
     pub select: Selection,
+    /// Keep the chosen member as evolved. By default its subtrees that change
+    /// nothing on the training rows (`3.5e-8 * x1`, a pair of terms that
+    /// cancel) are pruned: together they may cost at most 1e-12 of training
+    /// R^2 (the predictions move by a millionth of the target's spread), and
+    /// the formula then says what the model computes.
+    #[arg(long)]
+    pub no_prune: bool,
     /// Share the run among MPI ranks (`mpirun -n P gpcal regress
     /// --distributed MODE ...`, a build with the `mpi` feature). `islands`:
     /// each rank evolves a population of its own (seeded from --seed and its
@@ -215,6 +222,7 @@ impl RegressArgs {
             replacement: self.replacement,
             pole_check: self.pole_check,
             selection: self.select,
+            prune: !self.no_prune,
         })
     }
 }

@@ -92,7 +92,7 @@ fn data_in<T: gpcal_vm::Real + Into<f64>>(
         &shard,
         &ranks,
         &config,
-        settings.selection,
+        settings.choice(),
         resume,
         &mut observer,
     )

@@ -141,7 +141,7 @@ fn islands_in<T: gpcal_vm::Real + Into<f64>>(
     let result = gpcal_evolve::regression::Regression::from_run(
         &prepared.problem,
         merged,
-        prepared.settings.selection,
+        prepared.settings.choice(),
     )
     .map_err(|e| fit_error(e, None))?;
     conclude(

@@ -790,3 +790,71 @@ fn the_front_is_written_as_formulas_that_compute_their_errors() {
     let chosen_mse: f64 = chosen.split(',').nth(1).unwrap().parse().unwrap();
     assert!(chosen_mse <= 1.5 * lowest, "{csv}");
 }
+
+/// With local search an exact fit carries terms that do nothing; the chosen
+/// model comes out pruned of them (the report and the model file say how
+/// many nodes went), scoring as the evolved member does, and `--no-prune`
+/// keeps the member as evolved.
+#[test]
+fn the_chosen_model_is_pruned_of_what_changes_nothing() {
+    let d = scratch("prune");
+    let data = d.join("exact.csv");
+    let mut csv = String::from("x0,x1,x2,y\n");
+    for i in 0..500usize {
+        let a = 1.0 + 4.0 * ((i * 7) % 97) as f64 / 97.0;
+        let b = 1.0 + 4.0 * ((i * 11) % 89) as f64 / 89.0;
+        let c = 1.0 + 4.0 * ((i * 13) % 83) as f64 / 83.0;
+        csv += &format!("{a:?},{b:?},{c:?},{:?}\n", 1.5 * a * b / c + a.sin());
+    }
+    std::fs::write(&data, csv).unwrap();
+    let fit = |name: &str, extra: &[&str]| {
+        let (model, report) = (
+            d.join(format!("{name}.json")),
+            d.join(format!("{name}-report.json")),
+        );
+        let mut args = vec![
+            "regress",
+            "--data",
+            s(&data),
+            "--target",
+            "y",
+            "--functions",
+            "add,sub,mul,div,sin",
+            "--local-search-iterations",
+            "10",
+            "--population",
+            "200",
+            "--generations",
+            "10",
+            "--seed",
+            "1",
+            "--quiet",
+            "-o",
+            s(&model),
+            "--report",
+            s(&report),
+        ];
+        args.extend_from_slice(extra);
+        let printed = ok(&gpcal_ok(&args));
+        (read_json(&model), read_json(&report), printed)
+    };
+    let (pruned, pruned_report, printed) = fit("pruned", &[]);
+    let (kept, kept_report, _) = fit("kept", &["--no-prune"]);
+    let nodes = pruned["settings"]["pruned_nodes"].as_u64().unwrap();
+    assert!(nodes > 0, "nothing pruned: {pruned}");
+    assert_eq!(pruned_report["pruned_nodes"].as_u64(), Some(nodes));
+    assert!(
+        printed.contains(&format!("{nodes} nodes that changed nothing pruned")),
+        "{printed}"
+    );
+    assert_eq!(kept["settings"]["pruned_nodes"].as_u64(), Some(0));
+    let length = |r: &serde_json::Value| r["model_length"].as_u64().unwrap();
+    assert_eq!(length(&pruned_report) + nodes, length(&kept_report));
+    let r2 = |m: &serde_json::Value| m["scores"]["r2_train"].as_f64().unwrap();
+    assert!(
+        r2(&pruned) >= r2(&kept) - 1e-12,
+        "{} against {}",
+        r2(&pruned),
+        r2(&kept)
+    );
+}

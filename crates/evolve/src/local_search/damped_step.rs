@@ -93,7 +93,11 @@ fn factor<const FUSED: bool>(a: &mut [f64], column: &mut [f64], p: usize) -> boo
             let l = column[i];
             let row = &mut a[i * p + j + 1..i * p + i + 1];
             for (x, &c) in row.iter_mut().zip(&column[j + 1..=i]) {
-                *x = if FUSED { (-l).mul_add(c, *x) } else { *x - l * c };
+                *x = if FUSED {
+                    (-l).mul_add(c, *x)
+                } else {
+                    *x - l * c
+                };
             }
         }
     }
@@ -137,7 +141,9 @@ mod tests {
     fn gram(p: usize, rank: usize, seed: u64) -> DMatrix<f64> {
         let mut state = seed;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let j = DMatrix::from_fn(rank, p, |_, _| next());
@@ -150,21 +156,37 @@ mod tests {
     #[test]
     fn solves_the_damped_system() {
         let mut solver = DampedSolver::default();
-        for (p, rank) in [(1, 1), (3, 3), (4, 2), (7, 20), (21, 30), (22, 10), (60, 80)] {
+        for (p, rank) in [
+            (1, 1),
+            (3, 3),
+            (4, 2),
+            (7, 20),
+            (21, 30),
+            (22, 10),
+            (60, 80),
+        ] {
             for lambda in [1e-4, 1e-1, 3.0] {
                 let normal = gram(p, rank, p as u64 * 31 + rank as u64);
                 let g = DVector::from_fn(p, |i, _| (i as f64 * 0.7).sin());
                 let step = DVector::from_column_slice(
-                    solver.solve(normal.as_slice(), g.as_slice(), lambda, p).unwrap(),
+                    solver
+                        .solve(normal.as_slice(), g.as_slice(), lambda, p)
+                        .unwrap(),
                 );
                 let mut damped = normal.clone();
                 for c in 0..p {
                     damped[(c, c)] += lambda * normal[(c, c)].max(1e-12);
                 }
                 let residual = (&damped * &step + &g).norm();
-                assert!(residual < 1e-9 * (1.0 + g.norm()), "p {p}: residual {residual}");
+                assert!(
+                    residual < 1e-9 * (1.0 + g.norm()),
+                    "p {p}: residual {residual}"
+                );
                 let library = damped.cholesky().unwrap().solve(&(-&g));
-                assert!((library - &step).norm() < 1e-8 * (1.0 + step.norm()), "p {p}");
+                assert!(
+                    (library - &step).norm() < 1e-8 * (1.0 + step.norm()),
+                    "p {p}"
+                );
             }
         }
     }

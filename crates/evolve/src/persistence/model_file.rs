@@ -53,6 +53,10 @@ pub struct ModelSettings {
     /// there was a choice hold the most accurate member).
     #[serde(default = "most_accurate")]
     pub selection: String,
+    /// Nodes pruned from that member because they changed nothing on the
+    /// training rows (files written before pruning: none).
+    #[serde(default)]
+    pub pruned_nodes: usize,
     pub tournament: usize,
     pub weighted_variables: bool,
 }
@@ -199,6 +203,7 @@ mod tests {
             random_weights: true,
             seed: 1,
             selection: "best".into(),
+            pruned_nodes: 0,
             tournament: 5,
             weighted_variables: true,
         };

@@ -4,7 +4,10 @@
 use gpcal_vm::Real;
 
 use super::Problem;
-use super::front::{FrontEntry, Scorer, Selection, score_front_with, select};
+use super::front::{
+    FrontEntry, ModelChoice, Scorer, Selection, scaled_formula, score_front_with, select,
+};
+use super::prune::{PRUNE_TOLERANCE, prune};
 use crate::algorithm::{EngineError, RunState, RunSummary, run_resumable};
 use crate::config::Config;
 use crate::model::{Model, ModelError, Scores};
@@ -23,6 +26,8 @@ pub struct Regression {
     pub chosen: usize,
     /// The rule that chose it.
     pub selection: Selection,
+    /// Nodes pruning took from the chosen member (0: none, or pruning off).
+    pub pruned_nodes: usize,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -36,11 +41,11 @@ pub enum FitError {
 /// Evolve a model for `problem` under `config` (from
 /// [`super::RegressionSettings::config`] or built by hand), from `resume`
 /// when given, showing `observer` every generation's state; the front member
-/// `selection` picks becomes the model.
+/// `choice` picks (pruned, unless it says not to) becomes the model.
 pub fn fit<T: Real + Into<f64>>(
     problem: &Problem<T>,
     config: &Config,
-    selection: Selection,
+    choice: impl Into<ModelChoice>,
     resume: Option<RunState>,
     observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
 ) -> Result<Regression, FitError> {
@@ -51,17 +56,17 @@ pub fn fit<T: Real + Into<f64>>(
         resume,
         observer,
     )?;
-    Regression::from_run(problem, summary, selection)
+    Regression::from_run(problem, summary, choice)
 }
 
 impl Regression {
     /// The regression a finished run of `problem` gives (one run's, or
     /// islands' [`crate::islands::merge`]d): its front scored on the
-    /// training and test rows, and the member `selection` picks.
+    /// training and test rows, and the member `choice` picks.
     pub fn from_run<T: Real + Into<f64>>(
         problem: &Problem<T>,
         summary: RunSummary,
-        selection: Selection,
+        choice: impl Into<ModelChoice>,
     ) -> Result<Regression, FitError> {
         let train = |m: &Model| m.score(&problem.train, &problem.train_target);
         let test = problem
@@ -70,7 +75,7 @@ impl Regression {
             .map(|(data, target)| move |m: &Model| m.score(data, target));
         Self::scored_by(
             summary,
-            selection,
+            choice.into(),
             &train,
             test.as_ref().map(|f| f as &Scorer),
         )
@@ -80,7 +85,7 @@ impl Regression {
     /// and test rows from `train` and `test`.
     pub(crate) fn scored_by(
         summary: RunSummary,
-        selection: Selection,
+        choice: ModelChoice,
         train: &Scorer,
         test: Option<&Scorer>,
     ) -> Result<Regression, FitError> {
@@ -93,11 +98,27 @@ impl Regression {
             // Nothing finite was ever seen; the run's best still stands as the model.
             members.push(as_model(&summary.best));
         }
-        let front = score_front_with(&members, train, test)?;
-        let chosen = select(&front, selection).expect("the front has a member");
-        let model = front[chosen].model.clone();
+        let mut front = score_front_with(&members, train, test)?;
+        let chosen = select(&front, choice.selection).expect("the front has a member");
+        let evolved = front[chosen].model.clone();
+        let model = if choice.prune {
+            prune(&evolved, train, PRUNE_TOLERANCE)?
+        } else {
+            evolved.clone()
+        };
         let train_scores = train(&model)?;
         let test_scores = test.map(|score| score(&model)).transpose()?;
+        let pruned_nodes = evolved.program.len() - model.program.len();
+        if pruned_nodes > 0 {
+            // The chosen entry becomes the pruned model (its score against
+            // the next shorter member stays the evolved one's).
+            let entry = &mut front[chosen];
+            entry.length = model.program.len();
+            entry.mse_train = train_scores.rmse * train_scores.rmse;
+            entry.mse_test = test_scores.map(|s| s.rmse * s.rmse);
+            entry.formula = scaled_formula(&model);
+            entry.model = model.clone();
+        }
         Ok(Regression {
             model,
             summary,
@@ -105,7 +126,8 @@ impl Regression {
             test_scores,
             front,
             chosen,
-            selection,
+            selection: choice.selection,
+            pruned_nodes,
         })
     }
 

@@ -20,6 +20,24 @@ pub enum Selection {
     Score,
 }
 
+/// Which front member becomes the model, and whether it is pruned first
+/// ([`super::prune`]: subtrees that change nothing on the training rows go).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ModelChoice {
+    pub selection: Selection,
+    pub prune: bool,
+}
+
+impl From<Selection> for ModelChoice {
+    /// `selection`'s member, pruned (the default).
+    fn from(selection: Selection) -> ModelChoice {
+        ModelChoice {
+            selection,
+            prune: true,
+        }
+    }
+}
+
 /// How much worse than the most accurate member [`Selection::Best`] accepts.
 const BEST_TOLERANCE: f64 = 1.5;
 

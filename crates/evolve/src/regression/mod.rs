@@ -22,14 +22,18 @@
 mod fit;
 mod front;
 mod problem;
+mod prune;
 mod report;
 mod settings;
 mod sharded;
 mod split;
 
 pub use fit::{FitError, Regression, fit};
-pub use front::{DISPLAY_DIGITS, FrontEntry, Selection, hall_of_fame_csv, scaled_formula};
+pub use front::{
+    DISPLAY_DIGITS, FrontEntry, ModelChoice, Selection, hall_of_fame_csv, scaled_formula,
+};
 pub use problem::{Problem, ProblemSpec};
+pub use prune::PRUNE_TOLERANCE;
 pub use report::{DataParallelReport, IslandsReport, RegressionReport, peak_memory_bytes};
 pub use settings::{ConstantsChoice, Init, InitialWeights, RegressionSettings};
 pub use sharded::{ProblemShard, fit_sharded, read_problem_shard};
@@ -91,6 +95,7 @@ impl Regression {
             random_weights: config.set.random_weights,
             seed: settings.search.seed,
             selection: self.selection.name().into(),
+            pruned_nodes: self.pruned_nodes,
             tournament: settings.search.tournament,
             weighted_variables: config.set.weighted_variables,
         };

@@ -27,6 +27,8 @@ pub struct RegressionReport {
     pub model_length: usize,
     /// The rule that chose it from the front.
     pub selection: &'static str,
+    /// Nodes pruned from the chosen member (subtrees that changed nothing).
+    pub pruned_nodes: usize,
     pub threads: usize,
     pub seed: u64,
     /// Peak resident memory of the whole run (Linux; absent elsewhere).
@@ -115,6 +117,7 @@ impl RegressionReport {
             model: fit.formula(inputs),
             model_length: fit.model.program.len(),
             selection: fit.selection.name(),
+            pruned_nodes: fit.pruned_nodes,
             threads,
             seed,
             peak_memory_bytes: peak_memory_bytes(),

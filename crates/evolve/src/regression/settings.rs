@@ -101,6 +101,9 @@ pub struct RegressionSettings {
     pub pole_check: PoleCheck,
     /// Which front member becomes the model.
     pub selection: super::Selection,
+    /// Prune the chosen member: subtrees that change nothing on the training
+    /// rows (training R^2 within [`super::PRUNE_TOLERANCE`]) go.
+    pub prune: bool,
 }
 
 impl Default for RegressionSettings {
@@ -121,11 +124,20 @@ impl Default for RegressionSettings {
             replacement: base.replacement,
             pole_check: base.pole_check,
             selection: super::Selection::default(),
+            prune: true,
         }
     }
 }
 
 impl RegressionSettings {
+    /// The member that becomes the model, and whether it is pruned.
+    pub fn choice(&self) -> super::ModelChoice {
+        super::ModelChoice {
+            selection: self.selection,
+            prune: self.prune,
+        }
+    }
+
     /// Whether new individuals get local search at all.
     pub fn local_search(&self) -> bool {
         self.search.local_search()

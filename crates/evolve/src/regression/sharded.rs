@@ -11,7 +11,7 @@ use gpcal_vm::{Dataset, Real};
 
 use super::ProblemError;
 use super::fit::{FitError, Regression};
-use super::front::{Scorer, Selection};
+use super::front::{ModelChoice, Scorer};
 use super::problem::{Problem, ProblemSpec, input_names_with, used_columns};
 use super::report::DataParallelReport;
 use crate::algorithm::{EngineError, RunState, run_sharded};
@@ -175,7 +175,7 @@ pub fn fit_sharded<T: Real + Into<f64>>(
     shard: &ProblemShard<T>,
     collective: &dyn Collective,
     config: &Config,
-    selection: Selection,
+    choice: impl Into<ModelChoice>,
     resume: Option<RunState>,
     observer: &mut dyn FnMut(&RunState) -> Result<(), String>,
 ) -> Result<Regression, FitError> {
@@ -201,7 +201,7 @@ pub fn fit_sharded<T: Real + Into<f64>>(
         .map(|(data, target, shard)| move |m: &Model| m.score_sharded(data, target, shard));
     Regression::scored_by(
         summary,
-        selection,
+        choice.into(),
         &on_train,
         on_test.as_ref().map(|f| f as &Scorer),
     )

@@ -118,6 +118,7 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         replacement="keep-best",
         pole_check="sample",
         select="best",
+        prune=True,
         precision="f64",
         n_threads=0,
         verbose=False,
@@ -149,6 +150,7 @@ class SymbolicRegressor(RegressorMixin, BaseEstimator):
         self.replacement = replacement
         self.pole_check = pole_check
         self.select = select
+        self.prune = prune
         self.precision = precision
         self.n_threads = n_threads
         self.verbose = verbose
