@@ -5,7 +5,11 @@ generated from each formula over its published variable ranges.
 argv: gpcal binary, FeynmanEquations.csv, BonusEquations.csv, then
 `half` (tuning or reporting), rows per equation, seeds, noise levels (a comma
 list of fractions of the target's standard deviation), local-search
-iterations (a comma list; 0 is none), and a file for the per-equation rows.
+iterations (a comma list; 0 is none), a file for the per-equation rows, and
+a cache of pyoperon's runs (JSON lines, created if absent): pyoperon on one
+thread is deterministic for its seed, so a run keyed by its version, data
+and settings is read back instead of repeated, and a change to gpcal is
+measured in gpcal's time alone.
 
 The equations are split once into a tuning half and a reporting half by the
 SHA-256 of their names (ordered by it, the first half tuning), so no default
@@ -22,6 +26,7 @@ solution rates are over the noiseless runs only. Prints the summary table
 
 import csv
 import hashlib
+import json
 import re
 import signal
 import sys
@@ -142,12 +147,39 @@ def run_pyoperon(x, y, n_train, lm, seed):
     return r2(y[n_train:], model.predict(x[n_train:])), text, wall
 
 
+class PeerCache:
+    """pyoperon's results by a key of everything they depend on."""
+
+    def __init__(self, path):
+        self.path = path
+        self.runs = {}
+        try:
+            with open(path) as f:
+                for line in f:
+                    entry = json.loads(line)
+                    self.runs[entry["key"]] = entry["result"]
+        except FileNotFoundError:
+            pass
+
+    def run(self, name, rows, noise, lm, seed, x, y, n_train):
+        import pyoperon
+        settings = (POPULATION, GENERATIONS, MAX_LENGTH, MAX_DEPTH, TOURNAMENT, FUNCTIONS, TRAIN_SHARE)
+        data = hashlib.sha256(x.tobytes() + y.tobytes()).hexdigest()[:16]
+        key = f"{pyoperon.__version__}|{name}|{rows}|{noise}|{lm}|{seed}|{settings}|{data}"
+        if key not in self.runs:
+            self.runs[key] = list(run_pyoperon(x, y, n_train, lm, seed))
+            with open(self.path, "a") as f:
+                f.write(json.dumps({"key": key, "result": self.runs[key]}) + "\n")
+        return tuple(self.runs[key])
+
+
 def main():
     binary, table, bonus, half = sys.argv[1:5]
     rows, seeds = int(sys.argv[5]), int(sys.argv[6])
     noises = [float(v) for v in sys.argv[7].split(",")]
     searches = [int(v) for v in sys.argv[8].split(",")]
     detail_path = sys.argv[9]
+    peers = PeerCache(sys.argv[10])
     if half not in ("tuning", "reporting"):
         sys.exit(f"feynman_suite.py: the half is `tuning` or `reporting`, not `{half}`")
     chosen = half_of(list(equations(table, bonus)), half)
@@ -173,7 +205,7 @@ def main():
                 for lm in searches:
                     for seed in range(1, seeds + 1):
                         ours_r2, ours_model, ours_s = run_gpcal(binary, x, y, n_train, lm, seed, work)
-                        theirs_r2, theirs_model, theirs_s = run_pyoperon(x, y, n_train, lm, seed)
+                        theirs_r2, theirs_model, theirs_s = peers.run(name, rows, noise, lm, seed, x, y, n_train)
                         exact = noise == 0
                         ours_ok = exact and solves(ours_model, truth)
                         theirs_ok = exact and solves(theirs_model, truth)

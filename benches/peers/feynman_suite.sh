@@ -37,7 +37,8 @@ with zipfile.ZipFile(sys.argv[1]) as z:
 PY
 cargo build --release -q -p gpcal-cli --manifest-path "$root/Cargo.toml"
 "$venv/bin/python" "$here/feynman_suite.py" "$root/target/release/gpcal" "$work/FeynmanEquations.csv" \
-  "$work/BonusEquations.csv" "$half" "$rows" "$seeds" "$noises" "$searches" "$work/runs.tsv" > "$work/table.tsv"
+  "$work/BonusEquations.csv" "$half" "$rows" "$seeds" "$noises" "$searches" "$work/runs.tsv" \
+  "$cache/feynman_pyoperon.jsonl" > "$work/table.tsv"
 name="feynman_suite_ls${searches//,/_}"
 cp "$work/runs.tsv" "$root/benches/results/${name}_runs.tsv"
 python3 "$root/benches/result.py" "$name" \
