@@ -162,10 +162,10 @@ class PeerCache:
             pass
 
     def run(self, name, rows, noise, lm, seed, x, y, n_train):
-        import pyoperon
+        from importlib.metadata import version
         settings = (POPULATION, GENERATIONS, MAX_LENGTH, MAX_DEPTH, TOURNAMENT, FUNCTIONS, TRAIN_SHARE)
         data = hashlib.sha256(x.tobytes() + y.tobytes()).hexdigest()[:16]
-        key = f"{pyoperon.__version__}|{name}|{rows}|{noise}|{lm}|{seed}|{settings}|{data}"
+        key = f"{version('pyoperon')}|{name}|{rows}|{noise}|{lm}|{seed}|{settings}|{data}"
         if key not in self.runs:
             self.runs[key] = list(run_pyoperon(x, y, n_train, lm, seed))
             with open(self.path, "a") as f:
