@@ -109,9 +109,10 @@ impl Regression {
         let train_scores = train(&model)?;
         let test_scores = test.map(|score| score(&model)).transpose()?;
         let pruned_nodes = evolved.program.len() - model.program.len();
-        if pruned_nodes > 0 {
+        if model != evolved {
             // The chosen entry becomes the pruned model (its score against
-            // the next shorter member stays the evolved one's).
+            // the next shorter member stays the evolved one's); a constant
+            // zeroed changes it without shortening it.
             let entry = &mut front[chosen];
             entry.length = model.program.len();
             entry.mse_train = train_scores.rmse * train_scores.rmse;

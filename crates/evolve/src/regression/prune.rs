@@ -138,6 +138,23 @@ mod tests {
         assert_eq!(prune(&clean, &train, PRUNE_TOLERANCE).unwrap(), clean);
     }
 
+    /// A lone constant that changes nothing becomes zero: the program is
+    /// then another one of the same length (the chosen front entry must
+    /// follow it even though no node went).
+    #[test]
+    fn zeroes_a_constant_that_changes_nothing() {
+        let (data, target, names) = data();
+        let train = |m: &Model| m.score(&data, &target);
+        let tiny = model("1.3 * x0 * x1 + sin(x2) + 5e-17", &names);
+        let pruned = prune(&tiny, &train, PRUNE_TOLERANCE).unwrap();
+        assert_eq!(pruned.program.len(), tiny.program.len());
+        assert!(
+            !pruned.program.constants.contains(&5e-17),
+            "{:?}",
+            pruned.program
+        );
+    }
+
     /// A term that matters, however small its constant, is kept: here the
     /// target carries `3e-4 * x2` on top of terms a thousand times larger.
     #[test]
