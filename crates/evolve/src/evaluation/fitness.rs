@@ -279,16 +279,112 @@ fn sums<T: Copy + Into<f64>, const K: usize>(
     match weights {
         None => {
             let n = predictions.len().min(targets.len());
-            over.total(n, |r| lane_sums(&predictions[r.clone()], &targets[r], &f))
+            over.total(n, |r| {
+                lane_sums_fast(&predictions[r.clone()], &targets[r], &f)
+            })
         }
         Some(weights) => {
             let n = predictions.len().min(targets.len()).min(weights.len());
             over.total(n, |r| {
                 let (p, t, w) = (&predictions[r.clone()], &targets[r.clone()], &weights[r]);
-                weighted_lane_sums(p, t, w, &f)
+                weighted_lane_sums_fast(p, t, w, &f)
             })
         }
     }
+}
+
+/// The row-sum kernels compiled for AVX2 where the CPU has it: their
+/// partial sums (two or three totals of 16-32 f64 lanes) fit AVX2's sixteen
+/// 4-lane registers, where the baseline's 2-lane SSE2 ones spilled them to
+/// the stack on every row. AVX2 without FMA performs the same additions and
+/// multiplications per lane in the same order: the same bits on every CPU.
+/// (A kernel called through a closure stayed outside the AVX2 function; each
+/// has its own `_avx2` twin, into which the inline kernel is compiled.)
+fn avx2() -> bool {
+    // Both levels above the baseline have AVX2.
+    cfg!(target_arch = "x86_64") && gpcal_vm::SimdLevel::detect() != gpcal_vm::SimdLevel::Baseline
+}
+
+#[inline(always)]
+fn lane_sums_fast<T: Copy + Into<f64>, const K: usize, F: Fn(f64, f64) -> [f64; K]>(
+    predictions: &[T],
+    targets: &[T],
+    f: &F,
+) -> [f64; K] {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: `avx2` found AVX2 on this CPU.
+        return unsafe { lane_sums_avx2(predictions, targets, f) };
+    }
+    lane_sums(predictions, targets, f)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lane_sums_avx2<T: Copy + Into<f64>, const K: usize, F: Fn(f64, f64) -> [f64; K]>(
+    predictions: &[T],
+    targets: &[T],
+    f: &F,
+) -> [f64; K] {
+    lane_sums(predictions, targets, f)
+}
+
+#[inline(always)]
+fn weighted_lane_sums_fast<T: Copy + Into<f64>, const K: usize, F: Fn(f64, f64) -> [f64; K]>(
+    predictions: &[T],
+    targets: &[T],
+    weights: &[T],
+    f: &F,
+) -> [f64; K] {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: `avx2` found AVX2 on this CPU.
+        return unsafe { weighted_lane_sums_avx2(predictions, targets, weights, f) };
+    }
+    weighted_lane_sums(predictions, targets, weights, f)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn weighted_lane_sums_avx2<
+    T: Copy + Into<f64>,
+    const K: usize,
+    F: Fn(f64, f64) -> [f64; K],
+>(
+    predictions: &[T],
+    targets: &[T],
+    weights: &[T],
+    f: &F,
+) -> [f64; K] {
+    weighted_lane_sums(predictions, targets, weights, f)
+}
+
+#[inline(always)]
+fn deviation_sums_fast<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    pivot: f64,
+    mean_t: f64,
+) -> [f64; 3] {
+    #[cfg(target_arch = "x86_64")]
+    if avx2() {
+        // SAFETY: `avx2` found AVX2 on this CPU.
+        return unsafe { deviation_sums_avx2(predictions, targets, weights, pivot, mean_t) };
+    }
+    deviation_sums_in(predictions, targets, weights, pivot, mean_t)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn deviation_sums_avx2<T: Copy + Into<f64>>(
+    predictions: &[T],
+    targets: &[T],
+    weights: Option<&[T]>,
+    pivot: f64,
+    mean_t: f64,
+) -> [f64; 3] {
+    deviation_sums_in(predictions, targets, weights, pivot, mean_t)
 }
 
 /// Rows per chunk of every row sum: a total is the exact sum ([`ExactSum`])
@@ -380,7 +476,7 @@ fn deviation_sums<T: Copy + Into<f64>>(
     let n = predictions.len().min(targets.len());
     over.total(n, |r| {
         let w = weights.map(|w| &w[r.clone()]);
-        deviation_sums_in(&predictions[r.clone()], &targets[r], w, pivot, mean_t)
+        deviation_sums_fast(&predictions[r.clone()], &targets[r], w, pivot, mean_t)
     })
 }
 
@@ -527,6 +623,51 @@ fn evaluate_body<T: Copy + Into<f64>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The AVX2 kernels give the baseline kernels' bits (the same additions
+    /// and multiplications per lane), in f32 and f64, weighted or not, over
+    /// lengths that leave partial lanes and blocks.
+    #[test]
+    fn avx2_sums_give_the_baseline_bits() {
+        for n in [0, 1, 15, 17, 1023, 1025, 3001] {
+            let p: Vec<f64> = (0..n)
+                .map(|i| ((i * 37) % 101) as f64 * 0.173 - 8.0)
+                .collect();
+            let t: Vec<f64> = (0..n)
+                .map(|i| ((i * 53) % 97) as f64 * 0.291 - 9.0)
+                .collect();
+            let w: Vec<f64> = (0..n).map(|i| ((i * 7) % 5) as f64 * 0.5).collect();
+            let narrow = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+            let (p32, t32, w32) = (narrow(&p), narrow(&t), narrow(&w));
+            let f = |a: f64, b: f64| [a * b, a - b];
+            let bits = |v: [f64; 2]| v.map(f64::to_bits);
+            let bits3 = |v: [f64; 3]| v.map(f64::to_bits);
+            assert_eq!(bits(lane_sums_fast(&p, &t, &f)), bits(lane_sums(&p, &t, f)));
+            assert_eq!(
+                bits(lane_sums_fast(&p32, &t32, &f)),
+                bits(lane_sums(&p32, &t32, f))
+            );
+            assert_eq!(
+                bits(weighted_lane_sums_fast(&p, &t, &w, &f)),
+                bits(weighted_lane_sums(&p, &t, &w, f))
+            );
+            assert_eq!(
+                bits(weighted_lane_sums_fast(&p32, &t32, &w32, &f)),
+                bits(weighted_lane_sums(&p32, &t32, &w32, f))
+            );
+            for weights in [None, Some(&w[..])] {
+                assert_eq!(
+                    bits3(deviation_sums_fast(&p, &t, weights, 0.3, -1.2)),
+                    bits3(deviation_sums_in(&p, &t, weights, 0.3, -1.2))
+                );
+            }
+            let w32 = Some(&w32[..]);
+            assert_eq!(
+                bits3(deviation_sums_fast(&p32, &t32, w32, 0.3, -1.2)),
+                bits3(deviation_sums_in(&p32, &t32, w32, 0.3, -1.2))
+            );
+        }
+    }
 
     #[test]
     fn metrics_match_direct_formulas() {
