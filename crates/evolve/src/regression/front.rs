@@ -21,7 +21,8 @@ pub enum Selection {
 }
 
 /// Which front member becomes the model, and whether it is pruned first
-/// ([`super::prune`]: subtrees that change nothing on the training rows go).
+/// (subtrees that change nothing on the training rows go: training R^2
+/// within [`super::PRUNE_TOLERANCE`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ModelChoice {
     pub selection: Selection,
