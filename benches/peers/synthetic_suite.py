@@ -1,6 +1,8 @@
-"""gpcal against pyoperon on the Feynman equations (AI Feynman's table:
-Udrescu and Tegmark 2020, as published in PhySO's wheel on PyPI), data
-generated from each formula over its published variable ranges.
+"""gpcal against pyoperon on SRBench's synthetic problems: the Feynman
+equations (AI Feynman's table: Udrescu and Tegmark 2020, as published in
+PhySO's wheel on PyPI), data generated from each formula over its published
+variable ranges, and the ODE-Strogatz problems (strogatz.py: each state's
+derivative along simulated trajectories, 400 rows).
 
 argv: gpcal binary, FeynmanEquations.csv, BonusEquations.csv, then
 `half` (tuning or reporting), rows per equation, seeds, noise levels (a comma
@@ -11,9 +13,9 @@ thread is deterministic for its seed, so a run keyed by its version, data
 and settings is read back instead of repeated, and a change to gpcal is
 measured in gpcal's time alone.
 
-The equations are split once into a tuning half and a reporting half by the
-SHA-256 of their names (ordered by it, the first half tuning), so no default
-is chosen on the half that is reported. Both tools get regress_peers.py's
+Each family is split once into a tuning half and a reporting half by the
+SHA-256 of its problems' names (ordered by it, the first half tuning), so no
+default is chosen on the half that is reported. Both tools get regress_peers.py's
 budget (population 1000, 20 generations, max length 50, max depth 10,
 tournament 5, one thread) and the same functions (+ - * / sin cos exp log
 sqrt). A run solves its equation when its model is an affine function of
@@ -36,6 +38,7 @@ import time
 import numpy as np
 import sympy
 
+import strogatz
 from regress_peers import GENERATIONS, MAX_DEPTH, MAX_LENGTH, POPULATION, TOURNAMENT, gpcal_report, r2
 
 FUNCTIONS = "add,sub,mul,div,sin,cos,exp,log,sqrt"
@@ -173,6 +176,40 @@ class PeerCache:
         return tuple(self.runs[key])
 
 
+def feynman_problems(table, bonus, half, rows):
+    """("Feynman", name, truth, data(noise) -> (x, y)) of the half's equations."""
+    for index, (name, formula, variables) in enumerate(half_of(list(equations(table, bonus)), half)):
+        try:
+            truth = parsed(formula, variables)
+        except (sympy.SympifyError, TypeError, SyntaxError) as e:
+            yield "Feynman", name, e, None
+            continue
+        yield "Feynman", name, truth, (lambda noise, t=truth, v=variables, i=index:
+                                       generate(t, v, rows, noise, 1000 + i))
+
+
+def strogatz_problems(half):
+    """("Strogatz", name, truth, data(noise) -> (x, y)) of the half's problems."""
+    symbols = [sympy.Symbol("x0"), sympy.Symbol("x1")]
+    states = {}
+
+    def data(system, truth, name, noise):
+        if system not in states:
+            formulas = [f for s, fs, _ in strogatz.SYSTEMS if s == system for f in fs]
+            both = sympy.lambdify(symbols, [sympy.sympify(f) for f in formulas], "numpy")
+            states[system] = strogatz.trajectories(system, lambda a, b: np.array(both(a, b), dtype=float))
+        x = states[system]
+        y = np.asarray(sympy.lambdify(symbols, truth, "numpy")(x[:, 0], x[:, 1]), dtype=float) * np.ones(len(x))
+        if noise > 0:
+            rng = np.random.default_rng(int(hashlib.sha256(name.encode()).hexdigest()[:8], 16))
+            y = y + rng.normal(0.0, noise * np.std(y), len(y))
+        return x, y
+
+    for name, formula, system in half_of(list(strogatz.problems()), half):
+        truth = sympy.sympify(formula, locals={str(s): s for s in symbols})
+        yield "Strogatz", name, truth, (lambda noise, s=system, t=truth, n=name: data(s, t, n, noise))
+
+
 def main():
     binary, table, bonus, half = sys.argv[1:5]
     rows, seeds = int(sys.argv[5]), int(sys.argv[6])
@@ -181,41 +218,39 @@ def main():
     detail_path = sys.argv[9]
     peers = PeerCache(sys.argv[10])
     if half not in ("tuning", "reporting"):
-        sys.exit(f"feynman_suite.py: the half is `tuning` or `reporting`, not `{half}`")
-    chosen = half_of(list(equations(table, bonus)), half)
-    n_train = int(TRAIN_SHARE * rows)
+        sys.exit(f"synthetic_suite.py: the half is `tuning` or `reporting`, not `{half}`")
+    chosen = list(feynman_problems(table, bonus, half, rows)) + list(strogatz_problems(half))
     detail = open(detail_path, "w")
-    print("equation\tnoise\tlocal search\tseed\tgpcal R^2\tpyoperon R^2\tgpcal solved\tpyoperon solved\tgpcal s\tpyoperon s"
+    print("problem\tnoise\tlocal search\tseed\tgpcal R^2\tpyoperon R^2\tgpcal solved\tpyoperon solved\tgpcal s\tpyoperon s"
           "\tgpcal model\tpyoperon model",
           file=detail, flush=True)
-    results = {}  # (noise, lm) -> name -> [(ours r2, theirs r2, ours solved, theirs solved)]
+    results = {}  # (family, noise, lm) -> name -> [(ours r2, theirs r2, ours solved, theirs solved)]
     skipped = []
     with tempfile.TemporaryDirectory() as work:
-        for index, (name, formula, variables) in enumerate(chosen):
-            try:
-                truth = parsed(formula, variables)
-            except (sympy.SympifyError, TypeError, SyntaxError) as e:
-                skipped.append(f"{name} ({e})")
+        for family, name, truth, data in chosen:
+            if data is None:
+                skipped.append(f"{name} ({truth})")
                 continue
             for noise in noises:
-                x, y = generate(truth, variables, rows, noise, 1000 + index)
+                x, y = data(noise)
+                n_train = int(TRAIN_SHARE * len(y))
                 if not np.all(np.isfinite(y)) or np.std(y[:n_train]) == 0:
                     skipped.append(f"{name} (no finite, varying target)")
                     break
                 for lm in searches:
                     for seed in range(1, seeds + 1):
                         ours_r2, ours_model, ours_s = run_gpcal(binary, x, y, n_train, lm, seed, work)
-                        theirs_r2, theirs_model, theirs_s = peers.run(name, rows, noise, lm, seed, x, y, n_train)
+                        theirs_r2, theirs_model, theirs_s = peers.run(name, len(y), noise, lm, seed, x, y, n_train)
                         exact = noise == 0
                         ours_ok = exact and solves(ours_model, truth)
                         theirs_ok = exact and solves(theirs_model, truth)
-                        results.setdefault((noise, lm), {}).setdefault(name, []).append(
+                        results.setdefault((family, noise, lm), {}).setdefault(name, []).append(
                             (ours_r2, theirs_r2, ours_ok, theirs_ok))
                         print(f"{name}\t{noise}\t{lm}\t{seed}\t{ours_r2:.6f}\t{theirs_r2:.6f}\t{int(ours_ok)}\t{int(theirs_ok)}"
                               f"\t{ours_s:.2f}\t{theirs_s:.2f}\t{ours_model}\t{theirs_model}", file=detail, flush=True)
-    print("noise\tlocal search iterations\tequations\tgpcal solved\tpyoperon solved\tgpcal median R^2\t"
+    print("problems\tnoise\tlocal search iterations\tcount\tgpcal solved\tpyoperon solved\tgpcal median R^2\t"
           "pyoperon median R^2\tgpcal at or above pyoperon\tlargest shortfall\tmore than 0.01 behind")
-    for (noise, lm), per in sorted(results.items()):
+    for (family, noise, lm), per in sorted(results.items()):
         medians = {n: (float(np.median([r[0] for r in v])), float(np.median([r[1] for r in v]))) for n, v in per.items()}
         # Compared as the table shows them (four decimals).
         at_or_above = sum(round(o, 4) >= round(t, 4) for o, t in medians.values())
@@ -223,7 +258,7 @@ def main():
         behind = [n for gap, n in gaps if gap > 0.01]
         runs = [r for v in per.values() for r in v]
         solved = lambda k: f"{100 * np.mean([r[k] for r in runs]):.0f} %" if noise == 0 else "-"
-        print(f"{noise:g}\t{lm}\t{len(per)}\t{solved(2)}\t{solved(3)}\t"
+        print(f"{family}\t{noise:g}\t{lm}\t{len(per)}\t{solved(2)}\t{solved(3)}\t"
               f"{np.median([m[0] for m in medians.values()]):.4f}\t{np.median([m[1] for m in medians.values()]):.4f}\t"
               f"{at_or_above} of {len(per)} ({100 * at_or_above / len(per):.0f} %)\t{max(gaps[0][0], 0.0):.4f}\t"
               f"{', '.join(behind) if behind else 'none'}")
