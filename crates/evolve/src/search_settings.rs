@@ -62,8 +62,9 @@ pub struct SearchSettings {
     pub local_search_iterations: usize,
     /// Chance that a new program gets the local search.
     pub local_search_probability: f64,
-    /// Rows local search fits constants on (Jacobians and trial steps): a
-    /// fixed random sample of the training rows, when there are more (0: all).
+    /// Rows each local-search Jacobian is taken on: a fixed random sample of
+    /// the training rows, when there are more (0: all). Trial steps are still
+    /// accepted on all of them.
     pub local_search_rows: usize,
 }
 
@@ -129,7 +130,7 @@ impl SearchSettings {
         config.local_search = (self.local_search_iterations > 0).then_some(LocalSearch {
             iterations: self.local_search_iterations,
             probability: self.local_search_probability,
-            rows: (self.local_search_rows > 0).then_some(self.local_search_rows),
+            jacobian_rows: (self.local_search_rows > 0).then_some(self.local_search_rows),
         });
     }
 }

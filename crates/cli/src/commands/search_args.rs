@@ -52,12 +52,11 @@ pub struct SearchArgs {
     /// Probability that a new program gets local search.
     #[arg(long, default_value_t = 1.0)]
     pub local_search_probability: f64,
-    /// Rows local search fits constants on: a fixed random sample of the
-    /// training rows, when there are more (0 = all); its Jacobians and its
-    /// trial steps are all taken there, and the optimised program is scored
-    /// on every training row. The normal equations cost rows x constants^2 and
-    /// each trial a pass over the rows, and a sample of hundreds of rows fits
-    /// tens of constants as well as all.
+    /// Rows each local-search Jacobian is taken on: a fixed random sample of
+    /// the training rows, when there are more (0 = all). Trial steps are
+    /// still accepted on all training rows. The normal equations cost rows x
+    /// constants^2, and a sample estimates them as well as all (the same
+    /// accuracy for a fraction of the cost).
     #[arg(long, default_value_t = 5_000)]
     pub local_search_rows: usize,
 }

@@ -22,13 +22,12 @@ pub struct LocalSearch {
     pub iterations: usize,
     /// Probability that an individual is optimised.
     pub probability: f64,
-    /// Fit the constants on a fixed random sample of this many training
-    /// rows (when there are more), trial steps judged on it too: the normal
-    /// equations cost rows x constants^2 and every trial a pass over the
-    /// rows, and a sample of hundreds of rows fits tens of constants as well
-    /// as all. The optimised program is then scored on every row as usual.
+    /// Take each step's Jacobian on a fixed random sample of this many
+    /// training rows (when there are more): the normal equations cost rows x
+    /// constants^2, and a sample of thousands of rows estimates them as well
+    /// as all; every trial step is still accepted or rejected on all rows.
     /// `None`: all rows.
-    pub rows: Option<usize>,
+    pub jacobian_rows: Option<usize>,
 }
 
 /// The outcome for one program.
@@ -51,7 +50,15 @@ pub fn optimise_constants<T: Real + Into<f64>>(
     scaling: bool,
 ) -> Optimised {
     let mut scratch = SearchScratch::default();
-    optimise_constants_in(&mut scratch, program, data, target, iterations, scaling)
+    optimise_constants_in(
+        &mut scratch,
+        program,
+        data,
+        target,
+        None,
+        iterations,
+        scaling,
+    )
 }
 
 /// Working memory of the search. A worker keeps one for every program it
@@ -76,34 +83,55 @@ impl<T: Real> Default for SearchScratch<T> {
 }
 
 /// [`optimise_constants`] in `scratch` (the result does not depend on what
-/// it held before).
+/// it held before), with the Jacobian taken on `sample` (a subset of the
+/// rows of `data` and its target) when given, instead of all rows. Its normal
+/// equations are scaled up to the full row count, so the damped step and the
+/// reduction it predicts are on the same footing as the cost over all rows,
+/// which decides whether a step is accepted.
 pub fn optimise_constants_in<T: Real + Into<f64>>(
     scratch: &mut SearchScratch<T>,
     program: &ValidProgram,
     data: &Dataset<T>,
     target: &[f64],
+    sample: Option<(&Dataset<T>, &[f64])>,
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
-    optimise_constants_over(&Whole, scratch, program, data, target, iterations, scaling)
+    optimise_constants_over(
+        &Whole, scratch, program, data, target, sample, iterations, scaling,
+    )
 }
 
 /// [`optimise_constants_in`] with its totals over rows made by `over`: for
-/// a data-parallel run's shard, over every rank's rows (collective).
+/// a data-parallel run's shard, over every rank's rows (collective; a
+/// `sample` is then the same gathered rows on every rank).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
     over: &impl RowTotals,
     scratch: &mut SearchScratch<T>,
     program: &ValidProgram,
     data: &Dataset<T>,
     target: &[f64],
+    sample: Option<(&Dataset<T>, &[f64])>,
     iterations: usize,
     scaling: bool,
 ) -> Optimised {
     let k = program.constants().len();
     let rows = over.total_rows(data.rows());
     let cost_per_pass = (program.len() * rows) as u64;
+    let sample = sample.filter(|(d, t)| d.rows() > 0 && d.rows() == t.len());
+    let jacobian_rows = sample.map_or(rows, |(d, _)| d.rows());
+    let jacobian_pass = (program.len() * jacobian_rows) as u64;
+    let to_full = rows as f64 / jacobian_rows.max(1) as f64;
+    // Scaling by 1 (no sample) is exact, so one path serves both.
     let normal_equations = |scratch: &mut NormalScratch<T>, at: &ValidProgram, line| {
-        jacobian_normal_equations(over, scratch, at, data, target, scaling, line)
+        let (mut normal, mut gradient) = match sample {
+            Some((d, t)) => jacobian_normal_equations(&Whole, scratch, at, d, t, scaling, line),
+            None => jacobian_normal_equations(over, scratch, at, data, target, scaling, line),
+        };
+        normal *= to_full;
+        gradient *= to_full;
+        (normal, gradient)
     };
     let unchanged = |node_evals| Optimised {
         program: program.program().clone(),
@@ -138,7 +166,7 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
     };
     let mut cost = sse(over, values, target, weights, line);
     let (mut normal, mut gradient) = normal_equations(scratch, &current, line);
-    let mut node_evals = 2 * cost_per_pass;
+    let mut node_evals = cost_per_pass + jacobian_pass;
     let p = k + if scaling { 2 } else { 0 };
     // Damping `lambda` (relative to the diagonal) and its growth factor on a
     // rejected step, updated from the gain ratio (Madsen, Nielsen & Tingleff).
@@ -195,7 +223,7 @@ pub(crate) fn optimise_constants_over<T: Real + Into<f64>>(
         cost = trial_cost;
         if iteration + 1 < iterations {
             (normal, gradient) = normal_equations(scratch, &current, line);
-            node_evals += cost_per_pass;
+            node_evals += jacobian_pass;
         }
         let shrink = 1.0 - (2.0 * gain - 1.0).powi(3);
         (lambda, growth) = ((lambda * shrink.max(1.0 / 3.0)).max(1e-12), 2.0);
@@ -367,11 +395,18 @@ mod tests {
         let short = program("sin(1.1 * x) * x + 0.1");
         let (big, small) = (data(1300), data(77));
         let mut reused = SearchScratch::default();
-        optimise_constants_in(&mut reused, &long, &big, &target(&big), 10, true);
+        optimise_constants_in(&mut reused, &long, &big, &target(&big), None, 10, true);
         for scaling in [true, false] {
             let fresh = optimise_constants(&short, &small, &target(&small), 10, scaling);
-            let again =
-                optimise_constants_in(&mut reused, &short, &small, &target(&small), 10, scaling);
+            let again = optimise_constants_in(
+                &mut reused,
+                &short,
+                &small,
+                &target(&small),
+                None,
+                10,
+                scaling,
+            );
             assert_eq!(fresh.program, again.program);
             assert_eq!(fresh.node_evals, again.node_evals);
             assert_ne!(fresh.program, *short.program(), "the search moved nothing");
@@ -400,6 +435,40 @@ mod tests {
                 "{iterations} iterations: {} passes",
                 found.node_evals / pass
             );
+        }
+    }
+
+    /// With the Jacobian taken on a tenth of the rows the search still lands
+    /// on the true constants (each step is checked on all rows), and its
+    /// Jacobian passes cost a tenth.
+    #[test]
+    fn a_sampled_jacobian_finds_the_same_constants() {
+        let names = vec!["x".to_string()];
+        let x: Vec<f64> = (0..3000).map(|i| i as f64 / 500.0 - 3.0).collect();
+        let y: Vec<f64> = x.iter().map(|v| (1.7 * v).sin() + 0.4 * v * v).collect();
+        let data = Dataset::from_columns(names.clone(), vec![x]).unwrap();
+        let rows: Vec<usize> = (0..3000).step_by(10).collect();
+        let sample = data.select_rows(&rows);
+        let sample_y: Vec<f64> = rows.iter().map(|&r| y[r]).collect();
+        let start = parse("sin(1.2 * x) + 0.1 * square(x)", &names)
+            .unwrap()
+            .validate(1)
+            .unwrap();
+        for scaling in [false, true] {
+            let full = optimise_constants(&start, &data, &y, 50, scaling);
+            let sampled = optimise_constants_in(
+                &mut SearchScratch::default(),
+                &start,
+                &data,
+                &y,
+                Some((&sample, &sample_y)),
+                50,
+                scaling,
+            );
+            let constants = &sampled.program.constants;
+            assert!((constants[0] - 1.7).abs() < 1e-8, "{constants:?}");
+            assert!((constants[1] - 0.4).abs() < 1e-8, "{constants:?}");
+            assert!(sampled.node_evals < full.node_evals);
         }
     }
 

@@ -23,7 +23,7 @@ fn problem() -> (Config, Dataset<f64>, Vec<f64>) {
     config.local_search = Some(LocalSearch {
         iterations: 3,
         probability: 0.3,
-        rows: None,
+        jacobian_rows: None,
     });
     (config, data, y)
 }

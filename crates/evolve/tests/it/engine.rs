@@ -109,8 +109,9 @@ fn same_seed_same_run_on_one_and_two_threads() {
     assert_ne!(other.history, one.history);
 }
 
-/// With local search in f32 (the run's own precision), on all rows or on a
-/// sample of them, the run is still the same on one and two threads.
+/// With local search in f32 (the run's own precision), with its Jacobians on
+/// all rows or on a sample of them, the run is still the same on one and two
+/// threads.
 #[test]
 fn local_search_in_f32_is_the_same_on_one_and_two_threads() {
     let (data, y) = koza1(150);
@@ -118,7 +119,7 @@ fn local_search_in_f32_is_the_same_on_one_and_two_threads() {
     let data32 = Dataset::from_columns(vec!["x".into()], columns).unwrap();
     let y32: Vec<f32> = y.iter().map(|&v| v as f32).collect();
     let mut local_search_evals = Vec::new();
-    for rows in [None, Some(60)] {
+    for jacobian_rows in [None, Some(60)] {
         let mut c = config(21);
         c.population_size = 120;
         c.generations = 4;
@@ -126,7 +127,7 @@ fn local_search_in_f32_is_the_same_on_one_and_two_threads() {
         c.local_search = Some(gpcal_evolve::local_search::LocalSearch {
             iterations: 5,
             probability: 0.5,
-            rows,
+            jacobian_rows,
         });
         let on = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -142,7 +143,7 @@ fn local_search_in_f32_is_the_same_on_one_and_two_threads() {
         assert_eq!(one.history, two.history);
         local_search_evals.push(one.node_evals_local_search);
     }
-    // The sample's passes are cheaper.
+    // The sample's Jacobian passes are cheaper.
     assert!(local_search_evals[1] < local_search_evals[0]);
 }
 

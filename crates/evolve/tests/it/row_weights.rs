@@ -26,7 +26,7 @@ fn config(local_search: bool) -> Config {
         c.local_search = Some(LocalSearch {
             iterations: 5,
             probability: 0.5,
-            rows: None,
+            jacobian_rows: None,
         });
     }
     c

@@ -159,7 +159,7 @@ fn local_search_weights_and_f32_keep_the_bits() {
     c.local_search = Some(LocalSearch {
         iterations: 4,
         probability: 0.5,
-        rows: None,
+        jacobian_rows: None,
     });
     c.generations = 3;
     let layouts: &[(usize, &[usize])] = &[(2, &[2]), (3, &[1, 1])];
@@ -167,13 +167,13 @@ fn local_search_weights_and_f32_keep_the_bits() {
     assert_same_as_alone("f64, weights, local search", &c, &data, &target, layouts);
     let (data, target) = rows_data::<f32>(ROWS, false);
     assert_same_as_alone("f32, local search", &c, &data, &target, layouts);
-    // Local search on a sample: the same rows, by global index, on every rank.
+    // A sampled Jacobian: the same rows, by global index, on every rank.
     c.local_search = c.local_search.map(|s| LocalSearch {
-        rows: Some(300),
+        jacobian_rows: Some(300),
         ..s
     });
     let (data, target) = rows_data::<f64>(ROWS, false);
-    assert_same_as_alone("f64, local search on a sample", &c, &data, &target, layouts);
+    assert_same_as_alone("f64, sampled Jacobian", &c, &data, &target, layouts);
 }
 
 /// Rows sampled per generation are drawn by global index, so every rank
