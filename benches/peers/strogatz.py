@@ -10,6 +10,7 @@ not the published files (they are not on a package registry).
 import hashlib
 
 import numpy as np
+import sympy
 from scipy.integrate import solve_ivp
 
 TRAJECTORIES, SAMPLES, STEP = 4, 100, 0.1
@@ -44,14 +45,16 @@ def problems():
             yield f"strogatz_{system}{k + 1}", formula, system
 
 
-def trajectories(system, derivatives):
+def trajectories(system):
     """The system's sampled states (rows x 2), every problem of one system on
-    the same states; `derivatives` evaluates both right-hand sides. Seeded by
-    the system's name; a start whose trajectory leaves the finite numbers is
-    drawn again (simulate_ode.m retries van der Pol's the same way)."""
+    the same states. Seeded by the system's name; a start whose trajectory
+    leaves the finite numbers is drawn again (simulate_ode.m retries van der
+    Pol's the same way)."""
     seed = int(hashlib.sha256(system.encode()).hexdigest()[:8], 16)
     rng = np.random.default_rng(seed)
-    start_of = dict((s, f) for s, _, f in SYSTEMS)[system]
+    formulas, start_of = {s: (fs, f) for s, fs, f in SYSTEMS}[system]
+    both = sympy.lambdify(sympy.symbols("x0 x1"), [sympy.sympify(f) for f in formulas], "numpy")
+    derivatives = lambda a, b: np.array(both(a, b), dtype=float)
     times = np.arange(SAMPLES) * STEP
     states = []
     for i in range(TRAJECTORIES):

@@ -195,9 +195,7 @@ def strogatz_problems(half):
 
     def data(system, truth, name, noise):
         if system not in states:
-            formulas = [f for s, fs, _ in strogatz.SYSTEMS if s == system for f in fs]
-            both = sympy.lambdify(symbols, [sympy.sympify(f) for f in formulas], "numpy")
-            states[system] = strogatz.trajectories(system, lambda a, b: np.array(both(a, b), dtype=float))
+            states[system] = strogatz.trajectories(system)
         x = states[system]
         y = np.asarray(sympy.lambdify(symbols, truth, "numpy")(x[:, 0], x[:, 1]), dtype=float) * np.ones(len(x))
         if noise > 0:
